@@ -1,0 +1,52 @@
+"""kinegraph — a programmable and interactive 3D animation system.
+
+``import kinegraph as kg`` gives the common names; they are imported on first use so
+that importing kinegraph (and starting the command line) stays fast.
+"""
+
+from __future__ import annotations
+
+import importlib
+
+__version__ = "0.1.0"
+
+# public name -> module that defines it
+_EXPORTS = {
+    # geometry
+    **{name: "kinegraph.geometry" for name in (
+        "Mesh", "cuboid", "cylinder", "cone", "sphere", "torus", "disc", "grid", "revolve",
+        "polyhedron", "extrude", "sweep", "parametric_surface")},
+    # scene
+    **{name: "kinegraph.scene" for name in (
+        "Node", "Material", "AmbientLight", "DirectionalLight", "PointLight", "SpotLight",
+        "PerspectiveCamera", "OrthographicCamera", "Model", "DOF")},
+    # motion
+    **{name: "kinegraph.motion" for name in (
+        "Polyline", "Bezier", "BSpline", "CatmullRom", "KochanekBartels", "Hermite",
+        "Quaternion", "slerp", "Channel", "Increments", "FollowPath")},
+    # animation
+    "Animation": "kinegraph.animation",
+    "Frame": "kinegraph.animation",
+    # errors
+    **{name: "kinegraph.errors" for name in (
+        "KinegraphError", "GeometryError", "MotionError", "SceneError", "AnimationError",
+        "RenderError", "StoryboardError", "PlasmError", "ConjugateError", "FormatError",
+        "ScriptError")},
+    "render": "kinegraph.render",
+}
+
+__all__ = sorted(_EXPORTS)
+
+
+def __getattr__(name: str):
+    module = _EXPORTS.get(name)
+    if module is None:
+        raise AttributeError(f"module 'kinegraph' has no attribute {name!r}")
+    value = getattr(importlib.import_module(module), name) if name != "render" else \
+        importlib.import_module(module).render
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_EXPORTS))

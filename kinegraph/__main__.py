@@ -1,0 +1,5 @@
+import sys
+
+from kinegraph.cli.main import main
+
+sys.exit(main())

@@ -1,0 +1,1 @@
+"""The ``kinegraph`` command line (see :mod:`kinegraph.cli.main`)."""
