@@ -1,0 +1,751 @@
+"""Animation: motion bound to scene targets over time, and its evaluation.
+
+An :class:`Animation` is data: a scene (a Node DAG, possibly holding parametric
+:class:`~kinegraph.scene.Model` s), a list of :class:`Binding` s — each a motion source
+bound to one property of one target over a time interval — plus camera, lights, frame
+rate and background. :meth:`Animation.evaluate` turns it into a :class:`Frame` for one
+time: a flat list of draw items (world matrix, mesh, material), the camera and the
+lights. Evaluation is pure: the same time always gives the same frame, and nothing in
+the scene is modified, so frames can be computed in any order or in parallel.
+
+Targets and properties
+----------------------
+=========================  ===================================================
+target                      properties
+=========================  ===================================================
+Node (or its name/path)     ``translation`` (3), ``rotation`` (quaternion wxyz),
+                            ``scale`` (3, or 1 for uniform), ``matrix`` (4×4),
+                            ``increments`` (an Increments sequence, applied on
+                            top of the rest transform), ``path`` (a FollowPath:
+                            sets the translation, and the heading when oriented),
+                            ``visible`` (bool), ``mesh`` (time-varying geometry),
+                            ``material`` (a Material) or ``material.<field>``
+Model (or its name)         any of its DOF names
+Material                    any field (``color``, ``opacity``, ``emissive``, …)
+light, camera               any field (``intensity``, ``position``, ``fov``, …)
+=========================  ===================================================
+
+Sources and their clocks
+------------------------
+* a keyframe :class:`~kinegraph.motion.Channel`: its key times are seconds after
+  ``start``; it ends with its last key;
+* a curve (``Bezier``, ``BSpline``, … anything with ``domain``): its domain is
+  stretched over [start, end], optionally reshaped by ``time_map`` ([0, 1] → [0, 1]);
+* ``Increments``: frame numbers (t − start)·fps; it ends after its frames;
+* ``FollowPath``: its parameter runs over [0, 1] on [start, end];
+* a plain function: called with the seconds since ``start``;
+* anything else: a constant.
+Before its start a binding holds its first value, after its end its last. When
+several bindings drive the same property, the one that started last (at or before t)
+is in force — so consecutive segments (MOVE chains, storyboards) hand over cleanly.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Callable, Iterator
+
+import numpy as np
+
+from kinegraph.errors import AnimationError
+from kinegraph.scene.flatten import Instances, flatten
+from kinegraph.scene.lights import default_lights
+from kinegraph.scene.material import DEFAULT_MATERIAL, Material
+from kinegraph.scene.model import Model
+from kinegraph.scene.node import Node
+from kinegraph.scene.transform import compose
+
+NODE_PROPERTIES = ("translation", "rotation", "scale", "matrix", "increments", "path",
+                   "visible", "mesh", "material")
+_TRS = ("translation", "rotation", "scale")
+
+
+# ------------------------------------------------------------------ sources
+def _kind(source) -> str:
+    """Classify a motion source by what it offers (duck typing keeps the motion
+    module free to grow new curve classes)."""
+    if hasattr(source, "frame_count") and hasattr(source, "evaluate"):
+        return "increments"
+    if hasattr(source, "curve") and hasattr(source, "evaluate"):
+        return "path"
+    if hasattr(source, "times") and hasattr(source, "values") and callable(source):
+        return "channel"
+    if hasattr(source, "domain") and callable(source):
+        return "curve"
+    if callable(source) and not isinstance(source, (Node, Material)):
+        return "function"
+    return "constant"
+
+
+@dataclass
+class Binding:
+    """One motion source driving one property of one target from ``start`` to
+    ``end`` (seconds). ``segment`` labels the storyboard segment or actor it
+    belongs to (exporters make one clip per label)."""
+
+    target: Any
+    prop: str
+    source: Any
+    start: float = 0.0
+    end: float | None = None
+    time_map: Callable | None = None
+    segment: str | None = None
+    fps: float = 24.0
+    kind: str = field(init=False)
+
+    def __post_init__(self):
+        self.kind = _kind(self.source)
+        self.start = float(self.start)
+        if self.end is None:
+            self.end = self._natural_end()
+        if self.end is not None:
+            self.end = float(self.end)
+            if self.end < self.start:
+                raise AnimationError(f"binding of {_label(self.target)}.{self.prop}: end {self.end} "
+                                     f"is before start {self.start}; expected end ≥ start")
+
+    def _natural_end(self) -> float | None:
+        if self.kind == "channel":
+            return self.start + float(np.max(self.source.times))
+        if self.kind == "increments":
+            return self.start + self.source.frame_count / self.fps
+        return None
+
+    def local(self, t: np.ndarray, duration: float) -> np.ndarray:
+        """The source's own parameter at absolute times ``t`` (array)."""
+        t = np.asarray(t, dtype=np.float64)
+        end = self.end if self.end is not None else duration
+        if self.kind == "channel" or self.kind == "function":
+            local = t - self.start
+            if self.kind == "channel":
+                local = np.clip(local, 0.0, max(end - self.start, 0.0))
+            return local
+        span = end - self.start
+        u = np.clip((t - self.start) / span, 0.0, 1.0) if span > 0 else (t >= self.start).astype(float)
+        if self.time_map is not None:
+            u = np.asarray(self.time_map(u), dtype=np.float64)
+        if self.kind == "curve":
+            u0, u1 = self.source.domain
+            return u0 + (u1 - u0) * u
+        if self.kind == "increments":
+            return u * self.source.frame_count
+        return u  # path
+
+    def value_at(self, t: float, duration: float):
+        """The source's value at absolute time ``t`` (seconds)."""
+        if self.kind == "constant":
+            return self.source
+        x = self.local(np.array([t]), duration)
+        if self.kind in ("increments", "path"):
+            out = self.source.evaluate(x)
+            return {k: np.asarray(v)[0] for k, v in out.items()}
+        if self.kind == "function":
+            return self.source(float(x[0]))
+        return np.asarray(self.source(x))[0]
+
+
+def _label(target) -> str:
+    name = getattr(target, "name", None)
+    return repr(name) if name is not None else type(target).__name__
+
+
+# -------------------------------------------------------------------- frame
+@dataclass(frozen=True)
+class DrawItem:
+    """One thing to draw: a mesh placed by a world matrix, with its material."""
+
+    path: str
+    matrix: np.ndarray
+    mesh: Any
+    material: Material
+    node: Node
+
+
+class Frame:
+    """The scene at one time, flattened for renderers and exporters.
+
+    Attributes: ``time`` (s), ``index`` (frame number or None), ``camera``,
+    ``lights`` (tuple), ``background`` (RGB, or a (top, bottom) pair for a vertical
+    gradient), and for the draw list parallel sequences ``paths``, ``matrices``
+    (K×4×4), ``meshes``, ``materials``; ``items`` gives them as :class:`DrawItem` s.
+    """
+
+    def __init__(self, time, index, paths, matrices, meshes, materials, nodes, camera, lights,
+                 background, world=None):
+        self.time = float(time)
+        self.index = index
+        self.paths = paths
+        self.matrices = matrices
+        self.meshes = meshes
+        self.materials = materials
+        self.nodes = nodes
+        self.camera = camera
+        self.lights = tuple(lights)
+        self.background = background
+        self._world = world or {}
+
+    def __len__(self) -> int:
+        return len(self.paths)
+
+    def __repr__(self) -> str:
+        return f"Frame(t={self.time:g}, {len(self.paths)} items, {self.triangle_count} triangles)"
+
+    @property
+    def items(self) -> tuple[DrawItem, ...]:
+        return tuple(DrawItem(p, m, mesh, mat, n) for p, m, mesh, mat, n in
+                     zip(self.paths, self.matrices, self.meshes, self.materials, self.nodes))
+
+    @property
+    def triangle_count(self) -> int:
+        return int(sum(m.triangle_count for m in self.meshes))
+
+    def world(self, path: str) -> np.ndarray:
+        """World matrix of any instance (drawn or not) by its path."""
+        paths, matrices = self._world.get("paths"), self._world.get("matrices")
+        if paths is not None:
+            index = self._world.setdefault("index", {p: i for i, p in enumerate(paths)})
+            if path in index:
+                return matrices[index[path]]
+            # a bare node name is accepted when it is unambiguous
+            hits = [i for p, i in index.items() if p.rsplit("/", 1)[-1] == path]
+            if len(hits) == 1:
+                return matrices[hits[0]]
+            raise AnimationError(f"frame has no single instance {path!r}; "
+                                 f"paths: {', '.join(list(index)[:10])}")
+        raise AnimationError("this frame carries no world transforms")
+
+    def position(self, path: str) -> np.ndarray:
+        """World position (x, y, z) of an instance's origin."""
+        return self.world(path)[:3, 3].copy()
+
+    def bounds(self) -> np.ndarray:
+        """(2, 3) world-space bounding box of everything drawn."""
+        lo, hi = np.full(3, np.inf), np.full(3, -np.inf)
+        for m, mesh in zip(self.matrices, self.meshes):
+            if mesh.vertex_count == 0:
+                continue
+            corners = np.array(np.meshgrid(*mesh.bounds.T)).reshape(3, -1).T
+            world = corners @ m[:3, :3].T + m[:3, 3]
+            lo, hi = np.minimum(lo, world.min(0)), np.maximum(hi, world.max(0))
+        if not np.all(np.isfinite(lo)):
+            return np.zeros((2, 3))
+        return np.stack([lo, hi])
+
+
+# ---------------------------------------------------------------- animation
+class Animation:
+    """Motion bound to a scene over time.
+
+    Parameters
+    ----------
+    scene : root :class:`Node` (Models may sit anywhere below it).
+    duration : seconds; by default the end of the last binding (1 s with none).
+    fps : frames per second of :meth:`frames` (24, Puppet Theater's rate).
+    camera : a camera; by default one that frames the whole motion.
+    lights : light sources; by default a key, a fill and some ambient light.
+    background : RGB (0–1), or ``(top, bottom)`` for a vertical gradient.
+    """
+
+    def __init__(self, scene, duration: float | None = None, fps: float = 24.0, camera=None,
+                 lights=None, background=(1.0, 1.0, 1.0), name: str = "animation"):
+        if isinstance(scene, Model):
+            scene = Node(scene.name + "_root", children=[scene])
+        if not isinstance(scene, Node):
+            raise AnimationError(f"animation {name!r}: the scene is a {type(scene).__name__}; "
+                                 "expected a Node (or a Model)")
+        if not (np.isfinite(fps) and fps > 0):
+            raise AnimationError(f"animation {name!r}: fps = {fps}; expected a positive number")
+        if duration is not None and not (np.isfinite(duration) and duration > 0):
+            raise AnimationError(f"animation {name!r}: duration = {duration}; expected seconds > 0")
+        self.scene = scene
+        self.name = name
+        self.fps = float(fps)
+        self._duration = None if duration is None else float(duration)
+        self._camera = camera
+        self.lights = tuple(default_lights() if lights is None else lights)
+        self.background = background
+        self.bindings: list[Binding] = []
+        self._static: Instances | None = None
+        self._plan = None
+        self._auto_camera = None
+
+    def __repr__(self) -> str:
+        return (f"Animation({self.name!r}, {self.duration:g} s at {self.fps:g} fps, "
+                f"{len(self.bindings)} bindings)")
+
+    # ------------------------------------------------------------ building
+    def bind(self, target, prop: str, source, start: float = 0.0, end: float | None = None,
+             time_map: Callable | None = None, segment: str | None = None) -> Binding:
+        """Drive ``prop`` of ``target`` by ``source`` from ``start`` to ``end`` (s).
+
+        See the module docstring for targets, properties and sources.
+        """
+        target = self._resolve(target)
+        self._check_property(target, prop)
+        binding = Binding(target, prop, source, start, end, time_map, segment, self.fps)
+        self.bindings.append(binding)
+        self._plan = None
+        self._auto_camera = None
+        return binding
+
+    def _resolve(self, target):
+        if isinstance(target, str):
+            if target == "camera":
+                return "camera"
+            models = self._models_by_name()
+            if target in models:
+                return models[target]
+            return self.scene.find(target)
+        return target
+
+    def _models_by_name(self) -> dict:
+        found = {}
+
+        def visit(item, seen):
+            if id(item) in seen:
+                return
+            seen.add(id(item))
+            if isinstance(item, Model):
+                found[item.name] = item
+            elif isinstance(item, Node):
+                for child in item.children:
+                    visit(child, seen)
+
+        visit(self.scene, set())
+        return found
+
+    def _check_property(self, target, prop: str):
+        if isinstance(target, Node):
+            if prop in NODE_PROPERTIES or prop.startswith("material."):
+                return
+            raise AnimationError(f"node {target.name!r} has no animatable property {prop!r}; "
+                                 f"valid: {', '.join(NODE_PROPERTIES)}, material.<field>")
+        if isinstance(target, Model):
+            target.dof(prop)  # raises naming the valid DOFs
+            return
+        if target == "camera":
+            return
+        if hasattr(target, "with_"):
+            try:
+                target.with_(**{prop: getattr(target, prop)})
+            except Exception as exc:  # noqa: BLE001 - turned into a clear message
+                raise AnimationError(str(exc)) from None
+            return
+        raise AnimationError(f"cannot animate a {type(target).__name__}; expected a Node, a Model, "
+                             "a Material, a light or the camera")
+
+    # ---------------------------------------------------------------- time
+    @property
+    def duration(self) -> float:
+        """Length in seconds."""
+        if self._duration is not None:
+            return self._duration
+        ends = [b.end for b in self.bindings if b.end is not None]
+        return max(ends) if ends and max(ends) > 0 else 1.0
+
+    @duration.setter
+    def duration(self, value: float):
+        self._duration = float(value)
+
+    @property
+    def frame_count(self) -> int:
+        """Frames in the film: duration × fps, rounded (frame i is at t = i / fps)."""
+        return max(1, int(round(self.duration * self.fps)))
+
+    def frame_time(self, index: int) -> float:
+        return index / self.fps
+
+    def frames(self, start: int = 0, stop: int | None = None, step: int = 1) -> Iterator[Frame]:
+        """Frames ``start`` ≤ i < ``stop`` (default: the whole film)."""
+        stop = self.frame_count if stop is None else stop
+        for i in range(start, stop, step):
+            yield self.evaluate(i / self.fps, index=i)
+
+    @property
+    def segments(self) -> dict[str, tuple[float, float]]:
+        """Labelled segments (storyboard segments, actors): name → (start, end) s."""
+        spans: dict[str, list[float]] = {}
+        for b in self.bindings:
+            if b.segment is None:
+                continue
+            end = b.end if b.end is not None else self.duration
+            lo, hi = spans.get(b.segment, (b.start, end))
+            spans[b.segment] = [min(lo, b.start), max(hi, end)]
+        return {k: (v[0], v[1]) for k, v in spans.items()}
+
+    # -------------------------------------------------------------- camera
+    @property
+    def camera(self):
+        """The camera given, or one framing the whole motion (sampled at 9 times)."""
+        if self._camera is not None:
+            return self._camera
+        if self._auto_camera is None:
+            from kinegraph.scene.camera import framing_camera
+
+            boxes = [self._evaluate(t, None, camera=False).bounds()
+                     for t in np.linspace(0, self.duration, 9)]
+            lo = np.min([b[0] for b in boxes], axis=0)
+            hi = np.max([b[1] for b in boxes], axis=0)
+            if np.allclose(lo, hi):
+                hi = lo + 1.0
+            self._auto_camera = framing_camera(np.stack([lo, hi]))
+        return self._auto_camera
+
+    @camera.setter
+    def camera(self, value):
+        self._camera = value
+
+    # ---------------------------------------------------------- evaluation
+    def evaluate(self, t: float, index: int | None = None) -> Frame:
+        """The :class:`Frame` at time ``t`` seconds (pure: no side effects)."""
+        t = float(t)
+        if not np.isfinite(t):
+            raise AnimationError(f"animation {self.name!r}: time {t} is not a finite number of seconds")
+        return self._evaluate(t, index, camera=True)
+
+    def _active(self, t: float, keys=None) -> dict:
+        """(target id, prop) → the binding in force at t (for ``keys``, default all)."""
+        groups = self._groups()
+        chosen: dict = {}
+        for key in (groups if keys is None else keys):
+            group = groups[key]
+            best = group[0]
+            for b in group[1:]:
+                b_on, cur_on = b.start <= t, best.start <= t
+                if (b_on and (not cur_on or b.start >= best.start)) or \
+                        (not b_on and not cur_on and b.start < best.start):
+                    best = b
+            chosen[key] = best
+        return chosen
+
+    def _groups(self) -> dict:
+        """(target id, prop) → its bindings, in the order they were added."""
+        if self._plan is None:
+            groups: dict = {}
+            for b in self.bindings:
+                groups.setdefault((id(b.target), b.prop), []).append(b)
+            self._instances({})
+            packed = _PackedChannels.build(self, groups) if not self._has_models else _PackedChannels.empty()
+            self._plan = (groups, packed, [k for k in groups if k not in packed.keys])
+        return self._plan[0]
+
+    def _evaluate(self, t: float, index, camera: bool) -> Frame:
+        duration = self.duration
+        self._groups()
+        _, packed, loose = self._plan
+        active = self._active(t, loose)
+        # Values of everything that is not a node transform (DOFs, materials, lights…)
+        dof_values: dict = {}
+        material_changes: dict[int, dict] = {}
+        light_changes: dict[int, dict] = {}
+        camera_changes: dict = {}
+        node_values: dict[int, dict] = {}
+        for b in active.values():
+            target, prop = b.target, b.prop
+            if isinstance(target, Model):
+                dof_values.setdefault(target, {})[prop] = float(np.asarray(b.value_at(t, duration)).reshape(-1)[0])
+            elif isinstance(target, Node):
+                node_values.setdefault(id(target), {"_node": target})[prop] = b.value_at(t, duration)
+            elif isinstance(target, Material):
+                material_changes.setdefault(id(target), {"_obj": target})[prop] = _plain(b.value_at(t, duration))
+            elif target == "camera":
+                camera_changes[prop] = _plain(b.value_at(t, duration))
+            else:
+                light_changes.setdefault(id(target), {"_obj": target})[prop] = _plain(b.value_at(t, duration))
+
+        inst = self._instances(dof_values)
+        local = self._rest_locals(inst, dof_values).copy()
+        if packed.keys:
+            packed.apply(t, local)
+        visible = inst.visible  # copied before the first change
+        meshes_override: dict[int, Any] = {}
+        material_override: dict[int, Any] = {}
+        rows = self._rows(inst)
+        for nid, values in node_values.items():
+            node_rows = rows.get(nid)
+            if node_rows is None:
+                # a node inside a Model is rebuilt with each configuration: find it by name
+                node_rows = rows.get(("name", values["_node"].name))
+                if node_rows is None:
+                    continue
+                nid = id(inst.nodes[node_rows[0]])
+            node = inst.nodes[node_rows[0]]
+            m = _node_matrix(node, values)
+            if m is not None:
+                local[node_rows] = m
+            if "visible" in values and not bool(values["visible"]):
+                if visible is inst.visible:
+                    visible = list(visible)
+                for r in node_rows:
+                    _hide(inst, visible, r)
+            if "mesh" in values:
+                meshes_override[nid] = values["mesh"]
+            mat_fields = {k[9:]: _plain(v) for k, v in values.items() if k.startswith("material.")}
+            if "material" in values or mat_fields:
+                base = values.get("material", node.material or DEFAULT_MATERIAL)
+                material_override[nid] = base.with_(**mat_fields) if mat_fields else base
+        world = inst.world_matrices(local)
+
+        changed_materials = {mid: c["_obj"].with_(**{k: v for k, v in c.items() if k != "_obj"})
+                             for mid, c in material_changes.items()}
+        if (inst is self._static and not meshes_override and not material_override
+                and not changed_materials and visible is inst.visible):
+            paths, meshes, materials, nodes, keep = self._static_draw_list()
+        else:
+            paths, meshes, materials, nodes, keep = _draw_list(
+                inst, visible, meshes_override, material_override, changed_materials)
+        matrices = world[keep] if len(keep) else np.zeros((0, 4, 4))
+
+        lights = []
+        for light in self.lights:
+            change = light_changes.get(id(light))
+            lights.append(light.with_(**{k: v for k, v in change.items() if k != "_obj"})
+                          if change else light)
+        cam = None
+        if camera:
+            cam = self.camera
+            if camera_changes:
+                cam = cam.with_(**camera_changes)
+        return Frame(t, index, paths, matrices, meshes, materials, nodes, cam, lights,
+                     self.background, world={"paths": inst.paths, "matrices": world})
+
+    # ------------------------------------------------ cached structure
+    def _static_draw_list(self):
+        if getattr(self, "_static_draw", None) is None:
+            p, me, ma, no, keep = _draw_list(self._static, self._static.visible, {}, {}, {})
+            self._static_draw = (tuple(p), tuple(me), tuple(ma), tuple(no), np.asarray(keep, dtype=np.int64))
+        return self._static_draw
+
+    def _instances(self, dof_values) -> Instances:
+        if self._static is None:
+            self._static = flatten(self.scene)
+            self._has_models = bool(self._static.models)
+        if not self._has_models:
+            return self._static
+        return flatten(self.scene, dof_values)
+
+    def _rest_locals(self, inst: Instances, dof_values) -> np.ndarray:
+        if inst is self._static:
+            if getattr(self, "_static_locals", None) is None:
+                self._static_locals = inst.local_matrices()
+            return self._static_locals
+        return inst.local_matrices()
+
+    def _rows(self, inst: Instances) -> dict[int, list[int]]:
+        """Node id → the instance rows it occupies."""
+        if inst is self._static and getattr(self, "_static_rows", None) is not None:
+            return self._static_rows
+        rows: dict = {}
+        for i, node in enumerate(inst.nodes):
+            rows.setdefault(id(node), []).append(i)
+            rows.setdefault(("name", node.name), []).append(i)
+        if inst is self._static:
+            self._static_rows = rows
+        return rows
+
+    # ------------------------------------------------------------ queries
+    def sample(self, target, prop: str, times) -> np.ndarray:
+        """Values of one property at an array of times (for exporters and tests)."""
+        target = self._resolve(target)
+        times = np.atleast_1d(np.asarray(times, dtype=np.float64))
+        out = []
+        for t in times:
+            key = (id(target), prop)
+            b = self._active(float(t), [key])[key] if key in self._groups() else None
+            if b is None:
+                raise AnimationError(f"nothing drives {_label(target)}.{prop}")
+            out.append(_plain(b.value_at(float(t), self.duration)))
+        return np.asarray(out)
+
+    def info(self) -> dict:
+        """A summary for people: nodes, DOFs, duration, frames, triangles."""
+        inst = self._instances({})
+        frame = self.evaluate(0.0)
+        dofs = {}
+        for _, model, _ in inst.models:
+            for d in model.dofs:
+                dofs[f"{model.name}.{d.name}"] = {"range": d.range, "default": d.default, "unit": d.unit}
+        return {
+            "name": self.name, "duration": self.duration, "fps": self.fps,
+            "frames": self.frame_count, "nodes": len(inst), "drawn": len(frame),
+            "triangles": frame.triangle_count, "dofs": dofs, "bindings": len(self.bindings),
+            "segments": self.segments,
+        }
+
+
+def _draw_list(inst: Instances, visible, meshes_override, material_override, changed_materials):
+    """Paths, meshes, materials, nodes and instance rows of everything drawn."""
+    paths, meshes, materials, nodes, keep = [], [], [], [], []
+    for i, node in enumerate(inst.nodes):
+        if not visible[i]:
+            continue
+        mesh = meshes_override.get(id(node), node.mesh)
+        if mesh is None:  # no geometry (or a time-varying mesh absent at this time)
+            continue
+        mat = material_override.get(id(node))
+        if mat is None:
+            mat = inst.materials[i] or DEFAULT_MATERIAL
+            mat = changed_materials.get(id(mat), mat)
+        keep.append(i)
+        paths.append(inst.paths[i])
+        meshes.append(mesh)
+        materials.append(mat)
+        nodes.append(node)
+    return paths, meshes, materials, nodes, keep
+
+
+def _plain(value):
+    if isinstance(value, np.ndarray):
+        return float(value) if value.size == 1 and value.ndim <= 1 and value.shape != (3,) else \
+            tuple(float(x) for x in value.reshape(-1))
+    return value
+
+
+def _hide(inst: Instances, visible: list, row: int):
+    """Hide an instance and everything below it (depth-first order: the subtree is
+    the run of rows deeper than it)."""
+    depth = inst.depths[row]
+    visible[row] = False
+    for j in range(row + 1, len(inst)):
+        if inst.depths[j] <= depth:
+            break
+        visible[j] = False
+
+
+def _node_matrix(node: Node, values: dict):
+    """The local matrix of a node given its animated values, or None if unchanged."""
+    if "matrix" in values:
+        return np.asarray(values["matrix"], dtype=np.float64)
+    if not any(k in values for k in (*_TRS, "increments", "path")):
+        return None
+    t, r, s = (np.array(x, dtype=np.float64) for x in node.trs())
+    if "translation" in values:
+        t = np.asarray(values["translation"], dtype=np.float64).reshape(3)
+    if "rotation" in values:
+        r = np.asarray(values["rotation"], dtype=np.float64).reshape(4)
+    if "scale" in values:
+        s = np.broadcast_to(np.asarray(values["scale"], dtype=np.float64).reshape(-1), (3,))
+    offset = np.zeros(3)
+    inc = values.get("increments")
+    if inc is not None:
+        offset = np.asarray(inc["translation"], dtype=np.float64)
+        r = _qmul(np.asarray(inc["rotation"], dtype=np.float64), r)
+        s = s * np.asarray(inc["scale"], dtype=np.float64)
+    path = values.get("path")
+    if path is not None:
+        t = np.asarray(path["translation"], dtype=np.float64)
+        if "rotation" in path:
+            r = _qmul(np.asarray(path["rotation"], dtype=np.float64), r)
+    return compose(t + offset, r, s)[0]
+
+
+def _qmul(a, b):
+    """Hamilton product of quaternions (w, x, y, z); works on stacks (…, 4)."""
+    aw, ax, ay, az = np.moveaxis(np.asarray(a), -1, 0)
+    bw, bx, by, bz = np.moveaxis(np.asarray(b), -1, 0)
+    return np.stack([aw * bw - ax * bx - ay * by - az * bz,
+                     aw * bx + ax * bw + ay * bz - az * by,
+                     aw * by - ax * bz + ay * bw + az * bx,
+                     aw * bz + ax * by - ay * bx + az * bw], axis=-1)
+
+
+class _PackedChannels:
+    """Many nodes' translation/rotation/scale keyed by linear or step Channels,
+    evaluated together: key times padded into one (B, K) array, the key index of
+    every channel found by one comparison, values interpolated in one gather —
+    instead of one Python call per channel."""
+
+    def __init__(self, bindings):
+        self.bindings = bindings
+        self.keys = {(id(b.target), b.prop) for b in bindings}
+
+    @classmethod
+    def empty(cls):
+        return cls([])
+
+    @classmethod
+    def build(cls, animation: Animation, groups: dict) -> "_PackedChannels":
+        # a (node, prop) with several bindings switches between them: not packed
+        candidates = [g[0] for g in groups.values() if len(g) == 1]
+        candidates = [b for b in candidates
+                      if isinstance(b.target, Node) and b.prop in _TRS and b.kind == "channel"
+                      and b.time_map is None and getattr(b.source, "is_linear", False)
+                      and b.target.matrix is None and len(np.atleast_1d(b.source.times)) >= 1]
+        plan = cls(candidates)
+        if not candidates:
+            return plan
+        inst = animation._instances({})
+        rows = animation._rows(inst)
+        nodes = []
+        for b in candidates:
+            if id(b.target) not in rows:
+                raise AnimationError(f"node {b.target.name!r} is animated but is not in the scene "
+                                     f"under {animation.scene.name!r}")
+            nodes.append(b.target)
+        uniq = {id(n): n for n in nodes}
+        plan.node_ids = list(uniq)
+        pos = {nid: k for k, nid in enumerate(plan.node_ids)}
+        plan.rest = {p: np.array([np.asarray(uniq[nid].trs()[i], dtype=np.float64)
+                                  for nid in plan.node_ids]) for i, p in enumerate(_TRS)}
+        plan.row_of = np.concatenate([rows[nid] for nid in plan.node_ids]).astype(np.int64)
+        plan.node_of_row = np.concatenate([[pos[nid]] * len(rows[nid]) for nid in plan.node_ids])
+        plan.groups = {}
+        for p in _TRS:
+            group = [b for b in candidates if b.prop == p]
+            if not group:
+                continue
+            kmax = max(len(np.atleast_1d(b.source.times)) for b in group)
+            dim = 4 if p == "rotation" else 3
+            times = np.full((len(group), kmax), np.inf)
+            values = np.zeros((len(group), kmax, dim))
+            step = np.zeros((len(group), kmax), dtype=bool)
+            for g, b in enumerate(group):
+                ts = np.atleast_1d(np.asarray(b.source.times, dtype=np.float64))
+                vs = np.asarray(b.source.values, dtype=np.float64).reshape(len(ts), -1)
+                if vs.shape[1] == 1 and p == "scale":
+                    vs = np.repeat(vs, 3, axis=1)
+                if vs.shape[1] != dim:
+                    raise AnimationError(f"node {b.target.name!r} {p} channel has values of size "
+                                         f"{vs.shape[1]}; expected {dim}")
+                times[g, :len(ts)] = ts + b.start
+                values[g, :len(ts)] = vs
+                values[g, len(ts):] = vs[-1]
+                interp = list(getattr(b.source, "interpolations", ["linear"] * len(ts)))
+                step[g, :len(ts)] = [str(x) == "step" for x in interp]
+            plan.groups[p] = (np.array([pos[id(b.target)] for b in group]), times, values, step)
+        return plan
+
+    def apply(self, t: float, local: np.ndarray):
+        comps = {p: self.rest[p].copy() for p in _TRS}
+        for p, (idx, times, values, step) in self.groups.items():
+            n = times.shape[1]
+            k = np.clip((times <= t).sum(axis=1) - 1, 0, n - 1)
+            nxt = np.minimum(k + 1, n - 1)
+            g = np.arange(len(idx))
+            t0, t1 = times[g, k], times[g, nxt]
+            span = np.where(np.isfinite(t1) & (t1 > t0), t1 - t0, 1.0)
+            w = np.clip((t - t0) / span, 0.0, 1.0)
+            w = np.where(step[g, k] | ~np.isfinite(t1) | (nxt == k), 0.0, w)
+            w = np.where(t < times[:, 0], 0.0, w)
+            v0, v1 = values[g, k], values[g, nxt]
+            if p == "rotation":
+                out = _slerp_rows(v0, v1, w)
+            else:
+                out = v0 + (v1 - v0) * w[:, None]
+            comps[p][idx] = out
+        mats = compose(comps["translation"], comps["rotation"], comps["scale"])
+        local[self.row_of] = mats[self.node_of_row]
+
+
+def _slerp_rows(q0: np.ndarray, q1: np.ndarray, w: np.ndarray) -> np.ndarray:
+    """Row-wise shortest-path spherical interpolation of unit quaternions."""
+    dot = np.einsum("ij,ij->i", q0, q1)
+    q1 = np.where(dot[:, None] < 0, -q1, q1)
+    dot = np.abs(dot)
+    theta = np.arccos(np.clip(dot, -1.0, 1.0))
+    sin = np.sin(theta)
+    small = sin < 1e-9
+    a = np.where(small, 1.0 - w, np.sin((1.0 - w) * theta) / np.where(small, 1.0, sin))
+    b = np.where(small, w, np.sin(w * theta) / np.where(small, 1.0, sin))
+    out = a[:, None] * q0 + b[:, None] * q1
+    return out / np.linalg.norm(out, axis=1, keepdims=True)

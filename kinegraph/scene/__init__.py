@@ -1,0 +1,19 @@
+"""The scene graph: nodes (a DAG of transforms), materials, lights, cameras and
+parametric models with degrees of freedom."""
+
+from kinegraph.scene.camera import OrthographicCamera, PerspectiveCamera, framing_camera
+from kinegraph.scene.flatten import Instances, flatten
+from kinegraph.scene.lights import AmbientLight, DirectionalLight, PointLight, SpotLight, default_lights
+from kinegraph.scene.material import COLORS, DEFAULT_MATERIAL, Material
+from kinegraph.scene.model import DOF, Model
+from kinegraph.scene.node import Node
+from kinegraph.scene.transform import (axis_angle_quaternion, compose, decompose, look_at_matrix,
+                                       matrix_to_quaternion, quaternion_matrices, trs_matrix)
+
+__all__ = [
+    "Node", "Material", "AmbientLight", "DirectionalLight", "PointLight", "SpotLight",
+    "PerspectiveCamera", "OrthographicCamera", "Model", "DOF", "Instances", "flatten",
+    "framing_camera", "default_lights", "COLORS", "DEFAULT_MATERIAL", "axis_angle_quaternion",
+    "compose", "decompose", "look_at_matrix", "matrix_to_quaternion", "quaternion_matrices",
+    "trs_matrix",
+]

@@ -1,0 +1,126 @@
+"""Cameras. A camera sits at ``position`` looking at ``target`` with ``up`` leaning
+its image's vertical; its own frame looks down −z (OpenGL and glTF convention).
+Lengths are scene units, angles radians."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields, replace
+
+import numpy as np
+
+from kinegraph.errors import SceneError
+from kinegraph.scene.lights import _vec
+from kinegraph.scene.transform import look_at_matrix
+
+
+class _Camera:
+    def __post_init__(self):
+        object.__setattr__(self, "position", _vec(self.position, f"{type(self).__name__} position"))
+        object.__setattr__(self, "target", _vec(self.target, f"{type(self).__name__} target"))
+        object.__setattr__(self, "up", _vec(self.up, f"{type(self).__name__} up", unit=True))
+        if np.allclose(self.position, self.target):
+            raise SceneError(f"{type(self).__name__}: position and target are both {self.position}; "
+                             "the camera needs a target away from its position")
+        if not (0 < self.near < self.far):
+            raise SceneError(f"{type(self).__name__}: near = {self.near}, far = {self.far}; "
+                             "expected 0 < near < far")
+
+    def look_at(self, position, target=(0.0, 0.0, 0.0), up=(0.0, 0.0, 1.0)):
+        """A copy placed at ``position`` looking at ``target``."""
+        return replace(self, position=position, target=target, up=up)
+
+    def with_(self, **changes):
+        known = {f.name for f in fields(self)}
+        for key in changes:
+            if key not in known:
+                raise SceneError(f"{type(self).__name__} has no property {key!r}; "
+                                 f"valid: {', '.join(sorted(known))}")
+        return replace(self, **changes)
+
+    @property
+    def world_matrix(self) -> np.ndarray:
+        """Camera-to-world 4×4 matrix."""
+        return look_at_matrix(self.position, self.target, self.up)
+
+    @property
+    def view_matrix(self) -> np.ndarray:
+        """World-to-camera 4×4 matrix."""
+        return np.linalg.inv(self.world_matrix)
+
+    def to_dict(self) -> dict:
+        return {"type": type(self).__name__, **{f.name: getattr(self, f.name) for f in fields(self)}}
+
+
+@dataclass(frozen=True)
+class PerspectiveCamera(_Camera):
+    """A pinhole camera; ``fov`` is the vertical field of view in radians."""
+
+    fov: float = np.radians(40.0)
+    position: tuple = (6.0, -8.0, 5.0)
+    target: tuple = (0.0, 0.0, 0.0)
+    up: tuple = (0.0, 0.0, 1.0)
+    near: float = 0.05
+    far: float = 1000.0
+    name: str = "camera"
+
+    def __post_init__(self):
+        super().__post_init__()
+        if not (0 < self.fov < np.pi):
+            raise SceneError(f"PerspectiveCamera fov = {self.fov}: expected radians in (0, π)")
+
+    def projection_matrix(self, aspect: float) -> np.ndarray:
+        """OpenGL clip matrix (camera → clip space, depth to [−1, 1]) for width/height."""
+        f = 1.0 / np.tan(self.fov / 2)
+        n, far = self.near, self.far
+        m = np.zeros((4, 4))
+        m[0, 0] = f / aspect
+        m[1, 1] = f
+        m[2, 2] = (far + n) / (n - far)
+        m[2, 3] = 2 * far * n / (n - far)
+        m[3, 2] = -1.0
+        return m
+
+
+@dataclass(frozen=True)
+class OrthographicCamera(_Camera):
+    """A parallel projection; ``height`` is the height of the view in scene units."""
+
+    height: float = 10.0
+    position: tuple = (6.0, -8.0, 5.0)
+    target: tuple = (0.0, 0.0, 0.0)
+    up: tuple = (0.0, 0.0, 1.0)
+    near: float = 0.05
+    far: float = 1000.0
+    name: str = "camera"
+
+    def __post_init__(self):
+        super().__post_init__()
+        if not self.height > 0:
+            raise SceneError(f"OrthographicCamera height = {self.height}: expected > 0")
+
+    def projection_matrix(self, aspect: float) -> np.ndarray:
+        """OpenGL clip matrix for an orthographic view of width/height ``aspect``."""
+        top = self.height / 2
+        right = top * aspect
+        n, far = self.near, self.far
+        m = np.eye(4)
+        m[0, 0] = 1 / right
+        m[1, 1] = 1 / top
+        m[2, 2] = -2 / (far - n)
+        m[2, 3] = -(far + n) / (far - n)
+        return m
+
+
+def framing_camera(bounds, direction=(1.0, -1.4, 0.9), fov=np.radians(35.0),
+                   margin: float = 1.15) -> PerspectiveCamera:
+    """A perspective camera that sees a bounding box (2×3 array) whole, looking
+    at its centre from ``direction``."""
+    b = np.asarray(bounds, dtype=np.float64)
+    centre = b.mean(axis=0)
+    radius = max(float(np.linalg.norm(b[1] - b[0])) / 2, 1e-6)
+    d = np.asarray(direction, dtype=np.float64)
+    d /= np.linalg.norm(d)
+    distance = margin * radius / np.sin(fov / 2)
+    return PerspectiveCamera(fov=fov, position=tuple(centre + d * distance), target=tuple(centre),
+                             near=max(distance - 3 * radius, distance * 0.01),
+                             far=distance + 3 * radius)

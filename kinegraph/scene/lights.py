@@ -1,0 +1,132 @@
+"""Light sources. Positions and directions are in world coordinates (scene units);
+intensities are dimensionless multipliers of the RGB colour."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields, replace
+
+import numpy as np
+
+from kinegraph.errors import SceneError
+from kinegraph.scene.material import _rgb
+
+
+def _vec(value, what: str, unit: bool = False) -> tuple[float, float, float]:
+    a = np.asarray(value, dtype=np.float64).reshape(-1)
+    if a.shape != (3,) or not np.all(np.isfinite(a)):
+        raise SceneError(f"{what} = {value!r}: expected three finite numbers")
+    if unit:
+        n = np.linalg.norm(a)
+        if n == 0:
+            raise SceneError(f"{what} = {value!r}: a direction must not be zero")
+        a = a / n
+    return tuple(float(x) for x in a)
+
+
+class _Light:
+    def with_(self, **changes):
+        known = {f.name for f in fields(self)}
+        for key in changes:
+            if key not in known:
+                raise SceneError(f"{type(self).__name__} has no property {key!r}; "
+                                 f"valid: {', '.join(sorted(known))}")
+        return replace(self, **changes)
+
+    def to_dict(self) -> dict:
+        return {"type": type(self).__name__, **{f.name: getattr(self, f.name) for f in fields(self)}}
+
+    def _check_common(self):
+        object.__setattr__(self, "color", _rgb(self.color, f"{type(self).__name__} color"))
+        if not (np.isfinite(self.intensity) and self.intensity >= 0):
+            raise SceneError(f"{type(self).__name__} intensity = {self.intensity}: expected ≥ 0")
+        object.__setattr__(self, "intensity", float(self.intensity))
+
+
+@dataclass(frozen=True)
+class AmbientLight(_Light):
+    """Light from everywhere: lights every surface equally (times material.ambient)."""
+
+    color: tuple = (1.0, 1.0, 1.0)
+    intensity: float = 1.0
+    name: str = "ambient"
+
+    def __post_init__(self):
+        self._check_common()
+
+
+@dataclass(frozen=True)
+class DirectionalLight(_Light):
+    """A light at infinity (the sun); ``direction`` is the way the light travels."""
+
+    direction: tuple = (-0.3, -0.5, -1.0)
+    color: tuple = (1.0, 1.0, 1.0)
+    intensity: float = 1.0
+    name: str = "sun"
+
+    def __post_init__(self):
+        self._check_common()
+        object.__setattr__(self, "direction", _vec(self.direction, "DirectionalLight direction", True))
+
+
+def _check_attenuation(light):
+    a = np.asarray(light.attenuation, dtype=np.float64).reshape(-1)
+    if a.shape != (3,) or np.any(a < 0) or a.sum() == 0:
+        raise SceneError(f"{type(light).__name__} attenuation = {light.attenuation!r}: expected "
+                         "(constant, linear, quadratic) ≥ 0, not all zero")
+    object.__setattr__(light, "attenuation", tuple(float(x) for x in a))
+
+
+@dataclass(frozen=True)
+class PointLight(_Light):
+    """A light bulb at ``position``; intensity falls off as 1/(c + l·d + q·d²)."""
+
+    position: tuple = (0.0, 0.0, 5.0)
+    color: tuple = (1.0, 1.0, 1.0)
+    intensity: float = 1.0
+    attenuation: tuple = (1.0, 0.0, 0.0)
+    name: str = "lamp"
+
+    def __post_init__(self):
+        self._check_common()
+        object.__setattr__(self, "position", _vec(self.position, "PointLight position"))
+        _check_attenuation(self)
+
+
+@dataclass(frozen=True)
+class SpotLight(_Light):
+    """A point light restricted to a cone about ``direction``.
+
+    angle : half-angle of the cone (radians, 0 < angle ≤ π/2).
+    blend : fraction of the cone over which the edge softens (0 hard, 1 soft).
+    """
+
+    position: tuple = (0.0, 0.0, 5.0)
+    direction: tuple = (0.0, 0.0, -1.0)
+    angle: float = np.pi / 6
+    blend: float = 0.15
+    color: tuple = (1.0, 1.0, 1.0)
+    intensity: float = 1.0
+    attenuation: tuple = (1.0, 0.0, 0.0)
+    name: str = "spot"
+
+    def __post_init__(self):
+        self._check_common()
+        object.__setattr__(self, "position", _vec(self.position, "SpotLight position"))
+        object.__setattr__(self, "direction", _vec(self.direction, "SpotLight direction", True))
+        if not (0 < float(self.angle) <= np.pi / 2):
+            raise SceneError(f"SpotLight angle = {self.angle}: expected a half-angle in (0, π/2] radians")
+        if not (0 <= float(self.blend) <= 1):
+            raise SceneError(f"SpotLight blend = {self.blend}: expected 0–1")
+        object.__setattr__(self, "angle", float(self.angle))
+        object.__setattr__(self, "blend", float(self.blend))
+        _check_attenuation(self)
+
+
+LIGHT_TYPES = {cls.__name__: cls for cls in (AmbientLight, DirectionalLight, PointLight, SpotLight)}
+
+
+def default_lights() -> tuple:
+    """A soft key light, a fill from the other side and some ambient light."""
+    return (AmbientLight(intensity=0.35),
+            DirectionalLight(direction=(-0.4, -0.6, -1.0), intensity=0.85, name="key"),
+            DirectionalLight(direction=(0.7, 0.4, -0.3), intensity=0.3, name="fill"))

@@ -1,0 +1,153 @@
+"""Parametric models: a scene that is a function of named degrees of freedom.
+
+This is PLaSM's ``DEF Arm (a1, a2, a3::IsReal) = …``: a generating function takes a
+configuration (one value per DOF) and builds a Node tree. The model records which node
+transforms and which node meshes change with which DOF (by building it at perturbed
+configurations and comparing), so exporters can animate those transforms directly and
+know which DOFs change geometry.
+"""
+
+from __future__ import annotations
+
+import inspect
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+from kinegraph.errors import SceneError
+
+
+@dataclass(frozen=True)
+class DOF:
+    """One degree of freedom: its name, admissible range, default value and unit.
+
+    The unit is a label for people and files ("rad", "m", "deg", "" for a pure
+    number); kinegraph does not convert it.
+    """
+
+    name: str
+    range: tuple = (-np.inf, np.inf)
+    default: float = 0.0
+    unit: str = ""
+
+    def __post_init__(self):
+        lo, hi = (float(x) for x in self.range)
+        if not lo <= hi:
+            raise SceneError(f"DOF {self.name!r} range {self.range!r}: expected (low, high) with low ≤ high")
+        object.__setattr__(self, "range", (lo, hi))
+        d = float(self.default)
+        if not lo <= d <= hi:
+            raise SceneError(f"DOF {self.name!r} default {d} lies outside its range [{lo}, {hi}]")
+        object.__setattr__(self, "default", d)
+
+    def check(self, value, model: str) -> float:
+        v = float(value)
+        lo, hi = self.range
+        if not np.isfinite(v) or not lo <= v <= hi:
+            raise SceneError(f"model {model!r} DOF {self.name!r} = {value!r}: "
+                             f"expected a value in [{lo:g}, {hi:g}] {self.unit}".rstrip())
+        return v
+
+
+class Model:
+    """A parametric model: named DOFs plus a function that builds a Node tree.
+
+    Parameters
+    ----------
+    name : label of the model (the root of what it builds is renamed to it if needed).
+    dofs : DOF objects, or names (unbounded, default 0); when omitted they are read
+        from the generating function's parameters and their defaults.
+    build : function taking one keyword argument per DOF and returning a Node.
+    """
+
+    def __init__(self, name: str, build: Callable, dofs=None):
+        self.name = name
+        self._build = build
+        if dofs is None:
+            dofs = []
+            for p in inspect.signature(build).parameters.values():
+                default = 0.0 if p.default is inspect.Parameter.empty else p.default
+                dofs.append(DOF(p.name, default=default))
+        self.dofs = tuple(d if isinstance(d, DOF) else DOF(str(d)) for d in dofs)
+        self._by_name = {d.name: d for d in self.dofs}
+        if len(self._by_name) != len(self.dofs):
+            raise SceneError(f"model {name!r}: DOF names repeat: {[d.name for d in self.dofs]}")
+        self._dependencies = None
+
+    def __repr__(self) -> str:
+        return f"Model({self.name!r}, dofs={[d.name for d in self.dofs]})"
+
+    @property
+    def dof_names(self) -> tuple[str, ...]:
+        return tuple(d.name for d in self.dofs)
+
+    def dof(self, name: str) -> DOF:
+        try:
+            return self._by_name[name]
+        except KeyError:
+            raise SceneError(f"model {self.name!r} has no DOF {name!r}; "
+                             f"its DOFs are {', '.join(self.dof_names) or 'none'}") from None
+
+    def configuration(self, *args, **values) -> dict[str, float]:
+        """A full, checked configuration: positional values in DOF order, keywords by
+        name, defaults for the rest."""
+        if len(args) > len(self.dofs):
+            raise SceneError(f"model {self.name!r} takes {len(self.dofs)} DOF values, got {len(args)}")
+        config = {d.name: d.default for d in self.dofs}
+        for d, v in zip(self.dofs, args):
+            config[d.name] = v
+        for key, v in values.items():
+            self.dof(key)
+            config[key] = v
+        return {k: self._by_name[k].check(v, self.name) for k, v in config.items()}
+
+    def build(self, *args, **values):
+        """The Node tree for a configuration."""
+        from kinegraph.scene.node import Node
+
+        config = self.configuration(*args, **values)
+        node = self._build(**config)
+        if not isinstance(node, Node):
+            raise SceneError(f"model {self.name!r}: its generating function returned a "
+                             f"{type(node).__name__}; it must return a Node")
+        return node
+
+    __call__ = build
+
+    def dependencies(self) -> dict[str, dict[str, list[str]]]:
+        """For each DOF, the node paths whose local transform and whose mesh change
+        with it: ``{dof: {"transform": [...], "geometry": [...]}}``."""
+        if self._dependencies is None:
+            from kinegraph.scene.flatten import flatten
+
+            base_config = self.configuration()
+            base = flatten(self.build(**base_config))
+            base_locals = base.local_matrices()
+            deps = {}
+            for d in self.dofs:
+                lo, hi = d.range
+                step = 0.25 if not np.isfinite(hi - lo) else (hi - lo) * 0.1
+                probe = d.default + step if d.default + step <= hi else d.default - step
+                other = flatten(self.build(**{**base_config, d.name: probe}))
+                changed = {"transform": [], "geometry": []}
+                if other.paths != base.paths:
+                    changed["geometry"] = sorted(set(base.paths) ^ set(other.paths)) or list(base.paths)
+                else:
+                    locals_ = other.local_matrices()
+                    for i, path in enumerate(base.paths):
+                        if not np.allclose(locals_[i], base_locals[i]):
+                            changed["transform"].append(path)
+                        m0, m1 = base.nodes[i].mesh, other.nodes[i].mesh
+                        if m0 is not m1 and not _same_mesh(m0, m1):
+                            changed["geometry"].append(path)
+                deps[d.name] = changed
+            self._dependencies = deps
+        return self._dependencies
+
+
+def _same_mesh(a, b) -> bool:
+    if a is None or b is None:
+        return a is b
+    return (a.vertices.shape == b.vertices.shape and a.triangles.shape == b.triangles.shape
+            and np.array_equal(a.triangles, b.triangles) and np.allclose(a.vertices, b.vertices))
