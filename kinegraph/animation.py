@@ -20,7 +20,8 @@ Node (or its name/path)     ``translation`` (3), ``rotation`` (quaternion wxyz),
                             sets the translation, and the heading when oriented),
                             ``visible`` (bool), ``mesh`` (time-varying geometry),
                             ``material`` (a Material) or ``material.<field>``
-Model (or its name)         any of its DOF names
+Model (or its name)         any of its DOF names, or a tuple of names bound to
+                            one curve in configuration space (one coordinate each)
 Material                    any field (``color``, ``opacity``, ``emissive``, …)
 light, camera               any field (``intensity``, ``position``, ``fov``, …)
 =========================  ===================================================
@@ -274,7 +275,7 @@ class Animation:
                 f"{len(self.bindings)} bindings)")
 
     # ------------------------------------------------------------ building
-    def bind(self, target, prop: str, source, start: float = 0.0, end: float | None = None,
+    def bind(self, target, prop, source, start: float = 0.0, end: float | None = None,
              time_map: Callable | None = None, segment: str | None = None) -> Binding:
         """Drive ``prop`` of ``target`` by ``source`` from ``start`` to ``end`` (s).
 
@@ -321,7 +322,8 @@ class Animation:
             raise AnimationError(f"node {target.name!r} has no animatable property {prop!r}; "
                                  f"valid: {', '.join(NODE_PROPERTIES)}, material.<field>")
         if isinstance(target, Model):
-            target.dof(prop)  # raises naming the valid DOFs
+            for name in (prop if isinstance(prop, tuple) else (prop,)):
+                target.dof(name)  # raises naming the valid DOFs
             return
         if target == "camera":
             return
@@ -443,7 +445,12 @@ class Animation:
         for b in active.values():
             target, prop = b.target, b.prop
             if isinstance(target, Model):
-                dof_values.setdefault(target, {})[prop] = float(np.asarray(b.value_at(t, duration)).reshape(-1)[0])
+                value = np.asarray(b.value_at(t, duration), dtype=np.float64).reshape(-1)
+                names = prop if isinstance(prop, tuple) else (prop,)
+                if len(value) != len(names):
+                    raise AnimationError(f"model {target.name!r}: the source bound to {names} gives "
+                                         f"{len(value)} values; expected {len(names)}")
+                dof_values.setdefault(target, {}).update(zip(names, value.tolist()))
             elif isinstance(target, Node):
                 node_values.setdefault(id(target), {"_node": target})[prop] = b.value_at(t, duration)
             elif isinstance(target, Material):
@@ -596,8 +603,8 @@ def _draw_list(inst: Instances, visible, meshes_override, material_override, cha
 
 def _plain(value):
     if isinstance(value, np.ndarray):
-        return float(value) if value.size == 1 and value.ndim <= 1 and value.shape != (3,) else \
-            tuple(float(x) for x in value.reshape(-1))
+        flat = value.reshape(-1)
+        return float(flat[0]) if flat.size == 1 else tuple(float(x) for x in flat)
     return value
 
 

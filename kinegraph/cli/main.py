@@ -26,13 +26,21 @@ COMMANDS = {
 }
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse, but a usage mistake is one line on stderr (exit 2), like every
+    other kinegraph error."""
+
+    def error(self, message):
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
 def build_parser(load: str | None = None) -> argparse.ArgumentParser:
     """The argument parser; only the sub-command ``load`` has its module imported."""
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="kinegraph",
         description="kinegraph: programmable 3D animation — model, animate, render, export.")
     parser.add_argument("--version", action="version", version=_version())
-    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     for name, (module, help_text) in COMMANDS.items():
         p = sub.add_parser(name, help=help_text, description=help_text)
         if name == load:

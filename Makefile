@@ -1,0 +1,62 @@
+# kinegraph — set-up, demo and tests on a fresh machine.
+#   make demo   renders the example films into out/ and prints their paths
+#   make test   runs the whole test suite
+# Both create .venv, install kinegraph with what the tests need, and (as root on
+# Debian) the system packages the GL backend and the format checkers use.
+
+PYTHON ?= python3
+VENV   := .venv
+PY     := $(VENV)/bin/python
+PIP    := $(VENV)/bin/pip
+STAMP  := $(VENV)/.installed
+SYSTEM_STAMP := $(VENV)/.system-packages
+NODE_STAMP := tools/node/node_modules/.installed
+
+# Debian packages: EGL/Mesa for the GL backend (llvmpipe without a GPU); assimp,
+# view3dscene, Open Inventor clients and a virtual X server for the format tests.
+DEBIAN_PACKAGES := libegl1 libegl-mesa0 libgl1-mesa-dri assimp-utils view3dscene \
+                   inventor-clients xvfb xauth
+
+.PHONY: demo test install system-packages node-tools bench clean
+
+install: $(STAMP)
+
+$(STAMP): pyproject.toml
+	test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PIP) install --quiet --upgrade pip
+	$(PIP) install --quiet -e '.[test,bench]'
+	touch $@
+
+system-packages: $(SYSTEM_STAMP)
+
+$(SYSTEM_STAMP): | $(STAMP)
+	@if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null; then \
+	  missing=""; for p in $(DEBIAN_PACKAGES); do \
+	    dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q 'install ok installed' || missing="$$missing $$p"; \
+	  done; \
+	  if [ -n "$$missing" ]; then \
+	    echo "installing Debian packages:$$missing"; \
+	    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $$missing >/dev/null; \
+	  fi; \
+	else \
+	  echo "note: not root on Debian; skipping system packages (GL backend falls back to CPU)"; \
+	fi
+	touch $@
+
+node-tools: $(NODE_STAMP)
+
+$(NODE_STAMP): tools/node/package.json
+	cd tools/node && npm install --no-audit --no-fund --silent
+	touch $@
+
+demo: install system-packages
+	$(PY) -m kinegraph.demo
+
+test: install system-packages node-tools
+	$(VENV)/bin/pytest -q -p no:cacheprovider
+
+bench: install system-packages
+	for b in benchmarks/*_bench.py; do echo "== $$b"; $(PY) $$b || exit 1; done
+
+clean:
+	rm -rf $(VENV) out .pytest_cache tools/node/node_modules

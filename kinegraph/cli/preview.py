@@ -1,0 +1,41 @@
+"""``kinegraph preview SCRIPT``: Puppet Theater's cyclic preview — a small, fast,
+looping GIF of 24 frames in wireframe or flat shading."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from kinegraph.cli import common
+from kinegraph.errors import RenderError
+
+
+def add_arguments(parser):
+    common.add_script(parser)
+    parser.add_argument("-o", "--output", default=None, help="out.gif (default out/SCRIPT-preview.gif)")
+    parser.add_argument("--frames", default=None, help="frame range A:B (default the first 24 frames)")
+    parser.add_argument("--fps", default=None, help="playback rate (default: the animation's)")
+    parser.add_argument("--size", default="320x240", help="image size WxH (default 320x240)")
+    parser.add_argument("--shading", default="wireframe", help="wireframe|flat (default wireframe)")
+    parser.add_argument("--backend", default="auto", help="renderer auto|cpu|gl")
+    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+def run(args) -> int:
+    from kinegraph.cli.script import load_animation
+
+    size = common.parse_size(args.size)
+    if args.shading not in ("wireframe", "flat"):
+        raise RenderError(f"--shading {args.shading!r}: a preview is drawn in wireframe or flat")
+    backend = common.parse_backend(args.backend)
+    fps = common.parse_fps(args.fps)
+    animation = load_animation(args.script, args.name)
+    frames = common.parse_frames(args.frames or f"0:{min(24, animation.frame_count)}",
+                                 animation.frame_count)
+    output = Path(args.output or Path("out") / (Path(args.script).stem + "-preview.gif"))
+
+    from kinegraph.render.film import render_film
+
+    path = render_film(animation, output, frames=frames, fps=fps, size=size, shading=args.shading,
+                       aa=1, backend=backend, progress=not args.quiet)
+    print(path)
+    return 0

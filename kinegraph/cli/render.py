@@ -1,0 +1,40 @@
+"""``kinegraph render SCRIPT``: the film, rendered frame by frame to MP4, GIF or PNGs."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from kinegraph.cli import common
+
+
+def add_arguments(parser):
+    common.add_script(parser)
+    parser.add_argument("-o", "--output", default=None,
+                        help="out.mp4 | out.gif | frames/ or frame_%%04d.png (default out/SCRIPT.mp4)")
+    parser.add_argument("--frames", default=None, help="frame range A:B (default: the whole film)")
+    parser.add_argument("--fps", default=None, help="frames per second (default: the animation's)")
+    common.add_look(parser)
+    parser.add_argument("--fade-in", type=int, default=0, help="frames of fade-in from black")
+    parser.add_argument("--fade-out", type=int, default=0, help="frames of fade-out to black")
+    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+def run(args) -> int:
+    from kinegraph.cli.script import load_animation
+
+    size = common.parse_size(args.size)
+    shading = common.parse_shading(args.shading)
+    aa = common.parse_aa(args.aa)
+    backend = common.parse_backend(args.backend)
+    fps = common.parse_fps(args.fps)
+    animation = load_animation(args.script, args.name)
+    frames = common.parse_frames(args.frames, animation.frame_count)
+    output = Path(args.output or Path("out") / (Path(args.script).stem + ".mp4"))
+
+    from kinegraph.render.film import render_film
+
+    path = render_film(animation, output, frames=frames, fps=fps, size=size, shading=shading,
+                       aa=aa, backend=backend, fade_in=args.fade_in, fade_out=args.fade_out,
+                       progress=not args.quiet)
+    print(path)
+    return 0

@@ -1,0 +1,77 @@
+"""``kinegraph storyboard FILE``: time a storyboard by the critical path method.
+
+Prints a table of events (t, T, tm) and segments (duration, slack, critical, chosen
+interval); ``--json`` prints the issue's JSON object instead; ``--dot`` writes a
+Graphviz picture with the critical path in bold.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+MODES = ("earliest", "latest", "fluid", "average")  # kept here: --help loads no numba
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("file", metavar="FILE", help="storyboard TOML file")
+    parser.add_argument("--json", action="store_true",
+                        help="print the timeline as one JSON object")
+    parser.add_argument("--dot", metavar="OUT.dot",
+                        help="write a Graphviz DOT picture (critical path bold)")
+    parser.add_argument("--mode", choices=MODES,
+                        help="timing mode (default: the file's mode)")
+
+
+def run(args: argparse.Namespace) -> int:
+    from kinegraph.errors import FormatError
+    from kinegraph.storyboard import Storyboard, timeline_to_dot
+
+    board = Storyboard.from_toml(_as_path(args.file))
+    timeline = board.schedule(args.mode)
+    if args.dot:
+        try:
+            with open(args.dot, "w", encoding="utf-8") as out:
+                out.write(timeline_to_dot(timeline, name=board.name or "storyboard"))
+        except OSError as exc:
+            raise FormatError(f"cannot write DOT file {args.dot!r}: {exc.strerror}") from None
+    if args.json:
+        print(json.dumps(timeline.to_dict(), indent=2))
+    else:
+        print(format_table(timeline, board.name))
+    return 0
+
+
+def _as_path(name: str):
+    from pathlib import Path
+
+    return Path(name)  # a Path is always read as a file, never as TOML text
+
+
+def _fmt(x: float) -> str:
+    return f"{x:.6g}"
+
+
+def _table(headers: list[str], rows: list[list[str]]) -> list[str]:
+    widths = [max(len(h), *(len(r[k]) for r in rows)) for k, h in enumerate(headers)]
+    line = "  ".join(h.ljust(w) for h, w in zip(headers, widths)).rstrip()
+    out = [line, "  ".join("-" * w for w in widths)]
+    out += ["  ".join(c.ljust(w) for c, w in zip(r, widths)).rstrip() for r in rows]
+    return out
+
+
+def format_table(timeline, name: str | None = None) -> str:
+    """The readable report: totals, critical path, events and segments (seconds)."""
+    title = f"storyboard {name!r}" if name else "storyboard"
+    lines = [f"{title}: total {_fmt(timeline.total)} s, {timeline.mode} timing",
+             "critical path: " + " -> ".join(str(e) for e in timeline.critical_path), ""]
+    lines += _table(["event", "t", "T", "tm"],
+                    [[str(e), _fmt(v.t), _fmt(v.T), _fmt(v.tm)]
+                     for e, v in timeline.events.items()])
+    lines.append("")
+    lines += _table(
+        ["from", "to", "name", "actor", "duration", "slack", "critical", "start", "end"],
+        [[str(s.source), str(s.target), s.name, s.actor or "", _fmt(s.duration),
+          _fmt(s.slack), "yes" if s.critical else "no", _fmt(s.start), _fmt(s.end)]
+         for s in timeline.segments])
+    return "\n".join(lines)

@@ -1,0 +1,138 @@
+"""Animation: bindings, evaluation, determinism, packed evaluation, errors."""
+
+import numpy as np
+import pytest
+
+import kinegraph as kg
+from kinegraph.animation import Animation
+from kinegraph.errors import AnimationError, SceneError
+from kinegraph.geometry import cuboid, sphere
+from kinegraph.motion import Bezier, Channel, FollowPath, Increments
+from kinegraph.scene import DOF, Material, Model, Node, PointLight, axis_angle_quaternion
+
+
+def _box(name="box", **kw):
+    return Node(name, mesh=cuboid(1.0, center=True), **kw)
+
+
+def test_channel_drives_translation_and_holds_ends():
+    box = _box()
+    anim = Animation(Node("root", children=[box]))
+    anim.bind(box, "translation", Channel([0.0, 1.0, 2.0], [[0, 0, 0], [2, 0, 0], [2, 4, 0]]))
+    assert anim.duration == 2.0 and anim.frame_count == 48
+    assert np.allclose(anim.evaluate(0.5).position("box"), [1, 0, 0])
+    assert np.allclose(anim.evaluate(1.5).position("box"), [2, 2, 0])
+    assert np.allclose(anim.evaluate(5.0).position("box"), [2, 4, 0])  # held after the end
+
+
+def test_evaluate_is_pure_and_deterministic():
+    box = _box()
+    anim = Animation(Node("root", children=[box]))
+    anim.bind(box, "rotation", Channel([0, 1], [[1, 0, 0, 0], list(axis_angle_quaternion((0, 0, 1), 2.0))],
+                                       rotation=True))
+    a = anim.evaluate(0.37)
+    anim.evaluate(0.9)
+    b = anim.evaluate(0.37)
+    assert np.array_equal(a.matrices, b.matrices)
+    assert np.array_equal(box.rotation, [1, 0, 0, 0])  # the scene itself is untouched
+
+
+def test_packed_evaluation_matches_one_node_at_a_time():
+    rng = np.random.default_rng(3)
+    root = Node("root")
+    nodes = [root.add(_box(f"n{i}")) and root.children[-1] for i in range(50)]
+    anim = Animation(root)
+    channels = []
+    for n in nodes:
+        times = np.sort(rng.uniform(0, 3, 4))
+        ch = Channel(times, rng.normal(size=(4, 3)))
+        channels.append(ch)
+        anim.bind(n, "translation", ch)
+    frame = anim.evaluate(1.3)
+    for n, ch in zip(nodes, channels):
+        assert np.allclose(frame.position(n.name), ch(np.array([1.3]))[0])
+
+
+def test_consecutive_bindings_hand_over():
+    box = _box()
+    anim = Animation(Node("root", children=[box]))
+    anim.bind(box, "translation", Bezier([[0, 0, 0], [1, 0, 0]]), start=0, end=1)
+    anim.bind(box, "translation", Bezier([[1, 0, 0], [1, 5, 0]]), start=1, end=2)
+    assert np.allclose(anim.evaluate(0.5).position("box"), [0.5, 0, 0])
+    assert np.allclose(anim.evaluate(1.5).position("box"), [1, 2.5, 0])
+
+
+def test_model_dofs_follow_a_configuration_space_curve():
+    def build(a=0.0, b=0.0):
+        return Node("m", children=[Node("j", rotation=axis_angle_quaternion((0, 0, 1), a),
+                                        children=[_box("tip", translation=(1 + b, 0, 0))])])
+
+    model = Model("m", build, dofs=[DOF("a", (-4, 4)), DOF("b", (0, 1))])
+    anim = Animation(Node("root", children=[model]))
+    anim.bind(model, ("a", "b"), Bezier([[0, 0], [np.pi / 2, 1]]), start=0, end=1)
+    assert np.allclose(anim.evaluate(1.0).position("tip"), [0, 2, 0])
+    assert np.allclose(anim.evaluate(0.0).position("tip"), [1, 0, 0])
+    with pytest.raises(SceneError, match="no DOF 'c'"):
+        anim.bind(model, "c", 1.0)
+
+
+def test_increments_and_path_apply_together():
+    box = _box()
+    anim = Animation(Node("root", children=[box]))
+    anim.bind(box, "increments", Increments(rotation=(0, 0, np.pi / 24), frames=24))
+    anim.bind(box, "path", FollowPath(Bezier([[0, 0, 0], [4, 0, 0]])), start=0, end=1)
+    frame = anim.evaluate(0.5)  # frame 12: 90° turned, halfway along
+    assert np.allclose(frame.position("box"), [2, 0, 0])
+    assert np.allclose(frame.world("box")[:3, 0], [0, 1, 0], atol=1e-9)
+
+
+def test_time_varying_mesh_visibility_material_light_camera():
+    small, big = sphere(0.5, 8, 4), sphere(2.0, 8, 4)
+    ball = Node("ball", mesh=small, material=Material(color=(1, 0, 0)))
+    hidden = _box("hidden")
+    lamp = PointLight(position=(0, 0, 5))
+    anim = Animation(Node("root", children=[ball, hidden]), duration=2.0, lights=[lamp],
+                     camera=kg.PerspectiveCamera(position=(0, -9, 0)))
+    anim.bind(ball, "mesh", lambda t: small if t < 1 else big)
+    anim.bind(hidden, "visible", lambda t: t < 1)
+    anim.bind(ball, "material.opacity", Channel([0, 2], [1.0, 0.0]))
+    anim.bind(lamp, "intensity", Channel([0, 2], [1.0, 3.0]))
+    anim.bind("camera", "fov", Channel([0, 2], [0.5, 1.0]))
+    early, late = anim.evaluate(0.5), anim.evaluate(1.5)
+    assert early.meshes[early.paths.index("root/ball")] is small
+    assert late.meshes[late.paths.index("root/ball")] is big
+    assert "root/hidden" in early.paths and "root/hidden" not in late.paths
+    assert np.isclose(late.materials[0].opacity, 0.25)
+    assert np.isclose(late.lights[0].intensity, 2.5)
+    assert np.isclose(late.camera.fov, 0.875)
+
+
+def test_auto_camera_sees_the_motion():
+    box = _box()
+    anim = Animation(Node("root", children=[box]))
+    anim.bind(box, "translation", Channel([0, 1], [[0, 0, 0], [10, 0, 0]]))
+    cam = anim.camera
+    assert 0 < cam.target[0] < 10
+
+
+@pytest.mark.parametrize("call, words", [
+    (lambda a, n: a.bind(n, "colour", 1), "no animatable property 'colour'"),
+    (lambda a, n: a.bind("nobody", "translation", (0, 0, 0)), "no node named 'nobody'"),
+    (lambda a, n: a.bind(n, "translation", Bezier([[0, 0, 0], [1, 0, 0]]), start=2, end=1),
+     "end 1.0 is before start 2.0"),
+    (lambda a, n: a.evaluate(float("nan")), "not a finite"),
+])
+def test_animation_errors(call, words):
+    box = _box()
+    anim = Animation(Node("root", children=[box]))
+    with pytest.raises((AnimationError, SceneError), match=words):
+        call(anim, box)
+
+
+def test_bad_animation_arguments():
+    with pytest.raises(AnimationError, match="fps"):
+        Animation(Node("r"), fps=0)
+    with pytest.raises(AnimationError, match="duration"):
+        Animation(Node("r"), duration=-1)
+    with pytest.raises(AnimationError, match="expected a Node"):
+        Animation("scene")
