@@ -11,8 +11,8 @@ space [−180, 180]³, followed over three seconds.
 import numpy as np
 
 import kinegraph as kg
-from kinegraph.motion import Bezier
-from kinegraph.scene import COLORS, DOF, axis_angle_quaternion
+from kinegraph.motion import Bezier, quat_from_axis_angle
+from kinegraph.scene import COLORS, DOF
 
 ROD = kg.cuboid((2.0, 20.0, 2.0), center=True).translated((0.0, 10.0, 0.0))  # 20 long, along +y
 JOINT_OFFSET = 18.0  # each joint sits 18 units up the previous rod (the paper's T:2:18)
@@ -29,7 +29,7 @@ def arm(a1=0.0, a2=0.0, a3=0.0):
             for k, c in enumerate(colours)]
     for k, angle in enumerate((a1, a2, a3)):
         joint = kg.Node(f"joint{k + 1}", translation=(0.0, JOINT_OFFSET, 0.0),
-                        rotation=axis_angle_quaternion((0.0, 0.0, 1.0), np.radians(angle)),
+                        rotation=quat_from_axis_angle((0.0, 0.0, 1.0), np.radians(angle)),
                         children=[rods[k + 1]])
         rods[k].add(joint)
     return kg.Node("arm", children=[rods[0]])

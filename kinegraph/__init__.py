@@ -15,7 +15,8 @@ _EXPORTS = {
     # geometry
     **{name: "kinegraph.geometry" for name in (
         "Mesh", "cuboid", "cylinder", "cone", "sphere", "torus", "disc", "grid", "revolve",
-        "polyhedron", "extrude", "sweep", "parametric_surface")},
+        "polyhedron", "extrude", "sweep", "parametric_surface", "truncated_cone", "union",
+        "difference", "intersection", "load_mesh", "save_mesh")},
     # scene
     **{name: "kinegraph.scene" for name in (
         "Node", "Material", "AmbientLight", "DirectionalLight", "PointLight", "SpotLight",
@@ -23,7 +24,9 @@ _EXPORTS = {
     # motion
     **{name: "kinegraph.motion" for name in (
         "Polyline", "Bezier", "BSpline", "CatmullRom", "KochanekBartels", "Hermite",
-        "Quaternion", "slerp", "Channel", "Increments", "FollowPath")},
+        "Quaternion", "slerp", "squad", "Channel", "Key", "Increments", "FollowPath",
+        "BezierTimeMap", "ArcLength", "ease_in", "ease_out", "ease_in_out", "linear",
+        "smoothstep", "degrees")},
     # animation
     "Animation": "kinegraph.animation",
     "Frame": "kinegraph.animation",

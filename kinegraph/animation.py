@@ -49,6 +49,7 @@ from typing import Any, Callable, Iterator
 import numpy as np
 
 from kinegraph.errors import AnimationError
+from kinegraph.motion.quaternion import quat_multiply, slerp
 from kinegraph.scene.flatten import Instances, flatten
 from kinegraph.scene.lights import default_lights
 from kinegraph.scene.material import DEFAULT_MATERIAL, Material
@@ -636,24 +637,14 @@ def _node_matrix(node: Node, values: dict):
     inc = values.get("increments")
     if inc is not None:
         offset = np.asarray(inc["translation"], dtype=np.float64)
-        r = _qmul(np.asarray(inc["rotation"], dtype=np.float64), r)
+        r = quat_multiply(np.asarray(inc["rotation"], dtype=np.float64), r)
         s = s * np.asarray(inc["scale"], dtype=np.float64)
     path = values.get("path")
     if path is not None:
         t = np.asarray(path["translation"], dtype=np.float64)
         if "rotation" in path:
-            r = _qmul(np.asarray(path["rotation"], dtype=np.float64), r)
+            r = quat_multiply(np.asarray(path["rotation"], dtype=np.float64), r)
     return compose(t + offset, r, s)[0]
-
-
-def _qmul(a, b):
-    """Hamilton product of quaternions (w, x, y, z); works on stacks (…, 4)."""
-    aw, ax, ay, az = np.moveaxis(np.asarray(a), -1, 0)
-    bw, bx, by, bz = np.moveaxis(np.asarray(b), -1, 0)
-    return np.stack([aw * bw - ax * bx - ay * by - az * bz,
-                     aw * bx + ax * bw + ay * bz - az * by,
-                     aw * by - ax * bz + ay * bw + az * bx,
-                     aw * bz + ax * by - ay * bx + az * bw], axis=-1)
 
 
 class _PackedChannels:
@@ -736,23 +727,9 @@ class _PackedChannels:
             w = np.where(t < times[:, 0], 0.0, w)
             v0, v1 = values[g, k], values[g, nxt]
             if p == "rotation":
-                out = _slerp_rows(v0, v1, w)
+                out = slerp(v0, v1, w)
             else:
                 out = v0 + (v1 - v0) * w[:, None]
             comps[p][idx] = out
         mats = compose(comps["translation"], comps["rotation"], comps["scale"])
         local[self.row_of] = mats[self.node_of_row]
-
-
-def _slerp_rows(q0: np.ndarray, q1: np.ndarray, w: np.ndarray) -> np.ndarray:
-    """Row-wise shortest-path spherical interpolation of unit quaternions."""
-    dot = np.einsum("ij,ij->i", q0, q1)
-    q1 = np.where(dot[:, None] < 0, -q1, q1)
-    dot = np.abs(dot)
-    theta = np.arccos(np.clip(dot, -1.0, 1.0))
-    sin = np.sin(theta)
-    small = sin < 1e-9
-    a = np.where(small, 1.0 - w, np.sin((1.0 - w) * theta) / np.where(small, 1.0, sin))
-    b = np.where(small, w, np.sin(w * theta) / np.where(small, 1.0, sin))
-    out = a[:, None] * q0 + b[:, None] * q1
-    return out / np.linalg.norm(out, axis=1, keepdims=True)

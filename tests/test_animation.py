@@ -7,8 +7,8 @@ import kinegraph as kg
 from kinegraph.animation import Animation
 from kinegraph.errors import AnimationError, SceneError
 from kinegraph.geometry import cuboid, sphere
-from kinegraph.motion import Bezier, Channel, FollowPath, Increments
-from kinegraph.scene import DOF, Material, Model, Node, PointLight, axis_angle_quaternion
+from kinegraph.motion import Bezier, Channel, FollowPath, Increments, quat_from_axis_angle
+from kinegraph.scene import DOF, Material, Model, Node, PointLight
 
 
 def _box(name="box", **kw):
@@ -28,7 +28,7 @@ def test_channel_drives_translation_and_holds_ends():
 def test_evaluate_is_pure_and_deterministic():
     box = _box()
     anim = Animation(Node("root", children=[box]))
-    anim.bind(box, "rotation", Channel([0, 1], [[1, 0, 0, 0], list(axis_angle_quaternion((0, 0, 1), 2.0))],
+    anim.bind(box, "rotation", Channel([0, 1], [[1, 0, 0, 0], list(quat_from_axis_angle((0, 0, 1), 2.0))],
                                        rotation=True))
     a = anim.evaluate(0.37)
     anim.evaluate(0.9)
@@ -64,7 +64,7 @@ def test_consecutive_bindings_hand_over():
 
 def test_model_dofs_follow_a_configuration_space_curve():
     def build(a=0.0, b=0.0):
-        return Node("m", children=[Node("j", rotation=axis_angle_quaternion((0, 0, 1), a),
+        return Node("m", children=[Node("j", rotation=quat_from_axis_angle((0, 0, 1), a),
                                         children=[_box("tip", translation=(1 + b, 0, 0))])])
 
     model = Model("m", build, dofs=[DOF("a", (-4, 4)), DOF("b", (0, 1))])

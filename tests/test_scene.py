@@ -5,8 +5,9 @@ import pytest
 
 from kinegraph.errors import SceneError
 from kinegraph.geometry import cuboid
+from kinegraph.motion import quat_from_axis_angle
 from kinegraph.scene import (DOF, Material, Model, Node, OrthographicCamera, PerspectiveCamera,
-                             PointLight, SpotLight, axis_angle_quaternion, decompose, flatten,
+                             PointLight, SpotLight, decompose, flatten,
                              trs_matrix)
 
 
@@ -14,7 +15,7 @@ def test_node_shared_by_two_parents_has_one_world_transform_per_path():
     atom = Node("atom", mesh=cuboid(1.0), translation=(1, 0, 0))
     left = Node("left", children=[atom], translation=(0, 2, 0))
     right = Node("right", children=[atom], translation=(0, 0, 3),
-                 rotation=axis_angle_quaternion((0, 0, 1), np.pi / 2))
+                 rotation=quat_from_axis_angle((0, 0, 1), np.pi / 2))
     root = Node("root", children=[left, right])
     worlds = {path: m for path, _, m in root.walk()}
     assert np.allclose(worlds["root/left/atom"][:3, 3], [1, 2, 0])
@@ -24,7 +25,7 @@ def test_node_shared_by_two_parents_has_one_world_transform_per_path():
 
 
 def test_trs_composes_scale_then_rotate_then_translate():
-    m = trs_matrix((1, 2, 3), axis_angle_quaternion((0, 0, 1), np.pi / 2), (2, 1, 1))
+    m = trs_matrix((1, 2, 3), quat_from_axis_angle((0, 0, 1), np.pi / 2), (2, 1, 1))
     p = m @ np.array([1.0, 0, 0, 1])
     assert np.allclose(p[:3], [1, 4, 3])
     t, q, s = decompose(m)
@@ -66,7 +67,7 @@ def test_bad_nodes(kwargs, words):
 def test_model_configuration_and_dependencies():
     def build(angle=0.0, length=1.0):
         tip = Node("tip", mesh=cuboid((length, 1, 1)),
-                   rotation=axis_angle_quaternion((0, 0, 1), angle))
+                   rotation=quat_from_axis_angle((0, 0, 1), angle))
         return Node("m", children=[Node("base"), tip])
 
     model = Model("m", build, dofs=[DOF("angle", (-np.pi, np.pi), 0.0, "rad"),

@@ -187,7 +187,11 @@ class Mesh:
         t = self.triangles
         e = np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]])
         e.sort(axis=1)
-        edges, counts = np.unique(e, axis=0, return_counts=True)
+        # One int64 key per edge (lo·N + hi) sorts like the (lo, hi) rows and is far
+        # faster to unique than rows (np.unique(axis=0) sorts opaque byte views).
+        n = max(len(self.vertices), 1)
+        keys, counts = np.unique(e[:, 0] * n + e[:, 1], return_counts=True)
+        edges = np.stack([keys // n, keys % n], axis=1)
         return edges, counts
 
     @cached_property
@@ -201,7 +205,8 @@ class Mesh:
             return False
         t = self.triangles
         directed = np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]])
-        return len(np.unique(directed, axis=0)) == len(directed)
+        keys = np.sort(directed[:, 0] * max(len(self.vertices), 1) + directed[:, 1])
+        return not bool(np.any(keys[1:] == keys[:-1]))
 
     # ------------------------------------------------------------- operations
     def transformed(self, matrix) -> "Mesh":

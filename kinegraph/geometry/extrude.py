@@ -1,0 +1,218 @@
+"""Extrusion of a 2D outline along +z, and sweeps of a profile along a 3D path.
+
+Sweeps orient the profile with rotation-minimizing frames computed by the double
+reflection method (Wang, Jüttler, Zheng, Liu 2008, "Computation of rotation
+minimizing frames"), so the tube does not twist around its path the way Frenet
+frames do at inflections.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from kinegraph.errors import GeometryError
+from kinegraph.geometry.mesh import Mesh
+from kinegraph.geometry.surface_grid import compact, grid_index
+from kinegraph.geometry.triangulate import check_simple, signed_area, triangulate_polygon
+
+
+def _points(values, dim: int, what: str, minimum: int) -> np.ndarray:
+    try:
+        p = np.asarray(values, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise GeometryError(f"{what}: cannot read it as {dim}D points ({exc})") from None
+    if p.ndim != 2 or p.shape[1] != dim:
+        raise GeometryError(f"{what}: has shape {p.shape}; expected (n, {dim}) points")
+    bad = np.flatnonzero(~np.isfinite(p).all(axis=1))
+    if len(bad):
+        i = int(bad[0])
+        raise GeometryError(f"{what}: point {i} {p[i].tolist()} is not finite; coordinates "
+                            "must be real numbers")
+    # Repeated consecutive points (a double click) would only make degenerate faces.
+    keep = np.ones(len(p), dtype=bool)
+    if len(p) > 1:
+        scale = max(float(np.abs(p).max()), 1e-300)
+        keep[1:] = np.linalg.norm(np.diff(p, axis=0), axis=1) > 1e-12 * scale
+    p = p[keep]
+    if len(p) < minimum:
+        raise GeometryError(f"{what}: has {len(p)} distinct point(s); it needs at least "
+                            f"{minimum}")
+    return p
+
+
+def _outline(polygon, what: str) -> np.ndarray:
+    """A closed 2D outline without the repeated closing point, counter-clockwise."""
+    p = _points(polygon, 2, what, 3)
+    scale = max(float(np.abs(p).max()), 1e-300)
+    if len(p) > 3 and np.linalg.norm(p[0] - p[-1]) <= 1e-12 * scale:
+        p = p[:-1]
+    check_simple(p, what)
+    area = signed_area(p)
+    if abs(area) <= 1e-14 * float(np.ptp(p, axis=0).max()) ** 2:
+        raise GeometryError(f"{what}: encloses no area (its points are collinear); give an "
+                            "outline around a region")
+    return p if area > 0 else p[::-1]
+
+
+def extrude(polygon, height: float = 1.0, name: str = "extrusion") -> Mesh:
+    """A closed prism: the (x, y) outline ``polygon`` raised from z = 0 to z = height.
+
+    The outline may be non-convex and given in either winding (it is turned
+    counter-clockwise); the caps are ear-clipped. ``height`` > 0, scene units.
+    """
+    try:
+        h = float(height)
+    except (TypeError, ValueError):
+        raise GeometryError(f"extrude: height={height!r} is not a number") from None
+    if not (math.isfinite(h) and h > 0):
+        raise GeometryError(f"extrude: height={height!r} is not valid; it must be a finite "
+                            "length > 0")
+    p = _outline(polygon, "extrude polygon")
+    n = len(p)
+    bottom = np.column_stack([p, np.zeros(n)])
+    top = np.column_stack([p, np.full(n, h)])
+    k = np.arange(n)
+    k1 = (k + 1) % n
+    # Side quad (b_k, b_k+1, t_k+1, t_k): for a counter-clockwise outline its normal
+    # (edge × z) points out of the region.
+    sides = np.concatenate([np.stack([k, k1, k1 + n], 1), np.stack([k, k1 + n, k + n], 1)])
+    cap = triangulate_polygon(p, "extrude polygon")
+    triangles = np.concatenate([sides, cap[:, ::-1], cap + n])
+    return Mesh(np.vstack([bottom, top]), triangles, name=name)
+
+
+def _unit(v: np.ndarray) -> np.ndarray:
+    return v / np.linalg.norm(v, axis=-1, keepdims=True)
+
+
+def _tangents(x: np.ndarray, closed: bool) -> np.ndarray:
+    """Unit tangents at polyline points: the mean of the adjacent edge directions."""
+    edges = _unit(np.diff(x, axis=0) if not closed else np.roll(x, -1, axis=0) - x)
+    if closed:
+        t = edges + np.roll(edges, 1, axis=0)
+    else:
+        t = np.empty_like(x)
+        t[0], t[-1] = edges[0], edges[-1]
+        t[1:-1] = edges[1:] + edges[:-1]
+    # A cusp (the path turns back on itself) cancels the mean; use the edge then.
+    length = np.linalg.norm(t, axis=1)
+    fallback = edges if closed else np.vstack([edges, edges[-1:]])
+    t[length < 1e-12] = fallback[length < 1e-12]
+    return _unit(t)
+
+
+def rotation_minimizing_frames(points, up=None, closed: bool = False):
+    """Tangents, normals and binormals (each (K, 3)) along a polyline.
+
+    The double reflection method: the normal at point i+1 is the normal at i
+    reflected in the bisector plane of the chord, then in the plane that carries the
+    reflected tangent onto the true one. ``up`` picks the first normal (projected
+    perpendicular to the first tangent); by default the axis least aligned with it.
+    For a ``closed`` path the leftover twist after one loop is spread evenly, so the
+    frames meet at the seam.
+    """
+    x = np.asarray(points, dtype=np.float64)
+    t = _tangents(x, closed)
+    if up is None:
+        up = np.eye(3)[np.argmin(np.abs(t[0]))]
+    up = np.asarray(up, dtype=np.float64)
+    r0 = up - np.dot(up, t[0]) * t[0]
+    if np.linalg.norm(r0) < 1e-9 * max(np.linalg.norm(up), 1e-300):
+        raise GeometryError(f"sweep: up={up.tolist()} is parallel to the path's start "
+                            "direction; give an up vector across the path")
+    k = len(x)
+    steps = k if closed else k - 1
+    r = np.empty((k + 1, 3))
+    r[0] = r0 / np.linalg.norm(r0)
+    xs = np.vstack([x, x[:1]]) if closed else x
+    ts = np.vstack([t, t[:1]]) if closed else t
+    # Sequential by nature (each frame comes from the previous); a few float ops/step.
+    for i in range(steps):
+        v1 = xs[i + 1] - xs[i]
+        c1 = v1 @ v1
+        r_l = r[i] - (2.0 / c1) * (v1 @ r[i]) * v1
+        t_l = ts[i] - (2.0 / c1) * (v1 @ ts[i]) * v1
+        v2 = ts[i + 1] - t_l
+        c2 = v2 @ v2
+        r[i + 1] = r_l if c2 < 1e-30 else r_l - (2.0 / c2) * (v2 @ r_l) * v2
+    if closed:
+        # Holonomy: after the loop r[k] differs from r[0] by a rotation about t[0].
+        s0 = np.cross(t[0], r[0])
+        twist = math.atan2(r[k] @ s0, r[k] @ r[0])
+        angles = -twist * np.arange(k) / k
+        ri = r[:k]
+        si = np.cross(t, ri)
+        r = np.cos(angles)[:, None] * ri + np.sin(angles)[:, None] * si
+    else:
+        r = r[:k]
+    r = _unit(r - np.einsum("ij,ij->i", r, t)[:, None] * t)
+    return t, r, np.cross(t, r)
+
+
+def _sample_path(path, samples: int, domain) -> np.ndarray:
+    if callable(path):
+        if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) or samples < 2:
+            raise GeometryError(f"sweep: samples={samples!r} is not valid; give an integer ≥ 2 "
+                                "(points taken along the curve)")
+        u = np.linspace(float(domain[0]), float(domain[1]), int(samples))
+        try:
+            pts = np.asarray(path(u), dtype=np.float64)
+        except Exception as exc:  # the user's curve failed; say so at the boundary
+            raise GeometryError(f"sweep: the path curve failed when called on {samples} "
+                                f"parameters in {tuple(domain)}: {exc}") from None
+        if pts.shape != (len(u), 3):
+            raise GeometryError(f"sweep: the path curve returned shape {pts.shape} for "
+                                f"{len(u)} parameters; expected ({len(u)}, 3) points")
+        return pts
+    return path
+
+
+def sweep(profile, path, closed_profile: bool = True, caps: bool = True,
+          samples: int = 64, domain=(0.0, 1.0), up=None, name: str = "sweep") -> Mesh:
+    """A 2D ``profile`` carried along a 3D ``path`` without twisting.
+
+    Parameters
+    ----------
+    profile:
+        (P, 2) points of the cross-section; its x axis follows the frame normal
+        and its y axis the binormal (see :func:`rotation_minimizing_frames`).
+    path:
+        (K, 3) points, or a callable curve ``c(u_array) -> (K, 3)`` sampled at
+        ``samples`` parameters evenly spread over ``domain``. A path whose last point
+        equals its first is closed: the tube wraps round and needs no caps.
+    closed_profile:
+        Join the profile's last point to its first (a tube); otherwise the profile
+        is an open polyline (a ribbon or a trough) and no caps are made.
+    caps:
+        Close the ends of an open path with the ear-clipped profile (closed profiles
+        only), giving a watertight solid.
+    up:
+        Optional vector fixing the first frame's normal.
+
+    A closed profile is turned counter-clockwise so normals point out of the tube;
+    an open profile's normals point to the right of its drawing direction.
+    """
+    x = _points(_sample_path(path, samples, domain), 3, "sweep path", 2)
+    scale = max(float(np.abs(x).max()), 1e-300)
+    closed_path = len(x) > 3 and np.linalg.norm(x[0] - x[-1]) <= 1e-9 * scale
+    if closed_path:
+        x = x[:-1]
+    if closed_profile:
+        prof = _outline(profile, "sweep profile")
+    else:
+        prof = _points(profile, 2, "sweep profile", 2)
+    t, r, s = rotation_minimizing_frames(x, up=up, closed=closed_path)
+    grid = (x[:, None, :] + prof[None, :, 0:1] * r[:, None, :]
+            + prof[None, :, 1:2] * s[:, None, :])
+    index, tris = grid_index(grid, closed_u=closed_path, closed_v=closed_profile)
+    # ∂P/∂path × ∂P/∂profile points to the left of the profile direction (into a
+    # counter-clockwise tube); outward is the reverse winding.
+    parts = [tris[:, ::-1]]
+    if closed_profile and caps and not closed_path:
+        cap = triangulate_polygon(prof, "sweep profile")
+        # Counter-clockwise in (normal, binormal) faces +tangent: right for the end.
+        parts += [index[0][cap][:, ::-1], index[-1][cap]]
+    vertices, triangles, _ = compact(grid.reshape(-1, 3), np.concatenate(parts))
+    return Mesh(vertices, triangles, name=name)

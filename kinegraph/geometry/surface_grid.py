@@ -1,0 +1,85 @@
+"""Triangulating a rectangular grid of surface points.
+
+Revolutions, sweeps, tori and parametric surfaces are all a grid of points
+``P[i, j]`` (i along the first parameter u, j along the second v). This module
+turns such a grid into a :class:`Mesh`: neighbouring points form quads, each split
+into two triangles; a closed direction wraps around so the seam shares vertices; a
+grid line that collapses to one point (a pole, a revolution's axis, a cone's apex)
+becomes a single vertex, and the triangles that collapse with it are dropped, so
+the pole is closed by a fan without degenerate triangles.
+
+Triangles wind so that their normal is ∂P/∂u × ∂P/∂v.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from kinegraph.geometry.mesh import Mesh
+
+
+def collapse_tolerance(points: np.ndarray) -> float:
+    """Distance below which two grid points count as the same (scene units)."""
+    finite = points.reshape(-1, 3)
+    size = float(np.ptp(finite, axis=0).max()) if len(finite) else 0.0
+    return 1e-9 * max(size, 1e-12)
+
+
+def rows_coincide(a: np.ndarray, b: np.ndarray, tol: float) -> bool:
+    """True when two grid rows (K, 3) are the same points, in the same order."""
+    return bool(np.all(np.linalg.norm(a - b, axis=-1) <= tol))
+
+
+def grid_index(points: np.ndarray, closed_u: bool, closed_v: bool,
+               tol: float | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Vertex index of every grid point, and the triangles of the grid.
+
+    Returns ``(index (nu, nv), triangles (M, 3))`` where ``index`` maps each grid
+    point to a vertex id (collapsed lines share one id) and the triangles use
+    those ids. Triangles that a collapse made degenerate are already removed.
+    """
+    nu, nv = points.shape[:2]
+    if tol is None:
+        tol = collapse_tolerance(points)
+    index = np.arange(nu * nv).reshape(nu, nv)
+    # A u-row (fixed i, all j) squeezed to one point: the pole of a sphere.
+    for i in range(nu):
+        if nv > 1 and np.all(np.linalg.norm(points[i] - points[i, :1], axis=-1) <= tol):
+            index[i, :] = index[i, 0]
+    for j in range(nv):
+        if nu > 1 and np.all(np.linalg.norm(points[:, j] - points[:1, j], axis=-1) <= tol):
+            index[:, j] = index[0, j]
+
+    iu = np.arange(nu if closed_u else nu - 1)
+    jv = np.arange(nv if closed_v else nv - 1)
+    i0, j0 = np.meshgrid(iu, jv, indexing="ij")
+    i1, j1 = (i0 + 1) % nu, (j0 + 1) % nv
+    a, b = index[i0, j0].ravel(), index[i1, j0].ravel()
+    c, d = index[i1, j1].ravel(), index[i0, j1].ravel()
+    # (a, b, c) has normal (P_u) × (P_u + P_v) ∝ P_u × P_v; so does (a, c, d).
+    tris = np.concatenate([np.stack([a, b, c], 1), np.stack([a, c, d], 1)])
+    # keep each quad's two triangles together (quad-major order) for readability
+    order = np.stack([np.arange(len(a)), np.arange(len(a)) + len(a)], 1).ravel()
+    tris = tris[order]
+    good = (tris[:, 0] != tris[:, 1]) & (tris[:, 1] != tris[:, 2]) & (tris[:, 2] != tris[:, 0])
+    return index, tris[good]
+
+
+def grid_mesh(points, closed_u: bool = False, closed_v: bool = False,
+              name: str = "surface", tol: float | None = None) -> Mesh:
+    """A Mesh from an (nu, nv, 3) grid of points (see the module docstring).
+
+    ``closed_u``/``closed_v`` say that the grid wraps around in that direction;
+    the points must then *not* repeat the first row at the end.
+    """
+    p = np.asarray(points, dtype=np.float64)
+    index, tris = grid_index(p, closed_u, closed_v, tol)
+    used, inverse = np.unique(tris, return_inverse=True)
+    vertices = p.reshape(-1, 3)[used]
+    return Mesh(vertices, inverse.reshape(-1, 3), name=name)
+
+
+def compact(points_flat: np.ndarray, triangles: np.ndarray):
+    """Drop unused vertices; returns (vertices, triangles renumbered, kept ids)."""
+    used, inverse = np.unique(triangles, return_inverse=True)
+    return points_flat[used], inverse.reshape(-1, 3), used

@@ -1,0 +1,72 @@
+"""Input checking shared by the motion modules.
+
+Every public motion object takes plain sequences or numpy arrays; these helpers turn
+them into float64 arrays of the expected shape and raise a :class:`MotionError` that
+names the offending argument when they cannot.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from kinegraph.errors import MotionError
+
+
+def as_points(points, what: str, *, min_count: int = 1) -> np.ndarray:
+    """Return ``points`` as a (n, dim) float64 array (a flat sequence means dim 1)."""
+    try:
+        array = np.array(points, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise MotionError(f"{what}: cannot read {points!r} as numbers ({exc}); give a "
+                          "sequence of numbers or of equal-length coordinate rows") from None
+    if array.ndim == 1:
+        array = array[:, None]
+    if array.ndim != 2 or array.shape[1] == 0:
+        raise MotionError(f"{what}: shape {array.shape} is not a list of points; give an "
+                          "(n, dim) array or a flat list of numbers")
+    if array.shape[0] < min_count:
+        raise MotionError(f"{what}: {array.shape[0]} point(s) given, at least {min_count} "
+                          "needed")
+    if not np.all(np.isfinite(array)):
+        bad = int(np.flatnonzero(~np.isfinite(array).all(axis=1))[0])
+        raise MotionError(f"{what}: point {bad} is {array[bad].tolist()}; every coordinate "
+                          "must be a finite number")
+    return array
+
+
+def as_times(times, count: int, what: str) -> np.ndarray:
+    """Return strictly increasing parameter values (one per point) as a (count,) array."""
+    t = np.array(times, dtype=np.float64).ravel()
+    if t.shape[0] != count:
+        raise MotionError(f"{what}: {t.shape[0]} time(s) for {count} point(s); give one "
+                          "time per point")
+    if not np.all(np.isfinite(t)):
+        bad = int(np.flatnonzero(~np.isfinite(t))[0])
+        raise MotionError(f"{what}: time {bad} is {t[bad]}; times must be finite numbers")
+    steps = np.diff(t)
+    if np.any(steps <= 0):
+        i = int(np.flatnonzero(steps <= 0)[0])
+        relation = "equals" if steps[i] == 0 else "is before"
+        raise MotionError(f"{what}: time {i + 1} ({t[i + 1]:g}) {relation} time {i} "
+                          f"({t[i]:g}); times must be strictly increasing")
+    return t
+
+
+def as_params(u):
+    """Flatten parameters: return (flat float64 array, original shape)."""
+    array = np.asarray(u, dtype=np.float64)
+    return array.reshape(-1), array.shape
+
+
+def per_key(value, count: int, what: str) -> np.ndarray:
+    """Broadcast a scalar or a per-key sequence to a (count,) float64 array."""
+    array = np.array(value, dtype=np.float64)
+    if array.ndim == 0:
+        return np.full(count, float(array))
+    array = array.ravel()
+    if array.shape[0] != count:
+        raise MotionError(f"{what}: {array.shape[0]} value(s) for {count} key(s); give one "
+                          "number for all keys or one per key")
+    if not np.all(np.isfinite(array)):
+        raise MotionError(f"{what}: {array.tolist()} contains a non-finite number")
+    return array
