@@ -35,6 +35,8 @@ _EXPORTS = {
         "KinegraphError", "GeometryError", "MotionError", "SceneError", "AnimationError",
         "RenderError", "StoryboardError", "PlasmError", "ConjugateError", "FormatError",
         "ScriptError")},
+    "Storyboard": "kinegraph.storyboard",
+    "Timeline": "kinegraph.storyboard",
     "render": "kinegraph.render",
 }
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 import argparse
 import json
 
-MODES = ("earliest", "latest", "fluid", "average")  # kept here: --help loads no numba
+from kinegraph.storyboard.cpm import MODES  # numpy only: numba loads when scheduling
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
