@@ -42,9 +42,14 @@ model = kg.Model("arm", arm, dofs=[DOF(name, (-180.0, 180.0), 0.0, "deg")
 path_in_cs = Bezier([[0.0, 0.0, 0.0], [90.0, -60.0, 30.0], [-45.0, 120.0, -90.0],
                      [60.0, 45.0, 150.0]])
 
-scene = kg.Node("world", children=[model])
-camera = kg.PerspectiveCamera(fov=np.radians(45), position=(0.0, -40.0, 95.0),
-                              target=(0.0, 25.0, 0.0))
+# A table under the arm and a hub at its shoulder give the motion a place to happen.
+table = kg.Node("table", mesh=kg.disc(80.0, 96).translated((0.0, 0.0, -1.05)),
+                material=kg.Material(color=(0.86, 0.84, 0.80), specular=0.05, name="table"))
+hub = kg.Node("hub", mesh=kg.cylinder(2.5, 2.2, 32).translated((0.0, 0.0, -1.05)),
+              material=kg.Material(color=(0.3, 0.3, 0.32), name="hub"))
+scene = kg.Node("world", children=[table, hub, model])
+camera = kg.PerspectiveCamera(fov=np.radians(42), position=(-10.0, -62.0, 88.0),
+                              target=(-18.0, 32.0, 0.0))
 animation = kg.Animation(scene, duration=3.0, fps=24, camera=camera,
                          background=((0.93, 0.95, 1.0), (0.72, 0.76, 0.86)))
 animation.bind(model, ("a1", "a2", "a3"), path_in_cs, start=0.0, end=3.0)

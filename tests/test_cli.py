@@ -1,0 +1,134 @@
+"""The command line: scripts, one-line errors with exit code 2, info, stills, films."""
+
+import json
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+EXAMPLES = ROOT / "examples"
+
+
+def kinegraph(*args, cwd=None):
+    return subprocess.run([sys.executable, "-m", "kinegraph", *map(str, args)], cwd=cwd,
+                          capture_output=True, text=True, timeout=600)
+
+
+def assert_one_line_error(result, *words):
+    assert result.returncode == 2, result.stderr
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1, result.stderr
+    for w in words:
+        assert w in lines[0], lines[0]
+
+
+def test_help_is_fast_and_lists_commands():
+    start = time.perf_counter()
+    result = kinegraph("--help")
+    assert result.returncode == 0
+    for command in ("render", "preview", "still", "info", "export", "storyboard", "conjugate"):
+        assert command in result.stdout
+    # a generous bound for a loaded machine: heavy modules must not be imported
+    assert time.perf_counter() - start < 5
+    probe = subprocess.run([sys.executable, "-c", "import sys, kinegraph.cli.main as m; "
+                            "m.build_parser(); print(sorted(k for k in ('numba', 'sympy', 'av', "
+                            "'manifold3d', 'moderngl', 'trimesh') if k in sys.modules))"],
+                           capture_output=True, text=True)
+    assert probe.stdout.strip() == "[]"
+
+
+def test_info_reports_nodes_dofs_frames_triangles():
+    result = kinegraph("info", EXAMPLES / "arm.py", "--json")
+    assert result.returncode == 0, result.stderr
+    info = json.loads(result.stdout)
+    assert info["frames"] == 72 and info["duration"] == 3.0
+    assert set(info["dofs"]) == {"arm.a1", "arm.a2", "arm.a3"}
+    assert info["triangles"] == 4 * 12 and info["drawn"] == 4
+
+
+def test_script_with_syntax_error(tmp_path):
+    script = tmp_path / "broken.py"
+    script.write_text("import kinegraph as kg\nanimation = (\n")
+    assert_one_line_error(kinegraph("info", script), "broken.py:", "syntax error")
+
+
+def test_script_raising_reports_file_and_line(tmp_path):
+    script = tmp_path / "raises.py"
+    script.write_text("x = 1\n\nraise ValueError('no good')\n")
+    assert_one_line_error(kinegraph("info", script), "raises.py:3", "ValueError", "no good")
+
+
+def test_script_without_animation_lists_its_names(tmp_path):
+    script = tmp_path / "empty.py"
+    script.write_text("import kinegraph as kg\nscene = kg.Node('root')\nspeed = 3\n")
+    assert_one_line_error(kinegraph("info", script), "no Animation named 'animation'", "scene", "speed")
+
+
+def test_choose_among_several_animations(tmp_path):
+    script = tmp_path / "two.py"
+    script.write_text("import kinegraph as kg\na = kg.Animation(kg.Node('r'), duration=1)\n"
+                      "b = kg.Animation(kg.Node('r'), duration=2)\n")
+    assert_one_line_error(kinegraph("info", script), "defines the Animations a, b", "--name")
+    result = kinegraph("info", script, "--name", "b", "--json")
+    assert json.loads(result.stdout)["duration"] == 2
+
+
+def test_missing_script():
+    assert_one_line_error(kinegraph("info", "no/such/script.py"), "not found")
+
+
+@pytest.mark.parametrize("args, words", [
+    (["--size", "0x100"], ["--size", "positive"]),
+    (["--size", "big"], ["--size", "WIDTHxHEIGHT"]),
+    (["--shading", "toon"], ["toon", "flat, gouraud, phong, wireframe, hidden-line"]),
+    (["--frames", "10:10"], ["--frames", "selects no frames", "0:72"]),
+    (["--aa", "3"], ["--aa", "1, 4 and 16"]),
+    (["--backend", "vulkan"], ["vulkan", "auto, cpu, gl"]),
+])
+def test_bad_render_options(args, words, tmp_path):
+    result = kinegraph("render", EXAMPLES / "arm.py", "-o", tmp_path / "x.mp4", *args)
+    assert_one_line_error(result, *words)
+
+
+def test_unknown_option_is_one_line():
+    assert_one_line_error(kinegraph("render", "--bogus"), "error")
+
+
+def test_still_and_preview(tmp_path):
+    from PIL import Image
+
+    png = tmp_path / "arm.png"
+    result = kinegraph("still", EXAMPLES / "arm.py", "--time", "1.5", "-o", png, "--size", "160x120")
+    assert result.returncode == 0, result.stderr
+    image = Image.open(png)
+    assert image.size == (160, 120)
+    assert len(set(image.convert("RGB").getdata())) > 20  # a shaded picture, not a blank
+
+    gif = tmp_path / "arm.gif"
+    result = kinegraph("preview", EXAMPLES / "vase.py", "-o", gif, "--quiet")
+    assert result.returncode == 0, result.stderr
+    g = Image.open(gif)
+    assert g.n_frames == 24 and g.info.get("loop") == 0
+
+    assert_one_line_error(kinegraph("still", EXAMPLES / "arm.py", "--time", "99", "-o", png),
+                          "--time 99", "0 to 3")
+
+
+def test_render_film_reads_back(tmp_path):
+    import av
+    import numpy as np
+
+    out = tmp_path / "arm.mp4"
+    result = kinegraph("render", EXAMPLES / "arm.py", "-o", out, "--frames", "0:12",
+                       "--size", "160x120", "--quiet", "--fps", "12")
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.strip().endswith("arm.mp4")
+    with av.open(str(out)) as container:
+        stream = container.streams.video[0]
+        frames = [f.to_ndarray(format="rgb24") for f in container.decode(stream)]
+        assert float(stream.average_rate) == 12
+    assert len(frames) == 12 and frames[0].shape == (120, 160, 3)
+    assert np.abs(frames[0].astype(int) - frames[-1].astype(int)).mean() > 0.5  # the arm moved
