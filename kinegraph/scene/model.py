@@ -127,7 +127,9 @@ class Model:
             deps = {}
             for d in self.dofs:
                 lo, hi = d.range
-                step = 0.25 if not np.isfinite(hi - lo) else (hi - lo) * 0.1
+                # an irrational fraction of the range, so that a periodic DOF (an angle
+                # whose range spans whole turns) is never probed by a whole turn
+                step = 0.25 if not np.isfinite(hi - lo) else (hi - lo) * 0.0618034
                 probe = d.default + step if d.default + step <= hi else d.default - step
                 other = flatten(self.build(**{**base_config, d.name: probe}))
                 changed = {"transform": [], "geometry": []}

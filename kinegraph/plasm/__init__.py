@@ -1,0 +1,60 @@
+"""PLaSM's vocabulary in Python (Paoluzzi, Pascucci, Vicentino, *Geometric
+Programming*, ACM TOG 14(3), 1995) with the PLaSM++ animation extensions
+(Bajaj, Paoluzzi et al., 1998).
+
+``from kinegraph.plasm import *`` gives the operators under their PLaSM names:
+
+* FL combinators (:mod:`~kinegraph.plasm.fl`): COMP (``f @ g`` is PLaSM's ``f ~ g``),
+  AA, CONS, K, ID, DISTL, DISTR, TRANS, CAT, XCAT, INSR, INSL, TREE, LEN, REVERSE,
+  TAIL, FIRST, LAST, LIST, AL, AR, S1…S10, SEL, IF, INTSTO, FROMTO, REPEAT (``#``),
+  ADD, SUB, MUL, DIV and lifted SIN, COS, …;
+* geometry: CUBOID, SIMPLEX, QUOTE/Q, INTERVALS, PROD (``*``), MKPOL, UKPOL, JOIN,
+  EMBED, MAP, CIRCLE, CYLINDER, SPHERE, TORUS, TRUNCONE, BEZIER, BSPLINE,
+  ROTATIONALSURFACE, SIZE, MIN, MAX, MED, ALIGN, TOP, BOTTOM, LEFT, RIGHT, UP, DOWN,
+  UNION, DIFFERENCE, INTERSECTION;
+* transforms T, S, R (1-based axis selection) and structures STRUCT, XSTRUCT with
+  COLOR, MATERIAL, LIGHT, TEXTURE;
+* animation: DEF, Behaviour, behaviour, Sampling, MOVE, ANIMATION, keyframe_times.
+
+Values are :class:`Hpc` complexes, kinegraph Meshes and Nodes; a STRUCT is a Node the
+renderer and exporters take directly, and ``hpc.mesh`` is a complex's Mesh.
+"""
+
+from kinegraph.plasm.animation import ANIMATION, MOVE, Move, keyframe_times
+from kinegraph.plasm.attributes import COLOR, LIGHT, MATERIAL, TEXTURE, Attribute, lights_of
+from kinegraph.plasm.behaviours import Behaviour, Sampling, behaviour
+from kinegraph.plasm.booleans import DIFFERENCE, INTERSECTION, UNION
+from kinegraph.plasm.curves import BEZIER, BSPLINE, ROTATIONALSURFACE
+from kinegraph.plasm.fl import (AA, ABS, ACOS, ADD, AL, AR, ASIN, ATAN, CAT, COMP, CONS, COS, DISTL,
+                                DISTR, DIV, EXP, FIRST, FROMTO, ID, IF, INSL, INSR, INTSTO, LAST,
+                                LEN, LIST, LN, MUL, PI, REPEAT, REVERSE, S1, S2, S3, S4, S5, S6, S7,
+                                S8, S9, S10, SEL, SIN, SQRT, SUB, TAIL, TAN, TRANS, TREE, XCAT, Fun, K)
+from kinegraph.plasm.hpc import Hpc
+from kinegraph.plasm.mapping import CIRCLE, CYLINDER, MAP, SPHERE, TORUS, TRUNCONE
+from kinegraph.plasm.measure import (ALIGN, BOTTOM, DOWN, LEFT, MAX, MED, MIN, RIGHT, SIZE, TOP,
+                                     UP)
+from kinegraph.plasm.models import DEF, PlasmModel
+from kinegraph.plasm.primitives import (CUBOID, EMBED, INTERVALS, JOIN, MKPOL, PROD, QUOTE,
+                                        SIMPLEX, UKPOL, Q)
+from kinegraph.plasm.structure import STRUCT, XSTRUCT
+from kinegraph.plasm.transforms import R, S, T, Transform
+
+__all__ = [
+    # FL
+    "Fun", "COMP", "AA", "CONS", "K", "ID", "DISTL", "DISTR", "TRANS", "CAT", "XCAT", "INSR",
+    "INSL", "TREE", "LEN", "REVERSE", "TAIL", "FIRST", "LAST", "LIST", "AL", "AR", "SEL",
+    "S1", "S2", "S3", "S4", "S5", "S6", "S7", "S8", "S9", "S10", "IF", "INTSTO", "FROMTO",
+    "REPEAT", "ADD", "SUB", "MUL", "DIV", "SIN", "COS", "TAN", "ASIN", "ACOS", "ATAN", "SQRT",
+    "EXP", "LN", "ABS", "PI",
+    # geometry
+    "Hpc", "CUBOID", "SIMPLEX", "QUOTE", "Q", "INTERVALS", "PROD", "MKPOL", "UKPOL", "JOIN",
+    "EMBED", "MAP", "CIRCLE", "CYLINDER", "SPHERE", "TORUS", "TRUNCONE", "BEZIER", "BSPLINE",
+    "ROTATIONALSURFACE", "SIZE", "MIN", "MAX", "MED", "ALIGN", "TOP", "BOTTOM", "LEFT",
+    "RIGHT", "UP", "DOWN", "UNION", "DIFFERENCE", "INTERSECTION",
+    # transforms and structures
+    "T", "S", "R", "Transform", "STRUCT", "XSTRUCT", "COLOR", "MATERIAL", "LIGHT", "TEXTURE",
+    "Attribute", "lights_of",
+    # animation
+    "DEF", "PlasmModel", "Behaviour", "behaviour", "Sampling", "MOVE", "Move", "ANIMATION",
+    "keyframe_times",
+]
