@@ -94,6 +94,7 @@ class Binding:
     segment: str | None = None
     fps: float = 24.0
     kind: str = field(init=False)
+    paths: tuple = field(init=False, default=())  # instance paths of a Node target
 
     def __post_init__(self):
         self.kind = _kind(self.source)
@@ -116,13 +117,14 @@ class Binding:
     def local(self, t: np.ndarray, duration: float) -> np.ndarray:
         """The source's own parameter at absolute times ``t`` (array)."""
         t = np.asarray(t, dtype=np.float64)
-        end = self.end if self.end is not None else duration
-        if self.kind == "channel" or self.kind == "function":
-            local = t - self.start
-            if self.kind == "channel":
-                local = np.clip(local, 0.0, max(end - self.start, 0.0))
-            return local
+        end = self.end if self.end is not None else max(duration, self.start)
         span = end - self.start
+        if self.kind == "channel" or self.kind == "function":
+            # seconds since start, held at both ends; a time map reshapes them in between
+            local = np.clip(t - self.start, 0.0, span)
+            if self.time_map is not None and span > 0:
+                local = span * np.asarray(self.time_map(local / span), dtype=np.float64)
+            return local
         u = np.clip((t - self.start) / span, 0.0, 1.0) if span > 0 else (t >= self.start).astype(float)
         if self.time_map is not None:
             u = np.asarray(self.time_map(u), dtype=np.float64)
@@ -170,10 +172,11 @@ class Frame:
     ``lights`` (tuple), ``background`` (RGB, or a (top, bottom) pair for a vertical
     gradient), and for the draw list parallel sequences ``paths``, ``matrices``
     (K×4×4), ``meshes``, ``materials``; ``items`` gives them as :class:`DrawItem` s.
+    ``instance_paths`` and ``world_matrices`` cover every instance, drawn or not.
     """
 
     def __init__(self, time, index, paths, matrices, meshes, materials, nodes, camera, lights,
-                 background, world=None):
+                 background, instance_paths=None, world_matrices=None):
         self.time = float(time)
         self.index = index
         self.paths = paths
@@ -184,7 +187,10 @@ class Frame:
         self.camera = camera
         self.lights = tuple(lights)
         self.background = background
-        self._world = world or {}
+        # every instance of the scene DAG, drawn or not (empty groups, hidden nodes)
+        self.instance_paths = list(paths) if instance_paths is None else instance_paths
+        self.world_matrices = matrices if world_matrices is None else world_matrices
+        self._index = None
 
     def __len__(self) -> int:
         return len(self.paths)
@@ -202,19 +208,25 @@ class Frame:
         return int(sum(m.triangle_count for m in self.meshes))
 
     def world(self, path: str) -> np.ndarray:
-        """World matrix of any instance (drawn or not) by its path."""
-        paths, matrices = self._world.get("paths"), self._world.get("matrices")
-        if paths is not None:
-            index = self._world.setdefault("index", {p: i for i, p in enumerate(paths)})
-            if path in index:
-                return matrices[index[path]]
-            # a bare node name is accepted when it is unambiguous
-            hits = [i for p, i in index.items() if p.rsplit("/", 1)[-1] == path]
-            if len(hits) == 1:
-                return matrices[hits[0]]
-            raise AnimationError(f"frame has no single instance {path!r}; "
-                                 f"paths: {', '.join(list(index)[:10])}")
-        raise AnimationError("this frame carries no world transforms")
+        """World matrix of any instance (drawn or not) by its path, or by a bare node
+        name when only one instance has it."""
+        if self._index is None:
+            self._index = {p: i for i, p in enumerate(self.instance_paths)}
+            names: dict[str, list[int]] = {}
+            for p, i in self._index.items():
+                names.setdefault(p.rsplit("/", 1)[-1], []).append(i)
+            self._names = names
+        i = self._index.get(path)
+        if i is None:
+            hits = self._names.get(path, [])
+            if len(hits) != 1 and "/" in path:  # a path relative to the root
+                hits = [k for p, k in self._index.items() if p.endswith("/" + path)]
+            if len(hits) != 1:
+                shown = [self.instance_paths[k] for k in hits] or self.instance_paths
+                raise AnimationError(f"frame has no single instance {path!r} ({len(hits)} match); "
+                                     f"paths: {', '.join(shown[:10])}")
+            i = hits[0]
+        return self.world_matrices[i]
 
     def position(self, path: str) -> np.ndarray:
         """World position (x, y, z) of an instance's origin."""
@@ -267,9 +279,7 @@ class Animation:
         self.lights = tuple(default_lights() if lights is None else lights)
         self.background = background
         self.bindings: list[Binding] = []
-        self._static: Instances | None = None
-        self._plan = None
-        self._auto_camera = None
+        self.invalidate()
 
     def __repr__(self) -> str:
         return (f"Animation({self.name!r}, {self.duration:g} s at {self.fps:g} fps, "
@@ -286,9 +296,16 @@ class Animation:
         self._check_property(target, prop)
         binding = Binding(target, prop, source, start, end, time_map, segment, self.fps)
         self.bindings.append(binding)
-        self._plan = None
-        self._auto_camera = None
+        self.invalidate()
         return binding
+
+    def invalidate(self):
+        """Forget what was cached about the scene's structure. ``bind`` does this;
+        call it after adding or removing nodes once the animation has been evaluated."""
+        self._plan = None
+        self._static = None
+        self._static_locals = self._static_rows = self._static_draw = None
+        self._auto_camera = None
 
     def _resolve(self, target):
         if isinstance(target, str):
@@ -316,9 +333,20 @@ class Animation:
         visit(self.scene, set())
         return found
 
-    def _check_property(self, target, prop: str):
+    def _check_property(self, target, prop):
+        from dataclasses import fields
+
+        def check_fields(obj_type, key, what):
+            known = {f.name for f in fields(obj_type)} - {"name"}
+            if key not in known:
+                raise AnimationError(f"{what} has no animatable property {key!r}; "
+                                     f"valid: {', '.join(sorted(known))}")
+
         if isinstance(target, Node):
-            if prop in NODE_PROPERTIES or prop.startswith("material."):
+            if prop in NODE_PROPERTIES:
+                return
+            if isinstance(prop, str) and prop.startswith("material."):
+                check_fields(Material, prop[9:], f"node {target.name!r} material")
                 return
             raise AnimationError(f"node {target.name!r} has no animatable property {prop!r}; "
                                  f"valid: {', '.join(NODE_PROPERTIES)}, material.<field>")
@@ -326,13 +354,14 @@ class Animation:
             for name in (prop if isinstance(prop, tuple) else (prop,)):
                 target.dof(name)  # raises naming the valid DOFs
             return
-        if target == "camera":
+        if isinstance(target, str) and target == "camera":
+            from kinegraph.scene.camera import PerspectiveCamera
+
+            check_fields(type(self._camera) if self._camera is not None else PerspectiveCamera,
+                         prop, "the camera")
             return
-        if hasattr(target, "with_"):
-            try:
-                target.with_(**{prop: getattr(target, prop)})
-            except Exception as exc:  # noqa: BLE001 - turned into a clear message
-                raise AnimationError(str(exc)) from None
+        if hasattr(target, "with_") and hasattr(target, "__dataclass_fields__"):
+            check_fields(type(target), prop, f"{type(target).__name__} {_label(target)}")
             return
         raise AnimationError(f"cannot animate a {type(target).__name__}; expected a Node, a Model, "
                              "a Material, a light or the camera")
@@ -425,9 +454,15 @@ class Animation:
         """(target id, prop) → its bindings, in the order they were added."""
         if self._plan is None:
             groups: dict = {}
+            static = self._instances({})
+            where: dict[int, list[str]] = {}
+            for p, n in zip(static.paths, static.nodes):
+                where.setdefault(id(n), []).append(p)
             for b in self.bindings:
                 groups.setdefault((id(b.target), b.prop), []).append(b)
-            self._instances({})
+                # a node built by a Model is rebuilt with every configuration: it is
+                # found again by its path(s) in the rebuilt scene
+                b.paths = tuple(where.get(id(b.target), ()))
             packed = _PackedChannels.build(self, groups) if not self._has_models else _PackedChannels.empty()
             self._plan = (groups, packed, [k for k in groups if k not in packed.keys])
         return self._plan[0]
@@ -437,7 +472,7 @@ class Animation:
         self._groups()
         _, packed, loose = self._plan
         active = self._active(t, loose)
-        # Values of everything that is not a node transform (DOFs, materials, lights…)
+        # Values of everything the packed batch does not cover
         dof_values: dict = {}
         material_changes: dict[int, dict] = {}
         light_changes: dict[int, dict] = {}
@@ -453,74 +488,68 @@ class Animation:
                                          f"{len(value)} values; expected {len(names)}")
                 dof_values.setdefault(target, {}).update(zip(names, value.tolist()))
             elif isinstance(target, Node):
-                node_values.setdefault(id(target), {"_node": target})[prop] = b.value_at(t, duration)
+                entry = node_values.setdefault(id(target), {"_binding_paths": b.paths})
+                entry[prop] = b.value_at(t, duration)
             elif isinstance(target, Material):
-                material_changes.setdefault(id(target), {"_obj": target})[prop] = _plain(b.value_at(t, duration))
-            elif target == "camera":
+                material_changes.setdefault(id(target), {})[prop] = _plain(b.value_at(t, duration))
+            elif isinstance(target, str):
                 camera_changes[prop] = _plain(b.value_at(t, duration))
             else:
-                light_changes.setdefault(id(target), {"_obj": target})[prop] = _plain(b.value_at(t, duration))
+                light_changes.setdefault(id(target), {})[prop] = _plain(b.value_at(t, duration))
 
         inst = self._instances(dof_values)
-        local = self._rest_locals(inst, dof_values).copy()
+        local = self._rest_locals(inst).copy()
         if packed.keys:
             packed.apply(t, local)
-        visible = inst.visible  # copied before the first change
-        meshes_override: dict[int, Any] = {}
-        material_override: dict[int, Any] = {}
         rows = self._rows(inst)
+        visibility: dict[int, bool] = {}      # row → own visibility flag from a binding
+        meshes_override: dict[int, Any] = {}  # row → mesh
+        material_override: dict[int, Material] = {}  # row → material (inherited below)
         for nid, values in node_values.items():
             node_rows = rows.get(nid)
-            if node_rows is None:
-                # a node inside a Model is rebuilt with each configuration: find it by name
-                node_rows = rows.get(("name", values["_node"].name))
-                if node_rows is None:
-                    continue
-                nid = id(inst.nodes[node_rows[0]])
-            node = inst.nodes[node_rows[0]]
-            m = _node_matrix(node, values)
-            if m is not None:
-                local[node_rows] = m
-            if "visible" in values and not bool(values["visible"]):
-                if visible is inst.visible:
-                    visible = list(visible)
-                for r in node_rows:
-                    _hide(inst, visible, r)
-            if "mesh" in values:
-                meshes_override[nid] = values["mesh"]
-            mat_fields = {k[9:]: _plain(v) for k, v in values.items() if k.startswith("material.")}
-            if "material" in values or mat_fields:
-                base = values.get("material", node.material or DEFAULT_MATERIAL)
-                material_override[nid] = base.with_(**mat_fields) if mat_fields else base
+            if node_rows is None:  # inside a Model: the node was rebuilt, find it by path
+                node_rows = [r for p in values["_binding_paths"] for r in rows.get(("path", p), ())]
+            for r in node_rows:
+                node = inst.nodes[r]
+                m = _node_matrix(node, values)
+                if m is not None:
+                    local[r] = m
+                if "visible" in values:
+                    visibility[r] = bool(values["visible"])
+                if "mesh" in values:
+                    meshes_override[r] = values["mesh"]
+                fields_ = {k[9:]: _plain(v) for k, v in values.items()
+                           if isinstance(k, str) and k.startswith("material.")}
+                if "material" in values or fields_:
+                    base = values.get("material") or inst.materials[r] or DEFAULT_MATERIAL
+                    material_override[r] = base.with_(**fields_) if fields_ else base
         world = inst.world_matrices(local)
 
-        changed_materials = {mid: c["_obj"].with_(**{k: v for k, v in c.items() if k != "_obj"})
-                             for mid, c in material_changes.items()}
-        if (inst is self._static and not meshes_override and not material_override
-                and not changed_materials and visible is inst.visible):
+        changed = {mid: c for mid, c in material_changes.items()}
+        if inst is self._static and not (visibility or meshes_override or material_override or changed):
             paths, meshes, materials, nodes, keep = self._static_draw_list()
         else:
-            paths, meshes, materials, nodes, keep = _draw_list(
-                inst, visible, meshes_override, material_override, changed_materials)
+            visible = _visibility(inst, visibility) if visibility else inst.visible
+            row_materials = _row_materials(inst, material_override, changed)
+            paths, meshes, materials, nodes, keep = _draw_list(inst, visible, meshes_override,
+                                                               row_materials)
         matrices = world[keep] if len(keep) else np.zeros((0, 4, 4))
 
-        lights = []
-        for light in self.lights:
-            change = light_changes.get(id(light))
-            lights.append(light.with_(**{k: v for k, v in change.items() if k != "_obj"})
-                          if change else light)
+        lights = [light.with_(**light_changes[id(light)]) if id(light) in light_changes else light
+                  for light in self.lights]
         cam = None
         if camera:
             cam = self.camera
             if camera_changes:
                 cam = cam.with_(**camera_changes)
         return Frame(t, index, paths, matrices, meshes, materials, nodes, cam, lights,
-                     self.background, world={"paths": inst.paths, "matrices": world})
+                     self.background, instance_paths=inst.paths, world_matrices=world)
 
     # ------------------------------------------------ cached structure
     def _static_draw_list(self):
-        if getattr(self, "_static_draw", None) is None:
-            p, me, ma, no, keep = _draw_list(self._static, self._static.visible, {}, {}, {})
+        if self._static_draw is None:
+            p, me, ma, no, keep = _draw_list(self._static, self._static.visible, {},
+                                             _row_materials(self._static, {}, {}))
             self._static_draw = (tuple(p), tuple(me), tuple(ma), tuple(no), np.asarray(keep, dtype=np.int64))
         return self._static_draw
 
@@ -532,21 +561,21 @@ class Animation:
             return self._static
         return flatten(self.scene, dof_values)
 
-    def _rest_locals(self, inst: Instances, dof_values) -> np.ndarray:
+    def _rest_locals(self, inst: Instances) -> np.ndarray:
         if inst is self._static:
-            if getattr(self, "_static_locals", None) is None:
+            if self._static_locals is None:
                 self._static_locals = inst.local_matrices()
             return self._static_locals
         return inst.local_matrices()
 
     def _rows(self, inst: Instances) -> dict[int, list[int]]:
         """Node id → the instance rows it occupies."""
-        if inst is self._static and getattr(self, "_static_rows", None) is not None:
+        if inst is self._static and self._static_rows is not None:
             return self._static_rows
         rows: dict = {}
         for i, node in enumerate(inst.nodes):
             rows.setdefault(id(node), []).append(i)
-            rows.setdefault(("name", node.name), []).append(i)
+            rows[("path", inst.paths[i])] = [i]
         if inst is self._static:
             self._static_rows = rows
         return rows
@@ -581,23 +610,56 @@ class Animation:
         }
 
 
-def _draw_list(inst: Instances, visible, meshes_override, material_override, changed_materials):
+def _visibility(inst: Instances, own: dict[int, bool]) -> list[bool]:
+    """Visibility of every row: its own flag (a binding's value, else the node's),
+    and its parent's — rows are depth first, so parents come before children."""
+    out = [False] * len(inst)
+    for i, node in enumerate(inst.nodes):
+        flag = own.get(i, node.visible)
+        parent = inst.parents[i]
+        out[i] = flag and (parent < 0 or out[parent])
+    return out
+
+
+def _row_materials(inst: Instances, override: dict[int, Material], changed: dict[int, dict]) -> list:
+    """The material of every row: an override (inherited by children without a
+    material of their own), else the node's own or inherited one; then the changes
+    animated on Material objects themselves."""
+    if not override:
+        out = [m or DEFAULT_MATERIAL for m in inst.materials]
+    else:
+        out = []
+        for i, node in enumerate(inst.nodes):
+            if i in override:
+                m = override[i]
+            elif node.material is not None or inst.parents[i] < 0:
+                m = inst.materials[i] or DEFAULT_MATERIAL
+            else:
+                m = out[inst.parents[i]]
+            out.append(m)
+    if changed:
+        cache: dict[int, Material] = {}
+        for i, m in enumerate(out):
+            if id(m) in changed:
+                if id(m) not in cache:
+                    cache[id(m)] = m.with_(**changed[id(m)])
+                out[i] = cache[id(m)]
+    return out
+
+
+def _draw_list(inst: Instances, visible, meshes_override: dict, row_materials: list):
     """Paths, meshes, materials, nodes and instance rows of everything drawn."""
     paths, meshes, materials, nodes, keep = [], [], [], [], []
     for i, node in enumerate(inst.nodes):
         if not visible[i]:
             continue
-        mesh = meshes_override.get(id(node), node.mesh)
+        mesh = meshes_override.get(i, node.mesh)
         if mesh is None:  # no geometry (or a time-varying mesh absent at this time)
             continue
-        mat = material_override.get(id(node))
-        if mat is None:
-            mat = inst.materials[i] or DEFAULT_MATERIAL
-            mat = changed_materials.get(id(mat), mat)
         keep.append(i)
         paths.append(inst.paths[i])
         meshes.append(mesh)
-        materials.append(mat)
+        materials.append(row_materials[i])
         nodes.append(node)
     return paths, meshes, materials, nodes, keep
 
@@ -607,17 +669,6 @@ def _plain(value):
         flat = value.reshape(-1)
         return float(flat[0]) if flat.size == 1 else tuple(float(x) for x in flat)
     return value
-
-
-def _hide(inst: Instances, visible: list, row: int):
-    """Hide an instance and everything below it (depth-first order: the subtree is
-    the run of rows deeper than it)."""
-    depth = inst.depths[row]
-    visible[row] = False
-    for j in range(row + 1, len(inst)):
-        if inst.depths[j] <= depth:
-            break
-        visible[j] = False
 
 
 def _node_matrix(node: Node, values: dict):
@@ -663,12 +714,21 @@ class _PackedChannels:
 
     @classmethod
     def build(cls, animation: Animation, groups: dict) -> "_PackedChannels":
-        # a (node, prop) with several bindings switches between them: not packed
-        candidates = [g[0] for g in groups.values() if len(g) == 1]
-        candidates = [b for b in candidates
-                      if isinstance(b.target, Node) and b.prop in _TRS and b.kind == "channel"
-                      and b.time_map is None and getattr(b.source, "is_linear", False)
-                      and b.target.matrix is None and len(np.atleast_1d(b.source.times)) >= 1]
+        def packable(group):
+            b = group[0]
+            # a (node, prop) with several bindings switches between them: not packed
+            return (len(group) == 1 and isinstance(b.target, Node) and b.prop in _TRS
+                    and b.kind == "channel" and b.time_map is None
+                    and getattr(b.source, "is_linear", False) and b.target.matrix is None
+                    and b.end == b._natural_end())
+
+        candidates = [g[0] for g in groups.values() if packable(g)]
+        # A node whose transform is also driven by something evaluated on its own
+        # (a path, increments, a bezier channel…) is composed in one place, not packed.
+        loose_nodes = {id(g[0].target) for g in groups.values()
+                       if not packable(g) and isinstance(g[0].target, Node)
+                       and g[0].prop in (*_TRS, "matrix", "increments", "path")}
+        candidates = [b for b in candidates if id(b.target) not in loose_nodes]
         plan = cls(candidates)
         if not candidates:
             return plan

@@ -46,7 +46,12 @@ def test_info_reports_nodes_dofs_frames_triangles():
     info = json.loads(result.stdout)
     assert info["frames"] == 72 and info["duration"] == 3.0
     assert set(info["dofs"]) == {"arm.a1", "arm.a2", "arm.a3"}
-    assert info["triangles"] == 4 * 12 and info["drawn"] == 4
+    from kinegraph.geometry import cylinder, disc
+
+    # four rods of 12 triangles, the table and the hub
+    table, hub = disc(80.0, 96), cylinder(2.5, 2.2, 32)
+    assert info["triangles"] == 4 * 12 + table.triangle_count + hub.triangle_count
+    assert info["drawn"] == 6
 
 
 def test_script_with_syntax_error(tmp_path):
@@ -98,6 +103,7 @@ def test_unknown_option_is_one_line():
 
 
 def test_still_and_preview(tmp_path):
+    import numpy as np
     from PIL import Image
 
     png = tmp_path / "arm.png"
@@ -105,7 +111,7 @@ def test_still_and_preview(tmp_path):
     assert result.returncode == 0, result.stderr
     image = Image.open(png)
     assert image.size == (160, 120)
-    assert len(set(image.convert("RGB").getdata())) > 20  # a shaded picture, not a blank
+    assert len(np.unique(np.asarray(image.convert("RGB")).reshape(-1, 3), axis=0)) > 20  # shaded, not blank
 
     gif = tmp_path / "arm.gif"
     result = kinegraph("preview", EXAMPLES / "vase.py", "-o", gif, "--quiet")

@@ -10,6 +10,7 @@ import numpy as np
 
 from kinegraph.errors import SceneError
 from kinegraph.scene.lights import _vec
+from kinegraph.scene.material import _number
 from kinegraph.scene.transform import look_at_matrix
 
 
@@ -18,6 +19,9 @@ class _Camera:
         object.__setattr__(self, "position", _vec(self.position, f"{type(self).__name__} position"))
         object.__setattr__(self, "target", _vec(self.target, f"{type(self).__name__} target"))
         object.__setattr__(self, "up", _vec(self.up, f"{type(self).__name__} up", unit=True))
+        for key in ("near", "far", "fov", "height"):
+            if hasattr(self, key):
+                object.__setattr__(self, key, _number(getattr(self, key), f"{type(self).__name__} {key}"))
         if np.allclose(self.position, self.target):
             raise SceneError(f"{type(self).__name__}: position and target are both {self.position}; "
                              "the camera needs a target away from its position")

@@ -8,11 +8,14 @@ from dataclasses import dataclass, fields, replace
 import numpy as np
 
 from kinegraph.errors import SceneError
-from kinegraph.scene.material import _rgb
+from kinegraph.scene.material import _number, _rgb
 
 
 def _vec(value, what: str, unit: bool = False) -> tuple[float, float, float]:
-    a = np.asarray(value, dtype=np.float64).reshape(-1)
+    try:
+        a = np.asarray(value, dtype=np.float64).reshape(-1)
+    except (TypeError, ValueError):
+        a = np.zeros(0)
     if a.shape != (3,) or not np.all(np.isfinite(a)):
         raise SceneError(f"{what} = {value!r}: expected three finite numbers")
     if unit:
@@ -37,6 +40,7 @@ class _Light:
 
     def _check_common(self):
         object.__setattr__(self, "color", _rgb(self.color, f"{type(self).__name__} color"))
+        object.__setattr__(self, "intensity", _number(self.intensity, f"{type(self).__name__} intensity"))
         if not (np.isfinite(self.intensity) and self.intensity >= 0):
             raise SceneError(f"{type(self).__name__} intensity = {self.intensity}: expected ≥ 0")
         object.__setattr__(self, "intensity", float(self.intensity))
@@ -113,6 +117,8 @@ class SpotLight(_Light):
         self._check_common()
         object.__setattr__(self, "position", _vec(self.position, "SpotLight position"))
         object.__setattr__(self, "direction", _vec(self.direction, "SpotLight direction", True))
+        object.__setattr__(self, "angle", _number(self.angle, "SpotLight angle"))
+        object.__setattr__(self, "blend", _number(self.blend, "SpotLight blend"))
         if not (0 < float(self.angle) <= np.pi / 2):
             raise SceneError(f"SpotLight angle = {self.angle}: expected a half-angle in (0, π/2] radians")
         if not (0 <= float(self.blend) <= 1):

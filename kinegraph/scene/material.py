@@ -9,8 +9,27 @@ import numpy as np
 from kinegraph.errors import SceneError
 
 
+def _number(value, what: str, error=SceneError) -> float:
+    """``value`` as a float, or an error naming ``what`` (text where a number belongs)."""
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise error(f"{what} = {value!r}: expected a number") from None
+    if not np.isfinite(v):
+        raise error(f"{what} = {value!r}: expected a finite number")
+    return v
+
+
 def _rgb(value, what: str) -> tuple[float, float, float]:
-    a = np.asarray(value, dtype=np.float64).reshape(-1)
+    if isinstance(value, str):
+        if value.lower() in COLORS:
+            return COLORS[value.lower()]
+        raise SceneError(f"{what} = {value!r} is not a colour name; use RGB numbers (0–1) or one "
+                         f"of {', '.join(sorted(COLORS))}")
+    try:
+        a = np.asarray(value, dtype=np.float64).reshape(-1)
+    except (TypeError, ValueError):
+        a = np.zeros(0)
     if a.shape != (3,) or not np.all(np.isfinite(a)) or a.min() < 0:
         raise SceneError(f"{what} = {value!r}: expected three finite numbers ≥ 0 (RGB, 0–1)")
     return tuple(float(x) for x in a)
@@ -20,7 +39,8 @@ def _rgb(value, what: str) -> tuple[float, float, float]:
 class Material:
     """How a surface reflects light (Blinn–Phong terms, all dimensionless).
 
-    color : base RGB in [0, 1]; used when the mesh has no per-face/vertex colours.
+    color : base RGB in [0, 1] (or a name from ``COLORS``); used when the mesh has no
+        per-face or per-vertex colours.
     ambient, diffuse, specular : weights of the three Phong terms (0–1).
     shininess : Blinn–Phong exponent (1–1000; larger is a tighter highlight).
     opacity : 1 opaque, 0 invisible; translucent objects are sorted and blended.
@@ -41,8 +61,10 @@ class Material:
     def __post_init__(self):
         object.__setattr__(self, "color", _rgb(self.color, f"material {self.name!r} color"))
         object.__setattr__(self, "emissive", _rgb(self.emissive, f"material {self.name!r} emissive"))
+        for key in ("ambient", "diffuse", "specular", "shininess", "opacity"):
+            object.__setattr__(self, key, _number(getattr(self, key), f"material {self.name!r} {key}"))
         for key in ("ambient", "diffuse", "specular"):
-            v = float(getattr(self, key))
+            v = getattr(self, key)
             if not (0.0 <= v <= 10.0):
                 raise SceneError(f"material {self.name!r} {key} = {v}: expected a weight in [0, 10]")
             object.__setattr__(self, key, v)

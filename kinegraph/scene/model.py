@@ -42,7 +42,10 @@ class DOF:
         object.__setattr__(self, "default", d)
 
     def check(self, value, model: str) -> float:
-        v = float(value)
+        try:
+            v = float(value)
+        except (TypeError, ValueError):
+            raise SceneError(f"model {model!r} DOF {self.name!r} = {value!r}: expected a number") from None
         lo, hi = self.range
         if not np.isfinite(v) or not lo <= v <= hi:
             raise SceneError(f"model {model!r} DOF {self.name!r} = {value!r}: "
@@ -55,7 +58,8 @@ class Model:
 
     Parameters
     ----------
-    name : label of the model (the root of what it builds is renamed to it if needed).
+    name : label of the model (used to bind its DOFs by name; the Node tree it
+        builds keeps the names the generating function gives).
     dofs : DOF objects, or names (unbounded, default 0); when omitted they are read
         from the generating function's parameters and their defaults.
     build : function taking one keyword argument per DOF and returning a Node.

@@ -17,7 +17,10 @@ from kinegraph.scene.transform import decompose, trs_matrix
 
 
 def _array(value, shape, what, node_name):
-    a = np.asarray(value, dtype=np.float64).reshape(-1)
+    try:
+        a = np.asarray(value, dtype=np.float64).reshape(-1)
+    except (TypeError, ValueError):
+        a = np.zeros(0)
     if a.shape != shape or not np.all(np.isfinite(a)):
         raise SceneError(f"node {node_name!r} {what} = {value!r}: expected {shape[0]} finite numbers")
     return a

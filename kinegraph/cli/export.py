@@ -1,0 +1,100 @@
+"""``kinegraph export SCRIPT -o FILE``: write a script's animation to an exchange format.
+
+The format comes from the extension: .glb/.gltf (glTF 2.0), .wrl (VRML97, with
+``.motion`` files beside it), .iv (Open Inventor, with ``.motion`` files), .obj/.stl/.ply
+(one frame as a mesh). ``--time T`` writes a still of the scene at T seconds (mesh
+formats are always stills, at 0 s by default); ``--samples N`` sets how many samples
+per second sampled motion gets (default: the animation's fps).
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+from kinegraph.errors import FormatError
+
+FORMATS = {".glb": "glTF 2.0 binary", ".gltf": "glTF 2.0 JSON + .bin", ".wrl": "VRML97",
+           ".iv": "Open Inventor 2.1", ".obj": "Wavefront OBJ + MTL", ".stl": "STL (binary)",
+           ".ply": "PLY (binary)"}
+
+
+def add_arguments(parser):
+    parser.add_argument("script", metavar="SCRIPT",
+                        help="a Python file that defines `animation` (a kinegraph Animation)")
+    parser.add_argument("-o", "--output", required=True, metavar="FILE",
+                        help="output file: " + ", ".join(FORMATS))
+    parser.add_argument("--time", default=None, metavar="T",
+                        help="write a still of the scene at T seconds instead of the animation")
+    parser.add_argument("--samples", default=None, metavar="N",
+                        help="samples per second for sampled motion (default: the animation's fps)")
+    parser.add_argument("--name", default=None,
+                        help="which Animation to export when the script defines several")
+    parser.add_argument("--ascii", action="store_true", help="text STL/PLY instead of binary")
+
+
+def _number(text, option: str, positive: bool) -> float | None:
+    if text is None:
+        return None
+    try:
+        value = float(text)
+    except ValueError:
+        value = float("nan")
+    if not (value == value and abs(value) != float("inf")) or (positive and value <= 0) or value < 0:
+        want = "a positive number" if positive else "a time in seconds ≥ 0"
+        raise FormatError(f"{option} {text!r}: expected {want}")
+    return value
+
+
+def check_output(path: str) -> Path:
+    """The output path, checked before any work: a known extension and a writable folder."""
+    out = Path(path)
+    ext = out.suffix.lower()
+    if ext not in FORMATS:
+        raise FormatError(f"-o {path!r}: unknown format {ext or '(no extension)'!r}; valid extensions: "
+                          f"{', '.join(FORMATS)}")
+    folder = out.parent if str(out.parent) else Path(".")
+    if not folder.is_dir():
+        raise FormatError(f"-o {path!r}: folder {str(folder)!r} does not exist")
+    if not os.access(folder, os.W_OK) or (out.exists() and (out.is_dir() or not os.access(out, os.W_OK))):
+        raise FormatError(f"-o {path!r}: cannot write there (no permission, or it is a folder)")
+    return out
+
+
+def export(animation, out: Path, time: float | None = None, samples: float | None = None,
+           ascii: bool = False) -> Path:
+    """Write ``animation`` to ``out`` in the format of its extension."""
+    ext = out.suffix.lower()
+    if time is not None and time > animation.duration:
+        raise FormatError(f"--time {time:g}: the animation {animation.name!r} lasts "
+                          f"{animation.duration:g} s; give a time in [0, {animation.duration:g}]")
+    if ext in (".glb", ".gltf"):
+        from kinegraph.io.gltf import save_gltf
+
+        return save_gltf(animation, out, samples=samples, time=time)
+    if ext == ".wrl":
+        from kinegraph.io.vrml import save_vrml
+
+        return save_vrml(animation, out, samples=samples, time=time)
+    if ext == ".iv":
+        from kinegraph.io.inventor import save_inventor
+
+        return save_inventor(animation, out, samples=samples, time=time)
+    from kinegraph.io.meshfiles import save_frame
+
+    return save_frame(animation, out, time=time or 0.0, ascii=ascii)
+
+
+def run(args) -> int:
+    from kinegraph.cli.script import load_animation
+
+    out = check_output(args.output)
+    time = _number(args.time, "--time", positive=False)
+    samples = _number(args.samples, "--samples", positive=True)
+    animation = load_animation(args.script, args.name)
+    written = export(animation, out, time=time, samples=samples, ascii=args.ascii)
+    if time is None and out.suffix.lower() in (".obj", ".stl", ".ply"):
+        time = 0.0  # mesh formats have no animation: the still at the start
+    what = f"still at {time:g} s" if time is not None else f"{animation.duration:g} s animation"
+    print(f"wrote {written} ({FORMATS[out.suffix.lower()]}, {what})")
+    return 0

@@ -1,0 +1,428 @@
+"""An Animation sampled per instance: the common ground of every exporter.
+
+Exchange formats describe motion as key frames on a tree of transforms. This module
+evaluates an :class:`~kinegraph.animation.Animation` at a grid of times and turns the
+flat frames back into a tree: for every instance path, its *local* translation,
+rotation (unit quaternion w, x, y, z) and scale per sample, the mesh drawn there per
+sample (or None), its material, and whether it changes. It also records the camera,
+the lights and the storyboard segments. Exporters then write LINEAR keys from these
+samples — the robust general path for curves, increments, paths, functions and Model
+DOFs — and use :func:`direct_tracks` where a source's own keys can be written as they
+are (keyframe channels: LINEAR/STEP; cubic Hermite-type curves: CUBICSPLINE).
+
+Times are seconds, lengths scene units (metres by convention), Z up.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from kinegraph.errors import FormatError
+from kinegraph.motion.quaternion import align_hemisphere, quat_from_matrix
+
+_TRS = ("translation", "rotation", "scale")
+
+
+@dataclass
+class SampledNode:
+    """One instance (path from the root) over the sample times."""
+
+    path: str
+    name: str
+    parent: int                      # index of the parent instance, −1 for the root
+    node: object                     # the kinegraph Node (the first one met at this path)
+    translation: np.ndarray          # (S, 3) local
+    rotation: np.ndarray             # (S, 4) local, w x y z, sign-continuous
+    scale: np.ndarray                # (S, 3) local
+    meshes: list                     # per sample: Mesh or None (not drawn)
+    material: object = None          # effective Material (the first drawn one)
+    shared: bool = False             # the same Node object sits at several paths
+    in_model: bool = False           # built by a Model (rebuilt per configuration)
+    children: list = field(default_factory=list)
+
+    def animated(self, prop: str, tol: float = 1e-9) -> bool:
+        """Whether the local ``prop`` (translation|rotation|scale) changes over time."""
+        v = getattr(self, prop)
+        return bool(len(v) > 1 and np.ptp(v, axis=0).max() > tol)
+
+    @property
+    def geometry(self) -> str:
+        """'none', 'static', 'morph' (same topology, moving vertices) or 'flipbook'
+        (topology changes, or the mesh comes and goes)."""
+        present = [m for m in self.meshes if m is not None]
+        if not present:
+            return "none"
+        if len(present) < len(self.meshes):
+            return "flipbook"
+        first = present[0]
+        if all(m is first for m in present):
+            return "static"
+        keys = {mesh_key(m) for m in present}
+        if len(keys) == 1:
+            return "static"
+        if all(m.triangles.shape == first.triangles.shape and np.array_equal(m.triangles, first.triangles)
+               for m in present):
+            return "morph"
+        return "flipbook"
+
+
+@dataclass
+class Sampled:
+    """An Animation sampled at ``times`` (seconds)."""
+
+    animation: object
+    times: np.ndarray
+    nodes: list                       # SampledNode, depth first (parents before children)
+    cameras: list                     # camera per sample
+    lights: list                      # tuple of lights per sample
+    segments: dict                    # label → (start, end) seconds
+    index: dict = field(default_factory=dict)   # path → node index
+
+    @property
+    def duration(self) -> float:
+        return float(self.times[-1]) if len(self.times) else 0.0
+
+    def roots(self) -> list:
+        return [n for n in self.nodes if n.parent < 0]
+
+    def dofs(self) -> dict:
+        """``"model.dof"`` → (S,) values for every Model DOF a binding drives."""
+        from kinegraph.scene.model import Model
+
+        out = {}
+        anim = self.animation
+        for b in anim.bindings:
+            if isinstance(b.target, Model):
+                key = f"{b.target.name}.{b.prop}"
+                if key not in out:
+                    out[key] = np.asarray(anim.sample(b.target, b.prop, self.times),
+                                          dtype=np.float64).reshape(len(self.times), -1)[:, 0]
+        return out
+
+
+def mesh_key(mesh) -> str:
+    """A content fingerprint of a mesh (geometry and colours), to share equal meshes."""
+    h = hashlib.sha1()
+    for a in (mesh.vertices, mesh.triangles, mesh.face_colors, mesh.vertex_colors):
+        if a is not None:
+            h.update(np.ascontiguousarray(a).tobytes())
+            h.update(str(a.shape).encode())
+        else:
+            h.update(b"-")
+    return h.hexdigest()
+
+
+def sample_times(animation, samples: float | None = None, extra=()) -> np.ndarray:
+    """A uniform grid over [0, duration] at ``samples`` per second (default the
+    animation's fps), plus the segment boundaries and any ``extra`` times."""
+    rate = animation.fps if samples is None else float(samples)
+    if not (np.isfinite(rate) and rate > 0):
+        raise FormatError(f"samples = {samples!r}: expected a positive number of samples per second")
+    duration = float(animation.duration)
+    count = max(2, int(np.ceil(duration * rate - 1e-9)) + 1)
+    grid = np.linspace(0.0, duration, count)
+    bounds = [x for span in animation.segments.values() for x in span]
+    times = np.concatenate([grid, np.asarray(bounds, dtype=np.float64), np.asarray(extra, dtype=np.float64)])
+    # keys are stored as float32 in glTF: make the samples float32 values, so two
+    # times closer than float32 resolution become one key instead of a repeated one
+    times = np.unique(np.clip(times, 0.0, duration).astype(np.float32)).astype(np.float64)
+    return times
+
+
+def decompose_many(m: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(K, 4, 4) affine matrices without shear → translations (K, 3), quaternions
+    (K, 4, w first, w ≥ 0) and scales (K, 3); a mirror goes into a negative x scale."""
+    m = np.asarray(m, dtype=np.float64)
+    t = m[:, :3, 3].copy()
+    lin = m[:, :3, :3]
+    s = np.linalg.norm(lin, axis=1)               # column norms
+    neg = np.linalg.det(lin) < 0
+    s[neg, 0] *= -1.0
+    safe = np.where(np.abs(s) < 1e-300, 1.0, s)
+    rot = lin / safe[:, None, :]
+    # a zero scale leaves no rotation to read: use the identity there
+    zero = (np.abs(s) < 1e-300).any(axis=1)
+    rot[zero] = np.eye(3)
+    q = quat_from_matrix(rot)
+    q[q[:, 0] < 0] *= -1.0
+    return t, q, s
+
+
+def continuous_quaternions(q: np.ndarray) -> np.ndarray:
+    """Flip signs so consecutive quaternions are on the same side (q and −q are the
+    same rotation; interpolating between opposite signs would take the long way)."""
+    return align_hemisphere(np.asarray(q, dtype=np.float64))
+
+
+def _frame_instances(frame):
+    """All instance paths and their world matrices in a Frame (drawn or not)."""
+    return list(frame.instance_paths), np.asarray(frame.world_matrices)
+
+
+def sample(animation, samples: float | None = None, times=None) -> Sampled:
+    """Evaluate ``animation`` at a time grid and rebuild its instance tree.
+
+    ``samples`` is samples per second (default fps); ``times`` an explicit array of
+    seconds (overrides ``samples``). Instances that exist only at some times (a Model
+    whose structure changes) are kept, hidden (scale 0, no mesh) where absent.
+    """
+    from kinegraph.scene.flatten import flatten
+
+    if times is None:
+        times = sample_times(animation, samples)
+    times = np.asarray(times, dtype=np.float64).reshape(-1)
+    if len(times) == 0:
+        raise FormatError("no sample times: expected at least one time in seconds")
+
+    static = flatten(animation.scene)
+    static_node = {p: n for p, n in zip(static.paths, static.nodes)}
+    counts: dict[int, int] = {}
+    for n in static.nodes:
+        counts[id(n)] = counts.get(id(n), 0) + 1
+    model_roots = [p for p, _, _ in static.models]
+
+    order: list[str] = []
+    seen: set = set()
+    per_sample = []
+    cameras, lights = [], []
+    for t in times:
+        frame = animation.evaluate(float(t))
+        paths, world = _frame_instances(frame)
+        drawn = {p: (mesh, mat, node) for p, mesh, mat, node in
+                 zip(frame.paths, frame.meshes, frame.materials, frame.nodes)}
+        for p in paths:
+            if p not in seen:
+                seen.add(p)
+                order.append(p)
+        per_sample.append((dict(zip(paths, range(len(paths)))), world, drawn))
+        cameras.append(frame.camera)
+        lights.append(frame.lights)
+
+    # parents are listed before children in every frame; keep that order across frames
+    depth_sorted = sorted(range(len(order)), key=lambda i: (order[i].count("/"), i))
+    order = _tree_order([order[i] for i in depth_sorted])
+    index = {p: i for i, p in enumerate(order)}
+    s_count, k = len(times), len(order)
+    world_all = np.tile(np.eye(4), (s_count, k, 1, 1))
+    present = np.zeros((s_count, k), dtype=bool)
+    for s, (where, world, _) in enumerate(per_sample):
+        rows = [index[p] for p in where]
+        world_all[s, rows] = world[list(where.values())]
+        present[s, rows] = True
+    parent = np.array([index.get(p.rsplit("/", 1)[0], -1) if "/" in p else -1 for p in order])
+    local = world_all.copy()
+    has_parent = parent >= 0
+    if has_parent.any():
+        pw = world_all[:, parent[has_parent]]
+        local[:, has_parent] = np.linalg.solve(pw, world_all[:, has_parent])
+
+    # where an instance is absent, hold its nearest present transform (so nothing
+    # drifts while it is hidden or about to appear) and collapse it with scale 0
+    for i in np.flatnonzero(~present.all(axis=0)):
+        here = np.flatnonzero(present[:, i])
+        if len(here):
+            nearest = here[np.clip(np.searchsorted(here, np.arange(s_count), side="right") - 1, 0, None)]
+            local[:, i] = local[nearest, i]
+    nodes = []
+    for i, p in enumerate(order):
+        t_, q_, s_ = decompose_many(local[:, i])
+        s_[~present[:, i]] = 0.0
+        meshes, material, node = [], None, static_node.get(p)
+        for s, (_, _, drawn) in enumerate(per_sample):
+            item = drawn.get(p)
+            meshes.append(item[0] if item is not None else None)
+            if item is not None:
+                material = material or item[1]
+                node = node or item[2]
+        sn = SampledNode(path=p, name=p.rsplit("/", 1)[-1], parent=int(parent[i]), node=node,
+                         translation=t_, rotation=continuous_quaternions(q_), scale=s_, meshes=meshes,
+                         material=material,
+                         shared=node is not None and counts.get(id(node), 0) > 1,
+                         in_model=any(p == r or p.startswith(r + "/") for r in model_roots))
+        nodes.append(sn)
+    for i, n in enumerate(nodes):
+        if n.parent >= 0:
+            nodes[n.parent].children.append(i)
+    return Sampled(animation=animation, times=times, nodes=nodes, cameras=cameras, lights=lights,
+                   segments=dict(animation.segments), index=index)
+
+
+def _tree_order(paths: list[str]) -> list[str]:
+    """Depth-first order (parents before children, siblings in first-seen order)."""
+    children: dict[str, list[str]] = {}
+    roots = []
+    known = set(paths)
+    for p in paths:
+        par = p.rsplit("/", 1)[0] if "/" in p else None
+        if par is None or par not in known:
+            roots.append(p)
+        else:
+            children.setdefault(par, []).append(p)
+    out = []
+    stack = list(reversed(roots))
+    while stack:
+        p = stack.pop()
+        out.append(p)
+        stack.extend(reversed(children.get(p, [])))
+    return out
+
+
+def segment_paths(animation, sampled: "Sampled") -> dict[str, set]:
+    """segment label → the instance paths its bindings move: every instance of a bound
+    Node, everything built by a bound Model, and ``"camera"`` for camera bindings."""
+    from kinegraph.scene.flatten import flatten
+    from kinegraph.scene.model import Model
+    from kinegraph.scene.node import Node
+
+    model_roots: dict[int, list[str]] = {}
+    for path, model, _ in flatten(animation.scene).models:
+        model_roots.setdefault(id(model), []).append(path)
+    by_node: dict[int, list[str]] = {}
+    by_name: dict[str, list[str]] = {}
+    for n in sampled.nodes:
+        if n.node is not None:
+            by_node.setdefault(id(n.node), []).append(n.path)
+        by_name.setdefault(n.name, []).append(n.path)
+    out: dict[str, set] = {label: set() for label in animation.segments}
+    for b in animation.bindings:
+        if b.segment is None:
+            continue
+        members = out.setdefault(b.segment, set())
+        if isinstance(b.target, Node):
+            members.update(by_node.get(id(b.target)) or by_name.get(b.target.name, []))
+        elif isinstance(b.target, Model):
+            for root in model_roots.get(id(b.target), []):
+                members.update(p for p in sampled.index if p == root or p.startswith(root + "/"))
+        elif b.target == "camera":
+            members.add("camera")
+    return out
+
+
+# ------------------------------------------------------------ direct tracks
+@dataclass
+class Track:
+    """Keys to write as they are: ``times`` (K,) seconds, ``values`` (K, dim) — or for
+    CUBICSPLINE (K, 3, dim) as (in-tangent, value, out-tangent), tangents per second —
+    and the interpolation ('LINEAR', 'STEP' or 'CUBICSPLINE')."""
+
+    times: np.ndarray
+    values: np.ndarray
+    interpolation: str
+    segment: str | None = None
+
+
+def direct_tracks(animation) -> dict:
+    """(id(Node), prop) → Track for translation/rotation/scale bindings whose source's
+    own keys can be exported unchanged: a keyframe channel whose keys are all linear
+    or all step, or a piecewise cubic Hermite curve (Hermite, Catmull–Rom, TCB) on
+    translation or scale with no time map. Anything else is sampled."""
+    from kinegraph.scene.node import Node
+
+    groups: dict = {}
+    for b in animation.bindings:
+        groups.setdefault((id(b.target), b.prop), []).append(b)
+    by_node: dict = {}
+    for b in animation.bindings:
+        if isinstance(b.target, Node):
+            by_node.setdefault(id(b.target), set()).add(b.prop)
+    out = {}
+    for (nid, prop), group in groups.items():
+        b = group[0]
+        if len(group) != 1 or not isinstance(b.target, Node) or prop not in _TRS:
+            continue
+        if b.target.matrix is not None or by_node[nid] & {"matrix", "increments", "path"}:
+            continue
+        if b.time_map is not None:
+            continue
+        track = _channel_track(b, prop) if b.kind == "channel" else \
+            _cubic_track(b, prop, animation.duration) if b.kind == "curve" else None
+        if track is not None:
+            track.segment = b.segment
+            out[(nid, prop)] = track
+    return out
+
+
+def _channel_track(b, prop):
+    times = np.atleast_1d(np.asarray(b.source.times, dtype=np.float64))
+    values = np.asarray(b.source.values, dtype=np.float64).reshape(len(times), -1)
+    interp = [str(x).lower() for x in getattr(b.source, "interpolations", ["linear"] * len(times))]
+    kinds = set(interp[:-1]) if len(interp) > 1 else set(interp)
+    dim = 4 if prop == "rotation" else 3
+    if values.shape[1] not in (1, dim) or (values.shape[1] == 1 and prop != "scale") \
+            or np.any(np.diff(times) <= 0):
+        return None
+    if kinds == {"linear"}:
+        mode = "LINEAR"
+    elif kinds == {"step"}:
+        mode = "STEP"
+    elif prop != "rotation" and len(times) >= 2 and kinds in ({"tcb"}, {"bezier"}):
+        keys = _cubic_channel_keys(b.source, times, values, kinds.pop())
+        if keys is None:
+            return None
+        if keys.shape[2] == 1:
+            keys = np.repeat(keys, 3, axis=2)
+        return Track(times + b.start, keys, "CUBICSPLINE")
+    else:
+        return None
+    if prop == "scale" and values.shape[1] == 1:
+        values = np.repeat(values, 3, axis=1)
+    if prop == "rotation":
+        values = continuous_quaternions(values / np.linalg.norm(values, axis=1, keepdims=True))
+    return Track(times + b.start, values, mode)
+
+
+def _cubic_channel_keys(ch, times, values, kind):
+    """(K, 3, dim) in-tangent/value/out-tangent keys (per second) of a channel whose
+    segments are all Kochanek–Bartels, or all Bézier with handles a third of their
+    segment long (then the time axis is linear in the curve parameter and the Bézier
+    is exactly a cubic Hermite in time); None when neither holds."""
+    from kinegraph.motion.hermite import tcb_tangents
+
+    h = np.diff(times)
+    keys = np.zeros((len(times), 3, values.shape[1]))
+    keys[:, 1] = values
+    if kind == "tcb":
+        out_t, in_t = tcb_tangents(values, times, np.asarray(ch.tension), np.asarray(ch.continuity),
+                                   np.asarray(ch.bias))
+        keys[:-1, 2] = out_t[:-1] / h[:, None]
+        keys[1:, 0] = in_t[1:] / h[:, None]
+        return keys
+    out_h = np.asarray(ch.out_handles, dtype=np.float64)[:-1]
+    in_h = np.asarray(ch.in_handles, dtype=np.float64)[1:]
+    if not (np.allclose(out_h[:, 0], h / 3, rtol=0, atol=1e-12)
+            and np.allclose(in_h[:, 0], -h / 3, rtol=0, atol=1e-12)):
+        return None
+    keys[:-1, 2] = out_h[:, 1:] / out_h[:, :1]
+    keys[1:, 0] = in_h[:, 1:] / in_h[:, :1]
+    return keys
+
+
+def _cubic_track(b, prop, duration):
+    src = b.source
+    if prop == "rotation" or not all(hasattr(src, a) for a in ("times", "points", "out_tangents",
+                                                                 "in_tangents", "domain")):
+        return None
+    knots = np.asarray(src.times, dtype=np.float64)
+    pts = np.asarray(src.points, dtype=np.float64)
+    if pts.ndim != 2 or pts.shape[1] not in (1, 3) or len(knots) < 2:
+        return None
+    u0, u1 = src.domain
+    end = b.end if b.end is not None else duration
+    if not end > b.start or not u1 > u0:
+        return None
+    times = b.start + (knots - u0) / (u1 - u0) * (end - b.start)
+    dt = np.diff(times)
+    out_t = np.asarray(src.out_tangents, dtype=np.float64)
+    in_t = np.asarray(src.in_tangents, dtype=np.float64)
+    k = len(times)
+    keys = np.zeros((k, 3, pts.shape[1]))
+    keys[:, 1] = pts
+    # kinegraph's tangents are d/ds over one segment; glTF's are d/dt (per second)
+    keys[:-1, 2] = out_t[:-1] / dt[:, None]
+    keys[1:, 0] = in_t[1:] / dt[:, None]
+    if pts.shape[1] == 1:
+        keys = np.repeat(keys, 3, axis=2)
+    return Track(times, keys, "CUBICSPLINE")

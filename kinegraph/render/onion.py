@@ -1,0 +1,160 @@
+"""Onion skin: several moments of a motion drawn in one picture.
+
+The PLaSM paper previews an animation "by superimposition of key-frames" (its Figure
+5b shows every sampled configuration of an arm at once); animators call the same thing
+an onion skin, with the older poses fading.
+
+Both are built the same way: :func:`merge_frames` puts the draw items of several
+frames into one :class:`~kinegraph.animation.Frame`, and :func:`superimpose` renders
+that frame once. Merging (rather than rendering each pose and compositing the
+pictures) keeps true depth between the poses, and draws the scenery that does not move
+— the ground, a fixed base — once and solid: composited pictures would repeat it in
+every layer, and each newer layer's ground would wipe out the older poses standing on
+it. Older poses fade through their material's opacity, which the renderer sorts and
+blends: pose k of n is drawn with opacity max(fade^(n−1−k), min_opacity), the newest
+one opaque.
+"""
+
+from __future__ import annotations
+
+from typing import Iterable, Sequence
+
+import numpy as np
+
+from kinegraph.animation import Frame
+from kinegraph.errors import RenderError
+
+
+def _check_fade(fade) -> float:
+    try:
+        f = float(fade)
+    except (TypeError, ValueError):
+        f = float("nan")
+    if not (np.isfinite(f) and 0.0 < f <= 1.0):
+        raise RenderError(f"onion-skin fade = {fade!r}: expected a factor in (0, 1] — each older "
+                          "pose is that many times as opaque as the next (1: no fading)")
+    return f
+
+
+def opacities(count: int, fade: float, min_opacity: float = 0.0) -> np.ndarray:
+    """Opacity of each of ``count`` poses, oldest first: fade^(count−1−k), never below
+    ``min_opacity`` (the newest is 1)."""
+    try:
+        floor = float(min_opacity)
+    except (TypeError, ValueError):
+        floor = float("nan")
+    if not (0.0 <= floor <= 1.0):
+        raise RenderError(f"onion-skin min_opacity = {min_opacity!r}: expected a number from 0 to 1")
+    return np.maximum(_check_fade(fade) ** np.arange(count - 1, -1, -1, dtype=np.float64), floor)
+
+
+def _same_item(a: tuple, b: tuple) -> bool:
+    """Whether two draw items (path, matrix, mesh, material) draw the same thing."""
+    return (a[0] == b[0] and a[2] is b[2] and a[3] == b[3]
+            and np.array_equal(a[1], b[1]))
+
+
+def merge_frames(frames: Iterable[Frame], fade: float | None = None, camera=None,
+                 min_opacity: float = 0.0, still_once: bool = True) -> Frame:
+    """One Frame holding every draw item of ``frames`` (oldest first).
+
+    Item paths get the suffix ``@k`` (k = position of their frame in ``frames``) so that
+    they stay unique. With ``still_once``, an item that is the same in an older frame as
+    in the newest (same path, mesh, world matrix and material) is kept only from the
+    newest — scenery is drawn once. With ``fade``, the items of frame k have their
+    material's opacity multiplied by max(fade^(n−1−k), ``min_opacity``), the newest
+    frame staying as it was. Time, camera (unless ``camera`` is given), lights and
+    background are the newest frame's.
+    """
+    frames = list(frames)
+    if not frames:
+        raise RenderError("merge_frames needs at least one Frame; got none")
+    for k, f in enumerate(frames):
+        if not isinstance(f, Frame):
+            raise RenderError(f"merge_frames item {k} is a {type(f).__name__}; expected a Frame "
+                              "(from Animation.evaluate)")
+    n = len(frames)
+    weights = opacities(n, fade, min_opacity) if fade is not None else np.ones(n)
+    newest = frames[-1]
+    newest_items = {}
+    if still_once:
+        for item in zip(newest.paths, newest.matrices, newest.meshes, newest.materials):
+            newest_items[item[0]] = item
+    paths, meshes, materials, nodes, matrices = [], [], [], [], []
+    world_paths, world_matrices = [], []
+    for k, (f, w) in enumerate(zip(frames, weights)):
+        for item in zip(f.paths, f.matrices, f.meshes, f.materials, f.nodes):
+            path, matrix, mesh, material, node = item
+            if k < n - 1 and still_once and path in newest_items and _same_item(item, newest_items[path]):
+                continue
+            paths.append(f"{path}@{k}")
+            matrices.append(np.asarray(matrix, dtype=np.float64))
+            meshes.append(mesh)
+            nodes.append(node)
+            materials.append(material if w == 1.0 else material.with_(opacity=material.opacity * w))
+        # every instance's world matrix (drawn or not), for Frame.world()/position()
+        world_paths += [f"{p}@{k}" for p in f.instance_paths]
+        world_matrices.append(np.asarray(f.world_matrices).reshape(-1, 4, 4))
+    stacked = np.stack(matrices) if matrices else np.zeros((0, 4, 4))
+    return Frame(newest.time, None, paths, stacked, meshes, materials, nodes,
+                 camera if camera is not None else newest.camera, newest.lights,
+                 newest.background, instance_paths=world_paths,
+                 world_matrices=np.concatenate(world_matrices) if world_matrices else stacked)
+
+
+def key_times(animation) -> np.ndarray:
+    """Moments worth superimposing: the boundaries of segments and bindings and the
+    key times of keyframe channels (seconds, sorted, within the film); nine even
+    samples when the animation has fewer than two such moments."""
+    duration = float(animation.duration)
+    found = {0.0, duration}
+    for b in animation.bindings:
+        found.add(float(b.start))
+        if b.end is not None:
+            found.add(float(b.end))
+        if b.kind == "channel":
+            found.update(float(b.start + t) for t in np.atleast_1d(b.source.times))
+    times = np.array(sorted(t for t in found if 0.0 <= t <= duration))
+    if len(times) < 3:
+        times = np.linspace(0.0, duration, 9)
+    return times
+
+
+def _times(times) -> np.ndarray:
+    t = np.atleast_1d(np.asarray(times, dtype=np.float64)).reshape(-1)
+    if t.size == 0 or not np.all(np.isfinite(t)):
+        raise RenderError(f"superimpose times {times!r}: expected one or more finite times in seconds")
+    return np.sort(t)
+
+
+def superimpose(animation, times=None, size=(640, 480), shading: str = "phong", fade: float = 0.6,
+                aa: int = 1, backend: str = "auto", min_opacity: float = 0.15,
+                renderer=None) -> np.ndarray:
+    """An H×W×3 uint8 picture of the animation at several ``times`` (s) at once.
+
+    ``animation`` is an :class:`~kinegraph.animation.Animation` (evaluated at ``times``;
+    by default at its :func:`key_times`) or a sequence of Frames (``times`` is then
+    not used). All poses are seen by one camera (the latest frame's); the latest pose
+    is opaque and each earlier one ``fade`` (0–1] times as opaque as the one after it,
+    but never below ``min_opacity``; scenery that does not move is drawn once, solid.
+    ``size``, ``shading``, ``aa`` and ``backend`` are the renderer's; a ready
+    ``renderer`` (a :class:`~kinegraph.render.api.Renderer`) may be passed instead.
+    """
+    fade = _check_fade(fade)
+    if isinstance(animation, Sequence) and not isinstance(animation, (str, bytes)):
+        frames = list(animation)
+        if not frames or not all(isinstance(f, Frame) for f in frames):
+            raise RenderError("superimpose was given a sequence that is not a non-empty list of "
+                              "Frames; pass an Animation or Frames from Animation.evaluate")
+    elif hasattr(animation, "evaluate") and hasattr(animation, "duration"):
+        frames = [animation.evaluate(t) for t in _times(key_times(animation) if times is None else times)]
+    else:
+        raise RenderError(f"superimpose needs an Animation or a list of Frames; got a "
+                          f"{type(animation).__name__}")
+    merged = merge_frames(frames, fade=fade, min_opacity=min_opacity)
+    if renderer is not None:
+        image = renderer.render(merged)
+        return image[:, :, :3] if image.shape[2] == 4 else image
+    from kinegraph.render.api import render
+
+    return render(merged, size=size, shading=shading, aa=aa, backend=backend)

@@ -1,0 +1,264 @@
+"""glTF 2.0 export and import, checked by the Khronos validator and assimp."""
+
+from __future__ import annotations
+
+import json
+import re
+
+import numpy as np
+import pytest
+
+import export_scenes as S
+from kinegraph.errors import FormatError
+from kinegraph.io.gltf import load_gltf, read_gltf, save_gltf
+from kinegraph.io.sampling import sample_times
+from kinegraph.scene import flatten
+
+VALIDATOR = S.ROOT / "tools" / "node" / "validate.mjs"
+
+
+def validate(path) -> dict:
+    node = S.tool("node")
+    assert (S.ROOT / "tools" / "node" / "node_modules" / "gltf-validator").is_dir(), \
+        "the glTF validator is not installed: run `npm ci --prefix tools/node` (or npm install)"
+    r = S.run([node, VALIDATOR, path])
+    assert r.returncode == 0, r.stderr
+    return json.loads(r.stdout)
+
+
+@pytest.fixture(scope="module")
+def exported(tmp_path_factory):
+    """Every example written as .glb and .gltf, plus a still."""
+    folder = tmp_path_factory.mktemp("gltf")
+    files = {}
+    for name, build in S.ALL.items():
+        anim = build()
+        files[name, ".glb"] = (anim, save_gltf(anim, folder / f"{name}.glb"))
+        files[name, ".gltf"] = (anim, save_gltf(anim, folder / f"{name}.gltf"))
+    anim = S.arm_animation()
+    files["still", ".glb"] = (anim, save_gltf(anim, folder / "still.glb", time=1.5))
+    return files
+
+
+def test_validator_reports_no_errors_and_no_warnings(exported):
+    for (name, ext), (_, path) in exported.items():
+        report = validate(path)
+        issues = report["issues"]
+        messages = [f"{m['code']}: {m['message']} at {m.get('pointer')}" for m in issues["messages"]]
+        assert issues["numErrors"] == 0 and issues["numWarnings"] == 0, (name, ext, messages)
+        assert report["info"]["version"] == "2.0"
+    assert validate(exported["morph", ".glb"][1])["info"]["hasMorphTargets"] is True
+    assert validate(exported["arm", ".glb"][1])["info"]["animationCount"] == 3   # film, lift, swing
+    assert "animationCount" not in validate(exported["still", ".glb"][1])["info"] or \
+        validate(exported["still", ".glb"][1])["info"]["animationCount"] == 0
+
+
+def _assimp_counts(path):
+    r = S.run([S.tool("assimp"), "info", S.copy_for(path, "assimp")])
+    assert r.returncode == 0, r.stdout + r.stderr
+    counts = {}
+    for key in ("Nodes", "Meshes", "Animations", "Cameras", "Lights"):
+        m = re.search(rf"^{key}:\s+(\d+)", r.stdout, re.M)
+        assert m, f"assimp info printed no {key} count:\n{r.stdout}"
+        counts[key] = int(m.group(1))
+    return counts
+
+
+def test_assimp_loads_each_file_with_expected_counts(exported):
+    # nodes: the Z-up root + one per instance (+ flipbook pages) + camera + 3 punctual lights
+    arm_instances = len(flatten(S.arm_animation().scene))          # 8: bolt is there twice
+    assert arm_instances == 8
+    expected = {
+        "arm": {"Nodes": 1 + 8 + 1 + 3, "Meshes": 6, "Animations": 3, "Cameras": 1, "Lights": 3},
+        "model": {"Nodes": 1 + 3 + 1 + 3, "Meshes": 2, "Animations": 2, "Cameras": 1, "Lights": 3},
+        # the ball has three tessellations over 1 s (8, 6, 4 segments): three flipbook pages
+        "morph": {"Nodes": 1 + 3 + 3 + 1 + 3, "Meshes": 1 + 3, "Animations": 1, "Cameras": 1, "Lights": 3},
+        "mover": {"Nodes": 1 + 2 + 1 + 3, "Meshes": 1, "Animations": 1, "Cameras": 1, "Lights": 3},
+        "still": {"Nodes": 1 + 8 + 1 + 3, "Meshes": 6, "Animations": 0, "Cameras": 1, "Lights": 3},
+        # misc: root, row + b0..b2 (the Model grows from 1 to 3 boxes), spin, walker, blink,
+        # stretched; b1, b2 and blink come and go: one flipbook page each; default lights
+        # are ambient (not a glTF light) + 2 directional. Equal boxes share one mesh.
+        "misc": {"Nodes": 1 + 9 + 3 + 1 + 2, "Meshes": 4, "Animations": 1, "Cameras": 1, "Lights": 2},
+    }
+    for (name, ext), (_, path) in exported.items():
+        assert _assimp_counts(path) == expected[name], (name, ext)
+
+
+@pytest.mark.parametrize("name", list(S.ALL))
+def test_round_trip_world_transforms_within_1e6(exported, name):
+    original, path = exported[name, ".glb"]
+    back = load_gltf(path)
+    assert back.duration == pytest.approx(original.duration, abs=1e-6)
+    times = sample_times(original)
+    for t in times:
+        fa, fb = original.evaluate(t), back.evaluate(t)
+        for p in fa.instance_paths:
+            assert np.abs(fa.world(p) - fb.world(p)).max() < 1e-6, (name, p, t)
+
+
+def test_round_trip_of_gltf_json_and_time_varying_geometry(exported):
+    original, path = exported["morph", ".gltf"]
+    assert path.with_suffix(".bin").is_file()
+    doc, _ = read_gltf(path)
+    wave = next(m for m in doc["meshes"] if m["name"] == "wave")
+    # the sheet changes shape at every one of the 9 samples: 8 targets over the first shape
+    assert len(wave["primitives"][0]["targets"]) == len(sample_times(original)) - 1 == 8
+    back = load_gltf(path)
+
+    def world_vertices(frame):
+        out = []
+        for m, mesh in zip(frame.matrices, frame.meshes):
+            if abs(np.linalg.det(m[:3, :3])) > 1e-12:     # hidden flipbook pages have scale 0
+                out.append(mesh.vertices @ m[:3, :3].T + m[:3, 3])
+        return np.unique(np.concatenate(out).round(5), axis=0)
+
+    for t in sample_times(original):
+        a, b = world_vertices(original.evaluate(t)), world_vertices(back.evaluate(t))
+        assert a.shape == b.shape, t
+        assert np.abs(a - b).max() < 1e-5, t
+
+
+def test_segment_clips_start_at_zero_and_hold_their_nodes(exported):
+    doc, _ = read_gltf(exported["arm", ".glb"][1])
+    anims = {a["name"]: a for a in doc["animations"]}
+    assert list(anims) == ["film", "lift", "swing"]
+    names = {a: {doc["nodes"][c["target"]["node"]]["name"] for c in anims[a]["channels"]} for a in anims}
+    assert names["lift"] == {"upper"} and names["swing"] == {"fore"}
+    swing = load_gltf(exported["arm", ".glb"][1], animation="swing")
+    assert swing.duration == pytest.approx(1.0)
+    q = swing.evaluate(1.0).world("fore")
+    # at the end of the swing the forearm has turned 1.2 rad about z relative to the upper arm
+    film = load_gltf(exported["arm", ".glb"][1])
+    up = film.evaluate(2.0).world("upper")
+    rel = np.linalg.inv(swing.evaluate(1.0).world("upper")) @ q
+    rel_film = np.linalg.inv(up) @ film.evaluate(2.0).world("fore")
+    assert np.allclose(rel[:3, :3], rel_film[:3, :3], atol=1e-6)
+    with pytest.raises(FormatError, match="no animation 'jump'"):
+        load_gltf(exported["arm", ".glb"][1], animation="jump")
+
+
+def test_channels_keep_their_own_keys_and_interpolation(exported):
+    doc, blobs = read_gltf(exported["arm", ".glb"][1])
+    film = next(a for a in doc["animations"] if a["name"] == "film")
+    by_target = {(doc["nodes"][c["target"]["node"]]["name"], c["target"]["path"]): film["samplers"][c["sampler"]]
+                 for c in film["channels"]}
+    from kinegraph.io.gltf import _accessor
+
+    base = by_target["base", "translation"]
+    assert base["interpolation"] == "STEP"
+    assert np.allclose(_accessor(doc, blobs, base["input"]).ravel(), [0.0, 1.0, 2.0])
+    upper = by_target["upper", "rotation"]
+    assert upper["interpolation"] == "LINEAR"
+    assert np.allclose(_accessor(doc, blobs, upper["input"]).ravel(), [0.0, 1.0])
+    marker = by_target["marker", "translation"]           # a TCB channel: cubic Hermite keys
+    assert marker["interpolation"] == "CUBICSPLINE"
+    assert _accessor(doc, blobs, marker["output"]).shape == (4 * 3, 3)
+    assert by_target["fore", "rotation"]["interpolation"] == "LINEAR"
+    assert np.allclose(_accessor(doc, blobs, by_target["fore", "rotation"]["input"]).ravel(), [1.0, 2.0])
+    # the Model's DOFs animate its links' rotations directly, sampled
+    mdoc, mblobs = read_gltf(exported["model", ".glb"][1])
+    mfilm = next(a for a in mdoc["animations"] if a["name"] == "film")
+    targets = {(mdoc["nodes"][c["target"]["node"]]["name"], c["target"]["path"]) for c in mfilm["channels"]}
+    assert targets == {("link1", "rotation"), ("link2", "rotation")}
+
+
+def test_z_up_root_and_materials(exported):
+    doc, blobs = read_gltf(exported["arm", ".glb"][1])
+    root = doc["nodes"][doc["scenes"][0]["nodes"][0]]
+    x, y, z, w = root["rotation"]
+    # −90° about X: (0, 0, 1) in kinegraph is (0, 1, 0) in glTF
+    r = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+                  [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+                  [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
+    assert np.allclose(r @ [0, 0, 1], [0, 1, 0], atol=1e-7)
+    mats = {m["name"]: m for m in doc["materials"]}
+    green = mats["green"]["pbrMetallicRoughness"]
+    assert green["metallicFactor"] == 0.0
+    assert green["roughnessFactor"] == pytest.approx((2 / 82) ** 0.25)
+    assert mats["glass"]["alphaMode"] == "BLEND"
+    assert mats["glass"]["pbrMetallicRoughness"]["baseColorFactor"][3] == pytest.approx(0.5)
+    # flat shading: the bolt's triangles have their own corners, normals = face normals
+    bolt = next(m for m in doc["meshes"] if m["name"] == "bolt_mesh")["primitives"][0]
+    assert "indices" not in bolt
+    from kinegraph.io.gltf import _accessor
+
+    pos = _accessor(doc, blobs, bolt["attributes"]["POSITION"]).reshape(-1, 3, 3)
+    nrm = _accessor(doc, blobs, bolt["attributes"]["NORMAL"]).reshape(-1, 3, 3)
+    face = np.cross(pos[:, 1] - pos[:, 0], pos[:, 2] - pos[:, 0])
+    good = np.linalg.norm(face, axis=1) > 1e-9
+    face = face[good] / np.linalg.norm(face[good], axis=1, keepdims=True)
+    assert np.allclose(nrm[good][:, 0], face, atol=1e-5) and np.allclose(nrm[:, 0], nrm[:, 2])
+    lights = doc["extensions"]["KHR_lights_punctual"]["lights"]
+    assert sorted(l["type"] for l in lights) == ["directional", "point", "spot"]
+    assert doc["scenes"][0]["extras"]["kinegraph"]["ambient"][0]["intensity"] == pytest.approx(0.3)
+
+
+def test_shared_node_is_instanced_not_copied(exported):
+    doc, _ = read_gltf(exported["arm", ".glb"][1])
+    bolts = [n for n in doc["nodes"] if n["name"] == "bolt"]
+    assert len(bolts) == 2 and bolts[0]["mesh"] == bolts[1]["mesh"]
+    assert sum(m["name"] == "bolt_mesh" for m in doc["meshes"]) == 1
+
+
+def test_import_of_a_foreign_y_up_file(tmp_path):
+    """A hand-written Y-up glTF: a triangle 1 m up (+Y) comes back 1 m up (+Z)."""
+    import base64
+
+    pos = np.array([[0, 0, 0], [1, 0, 0], [0, 0, -1]], dtype=np.float32)
+    blob = pos.tobytes()
+    doc = {"asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}],
+           "nodes": [{"name": "tri", "mesh": 0, "translation": [0, 1, 0]}],
+           "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}],
+           "buffers": [{"byteLength": len(blob),
+                        "uri": "data:application/octet-stream;base64," + base64.b64encode(blob).decode()}],
+           "bufferViews": [{"buffer": 0, "byteLength": len(blob)}],
+           "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3",
+                          "min": [0, 0, -1], "max": [1, 0, 0]}]}
+    path = tmp_path / "foreign.gltf"
+    path.write_text(json.dumps(doc))
+    anim = load_gltf(path)
+    frame = anim.evaluate(0.0)
+    assert np.allclose(frame.position("tri"), [0, 0, 1], atol=1e-12)
+    world = frame.meshes[0].vertices @ frame.matrices[0][:3, :3].T + frame.matrices[0][:3, 3]
+    # glTF −Z (towards the viewer's back) is kinegraph +Y
+    assert np.allclose(world, [[0, 0, 1], [1, 0, 1], [0, 1, 1]], atol=1e-6)
+
+
+def test_bad_paths_are_clear_errors(tmp_path):
+    anim = S.mover_animation()
+    with pytest.raises(FormatError, match=r"\.glb or \.gltf"):
+        save_gltf(anim, tmp_path / "x.gltz")
+    with pytest.raises(FormatError, match="does not exist"):
+        save_gltf(anim, tmp_path / "missing" / "x.glb")
+    (tmp_path / "junk.glb").write_bytes(b"not a gltf at all")
+    with pytest.raises(FormatError, match="neither a .glb nor glTF JSON"):
+        load_gltf(tmp_path / "junk.glb")
+    with pytest.raises(FormatError, match="cannot read"):
+        load_gltf(tmp_path / "nothing.glb")
+
+
+def test_cubic_sources_become_exact_cubicspline_keys(tmp_path):
+    """Bézier and TCB channels and a Catmull–Rom curve are written as CUBICSPLINE keys,
+    which reproduce the motion between keys too (not only at sample times)."""
+    from kinegraph.animation import Animation
+    from kinegraph.geometry import cuboid
+    from kinegraph.motion import CatmullRom, Channel
+    from kinegraph.scene import Node
+
+    pts = [[0, 0, 0], [1, 2, 0], [2, 0, 1], [3, 1, 0]]
+    nodes = [Node(n, mesh=cuboid(0.2, name=f"{n}_box")) for n in "abcd"]
+    anim = Animation(Node("r", children=nodes), duration=3.0, fps=4)
+    anim.bind(nodes[0], "translation", Channel([0, 1, 2, 3], pts, interpolation="bezier"))
+    anim.bind(nodes[1], "translation", CatmullRom(pts), start=0.5, end=2.5)
+    anim.bind(nodes[2], "translation", Channel([0, 0.5, 2, 3], pts, interpolation="tcb", tension=0.3, bias=0.2))
+    anim.bind(nodes[3], "scale", Channel([0, 1, 3], [1, 2, 0.5], interpolation="tcb"))
+    path = save_gltf(anim, tmp_path / "cubic.glb")
+    issues = validate(path)["issues"]
+    assert issues["numErrors"] == 0 and issues["numWarnings"] == 0, issues["messages"]
+    doc, _ = read_gltf(path)
+    assert [s["interpolation"] for s in doc["animations"][0]["samplers"]] == ["CUBICSPLINE"] * 4
+    back = load_gltf(path)
+    for t in np.linspace(0.0, 3.0, 61):          # 4 samples per second would miss these
+        fa, fb = anim.evaluate(t), back.evaluate(t)
+        for n in "abcd":
+            assert np.abs(fa.world(n) - fb.world(n)).max() < 1e-6, (n, t)
