@@ -124,6 +124,24 @@ def test_revolve_non_convex_profile_with_caps():
     assert m.volume == pytest.approx(exact, rel=2e-2)
 
 
+def test_revolve_partial_caps_where_the_profile_touches_the_axis_in_the_middle():
+    # Two cones meeting at an axis point: the cap outline touches itself there, and
+    # a zero-area sliver along the axis used to leave the solid open.
+    for profile in ([(1, 0), (0, 1), (1, 2)], [(1, 0), (0, 1), (1, 2), (0, 3), (1, 4)]):
+        m = revolve(profile, segments=12, angle=1.0, caps=True)
+        assert m.is_watertight
+        _no_degenerate(m)
+        full = revolve(profile, segments=12, caps=True)
+        assert m.volume == pytest.approx(full.volume * 12 * math.sin(1.0 / 12)
+                                         / (12 * math.sin(2 * math.pi / 12)), rel=1e-9)
+    # a ring touching the axis at several vertices (a comb) is simple: unchanged
+    comb = [(2, 0), (2, 3), (1, 3), (0, 2.5), (1, 2), (0, 1.5), (1, 1), (0, 0.5),
+            (1, 0.5), (1, 0), (2, 0)]
+    m = revolve(comb, segments=12, angle=1.0, caps=True)
+    assert m.is_watertight
+    _no_degenerate(m)
+
+
 def test_revolve_caps_close_a_tube_and_closed_loop_is_a_torus():
     tube = revolve([(1.0, 0.0), (1.0, 2.0)], segments=48, caps=True)
     assert tube.is_watertight and tube.volume > 0

@@ -41,6 +41,18 @@ def test_obj_vertex_colours_normals_and_polygons(tmp_path):
     assert quad.triangle_count == 2 and quad.area == pytest.approx(1.0)
 
 
+def test_obj_reads_back_explicit_normals(tmp_path):
+    s = sphere(1.0, 12, 6)
+    inward = s.replace(normals=-s.vertex_normals)      # not what would be derived
+    back = load_mesh(save_mesh(inward, tmp_path / "ball.obj"))
+    assert back.has_explicit_normals
+    np.testing.assert_allclose(back.normals, inward.normals, atol=1e-12)
+    # a vertex with different normals on different faces (a hard edge): derived ones
+    (tmp_path / "hard.obj").write_text("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvn 0 0 1\n"
+                                       "vn 0 0 -1\nf 1//1 2//1 3//1\nf 1//2 3//2 4//2\n")
+    assert not load_mesh(tmp_path / "hard.obj").has_explicit_normals
+
+
 @pytest.mark.parametrize("ascii", [False, True])
 def test_stl_round_trip_welds_vertices(tmp_path, ascii):
     m = revolve([(0, 0), (1, 0), (1, 2), (0, 2)], segments=32)

@@ -154,3 +154,24 @@ def test_watertight_check_sees_one_flipped_triangle():
     edges, counts = s.edges_unique_counts
     assert len(edges) == 3 * s.triangle_count // 2 and np.all(counts == 2)
     assert np.all(edges[:, 0] < edges[:, 1])
+
+
+def test_transformed_normals_are_the_inverse_transpose_even_when_singular():
+    s = sphere(1.0, 16, 8)
+    m = s.replace(normals=s.vertex_normals)
+    rng = np.random.default_rng(4)
+    for _ in range(4):
+        matrix = np.eye(4)
+        matrix[:3, :3] = rng.normal(size=(3, 3))   # both signs of determinant
+        expected = m.normals @ np.linalg.inv(matrix[:3, :3])
+        expected /= np.linalg.norm(expected, axis=1, keepdims=True)
+        np.testing.assert_allclose(m.transformed(matrix).normals, expected, atol=1e-12)
+    # a scale keyed to 0 flattens the mesh: no LinAlgError, normals across the plane
+    flat = m.transformed(np.diag([1.0, 1.0, 0.0, 1.0]))
+    assert np.all(np.isfinite(flat.normals))
+    top = s.vertices[:, 2] > 1e-9
+    np.testing.assert_allclose(flat.normals[top], np.tile([0, 0, 1.0], (top.sum(), 1)))
+
+
+def test_cuboid_accepts_a_zero_dimensional_array_as_its_side():
+    assert cuboid(np.array(2.0)).volume == pytest.approx(8.0)

@@ -215,6 +215,11 @@ def test_increment_errors():
         Increments(scale=(1, 0, 1))
     with pytest.raises(MotionError, match="whole number"):
         Increments(frames=2.5)
+    for frames in ("x", None):  # not numbers at all: still a MotionError naming frames
+        with pytest.raises(MotionError, match="frames"):
+            Increments(frames=frames)
+    with pytest.raises(MotionError, match="rotation"):
+        Increments(rotation="fast")
     with pytest.raises(MotionError, match="sequence 1"):
         Increments().then(rotation=(1, 2))
     with pytest.raises(MotionError, match="unknown key"):

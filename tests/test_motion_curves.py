@@ -326,6 +326,32 @@ def test_follow_path_orients_along_tangent_keeping_up():
     np.testing.assert_allclose(m[:, :3, 3], pose["translation"])
 
 
+def test_follow_path_faces_the_way_it_arrives_where_end_points_are_doubled():
+    # Doubled (or tripled) end control points stop the object there; its heading at
+    # the last frame must still be the way it came, not reversed (−c'' vs c'') nor
+    # reset to the rest pose (an arc-length path has no derivative at the stop).
+    for ends in (2, 3):
+        ctrl = [[0, 0, 0]] * ends + [[1, 0, 0]] + [[2, 1, 0]] * ends
+        for speed in ("parametric", "arc_length"):
+            path = FollowPath(ctrl, orient=True, speed=speed)
+            heading = path.tangent([0.0, 0.999, 1.0])
+            np.testing.assert_allclose(heading[0], [1, 0, 0], atol=1e-9)
+            np.testing.assert_allclose(heading[2], [2 ** -0.5, 2 ** -0.5, 0], atol=1e-6)
+            assert heading[1] @ heading[2] > 0.999
+
+
+@pytest.mark.parametrize("build, fragment", [
+    (lambda: Polyline([[0], [1]], times=["a", "b"]), "Polyline times"),
+    (lambda: KochanekBartels([0, 1, 2], tension="x"), "tension"),
+    (lambda: BSpline([[0], [1]], degree="a"), "degree"),
+    (lambda: CatmullRom([0, 1], alpha="x"), "alpha"),
+    (lambda: BezierTimeMap(["a", 1]), "control values"),
+])
+def test_non_numeric_arguments_raise_motion_error_not_value_error(build, fragment):
+    with pytest.raises(MotionError, match=fragment):
+        build()
+
+
 def test_follow_path_time_map_and_errors():
     ctrl = [[0, 0, 0], [1, 0, 0], [2, 1, 0], [3, 1, 1]]
     eased = FollowPath(ctrl, speed="arc_length", time_map=smoothstep)

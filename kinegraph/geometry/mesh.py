@@ -222,11 +222,17 @@ class Mesh:
         linear, shift = m[:3, :3], m[:3, 3]
         vertices = self.vertices @ linear.T + shift
         triangles = self.triangles
-        if np.linalg.det(linear) < 0:
+        det = np.linalg.det(linear)
+        if det < 0:
             triangles = triangles[:, ::-1]
         normals = None
         if self._normals is not None:
-            n = self._normals @ np.linalg.inv(linear)
+            # The cofactor matrix is det · (M⁻¹)ᵀ: the inverse transpose up to a factor
+            # that normalizing removes, and defined for a singular M too (a scale keyed
+            # to 0 flattens the mesh; its normals then face across the flat plane).
+            a, b, c = linear.T
+            cofactor = np.column_stack([np.cross(b, c), np.cross(c, a), np.cross(a, b)])
+            n = self._normals @ (cofactor.T if det >= 0 else -cofactor.T)
             length = np.linalg.norm(n, axis=1, keepdims=True)
             normals = np.divide(n, length, out=np.zeros_like(n), where=length > 0)
         face_colors = self.face_colors

@@ -150,6 +150,7 @@ def _read_obj(path: Path, name: str) -> Mesh:
     from kinegraph.geometry.polyhedron import polyhedron
 
     verts, vcols, faces, face_mtl = [], [], [], []
+    vnormals, corner_normals = [], []     # vn lines; per face, each corner's vn or None
     materials: dict[str, tuple[float, float, float]] = {}
     current = None
     with path.open("r", errors="strict") as fh:
@@ -163,10 +164,16 @@ def _read_obj(path: Path, name: str) -> Mesh:
                     verts.append([float(x) for x in parts[1:4]])
                     if len(parts) >= 7:
                         vcols.append([float(x) for x in parts[4:7]])
+                elif key == "vn":
+                    vnormals.append([float(x) for x in parts[1:4]])
                 elif key == "f":
-                    face = []
+                    face, normal_ids = [], []
                     for token in parts[1:]:
-                        i = int(token.split("/")[0])
+                        fields = token.split("/")
+                        i = int(fields[0])
+                        n = int(fields[2]) if len(fields) > 2 and fields[2] else 0
+                        normal_ids.append(n - 1 if n > 0 else len(vnormals) + n if n < 0
+                                          else None)
                         j = i - 1 if i > 0 else len(verts) + i   # OBJ counts from 1
                         if not 0 <= j < len(verts):
                             raise FormatError(
@@ -175,6 +182,7 @@ def _read_obj(path: Path, name: str) -> Mesh:
                                 f"{len(verts)} vertices are defined before it")
                         face.append(j)
                     faces.append(face)
+                    corner_normals.append(normal_ids)
                     face_mtl.append(current)
                 elif key == "usemtl":
                     current = " ".join(parts[1:])
@@ -196,7 +204,37 @@ def _read_obj(path: Path, name: str) -> Mesh:
                       name=name)
     if colors is None and len(vcols) == len(verts) and verts:
         mesh = mesh.replace(vertex_colors=np.clip(np.array(vcols), 0.0, 1.0))
+    normals = _vertex_normals(vnormals, faces, corner_normals, len(verts))
+    if normals is not None:
+        mesh = mesh.replace(normals=normals)
     return mesh
+
+
+def _vertex_normals(vnormals, faces, corner_normals, count: int):
+    """Per-vertex normals (count, 3) from the faces' ``v//vn`` references, or None.
+
+    A Mesh has one normal per vertex, so they are kept only when every vertex is
+    given one and always the same one (as kinegraph writes them); files that give a
+    vertex different normals on different faces (hard edges) fall back to derived
+    normals rather than guessing.
+    """
+    if not vnormals or not faces:
+        return None
+    table = np.array(vnormals, dtype=np.float64).reshape(-1, 3)
+    which = np.full(count, -1, dtype=np.int64)
+    for face, ids in zip(faces, corner_normals):
+        for v, n in zip(face, ids):
+            if n is None or not 0 <= n < len(table) or which[v] not in (-1, n):
+                return None
+            which[v] = n
+    used = np.unique(np.concatenate([np.asarray(f) for f in faces]))
+    if np.any(which[used] < 0) or len(used) != count:
+        return None
+    n = table[which]
+    length = np.linalg.norm(n, axis=1, keepdims=True)
+    if not np.all(np.isfinite(n)) or np.any(length == 0):
+        return None
+    return n / length
 
 
 # ----------------------------------------------------------------- STL and PLY

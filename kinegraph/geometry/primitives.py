@@ -56,7 +56,7 @@ def cuboid(size=(1.0, 1.0, 1.0), center: bool = False, name: str = "cuboid") -> 
     With ``center=False`` it spans [0, sx] × [0, sy] × [0, sz]; with ``center=True``
     it is centred at the origin. 8 vertices, 12 triangles.
     """
-    s = np.asarray(size, dtype=np.float64) if not np.isscalar(size) else np.full(3, float(size))
+    s = np.asarray(size, dtype=np.float64) if np.ndim(size) else np.full(3, float(size))
     if s.shape != (3,):
         raise GeometryError(f"cuboid: size={size!r} has {s.size} values; give one number "
                             "or three (sx, sy, sz)")

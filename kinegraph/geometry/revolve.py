@@ -51,6 +51,47 @@ def pappus_moment(points: np.ndarray) -> float:
     return float(np.sum((r * z1 - r1 * z) * (r + r1)) / 6.0)
 
 
+def _cap_triangles(p: np.ndarray) -> np.ndarray:
+    """Triangles (indices into ``p``) of the planar face bounded by the closed outline.
+
+    Where the outline touches itself on the axis (a profile pinched onto the axis in
+    the middle: that point lies on the outline's own edge along the axis), the face
+    is several regions meeting at that point; each is triangulated on its own, so no
+    zero-area sliver runs along the axis (it would leave the solid open there).
+    """
+    pieces, todo = [], [list(range(len(p)))]
+    while todo:
+        cycle = todo.pop()
+        split = _axis_touch(p, cycle)
+        if split is None:
+            if len(cycle) >= 3:
+                local = triangulate_polygon(p[cycle], "profile (as a cap outline)")
+                pieces.append(np.asarray(cycle)[local])
+            continue
+        i, j = split        # cycle[j] lies inside the axis edge cycle[i] → cycle[i + 1]
+        n = len(cycle)
+        # The two loops: j … i (closed along i → j) and i + 1 … j (closed along j → i + 1).
+        todo.append([cycle[(j + k) % n] for k in range((i - j) % n + 1)])
+        todo.append([cycle[(i + 1 + k) % n] for k in range((j - i - 1) % n + 1)])
+    return np.concatenate(pieces)
+
+
+def _axis_touch(p: np.ndarray, cycle: list[int]):
+    """(i, j): positions in ``cycle`` where vertex j lies strictly inside the axis edge
+    from i to i + 1, or None."""
+    n = len(cycle)
+    on_axis = [k for k in range(n) if p[cycle[k], 0] == 0.0]
+    for i in on_axis:
+        a, b = p[cycle[i], 1], p[cycle[(i + 1) % n], 1]
+        if p[cycle[(i + 1) % n], 0] != 0.0:
+            continue
+        lo, hi = min(a, b), max(a, b)
+        for j in on_axis:
+            if j != i and j != (i + 1) % n and lo < p[cycle[j], 1] < hi:
+                return i, j
+    return None
+
+
 def revolve(profile, segments: int = 24, angle: float = TAU, caps: bool = False,
             name: str = "revolution") -> Mesh:
     """Revolve a (radius, height) polyline about the z axis.
@@ -146,7 +187,7 @@ def revolve(profile, segments: int = 24, angle: float = TAU, caps: bool = False,
     parts = [tris]
     if caps and not full:
         check_simple(p, "profile (as a cap outline)")
-        cap = triangulate_polygon(p, "profile (as a cap outline)")
+        cap = _cap_triangles(p)
         # At θ = 0 the (r, z) plane is the (x, z) plane, whose counter-clockwise
         # normal is −y: outward for the start face. The end face faces the other way.
         parts.append(index[:, 0][cap])

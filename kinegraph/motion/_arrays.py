@@ -36,7 +36,11 @@ def as_points(points, what: str, *, min_count: int = 1) -> np.ndarray:
 
 def as_times(times, count: int, what: str) -> np.ndarray:
     """Return strictly increasing parameter values (one per point) as a (count,) array."""
-    t = np.array(times, dtype=np.float64).ravel()
+    try:
+        t = np.array(times, dtype=np.float64).ravel()
+    except (TypeError, ValueError):
+        raise MotionError(f"{what}: {times!r} are not numbers; give one time per point, "
+                          "strictly increasing") from None
     if t.shape[0] != count:
         raise MotionError(f"{what}: {t.shape[0]} time(s) for {count} point(s); give one "
                           "time per point")
@@ -60,7 +64,11 @@ def as_params(u):
 
 def per_key(value, count: int, what: str) -> np.ndarray:
     """Broadcast a scalar or a per-key sequence to a (count,) float64 array."""
-    array = np.array(value, dtype=np.float64)
+    try:
+        array = np.array(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise MotionError(f"{what}: {value!r} is not a number; give one number for all "
+                          "keys or one per key") from None
     if array.ndim == 0:
         return np.full(count, float(array))
     array = array.ravel()

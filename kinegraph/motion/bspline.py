@@ -90,7 +90,9 @@ class BSpline(Curve):
     def __init__(self, control_points, degree: int = 3, knots="clamped"):
         self.control_points = as_points(control_points, "BSpline control points")
         count, self.dim = self.control_points.shape
-        if int(degree) != degree or degree < 0:
+        number = isinstance(degree, (int, float, np.integer, np.floating))
+        if (isinstance(degree, bool) or not number or not np.isfinite(degree)
+                or int(degree) != degree or degree < 0):
             raise MotionError(f"BSpline degree {degree!r} must be a whole number ≥ 0")
         self.degree = int(degree)
         if count < self.degree + 1:

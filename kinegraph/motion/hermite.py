@@ -113,9 +113,13 @@ class CatmullRom(PiecewiseCubic):
 
     def __init__(self, points, alpha: float = 0.5, times=None):
         pts = as_points(points, "CatmullRom points", min_count=2)
-        alpha = float(alpha)
+        given = alpha
+        try:
+            alpha = float(alpha)
+        except (TypeError, ValueError):
+            alpha = float("nan")
         if not 0.0 <= alpha <= 1.0:
-            raise MotionError(f"CatmullRom alpha {alpha} must be in [0, 1] (0 uniform, "
+            raise MotionError(f"CatmullRom alpha {given!r} must be in [0, 1] (0 uniform, "
                               "0.5 centripetal, 1 chordal)")
         self.alpha = alpha
         t = _key_times(times, pts.shape[0], "CatmullRom times")

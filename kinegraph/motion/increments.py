@@ -32,7 +32,10 @@ from kinegraph.motion.quaternion import quat_to_matrix
 
 
 def _triple(value, what: str, where: str) -> tuple[float, float, float]:
-    array = np.array(value, dtype=np.float64).ravel()
+    try:
+        array = np.array(value, dtype=np.float64).ravel()
+    except (TypeError, ValueError):
+        array = np.empty(0)
     if array.shape == (1,):
         array = np.repeat(array, 3)
     if array.shape != (3,) or not np.all(np.isfinite(array)):
@@ -57,7 +60,8 @@ class IncrementSequence:
 
 
 def _sequence(frames, rotation, scale, translation, where: str) -> IncrementSequence:
-    if isinstance(frames, bool) or int(frames) != frames or frames < 1:
+    if (isinstance(frames, bool) or not isinstance(frames, (int, float, np.integer, np.floating))
+            or not np.isfinite(frames) or int(frames) != frames or frames < 1):
         raise MotionError(f"Increments {where}: frames = {frames!r}; a sequence lasts a whole "
                           "number of frames, at least 1 (24 is customary)")
     k = _triple(scale, "scale", where)

@@ -110,15 +110,36 @@ class FollowPath:
         norm = np.linalg.norm(d, axis=1)
         still = norm < 1e-12
         if np.any(still):
-            # the curve stops here (e.g. doubled control points): its direction of travel
-            # is then given by the acceleration
-            d2 = self._lift(self._path.derivative(p[still], 2))
-            d[still] = d2
-            norm[still] = np.linalg.norm(d2, axis=1)
+            d[still] = self._direction_at_stop(p[still])
+            norm[still] = np.linalg.norm(d[still], axis=1)
         still = norm < 1e-12
         d[still] = self.forward
         norm[still] = 1.0
         return d / norm[:, None]
+
+    def _direction_at_stop(self, p: np.ndarray) -> np.ndarray:
+        """Direction of travel (not unit) where the curve stops (e.g. doubled control
+        points), at path parameters p.
+
+        Near a stop at u₀, c(u) ≈ c(u₀) + ½ c''(u₀)(u − u₀)², so the object leaves along
+        +c'' and arrives along −c'': at the end of the curve it is −c''. Asked of the
+        curve itself, since an arc-length path has no derivatives left at a stop.
+        """
+        curve = self.curve
+        if self.speed == "arc_length":
+            u = self._path.parameter_at(p * self._path.length)
+        else:
+            u = p
+        end = u >= curve.domain[1]
+        d = self._lift(curve.derivative(u, 2))
+        d[end] *= -1.0
+        flat = np.linalg.norm(d, axis=1) < 1e-12
+        if np.any(flat):
+            # a higher-order stop (tripled points): a short chord gives the direction
+            delta = 1e-3 * (curve.domain[1] - curve.domain[0])
+            a = np.where(end[flat], u[flat] - delta, u[flat])
+            d[flat] = self._lift(curve(a + delta)) - self._lift(curve(a))
+        return d
 
     def _orientation(self, p: np.ndarray) -> np.ndarray:
         forward = self._tangent(p)

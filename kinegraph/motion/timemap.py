@@ -32,8 +32,12 @@ class BezierTimeMap:
     dim = 1
 
     def __init__(self, control_values, name: str = "time map"):
-        values = np.array(control_values, dtype=np.float64).ravel()
         self.name = name
+        try:
+            values = np.array(control_values, dtype=np.float64).ravel()
+        except (TypeError, ValueError):
+            raise MotionError(f"{name}: control values {control_values!r} is not a list of "
+                              "numbers; give ordinates in [0, 1] such as [0, 0, 1, 1]") from None
         if values.shape[0] < 2:
             raise MotionError(f"{name}: {values.shape[0]} control value(s); a Bézier time "
                               "map needs at least two (first 0, last 1)")
