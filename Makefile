@@ -45,8 +45,8 @@ $(SYSTEM_STAMP): | $(STAMP)
 
 node-tools: $(NODE_STAMP)
 
-$(NODE_STAMP): tools/node/package.json
-	cd tools/node && npm install --no-audit --no-fund --silent
+$(NODE_STAMP): tools/node/package.json tools/node/package-lock.json
+	cd tools/node && npm ci --no-audit --no-fund --silent
 	touch $@
 
 demo: install system-packages

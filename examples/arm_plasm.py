@@ -56,5 +56,8 @@ Motion = BEZIER([[0, 0, 0, 0], [t1, 150, -120, 90], [t2, -90, 160, -150], [20, 6
 behaviour = Behaviour.from_curve(Motion, Sampling(18), name="arm motion")
 
 # DEF Animation = MOVE:Arm:Behaviour — seen from above, like the paper's figures
-camera = PerspectiveCamera(fov=0.7, position=(0.0, -60.0, 170.0), target=(0.0, -15.0, 0.0))
-animation = ANIMATION([MOVE(Arm, behaviour, name="arm motion")], camera=camera, name="arm")
+camera = PerspectiveCamera(fov=0.7, position=(19.0, -75.0, 120.0), target=(19.0, -36.0, 0.0))
+move = MOVE(Arm, behaviour, name="arm motion")
+animation = ANIMATION([move], camera=camera, name="arm")
+# `kinegraph still --superimpose` draws every sample at once: Figure 5b, in colour
+keyframes = list(move.times)

@@ -11,19 +11,22 @@ crowded control points slow it down near the middle of the stage.
 import numpy as np
 
 import kinegraph as kg
-from kinegraph.motion import BSpline, FollowPath, Increments
+from kinegraph.motion import BSpline, CatmullRom, FollowPath, Increments
 
-# The drawn profile: foot, belly, neck and lip; it starts and ends on the axis so the
-# revolved surface is closed (a solid vase).
-PROFILE = [(0.0, 0.0), (0.9, 0.0), (1.0, 0.15), (1.5, 0.9), (1.6, 1.5), (1.2, 2.3),
-           (0.7, 2.8), (0.75, 3.3), (0.95, 3.6), (0.0, 3.6)]
-vase_mesh = kg.revolve(PROFILE, segments=48, name="vase")
+# The drawn points: foot, belly, neck and lip. A Catmull–Rom spline through them gives
+# a smooth outline; the profile starts and ends on the axis, so the revolved surface is
+# closed (a solid vase).
+DRAWN = [(0.9, 0.0), (1.0, 0.15), (1.5, 0.9), (1.6, 1.5), (1.2, 2.3), (0.7, 2.8),
+         (0.75, 3.3), (0.95, 3.6)]
+outline = CatmullRom(DRAWN)(np.linspace(0, len(DRAWN) - 1, 48))
+PROFILE = [(0.0, 0.0), *map(tuple, outline), (0.0, 3.6)]
+vase_mesh = kg.revolve(PROFILE, segments=64, name="vase")
 
 glaze = kg.Material(color=(0.15, 0.45, 0.75), specular=0.6, shininess=60.0, name="glaze")
 floor = kg.Material(color=(0.85, 0.82, 0.76), specular=0.05, name="floor")
 
 vase = kg.Node("vase", mesh=vase_mesh, material=glaze)
-ground = kg.Node("ground", mesh=kg.grid(16.0, 10.0, 8, 5).translated((-8.0, -5.0, 0.0)),
+ground = kg.Node("ground", mesh=kg.grid(16.0, 10.0, 8, 5),
                  material=floor)
 scene = kg.Node("stage", children=[ground, vase])
 

@@ -1,0 +1,46 @@
+"""Render the pictures the README and docs embed (docs/images/*.png).
+
+    .venv/bin/python docs/make_images.py
+
+Each picture is made by the command line a user would type, so the docs show what
+kinegraph really draws.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from kinegraph.cli.main import main as kinegraph
+
+ROOT = Path(__file__).resolve().parent.parent
+IMAGES = ROOT / "docs" / "images"
+EX = ROOT / "examples"
+
+PICTURES = [
+    ("arm.png", ["still", EX / "arm.py", "--time", "1.5", "--size", "480x360"]),
+    ("vase.png", ["still", EX / "vase.py", "--time", "1.2", "--size", "480x360"]),
+    ("luxo.png", ["still", EX / "luxo.py", "--time", "8", "--size", "640x360"]),
+    ("luxo-keyframes.png", ["still", EX / "luxo.py", "--superimpose", "--size", "640x360"]),
+    ("arm-plasm-fig5b.png", ["still", EX / "arm_plasm.py", "--superimpose", "--size", "480x360"]),
+    ("cam2d.png", ["still", EX / "cam2d.py", "--time", "1.0", "--size", "480x360"]),
+    ("barrel_cam.png", ["still", EX / "barrel_cam.py", "--time", "1.0", "--size", "480x360"]),
+    ("cutter_path.png", ["still", EX / "cutter_path.py", "--time", "1.0", "--size", "480x360"]),
+]
+
+
+def main() -> int:
+    IMAGES.mkdir(parents=True, exist_ok=True)
+    for name, argv in PICTURES:
+        script = Path(argv[1])
+        if not script.exists():
+            print(f"skipping {name}: {script.name} not found", file=sys.stderr)
+            continue
+        code = kinegraph([str(a) for a in argv] + ["-o", str(IMAGES / name), "--aa", "4"])
+        if code:
+            return code
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

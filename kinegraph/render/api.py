@@ -1,0 +1,145 @@
+"""Public entry points: :func:`render` and :class:`Renderer`.
+
+Both take a :class:`~kinegraph.animation.Frame` and return an image as a numpy
+array: H×W×3 ``uint8`` RGB, or H×W×4 RGBA with ``alpha=True`` (straight alpha,
+transparent background). Row 0 is the top of the picture.
+
+Backends: ``"cpu"`` (numba rasterizer, always available, bit-for-bit deterministic),
+``"gl"`` (moderngl on EGL: Mesa's llvmpipe without a GPU) and ``"auto"`` (GL when
+it starts, else CPU with a one-line note on stderr).
+"""
+
+from __future__ import annotations
+
+import sys
+from collections import OrderedDict
+
+import numpy as np
+
+from kinegraph.errors import RenderError
+from kinegraph.render.image import AA_FACTORS
+
+SHADING_MODES = ("flat", "gouraud", "phong", "wireframe", "hidden-line")
+BACKENDS = ("auto", "cpu", "gl")
+
+
+def _check_size(size) -> tuple[int, int]:
+    try:
+        w, h = size
+        if int(w) != w or int(h) != h:
+            raise ValueError
+        w, h = int(w), int(h)
+    except (TypeError, ValueError):
+        raise RenderError(f"size = {size!r}: expected (width, height) in whole pixels, "
+                          "e.g. (640, 480)") from None
+    if w <= 0 or h <= 0:
+        raise RenderError(f"size = {size!r}: width and height must be positive pixels, "
+                          "e.g. (640, 480)")
+    if w * h > 64_000_000:
+        raise RenderError(f"size = {size!r}: {w * h} pixels is more than the 64 million "
+                          "the renderer accepts")
+    return w, h
+
+
+def _check_options(shading, aa, backend, line_color):
+    if shading not in SHADING_MODES:
+        raise RenderError(f"shading {shading!r} is not a shading mode; valid: "
+                          f"{', '.join(SHADING_MODES)}")
+    if aa not in AA_FACTORS or isinstance(aa, bool):
+        raise RenderError(f"aa = {aa!r}: valid anti-aliasing levels are 1, 4 and 16 "
+                          "samples per pixel")
+    if backend not in BACKENDS:
+        raise RenderError(f"backend {backend!r} is not a renderer; valid: {', '.join(BACKENDS)}")
+    if line_color is not None:
+        c = np.asarray(line_color, dtype=np.float64).reshape(-1) if np.size(line_color) == 3 else None
+        if c is None or not np.all(np.isfinite(c)) or c.min() < 0 or c.max() > 1:
+            raise RenderError(f"line_color = {line_color!r}: expected an RGB colour, three "
+                              "numbers 0–1")
+        return tuple(float(x) for x in c)
+    return None
+
+
+def _open_backend(backend: str):
+    if backend == "cpu":
+        from kinegraph.render.cpu import CpuBackend
+
+        return CpuBackend()
+    from kinegraph.render.gl_backend import GlBackend, gl_unavailable_reason
+
+    if backend == "gl":
+        return GlBackend()        # raises RenderError saying why GL cannot start
+    reason = gl_unavailable_reason()
+    if reason is None:
+        try:
+            return GlBackend()
+        except RenderError as exc:
+            reason = exc.one_line()
+    print(f"kinegraph: GL renderer unavailable ({reason}); using the CPU renderer",
+          file=sys.stderr)
+    from kinegraph.render.cpu import CpuBackend
+
+    return CpuBackend()
+
+
+class Renderer:
+    """Renders frame after frame with the same settings, keeping the backend's
+    compiled kernels or GL context, its buffers and its uploaded meshes.
+
+    size : (width, height) in pixels.
+    shading : one of :data:`SHADING_MODES`.
+    aa : samples per pixel, 1, 4 or 16 (rendered at 1×, 2× or 4× and box-filtered).
+    backend : "auto", "cpu" or "gl".
+    alpha : return RGBA with a transparent background.
+    cull : skip triangles whose back faces the camera.
+    line_color : RGB of wireframe / hidden-line edges (default: black or white,
+        whichever stands out from the background).
+    """
+
+    def __init__(self, size=(640, 480), shading: str = "phong", aa: int = 1,
+                 backend: str = "auto", alpha: bool = False, cull: bool = False,
+                 line_color=None):
+        self.size = _check_size(size)
+        self.line_color = _check_options(shading, aa, backend, line_color)
+        self.shading = shading
+        self.aa = aa
+        self.alpha = bool(alpha)
+        self.cull = bool(cull)
+        self._backend = _open_backend(backend)
+
+    @property
+    def backend(self) -> str:
+        """The backend in use: "cpu" or "gl"."""
+        return self._backend.name
+
+    def render(self, frame) -> np.ndarray:
+        """One frame → H×W×3 (or ×4) uint8 image."""
+        w, h = self.size
+        return self._backend.draw(frame, w, h, AA_FACTORS[self.aa], self.shading, self.alpha,
+                                  self.cull, self.line_color)
+
+    def close(self):
+        """Release the GL context (if any) now rather than at garbage collection."""
+        close = getattr(self._backend, "close", None)
+        if close is not None:
+            close()
+
+    def __repr__(self) -> str:
+        return (f"Renderer({self.size[0]}×{self.size[1]}, {self.shading}, aa={self.aa}, "
+                f"backend={self.backend})")
+
+
+# render() reuses backends (a GL context takes a while to open; numba kernels
+# compile once) — one per backend choice.
+_BACKENDS: OrderedDict = OrderedDict()
+
+
+def render(frame, size=(640, 480), shading: str = "phong", aa: int = 1, backend: str = "auto",
+           alpha: bool = False, cull: bool = False, line_color=None) -> np.ndarray:
+    """Render one frame; see :class:`Renderer` for the parameters."""
+    w, h = _check_size(size)
+    line_color = _check_options(shading, aa, backend, line_color)
+    impl = _BACKENDS.get(backend)
+    if impl is None:
+        impl = _open_backend(backend)
+        _BACKENDS[backend] = impl
+    return impl.draw(frame, w, h, AA_FACTORS[aa], shading, bool(alpha), bool(cull), line_color)

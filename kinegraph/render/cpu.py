@@ -1,0 +1,117 @@
+"""The CPU backend: prepared arrays → clipped screen triangles → numba kernels.
+
+It keeps, across the frames of a film, the compiled kernels (numba's on-disk cache
+and this process), its depth/visibility/colour buffers for the last size, and the
+per-mesh data (normals, edges) of recently drawn meshes.
+"""
+
+from __future__ import annotations
+
+import os
+
+# numba's OpenMP workers spin after each parallel loop by default, taking a core
+# from the serial numpy steps in between (and from llvmpipe) on a small machine;
+# read when numba first starts its threads, so it must be set before that
+os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
+
+import numba  # noqa: E402
+import numpy as np
+
+from kinegraph.render import lines as line_kernels
+from kinegraph.render import raster_cpu as k
+from kinegraph.render.clip import screen_triangles
+from kinegraph.render.image import background_rows
+from kinegraph.render.prepare import MeshCache, parse_background, prepare
+
+SURFACE_MODES = {"flat": k.FLAT, "gouraud": k.GOURAUD, "phong": k.PHONG}
+_NO_FACES = np.zeros((1, 3))
+_NO_VERTICES = np.zeros((1, 12))
+
+
+class CpuBackend:
+    """Draws frames with the numba rasterizer (see :mod:`raster_cpu`)."""
+
+    name = "cpu"
+
+    def __init__(self):
+        self.meshes = MeshCache()
+        self._size = None
+
+    def _buffers(self, width: int, height: int):
+        if self._size != (width, height):
+            self._depth = np.empty((height, width), dtype=np.float32)
+            self._ids = np.empty((height, width), dtype=np.int32)
+            self._color = np.empty((height, width, 4), dtype=np.float32)
+            self._size = (width, height)
+        return self._depth, self._ids, self._color
+
+    def draw(self, frame, width: int, height: int, factor: int, shading: str, alpha: bool,
+             cull: bool, line_color) -> np.ndarray:
+        w, h = width * factor, height * factor
+        top, bottom = parse_background(frame.background)
+        prep = prepare(frame, w, h, self.meshes, facing=False)   # clipping fills prep.front
+        depth, ids, color = self._buffers(w, h)
+        chunks = numba.get_num_threads()
+        k.fill_background(color, background_rows(top, bottom, h).astype(np.float64), alpha, chunks)
+        depth.fill(1.0)
+        if shading in SURFACE_MODES:
+            self._surfaces(prep, SURFACE_MODES[shading], cull, depth, ids, color, chunks)
+        else:
+            self._lines(prep, shading == "hidden-line", cull, factor, line_color, top, bottom,
+                        depth, ids, color, chunks)
+        out = np.empty((height, width, 4 if alpha else 3), dtype=np.uint8)
+        k.finish(color, factor, alpha, out, chunks)
+        return out
+
+    # ------------------------------------------------------------ surfaces
+    def _surfaces(self, prep, mode, cull, depth, ids, color, chunks):
+        flat_rgb, vert_light = _NO_FACES, _NO_VERTICES
+        if mode == k.FLAT and len(prep.triangles):
+            flat_rgb = np.empty((len(prep.triangles), 3))
+        elif mode == k.GOURAUD and len(prep.positions):
+            vert_light = np.empty((len(prep.positions), 12))
+            k.shade_vertices(prep.positions, prep.normals, prep.vertex_object,
+                             prep.object_materials, prep.lights, prep.eye, prep.view_dir,
+                             prep.orthographic, vert_light)
+        for first, end, opacity, _ in prep.passes:
+            st = self._raster(prep, first, end, cull, depth, ids, chunks, 0.0, 0.0)
+            if st is None:
+                continue
+            if mode == k.FLAT:      # after clipping: it decided which side we see
+                k.shade_faces(prep.triangles, prep.positions, prep.vertex_colors,
+                              prep.face_colors, prep.triangle_object,
+                              prep.object_uses_vertex_colors, prep.object_materials, prep.front,
+                              prep.lights, prep.eye, prep.view_dir, prep.orthographic, first, end,
+                              flat_rgb)
+            k.resolve(mode, ids, st.x, st.y, st.inv_w, st.source, st.cut, st.bary,
+                      prep.triangles, prep.positions, prep.normals, prep.vertex_colors,
+                      prep.face_colors, prep.triangle_object, prep.object_uses_vertex_colors,
+                      prep.object_materials, prep.front, flat_rgb, vert_light, prep.lights,
+                      prep.eye, prep.view_dir, prep.orthographic, color, opacity, chunks)
+
+    def _raster(self, prep, first, end, cull, depth, ids, chunks, bias_factor, bias_units):
+        ids.fill(-1)
+        st = screen_triangles(prep, first, end, cull, bias_factor, bias_units)
+        if len(st) == 0:
+            return None
+        offsets, items = k.bin_bands(st.x, st.y, prep.width, prep.height, k.BAND_ROWS)
+        k.rasterize(st.coef, st.box, offsets, items, prep.height, k.BAND_ROWS, chunks, depth, ids)
+        return st
+
+    # --------------------------------------------------------------- lines
+    def _lines(self, prep, hidden, cull, factor, line_color, top, bottom, depth, ids, color,
+               chunks):
+        if hidden and prep.passes and prep.passes[0][3] == -1:   # opaque objects hide edges
+            first, end, _, _ = prep.passes[0]
+            self._raster(prep, first, end, cull, depth, ids, chunks,
+                         line_kernels.OFFSET_FACTOR, line_kernels.OFFSET_UNITS)
+        edges, owners = line_kernels.edge_arrays(prep)
+        if len(edges) == 0:
+            return
+        x0, y0, z0, x1, y1, z1, index = line_kernels.screen_segments(prep.clip, edges, prep.width,
+                                                                    prep.height)
+        rgb = np.asarray(line_color if line_color is not None
+                         else line_kernels.contrast_color(top, bottom), dtype=np.float64)
+        rgb = np.ascontiguousarray(np.broadcast_to(rgb, (len(index), 3)))
+        alpha = np.ascontiguousarray(prep.object_materials[owners[index], 7])
+        line_kernels.draw_segments(x0, y0, z0, x1, y1, z1, rgb, alpha, factor, depth, hidden, color)

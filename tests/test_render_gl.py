@@ -1,0 +1,88 @@
+"""The GL backend agrees with the CPU backend (mean difference < 2 levels of 255,
+SSIM > 0.98). Under CI (CI=true) GL must start — the Makefile installs EGL and
+Mesa — so a missing GL is a failure there, not a skip."""
+
+from __future__ import annotations
+
+import functools
+import os
+
+import numpy as np
+import pytest
+from render_scenes import GOLDEN, golden_frame
+
+from kinegraph.errors import RenderError
+from kinegraph.render import Renderer, render
+from kinegraph.render.compare import mean_difference, ssim
+from kinegraph.render.gl_backend import gl_unavailable_reason
+
+IN_CI = os.environ.get("CI", "").lower() in ("1", "true", "yes")
+
+
+@functools.lru_cache(maxsize=1)
+def gl_works() -> bool:
+    try:
+        Renderer((8, 8), backend="gl").close()
+        return True
+    except RenderError:
+        if IN_CI:
+            raise
+        return False
+
+
+def test_gl_starts_under_ci_or_auto_falls_back(capfd):
+    if IN_CI:
+        assert gl_works(), "GL (EGL) must start under CI"
+    r = Renderer((8, 8), backend="auto")
+    if gl_works():
+        assert r.backend == "gl"
+    else:
+        assert r.backend == "cpu"
+        assert "using the CPU renderer" in capfd.readouterr().err
+
+
+def test_forcing_gl_without_it_says_why():
+    if gl_works():
+        assert gl_unavailable_reason() is None
+        return
+    with pytest.raises(RenderError, match="GL renderer cannot start"):
+        Renderer((8, 8), backend="gl")
+
+
+@pytest.mark.parametrize("name", list(GOLDEN))
+def test_backends_agree_at_320x240(name):
+    build, kwargs = GOLDEN[name]
+    frame = build()
+    cpu = render(frame, size=(320, 240), backend="cpu", **kwargs)
+    if not gl_works():
+        assert cpu.shape == (240, 320, 3)
+        return
+    gl = render(frame, size=(320, 240), backend="gl", **kwargs)
+    assert mean_difference(cpu, gl) < 2.0
+    assert ssim(cpu, gl) > 0.98
+
+
+@pytest.mark.parametrize("kwargs", [dict(alpha=True), dict(cull=True), dict(aa=16, shading="gouraud")])
+def test_backends_agree_on_options(kwargs):
+    frame = golden_frame()
+    cpu = render(frame, size=(120, 90), backend="cpu", **kwargs)
+    if not gl_works():
+        return
+    gl = render(frame, size=(120, 90), backend="gl", **kwargs)
+    assert cpu.shape == gl.shape
+    assert mean_difference(cpu, gl) < 2.0
+    assert ssim(cpu, gl) > 0.98
+
+
+def test_gl_renderer_keeps_uploaded_meshes():
+    if not gl_works():
+        return
+    r = Renderer((64, 48), backend="gl")
+    frame = golden_frame()
+    a = r.render(frame)
+    uploaded = dict(r._backend._gpu)
+    b = r.render(frame)
+    assert np.array_equal(a, b)
+    assert uploaded.keys() == r._backend._gpu.keys()
+    assert all(uploaded[k] is r._backend._gpu[k] for k in uploaded)
+    r.close()
