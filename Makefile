@@ -53,7 +53,7 @@ demo: install system-packages
 	$(PY) -m kinegraph.demo
 
 test: install system-packages node-tools
-	$(VENV)/bin/pytest -q -p no:cacheprovider
+	$(VENV)/bin/pytest -p no:cacheprovider
 
 bench: install system-packages
 	for b in benchmarks/*_bench.py; do echo "== $$b"; $(PY) $$b || exit 1; done

@@ -4,17 +4,18 @@ Lengths are scene units, angles radians."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields, replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from kinegraph.errors import SceneError
+from kinegraph.scene.fields import Record
 from kinegraph.scene.lights import _vec
 from kinegraph.scene.material import _number
 from kinegraph.scene.transform import look_at_matrix
 
 
-class _Camera:
+class _Camera(Record):
     def __post_init__(self):
         object.__setattr__(self, "position", _vec(self.position, f"{type(self).__name__} position"))
         object.__setattr__(self, "target", _vec(self.target, f"{type(self).__name__} target"))
@@ -33,14 +34,6 @@ class _Camera:
         """A copy placed at ``position`` looking at ``target``."""
         return replace(self, position=position, target=target, up=up)
 
-    def with_(self, **changes):
-        known = {f.name for f in fields(self)}
-        for key in changes:
-            if key not in known:
-                raise SceneError(f"{type(self).__name__} has no property {key!r}; "
-                                 f"valid: {', '.join(sorted(known))}")
-        return replace(self, **changes)
-
     @property
     def world_matrix(self) -> np.ndarray:
         """Camera-to-world 4×4 matrix."""
@@ -50,9 +43,6 @@ class _Camera:
     def view_matrix(self) -> np.ndarray:
         """World-to-camera 4×4 matrix."""
         return np.linalg.inv(self.world_matrix)
-
-    def to_dict(self) -> dict:
-        return {"type": type(self).__name__, **{f.name: getattr(self, f.name) for f in fields(self)}}
 
 
 @dataclass(frozen=True)

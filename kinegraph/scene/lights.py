@@ -3,11 +3,12 @@ intensities are dimensionless multipliers of the RGB colour."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields, replace
+from dataclasses import dataclass
 
 import numpy as np
 
 from kinegraph.errors import SceneError
+from kinegraph.scene.fields import Record
 from kinegraph.scene.material import _number, _rgb
 
 
@@ -26,18 +27,7 @@ def _vec(value, what: str, unit: bool = False) -> tuple[float, float, float]:
     return tuple(float(x) for x in a)
 
 
-class _Light:
-    def with_(self, **changes):
-        known = {f.name for f in fields(self)}
-        for key in changes:
-            if key not in known:
-                raise SceneError(f"{type(self).__name__} has no property {key!r}; "
-                                 f"valid: {', '.join(sorted(known))}")
-        return replace(self, **changes)
-
-    def to_dict(self) -> dict:
-        return {"type": type(self).__name__, **{f.name: getattr(self, f.name) for f in fields(self)}}
-
+class _Light(Record):
     def _check_common(self):
         object.__setattr__(self, "color", _rgb(self.color, f"{type(self).__name__} color"))
         object.__setattr__(self, "intensity", _number(self.intensity, f"{type(self).__name__} intensity"))

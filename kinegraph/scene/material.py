@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, fields, replace
+from dataclasses import dataclass
 
 import numpy as np
 
 from kinegraph.errors import SceneError
+from kinegraph.scene.fields import Record
 
 
 def _number(value, what: str, error=SceneError) -> float:
@@ -36,7 +37,7 @@ def _rgb(value, what: str) -> tuple[float, float, float]:
 
 
 @dataclass(frozen=True)
-class Material:
+class Material(Record):
     """How a surface reflects light (Blinn–Phong terms, all dimensionless).
 
     color : base RGB in [0, 1] (or a name from ``COLORS``); used when the mesh has no
@@ -75,22 +76,6 @@ class Material:
         if not (0.0 <= float(self.opacity) <= 1.0):
             raise SceneError(f"material {self.name!r} opacity = {self.opacity}: expected 0–1")
         object.__setattr__(self, "opacity", float(self.opacity))
-
-    def with_(self, **changes) -> "Material":
-        """A copy with some properties changed (animation uses this per frame)."""
-        known = {f.name for f in fields(self)}
-        for key in changes:
-            if key not in known:
-                raise SceneError(f"material {self.name!r} has no property {key!r}; "
-                                 f"valid: {', '.join(sorted(known))}")
-        return replace(self, **changes)
-
-    def to_dict(self) -> dict:
-        return {f.name: getattr(self, f.name) for f in fields(self)}
-
-    @classmethod
-    def from_dict(cls, data: dict) -> "Material":
-        return cls(**data)
 
 
 DEFAULT_MATERIAL = Material(name="default")
