@@ -1,0 +1,139 @@
+"""``kinegraph conjugate PROBLEM.toml``: solve a conjugate-surface problem.
+
+Prints the diagnostics (roots found, sliding and singular regions, max residual),
+or one JSON object with ``--json``; writes the generated surface (blank frame) as
+STL, OBJ or PLY with ``-o``. A progress bar goes to stderr while solving.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("problem", help="problem file (TOML): [cutter], [motion.*], [time], [grid]")
+    parser.add_argument("-o", "--output", help="write the surface to this .stl, .obj or .ply file")
+    parser.add_argument("--video", help="render the generation to this video file (needs the renderer)")
+    parser.add_argument("--grid", nargs=2, type=int, metavar=("NU", "NT"),
+                        help="samples of the surface parameter and of time (overrides [grid])")
+    parser.add_argument("--json", action="store_true", help="print the diagnostics as one JSON object")
+    parser.add_argument("--no-trim", action="store_true",
+                        help="the envelope sheets alone, without the trimming surfaces")
+
+
+def run(args: argparse.Namespace) -> int:
+    from kinegraph.conjugate.problem import load_problem
+    from kinegraph.errors import ConjugateError, FormatError
+
+    problem = load_problem(args.problem)
+    out = Path(args.output) if args.output else None
+    if out is not None and out.suffix.lower() not in (".stl", ".obj", ".ply"):
+        raise FormatError(f"output {str(out)!r}: unknown format {out.suffix or '(none)'!r}; "
+                          "valid: .stl, .obj, .ply")
+    if args.video:
+        _check_video_support()
+    bar = _progress()
+    try:
+        result = problem.solve(grid=tuple(args.grid) if args.grid else None,
+                               trim=False if args.no_trim else None,
+                               progress=bar.step)
+    finally:
+        bar.close()
+    diag = result.diagnostics()
+    diag["problem"] = problem.name
+    if out is not None:
+        if result.mesh.triangle_count == 0:
+            raise ConjugateError(f"{args.problem}: the cutter generates no surface (every contact "
+                                 "is sliding or missing); nothing to write")
+        _save(result.mesh, out)
+        diag["output"] = str(out)
+    if args.video:
+        from kinegraph.conjugate.animate import render_generation
+
+        render_generation(problem, result, args.video)
+        diag["video"] = args.video
+    if args.json:
+        print(json.dumps(diag))
+    else:
+        _print(diag)
+    return 0
+
+
+def _check_video_support() -> None:
+    import importlib.util
+
+    from kinegraph.errors import ConjugateError
+
+    missing = [m for m in ("kinegraph.animation", "kinegraph.render", "kinegraph.io.video",
+                           "kinegraph.conjugate.animate") if importlib.util.find_spec(m) is None]
+    if missing:
+        raise ConjugateError("--video needs the renderer, which this installation lacks "
+                             f"({', '.join(missing)}); write the surface with -o and render it "
+                             "with `kinegraph render` once the renderer is available")
+
+
+def _save(mesh, path: Path) -> None:
+    from kinegraph.errors import FormatError
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    try:
+        from kinegraph.geometry import save_mesh  # the shared writer, when present
+    except ImportError:
+        save_mesh = None
+    try:
+        if save_mesh is not None:
+            save_mesh(mesh, path)
+        else:
+            mesh.to_trimesh().export(str(path))
+    except OSError as exc:
+        raise FormatError(f"cannot write {str(path)!r}: {exc.strerror or exc}") from None
+
+
+class _progress:
+    """A three-stage tqdm bar on stderr (derive, solve, mesh); silent off a terminal."""
+
+    def __init__(self):
+        from tqdm import tqdm
+
+        self.bar = tqdm(total=3, desc="conjugate", file=sys.stderr, disable=None, leave=False,
+                        bar_format="{desc}: {n}/{total} {postfix}")
+
+    def step(self, message: str) -> None:
+        self.bar.set_postfix_str(message)
+        self.bar.update(1)
+
+    def close(self) -> None:
+        self.bar.close()
+
+
+def _print(d: dict) -> None:
+    print(f"problem          {d['problem']}")
+    print(f"grid             {d['grid'][0]} × {d['grid'][1]} over {d['patches']} patch(es)")
+    print(f"roots found      {d['roots_found']}")
+    print(f"sliding contact  {d['sliding_points']} points ({d['sliding_filled']} filled from "
+          f"neighbours) in {len(d['sliding_regions'])} region(s)")
+    for r in d["sliding_regions"]:
+        print(f"  {r['patch']}: {_span(r)}")
+    print(f"singular points  {d['singular_points']} in {len(d['singular_regions'])} region(s)"
+          " (the mesh is split there)")
+    for r in d["singular_regions"]:
+        print(f"  {r['patch']}: {_span(r)}")
+    print(f"no contact       {d['no_contact_points']} points")
+    print(f"max residual     {d['max_residual']:.3e}  (|n2·v2| / (|n2||v2|))")
+    print(f"mesh             {d['vertices']} vertices, {d['triangles']} triangles, "
+          f"{'watertight' if d['watertight'] else 'open'}"
+          f"{'' if d['trimmed'] else ' (untrimmed)'}")
+    t = d["timings"]
+    print(f"time             derive {t.get('derive', 0):.3f} s, solve {t.get('solve', 0):.3f} s, "
+          f"mesh {t.get('mesh', 0):.3f} s")
+    if "output" in d:
+        print(f"written          {d['output']}")
+
+
+def _span(r: dict) -> str:
+    key = "u" if "u" in r else "v"
+    return (f"{key} ∈ [{r[key][0]:.4g}, {r[key][1]:.4g}], t ∈ [{r['t'][0]:.4g}, {r['t'][1]:.4g}]"
+            f", {r['points']} points")

@@ -1,0 +1,34 @@
+"""Conjugate surfaces: the surface a moving cutter generates (REFERENCE.md §1).
+
+``symbolic`` derives the condition of contact with SymPy and compiles it;
+``cutter`` holds the nine-parameter generic cutter; ``envelope`` solves and meshes
+the envelope on whole (u, t) grids; ``cams`` the thesis's cam case studies;
+``curves`` turns kinegraph motion curves into piecewise motions; ``animate``
+films the generation; ``problem`` reads TOML problem files. Names are imported on
+first use.
+"""
+
+from __future__ import annotations
+
+import importlib
+
+_EXPORTS = {
+    "Motion": "symbolic", "Surface": "symbolic", "derive": "symbolic",
+    "GenericCutter": "cutter",
+    "solve_envelope": "envelope", "EnvelopeResult": "envelope",
+    "LiftLaw": "cams", "LiftSegment": "cams", "disc_cam": "cams", "eccentric_cam": "cams",
+    "barrel_cam": "cams", "disc_cam_closed_form": "cams",
+    "Problem": "problem", "load_problem": "problem",
+    "PiecewiseMotion": "curves",
+    "animate_generation": "animate", "animate_cam": "animate",
+}
+__all__ = sorted(_EXPORTS)
+
+
+def __getattr__(name: str):
+    module = _EXPORTS.get(name)
+    if module is None:
+        raise AttributeError(f"module 'kinegraph.conjugate' has no attribute {name!r}")
+    value = getattr(importlib.import_module(f"kinegraph.conjugate.{module}"), name)
+    globals()[name] = value
+    return value

@@ -1,0 +1,185 @@
+"""Films of a surface being generated (the thesis's algorithm 3.3.3, shaded).
+
+:func:`animate_generation` builds an :class:`~kinegraph.animation.Animation` in the
+blank frame: the cutter moves along its relative motion M21(t), the generated
+surface grows frame by frame (time-varying geometry: the sheets up to the current
+instant with the trimming surfaces at the start and at that instant), and the blank
+is a translucent block around the cut. :func:`animate_cam` does the same for the
+cam case studies in the fixed frame: the cam turns carrying its growing profile,
+the follower or roller translates. Film time τ ∈ [0, duration] (seconds) maps
+linearly onto the problem's time range.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from kinegraph.conjugate.envelope import EnvelopeResult
+from kinegraph.errors import ConjugateError
+from kinegraph.geometry.mesh import Mesh, merge
+
+SURFACE_COLOR = (0.9, 0.55, 0.2)
+CUTTER_COLOR = (0.55, 0.6, 0.68)
+BLANK_COLOR = (0.6, 0.75, 0.95)
+
+
+class _GrowingSurface:
+    """Mesh of the surface generated up to film time τ, memoized per frame time
+    (pure: the same τ always gives the same mesh)."""
+
+    def __init__(self, results: list[EnvelopeResult], duration: float):
+        self.results = results
+        self.duration = duration
+        t0 = results[0].times[0]
+        t1 = results[-1].times[-1]
+        self.span = (float(t0), float(t1))
+        self._memo: dict[float, Mesh] = {}
+
+    def problem_time(self, tau: float) -> float:
+        t0, t1 = self.span
+        return t0 + (t1 - t0) * float(np.clip(tau / self.duration, 0.0, 1.0))
+
+    def __call__(self, tau: float) -> Mesh:
+        key = round(float(tau), 9)
+        hit = self._memo.get(key)
+        if hit is None:
+            t = self.problem_time(tau)
+            parts = []
+            for r in self.results:
+                a, b = float(r.times[0]), float(r.times[-1])
+                if t >= b:
+                    parts.append(r.mesh)
+                elif t > a or r is self.results[0]:
+                    parts.append(r.partial_mesh((t - a) / (b - a)))
+                    break
+                else:
+                    break
+            hit = merge([m for m in parts if m.triangle_count], name="generated surface")
+            if hit.triangle_count == 0:   # nothing generated yet: a speck, not an empty mesh
+                hit = _speck()
+            hit = hit.with_color(SURFACE_COLOR)
+            if len(self._memo) < 2048:
+                self._memo[key] = hit
+        return hit
+
+
+def _speck() -> Mesh:
+    return Mesh(np.array([[0, 0, 0], [1e-6, 0, 0], [0, 1e-6, 0]], float), np.array([[0, 1, 2]]))
+
+
+def _block_around(mesh: Mesh, margin: float) -> Mesh:
+    from kinegraph.conjugate.meshing import box
+
+    lo, hi = mesh.bounds
+    lo, hi = lo - margin, hi + margin
+    return box(hi - lo, (lo + hi) / 2, name="blank")
+
+
+def animate_generation(result: EnvelopeResult, cutter_mesh: Mesh, duration: float = 4.0,
+                       fps: float = 24.0, blank: bool = True, name: str = "generation"):
+    """A film of ``result`` being generated, in the blank frame.
+
+    ``cutter_mesh`` is the tool in its own frame (e.g. ``GenericCutter.to_mesh()``);
+    it is placed by M21(t) of the solution's derivation. ``blank`` adds a
+    translucent block around the cut."""
+    from kinegraph.animation import Animation
+    from kinegraph.scene import Material, Node
+
+    if not result.patches:
+        raise ConjugateError("animate_generation: the result has no patches to animate")
+    if not (np.isfinite(duration) and duration > 0):
+        raise ConjugateError(f"animate_generation: duration = {duration}; expected seconds > 0")
+    growing = _GrowingSurface([result], float(duration))
+
+    def cutter_matrix(tau: float) -> np.ndarray:
+        return result.transform(growing.problem_time(tau))
+
+    surface = Node("surface", mesh=growing(duration),
+                   material=Material(color=SURFACE_COLOR, specular=0.4, name="surface"))
+    tool = Node("cutter", mesh=cutter_mesh,
+                material=Material(color=CUTTER_COLOR, specular=0.6, shininess=64, name="tool"))
+    children = [surface, tool]
+    if blank and result.mesh.triangle_count:
+        size = float(np.linalg.norm(result.mesh.extents))
+        children.append(Node("blank", mesh=_block_around(result.mesh, 0.05 * size),
+                             material=Material(color=BLANK_COLOR, opacity=0.25, name="blank")))
+    anim = Animation(Node("conjugate", children=children), duration=float(duration),
+                     fps=fps, name=name)
+    anim.bind("surface", "mesh", growing)
+    anim.bind("cutter", "matrix", cutter_matrix)
+    return anim
+
+
+def animate_cam(cam, duration: float = 4.0, fps: float = 24.0, name: str | None = None):
+    """A film of a cam case study (:mod:`kinegraph.conjugate.cams`) in the fixed
+    frame: the cam turns carrying its growing generated surface; the follower or
+    roller moves with the lift. For the eccentric cam the roles swap: the
+    generated flat face rides on the follower."""
+    from kinegraph.animation import Animation
+    from kinegraph.scene import Material, Node
+
+    frames = cam.params["frames"]
+    t0, t1 = float(cam.results[0].times[0]), float(cam.results[-1].times[-1])
+
+    def at(tau: float) -> float:
+        return t0 + (t1 - t0) * float(np.clip(tau / duration, 0.0, 1.0))
+
+    grown = _GrowingSurface(cam.results, float(duration))
+    growing = grown if cam.kind != "eccentric cam" else (lambda tau: cam.surface)
+    carrier = "cam" if cam.kind != "eccentric cam" else "follower"
+    nodes = []
+    for part, mesh in cam.parts.items():
+        opacity = 0.35 if part == carrier and cam.kind != "eccentric cam" else 1.0
+        kids = []
+        if part == carrier:
+            kids.append(Node(f"{part}_surface", mesh=growing(duration),
+                             material=Material(color=SURFACE_COLOR, name="generated")))
+        nodes.append(Node(part, mesh=mesh, children=kids,
+                          material=Material(color=(0.75, 0.75, 0.8), opacity=opacity, name=part)))
+    anim = Animation(Node(cam.kind.replace(" ", "_"), children=nodes), duration=float(duration),
+                     fps=fps, name=name or cam.kind)
+    for part in cam.parts:
+        fn = frames.get(part)
+        if fn is not None:
+            anim.bind(part, "matrix", (lambda f: lambda tau: f(at(tau)))(fn))
+    if cam.kind != "eccentric cam":
+        anim.bind(f"{carrier}/{carrier}_surface", "mesh", growing)
+    return anim
+
+
+def render_generation(problem, result: EnvelopeResult, path, size=(480, 360),
+                      duration: float = 4.0, fps: float = 24.0) -> None:
+    """Render a problem's generation film to a video file (``--video``)."""
+    from kinegraph.io.video import write_video
+    from kinegraph.render import Renderer
+
+    from kinegraph.conjugate.cutter import GenericCutter
+
+    cutter = problem.cutter
+    if isinstance(cutter, GenericCutter):
+        tool = cutter.to_mesh(48, 12)
+    else:
+        tool = _surface_mesh(result)
+    anim = animate_generation(result, tool, duration=duration, fps=fps)
+    renderer = Renderer(size=size)
+    try:
+        write_video(path, (renderer.render(f) for f in anim.frames()), fps=fps)
+    finally:
+        renderer.close()
+
+
+def _surface_mesh(result: EnvelopeResult) -> Mesh:
+    """A general cutter surface as a mesh in its own frame (for the film)."""
+    from kinegraph.conjugate.meshing import grid_triangles
+
+    parts = []
+    for p in result.patches:
+        s = p.surface
+        uu, vv = np.meshgrid(np.linspace(*s.u_range, 24), np.linspace(*s.v_range, 24),
+                             indexing="ij")
+        pts = np.moveaxis(p.derivation.surface(uu, vv, ("r1",))["r1"], 0, -1)
+        ids = np.arange(24 * 24).reshape(24, 24)
+        tris = grid_triangles(ids)
+        parts.append(Mesh(pts.reshape(-1, 3), np.concatenate([tris, tris[:, ::-1]]),
+                          name=s.name))
+    return merge(parts, name="cutter")

@@ -1,0 +1,131 @@
+"""Small mesh builders the conjugate package needs: grids of points to triangles,
+welding coincident boundary vertices, orienting triangles by known normals, and a
+revolved profile (for tools, rollers and cam drums). Lengths in scene units."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from kinegraph.geometry.mesh import Mesh
+
+
+def grid_triangles(index: np.ndarray, wrap: bool = False) -> np.ndarray:
+    """Triangles of a grid of vertex ids (n0, n1), −1 where a point is missing.
+
+    Each quad whose four corners exist becomes two triangles (winding follows
+    ∂/∂axis0 × ∂/∂axis1); ``wrap`` closes the second axis."""
+    idx = np.asarray(index)
+    if wrap:
+        idx = np.concatenate([idx, idx[:, :1]], axis=1)
+    if idx.shape[0] < 2 or idx.shape[1] < 2:
+        return np.zeros((0, 3), np.int64)
+    a, b = idx[:-1, :-1], idx[1:, :-1]
+    c, d = idx[1:, 1:], idx[:-1, 1:]
+    ok = (a >= 0) & (b >= 0) & (c >= 0) & (d >= 0)
+    tri = np.concatenate([np.stack([a[ok], b[ok], c[ok]], 1), np.stack([a[ok], c[ok], d[ok]], 1)])
+    return tri.astype(np.int64)
+
+
+def weld_subset(points: np.ndarray, candidates: np.ndarray, tol: float) -> np.ndarray:
+    """A map old vertex id → new id that merges the ``candidates`` lying within
+    ``tol`` of each other (transitively); other vertices keep their own id.
+
+    Only boundary rows are candidates, so this stays fast on big grids."""
+    n = len(points)
+    mapping = np.arange(n)
+    cand = np.unique(np.asarray(candidates, np.int64))
+    if len(cand) < 2:
+        return mapping
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+    from scipy.spatial import cKDTree
+
+    pairs = cKDTree(points[cand]).query_pairs(tol, output_type="ndarray")
+    if len(pairs) == 0:
+        return mapping
+    m = len(cand)
+    graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(m, m))
+    _, label = connected_components(graph, directed=False)
+    # representative = the smallest original id in each component
+    rep = np.full(label.max() + 1, n, np.int64)
+    np.minimum.at(rep, label, cand)
+    mapping[cand] = rep[label]
+    return mapping
+
+
+def compact(points: np.ndarray, triangles: np.ndarray, *extra: np.ndarray):
+    """Drop triangles with a repeated vertex and vertices no triangle uses.
+    Returns (points, triangles, *extra rows kept alongside the points)."""
+    t = triangles
+    keep = (t[:, 0] != t[:, 1]) & (t[:, 1] != t[:, 2]) & (t[:, 2] != t[:, 0])
+    t = t[keep]
+    used = np.zeros(len(points), bool)
+    used[t.ravel()] = True
+    new_id = np.cumsum(used) - 1
+    return (points[used], new_id[t], *(x[used] for x in extra)), keep
+
+
+def orient_by_normals(points: np.ndarray, triangles: np.ndarray,
+                      normals: np.ndarray) -> np.ndarray:
+    """Triangles re-wound so that each face normal agrees with the sum of its
+    vertices' known outward normals."""
+    if len(triangles) == 0:
+        return triangles
+    a, b, c = (points[triangles[:, k]] for k in range(3))
+    face = np.cross(b - a, c - a)
+    ref = normals[triangles[:, 0]] + normals[triangles[:, 1]] + normals[triangles[:, 2]]
+    flip = np.einsum("ij,ij->i", face, ref) < 0
+    out = triangles.copy()
+    out[flip] = out[flip][:, ::-1]
+    return out
+
+
+def orient_block(points: np.ndarray, triangles: np.ndarray, normals: np.ndarray,
+                 sample: int = 512) -> np.ndarray:
+    """A consistently wound block of triangles, reversed when most of a sample of
+    its faces points against the known outward normals."""
+    if len(triangles) == 0:
+        return triangles
+    pick = triangles[np.linspace(0, len(triangles) - 1, min(sample, len(triangles))).astype(int)]
+    a, b, c = (points[pick[:, k]] for k in range(3))
+    face = np.cross(b - a, c - a)
+    ref = normals[pick[:, 0]] + normals[pick[:, 1]] + normals[pick[:, 2]]
+    votes = np.einsum("ij,ij->i", face, ref)
+    return triangles[:, ::-1] if np.sum(np.sign(votes)) < 0 else triangles
+
+
+def revolve_profile(profile: np.ndarray, segments: int, name: str = "revolved") -> Mesh:
+    """A closed mesh from a profile (K, 2) of (radius, height) points revolved
+    about z in ``segments`` steps. The profile should start and end on the axis
+    (radius 0) to close; points on the axis become single vertices."""
+    prof = np.asarray(profile, np.float64)
+    angles = np.linspace(0.0, 2 * np.pi, segments, endpoint=False)
+    rho, zeta = prof[:, 0:1], prof[:, 1:2]
+    pts = np.stack([rho * np.cos(angles), rho * np.sin(angles),
+                    np.broadcast_to(zeta, (len(prof), segments))], axis=-1)
+    index = np.arange(pts.shape[0] * segments).reshape(len(prof), segments)
+    on_axis = prof[:, 0] <= 1e-12 * max(1.0, float(np.abs(prof).max()))
+    index[on_axis] = index[on_axis, :1]
+    tri = grid_triangles(index, wrap=True)
+    # ∂/∂profile × ∂/∂angle points into the material for a profile that runs from
+    # the tip outwards and up, so reverse to face outwards.
+    tri = tri[:, ::-1]
+    (pts2, tri2), _ = compact(pts.reshape(-1, 3), tri)
+    return Mesh(pts2, tri2, name=name)
+
+
+def box(size, center=(0.0, 0.0, 0.0), name: str = "box") -> Mesh:
+    """An axis-aligned box of the given (sx, sy, sz) size, outward-facing."""
+    sx, sy, sz = (float(s) / 2 for s in size)
+    corners = np.array([[x, y, z] for z in (-sz, sz) for y in (-sy, sy) for x in (-sx, sx)])
+    quads = [(0, 2, 3, 1), (4, 5, 7, 6), (0, 1, 5, 4), (2, 6, 7, 3), (0, 4, 6, 2), (1, 3, 7, 5)]
+    tri = []
+    for a, b, c, d in quads:
+        tri += [(a, b, c), (a, c, d)]
+    return Mesh(corners + np.asarray(center, float), np.array(tri), name=name)
+
+
+def cylinder(radius: float, length: float, segments: int = 48, name: str = "cylinder") -> Mesh:
+    """A closed cylinder along z from z = 0 to z = length."""
+    prof = np.array([[0.0, 0.0], [radius, 0.0], [radius, length], [0.0, length]])
+    return revolve_profile(prof, segments, name)

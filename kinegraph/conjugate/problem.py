@@ -1,0 +1,227 @@
+"""Conjugate-surface problems read from TOML files (issue 5 §6).
+
+A problem names a cutter (``[cutter]``: a generic cutter, one of its named
+variants, or any parametric ``surface``), a motion (``[motion.cutter]`` and
+``[motion.blank]`` with numbers or expressions of t — or the thesis's 24 values in
+``[motion.cutter.start]``/``[motion.cutter.end]`` and the same for the blank, or
+curve tables such as ``a = { bspline = [0.0, 8.0, 16.0], degree = 2 }``),
+a time range (``[time]``), a grid (``[grid]``) and solver options (``[solver]``).
+Angles in files are degrees for cutter parameters; motion rotations are radians
+(they are expressions of t). Lengths in scene units.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable
+
+from kinegraph.conjugate.cutter import GenericCutter
+from kinegraph.conjugate.envelope import EnvelopeResult, solve_envelope
+from kinegraph.conjugate.symbolic import MOTION_PARAMETERS, Motion, Surface
+from kinegraph.errors import ConjugateError
+
+CUTTER_TYPES = ("generic", "flat", "ball", "bull-nose", "tapered", "drill", "surface")
+
+
+@dataclass
+class Problem:
+    """A complete conjugate-surface problem, ready to :meth:`solve`."""
+
+    cutter: GenericCutter | Surface
+    motion: "Motion | PiecewiseMotion"  # PiecewiseMotion when a parameter is a curve
+    t_range: tuple[float, float]
+    grid: tuple[int, int]
+    solve_for: str = "v"
+    scan: int = 32
+    trim: bool = True
+    name: str = "problem"
+
+    def solve(self, grid: tuple[int, int] | None = None, trim: bool | None = None,
+              progress: Callable[[str], None] | None = None) -> EnvelopeResult:
+        return solve_envelope(self.cutter, self.motion, grid=grid or self.grid,
+                              t_range=self.t_range, solve=self.solve_for, scan=self.scan,
+                              trim=self.trim if trim is None else trim, progress=progress)
+
+    @classmethod
+    def from_dict(cls, data: dict, source: str = "problem") -> "Problem":
+        """A problem from the parsed TOML tables; errors name the file and key."""
+        if not isinstance(data, dict):
+            raise ConjugateError(f"{source}: expected a table of [cutter], [motion], [time]")
+        cutter_t = _table(data, "cutter", source)
+        cutter, solve_for = _cutter(cutter_t, source)
+        time_t = _table(data, "time", source)
+        t0 = _num(_key(time_t, "start", f"{source} [time]"), f"{source} [time] start")
+        t1 = _num(_key(time_t, "end", f"{source} [time]"), f"{source} [time] end")
+        if not t1 > t0:
+            raise ConjugateError(f"{source} [time]: end = {t1} must be after start = {t0}")
+        motion = _motion(_table(data, "motion", source), source, (t0, t1))
+        grid_t = data.get("grid", {})
+        if not isinstance(grid_t, dict):
+            raise ConjugateError(f"{source}: [grid] must be a table with u (or v) and t")
+        g_key = "u" if "u" in grid_t or solve_for == "v" else "v"
+        ng = _int(grid_t.get(g_key, 128), f"{source} [grid] {g_key}")
+        nt = _int(grid_t.get("t", 128), f"{source} [grid] t")
+        solver = data.get("solver", {})
+        scan = _int(solver.get("scan", 32), f"{source} [solver] scan")
+        trim = bool(solver.get("trim", True))
+        return cls(cutter, motion, (t0, t1), (ng, nt), solve_for, scan, trim,
+                   name=str(data.get("name", Path(source).stem)))
+
+
+def load_problem(path) -> Problem:
+    """Read a problem file (TOML)."""
+    p = Path(path)
+    if not p.is_file():
+        raise ConjugateError(f"problem file {str(p)!r} does not exist")
+    try:
+        data = tomllib.loads(p.read_text(encoding="utf-8"))
+    except tomllib.TOMLDecodeError as exc:
+        raise ConjugateError(f"problem file {str(p)!r} is not valid TOML: {exc}") from None
+    except UnicodeDecodeError:
+        raise ConjugateError(f"problem file {str(p)!r} is not UTF-8 text") from None
+    return Problem.from_dict(data, str(p))
+
+
+def _table(data: dict, key: str, source: str) -> dict:
+    if key not in data:
+        raise ConjugateError(f"{source}: the table [{key}] is missing; a problem needs "
+                             "[cutter], [motion.cutter] and/or [motion.blank], and [time]")
+    value = data[key]
+    if not isinstance(value, dict):
+        raise ConjugateError(f"{source}: [{key}] must be a table, not {type(value).__name__}")
+    return value
+
+
+def _key(table: dict, key: str, where: str):
+    if key not in table:
+        raise ConjugateError(f"{where}: the key {key!r} is missing")
+    return table[key]
+
+
+def _num(value, where: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ConjugateError(f"{where} = {value!r} must be a number")
+    x = float(value)
+    if not math.isfinite(x):
+        raise ConjugateError(f"{where} = {value!r} must be finite")
+    return x
+
+
+def _int(value, where: str) -> int:
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise ConjugateError(f"{where} = {value!r} must be a whole number")
+    return int(value)
+
+
+def _cutter(t: dict, source: str):
+    kind = str(t.get("type", "generic")).lower().replace("_", "-")
+    where = f"{source} [cutter]"
+    if kind not in CUTTER_TYPES:
+        raise ConjugateError(f"{where}: type = {kind!r} is unknown; valid: {', '.join(CUTTER_TYPES)}")
+    if kind == "surface":
+        for k in ("x", "y", "z", "u", "v"):
+            _key(t, k, f"{where} (type = 'surface')")
+        solve_for = str(t.get("solve", "v"))
+        if solve_for not in ("u", "v"):
+            raise ConjugateError(f"{where}: solve = {solve_for!r}; valid: 'u' or 'v'")
+        surface = Surface.from_expressions(
+            str(t["x"]), str(t["y"]), str(t["z"]), t["u"], t["v"],
+            periodic_v=bool(t.get("periodic_v", False)),
+            flip_normal=bool(t.get("flip_normal", False)), name=str(t.get("name", "surface")))
+        return surface, solve_for
+    num = {k: _num(t[k], f"{where} {k}") for k in ("d", "r", "e", "f", "alpha", "beta", "h", "h1")
+           if k in t}
+    name = str(t.get("name", kind))
+    need = {"generic": ("d", "r", "h"), "flat": ("d", "h"), "ball": ("d", "h"),
+            "bull-nose": ("d", "r", "h"), "tapered": ("d", "r", "beta", "h"),
+            "drill": ("d", "h")}[kind]
+    for k in need:
+        _key(num, k, f"{where} (type = {kind!r})")
+    h1 = num.get("h1", 0.0)
+    if kind == "generic":
+        return GenericCutter.from_degrees(num["d"], num["r"], num.get("e"), num.get("f"),
+                                          num.get("alpha", 0.0), num.get("beta", 0.0),
+                                          num["h"], h1, bool(t.get("fillet", True)), name), "v"
+    if kind == "flat":
+        return GenericCutter.flat(num["d"], num["h"], h1, name), "v"
+    if kind == "ball":
+        return GenericCutter.ball(num["d"], num["h"], h1, name), "v"
+    if kind == "bull-nose":
+        return GenericCutter.bull_nose(num["d"], num["r"], num["h"], h1, name), "v"
+    if kind == "tapered":
+        return GenericCutter.tapered(num["d"], num["r"], math.radians(num["beta"]), num["h"],
+                                     h1, name), "v"
+    point = math.radians(_num(t.get("point_angle", 118.0), f"{where} point_angle"))
+    return GenericCutter.drill(num["d"], num["h"], h1, point, name), "v"
+
+
+def _motion(t: dict, source: str, t_range: tuple[float, float]) -> Motion:
+    unknown = sorted(set(t) - {"cutter", "blank"})
+    if unknown:
+        raise ConjugateError(f"{source} [motion]: unknown table(s) {', '.join(unknown)}; valid: "
+                             "[motion.cutter], [motion.blank]")
+    if not t:
+        raise ConjugateError(f"{source} [motion]: give [motion.cutter] and/or [motion.blank]")
+    linear = any(isinstance(t.get(f), dict) and ("start" in t[f] or "end" in t[f])
+                 for f in ("cutter", "blank"))
+    if not linear:
+        cutter = {k: _value(v, f"{source} [motion.cutter] {k}")
+                  for k, v in t.get("cutter", {}).items()}
+        blank = {k: _value(v, f"{source} [motion.blank] {k}")
+                 for k, v in t.get("blank", {}).items()}
+        if any(_is_curve(v) for v in (*cutter.values(), *blank.values())):
+            from kinegraph.conjugate.curves import PiecewiseMotion
+
+            return PiecewiseMotion.from_sources(cutter, blank, t_range)
+        return Motion.of(cutter, blank)
+    parts = {}
+    for frame in ("cutter", "blank"):
+        table = t.get(frame, {})
+        extra = sorted(set(table) - {"start", "end"})
+        if extra:
+            raise ConjugateError(f"{source} [motion.{frame}]: with start/end values, the other "
+                                 f"keys ({', '.join(extra)}) are not allowed; put each of "
+                                 f"{', '.join(MOTION_PARAMETERS)} in [motion.{frame}.start] "
+                                 f"and [motion.{frame}.end]")
+        parts[frame] = (table.get("start", {}), table.get("end", {}))
+    (cs, ce), (bs, be) = parts["cutter"], parts["blank"]
+    return Motion.linear(cs, ce, bs, be, *t_range)
+
+
+def _is_curve(value) -> bool:
+    return hasattr(value, "breakpoints") and hasattr(value, "domain")
+
+
+def _value(value, where: str):
+    """A number, an expression string, or a curve table: ``{ bspline = [...],
+    degree = 3 }`` or ``{ bezier = [...] }`` (values of the parameter, its curve's
+    domain stretched over the time range)."""
+    if not isinstance(value, dict):
+        return _expr(value)
+    kinds = [k for k in ("bspline", "bezier") if k in value]
+    extra = sorted(set(value) - {"bspline", "bezier", "degree"})
+    if len(kinds) != 1 or extra:
+        raise ConjugateError(f"{where}: a curve is written {{ bspline = [v0, v1, ...], degree = 3 }} "
+                             f"or {{ bezier = [v0, v1, ...] }}; got keys {sorted(value)}")
+    points = value[kinds[0]]
+    if not isinstance(points, list) or len(points) < 2 or not all(
+            isinstance(x, (int, float)) and not isinstance(x, bool) for x in points):
+        raise ConjugateError(f"{where}: {kinds[0]} needs a list of at least 2 numbers")
+    from kinegraph.errors import MotionError
+    from kinegraph.motion import Bezier, BSpline
+
+    try:
+        if kinds[0] == "bezier":
+            return Bezier([[float(x)] for x in points])
+        return BSpline([[float(x)] for x in points], degree=int(value.get("degree", 3)))
+    except MotionError as exc:
+        raise ConjugateError(f"{where}: {exc.one_line()}") from None
+
+
+def _expr(value):
+    if isinstance(value, bool):
+        raise ConjugateError(f"motion value {value!r} must be a number or an expression string")
+    return value

@@ -1,0 +1,62 @@
+"""`kinegraph conjugate` through a real subprocess."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import trimesh
+
+ROOT = Path(__file__).resolve().parents[1]
+EXE = Path(sys.executable).with_name("kinegraph")
+
+
+def _run(*args, cwd=ROOT):
+    return subprocess.run([str(EXE), "conjugate", *map(str, args)], cwd=cwd,
+                          capture_output=True, text=True, timeout=300)
+
+
+def test_groove_problem_json_and_stl(tmp_path):
+    out = tmp_path / "groove.stl"
+    proc = _run(ROOT / "examples/conjugate/bullnose_groove.toml", "-o", out, "--grid", 48, 16,
+                "--json")
+    assert proc.returncode == 0, proc.stderr
+    diag = json.loads(proc.stdout)
+    assert diag["watertight"] and diag["roots_found"] > 0 and diag["max_residual"] < 1e-9
+    assert diag["sliding_regions"] and diag["singular_points"] == 0
+    mesh = trimesh.load(out)
+    assert len(mesh.faces) == diag["triangles"] and mesh.is_watertight
+
+
+def test_disc_cam_problem_and_no_trim(tmp_path):
+    out = tmp_path / "cam.ply"
+    proc = _run(ROOT / "examples/conjugate/disc_cam.toml", "-o", out, "--json", "--no-trim")
+    assert proc.returncode == 0, proc.stderr
+    v = np.asarray(trimesh.load(out).vertices)
+    # the file stores float32 coordinates: about 7 significant digits
+    assert np.abs(np.hypot(v[:, 0] + 10, v[:, 1]) - 50).max() < 1e-4
+
+
+def test_missing_key_and_unknown_symbol_give_one_line_errors(tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text('[cutter]\ntype = "generic"\nr = 2.0\nh = 10.0\n[motion.cutter]\na = "t"\n'
+                   '[time]\nstart = 0.0\nend = 1.0\n')
+    proc = _run(bad)
+    assert proc.returncode == 2
+    assert "the key 'd' is missing" in proc.stderr and len(proc.stderr.strip().splitlines()) == 1
+    bad.write_text('[cutter]\ntype = "bull-nose"\nd = 10.0\nr = 2.0\nh = 10.0\n'
+                   '[motion.cutter]\na = "20*s"\n[time]\nstart = 0.0\nend = 1.0\n')
+    proc = _run(bad)
+    assert proc.returncode == 2 and "unknown symbol(s) s" in proc.stderr
+    bad.write_text('[cutter]\ntype = "bull-nose"\nd = 10.0\nr = 2.0\nh = 10.0\n'
+                   '[motion.cutter]\na = "20*t"\n')
+    proc = _run(bad)
+    assert proc.returncode == 2 and "[time] is missing" in proc.stderr
+
+
+def test_examples_run(tmp_path):
+    for name in ("cutter_path", "general_surface", "spline_path"):
+        proc = _run(ROOT / f"examples/conjugate/{name}.toml", "--grid", 32, 16, "--json")
+        assert proc.returncode == 0, proc.stderr
+        assert json.loads(proc.stdout)["roots_found"] > 0
