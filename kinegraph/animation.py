@@ -232,6 +232,18 @@ class Frame:
         """World position (x, y, z) of an instance's origin."""
         return self.world(path)[:3, 3].copy()
 
+    def sample_points(self, per_mesh: int = 2000) -> np.ndarray:
+        """Up to ``per_mesh`` vertices of every drawn mesh, in world space (N×3):
+        enough to frame the picture tightly without touching every vertex."""
+        out = []
+        for m, mesh in zip(self.matrices, self.meshes):
+            v = mesh.vertices
+            if len(v) > per_mesh:
+                v = v[:: int(np.ceil(len(v) / per_mesh))]
+            if len(v):
+                out.append(v @ m[:3, :3].T + m[:3, 3])
+        return np.concatenate(out) if out else np.zeros((0, 3))
+
     def bounds(self) -> np.ndarray:
         """(2, 3) world-space bounding box of everything drawn."""
         lo, hi = np.full(3, np.inf), np.full(3, -np.inf)
@@ -255,13 +267,15 @@ class Animation:
     scene : root :class:`Node` (Models may sit anywhere below it).
     duration : seconds; by default the end of the last binding (1 s with none).
     fps : frames per second of :meth:`frames` (24, Puppet Theater's rate).
-    camera : a camera; by default one that frames the whole motion.
+    camera : a camera; by default one that frames the whole motion (seen from
+        ``view``, a direction from the scene towards the camera).
     lights : light sources; by default a key, a fill and some ambient light.
     background : RGB (0–1), or ``(top, bottom)`` for a vertical gradient.
     """
 
     def __init__(self, scene, duration: float | None = None, fps: float = 24.0, camera=None,
-                 lights=None, background=(1.0, 1.0, 1.0), name: str = "animation"):
+                 lights=None, background=(1.0, 1.0, 1.0), name: str = "animation",
+                 view=(1.0, -1.4, 0.9)):
         if isinstance(scene, Model):
             scene = Node(scene.name + "_root", children=[scene])
         if not isinstance(scene, Node):
@@ -278,6 +292,7 @@ class Animation:
         self._camera = camera
         self.lights = tuple(default_lights() if lights is None else lights)
         self.background = background
+        self.view = view
         self.bindings: list[Binding] = []
         self.invalidate()
 
@@ -414,13 +429,13 @@ class Animation:
         if self._auto_camera is None:
             from kinegraph.scene.camera import framing_camera
 
-            boxes = [self._evaluate(t, None, camera=False).bounds()
-                     for t in np.linspace(0, self.duration, 9)]
-            lo = np.min([b[0] for b in boxes], axis=0)
-            hi = np.max([b[1] for b in boxes], axis=0)
-            if np.allclose(lo, hi):
-                hi = lo + 1.0
-            self._auto_camera = framing_camera(np.stack([lo, hi]))
+            clouds = [self._evaluate(t, None, camera=False).sample_points()
+                      for t in np.linspace(0, self.duration, 9)]
+            points = np.concatenate(clouds) if clouds else np.zeros((0, 3))
+            if len(points) == 0 or np.ptp(points, axis=0).max() == 0:
+                base = points[0] if len(points) else np.zeros(3)
+                points = np.stack([base - 0.5, base + 0.5])
+            self._auto_camera = framing_camera(points, direction=self.view)
         return self._auto_camera
 
     @camera.setter

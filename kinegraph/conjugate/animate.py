@@ -96,7 +96,9 @@ def animate_generation(result: EnvelopeResult, cutter_mesh: Mesh, duration: floa
 
     surface = Node("surface", mesh=growing(duration),
                    material=Material(color=SURFACE_COLOR, specular=0.4, name="surface"))
-    tool = Node("cutter", mesh=cutter_mesh,
+    # The envelope touches the tool along the contact curve; a tool grown by a hair
+    # about its centre hides the just-generated strip instead of flickering with it.
+    tool = Node("cutter", mesh=cutter_mesh.transformed(_grow_about_centre(cutter_mesh, 1.004)),
                 material=Material(color=CUTTER_COLOR, specular=0.6, shininess=64, name="tool"))
     children = [surface, tool]
     if blank and result.mesh.triangle_count:
@@ -108,6 +110,13 @@ def animate_generation(result: EnvelopeResult, cutter_mesh: Mesh, duration: floa
     anim.bind("surface", "mesh", growing)
     anim.bind("cutter", "matrix", cutter_matrix)
     return anim
+
+
+def _grow_about_centre(mesh: Mesh, factor: float) -> np.ndarray:
+    m = np.eye(4) * factor
+    m[3, 3] = 1.0
+    m[:3, 3] = (1.0 - factor) * mesh.centroid
+    return m
 
 
 def animate_cam(cam, duration: float = 4.0, fps: float = 24.0, name: str | None = None):
@@ -136,8 +145,9 @@ def animate_cam(cam, duration: float = 4.0, fps: float = 24.0, name: str | None 
                              material=Material(color=SURFACE_COLOR, name="generated")))
         nodes.append(Node(part, mesh=mesh, children=kids,
                           material=Material(color=(0.75, 0.75, 0.8), opacity=opacity, name=part)))
+    # seen from high up: a cam's profile reads best from above
     anim = Animation(Node(cam.kind.replace(" ", "_"), children=nodes), duration=float(duration),
-                     fps=fps, name=name or cam.kind)
+                     fps=fps, name=name or cam.kind, view=(0.5, -1.0, 1.6))
     for part in cam.parts:
         fn = frames.get(part)
         if fn is not None:

@@ -105,16 +105,37 @@ class OrthographicCamera(_Camera):
         return m
 
 
-def framing_camera(bounds, direction=(1.0, -1.4, 0.9), fov=np.radians(35.0),
-                   margin: float = 1.15) -> PerspectiveCamera:
-    """A perspective camera that sees a bounding box (2×3 array) whole, looking
-    at its centre from ``direction``."""
-    b = np.asarray(bounds, dtype=np.float64)
+def framing_camera(points, direction=(1.0, -1.4, 0.9), fov=np.radians(35.0),
+                   margin: float = 1.15, aspect: float = 4 / 3) -> PerspectiveCamera:
+    """A perspective camera looking from ``direction`` at what ``points`` hold — an
+    (N, 3) point cloud, or a (2, 3) bounding box (its eight corners) — just far enough
+    for every point to fit the picture (with ``margin`` to spare) at width/height
+    ``aspect``, or wider."""
+    pts = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+    corners = np.array(np.meshgrid(*pts.T)).reshape(3, -1).T if len(pts) == 2 else pts
+    b = np.stack([corners.min(axis=0), corners.max(axis=0)])
     centre = b.mean(axis=0)
     radius = max(float(np.linalg.norm(b[1] - b[0])) / 2, 1e-6)
     d = np.asarray(direction, dtype=np.float64)
     d /= np.linalg.norm(d)
-    distance = margin * radius / np.sin(fov / 2)
+    tan_v = np.tan(fov / 2) / margin
+    tan_h = tan_v * aspect
+
+    def fits(distance: float) -> bool:
+        cam = PerspectiveCamera(fov=fov, position=tuple(centre + d * distance),
+                                target=tuple(centre), near=1e-3 * distance, far=10 * distance)
+        p = corners @ cam.view_matrix[:3, :3].T + cam.view_matrix[:3, 3]
+        depth = -p[:, 2]
+        return bool(np.all(depth > 0) and np.all(np.abs(p[:, 0]) <= tan_h * depth)
+                    and np.all(np.abs(p[:, 1]) <= tan_v * depth))
+
+    lo, hi = 1e-3 * radius, radius / np.sin(fov / 2) * margin * 2
+    while not fits(hi):
+        hi *= 2
+    for _ in range(40):  # bisection on the distance
+        mid = 0.5 * (lo + hi)
+        lo, hi = (lo, mid) if fits(mid) else (mid, hi)
+    distance = hi
     return PerspectiveCamera(fov=fov, position=tuple(centre + d * distance), target=tuple(centre),
                              near=max(distance - 3 * radius, distance * 0.01),
                              far=distance + 3 * radius)
