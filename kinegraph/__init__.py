@@ -7,6 +7,12 @@ that importing kinegraph (and starting the command line) stays fast.
 from __future__ import annotations
 
 import importlib
+import os
+
+# numba's OpenMP workers otherwise spin after every parallel loop and steal a core
+# from the rest of the process (frames went from ~40 ms to ~200 ms under load). It
+# must be set before any parallel kernel starts the thread pool, so it is set here.
+os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 
 __version__ = "0.1.0"
 

@@ -46,3 +46,20 @@ def test_moving_an_object_changes_only_where_it_moves():
     b = render(moved, size=(96, 72), backend="cpu")
     changed = np.any(a != b, axis=-1)
     assert 0 < changed.sum() < 0.25 * changed.size
+
+
+def test_mesh_cache_lets_go_of_old_meshes():
+    from render_scenes import uv_sphere
+
+    from kinegraph.render.prepare import MeshCache
+
+    cache = MeshCache(capacity=3, max_vertices=10_000)
+    meshes = [uv_sphere(1.0, 24, 12) for _ in range(5)]     # 266 vertices each
+    for m in meshes:
+        cache.get(m)
+    assert len(cache) == 3 and len(cache.evicted) == 2
+    assert cache.get(meshes[-1]) is cache.get(meshes[-1])
+    big = MeshCache(capacity=100, max_vertices=600)
+    for m in meshes:
+        big.get(m)
+    assert len(big) == 2                 # 2 × 266 ≤ 600 < 3 × 266

@@ -86,3 +86,17 @@ def test_gl_renderer_keeps_uploaded_meshes():
     assert uploaded.keys() == r._backend._gpu.keys()
     assert all(uploaded[k] is r._backend._gpu[k] for k in uploaded)
     r.close()
+
+
+def test_without_gl_auto_notes_the_fallback_and_gl_says_why(monkeypatch, capfd):
+    from kinegraph.render import gl_backend
+
+    monkeypatch.setattr(gl_backend, "gl_unavailable_reason", lambda: "libEGL is not installed")
+    r = Renderer((16, 12), backend="auto")
+    assert r.backend == "cpu"
+    err = capfd.readouterr().err
+    assert err.count("\n") == 1 and "libEGL is not installed" in err and "CPU" in err
+    assert r.render(golden_frame()).shape == (12, 16, 3)
+    with pytest.raises(RenderError) as exc:
+        Renderer((16, 12), backend="gl")
+    assert "libEGL is not installed" in str(exc.value) and "backend='cpu'" in str(exc.value)

@@ -9,9 +9,9 @@ from __future__ import annotations
 import re
 
 from kinegraph.errors import KinegraphError, RenderError
+from kinegraph.render import BACKENDS
+from kinegraph.render import SHADING_MODES as SHADINGS
 
-SHADINGS = ("flat", "gouraud", "phong", "wireframe", "hidden-line")
-BACKENDS = ("auto", "cpu", "gl")
 AA_LEVELS = (1, 4, 16)
 
 

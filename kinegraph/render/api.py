@@ -12,7 +12,7 @@ it starts, else CPU with a one-line note on stderr).
 from __future__ import annotations
 
 import sys
-from collections import OrderedDict
+import threading
 
 import numpy as np
 
@@ -89,10 +89,16 @@ class Renderer:
     shading : one of :data:`SHADING_MODES`.
     aa : samples per pixel, 1, 4 or 16 (rendered at 1×, 2× or 4× and box-filtered).
     backend : "auto", "cpu" or "gl".
-    alpha : return RGBA with a transparent background.
-    cull : skip triangles whose back faces the camera.
+    alpha : return RGBA (straight alpha) with a transparent background instead of
+        the frame's background colour or gradient.
+    cull : skip triangles whose back faces the camera (otherwise both sides are
+        drawn, the back lit as if it faced us); the wireframe mode draws all edges.
     line_color : RGB of wireframe / hidden-line edges (default: black or white,
-        whichever stands out from the background).
+        whichever stands out from the background). In the hidden-line mode only
+        opaque objects hide edges; translucent ones show all of theirs.
+
+    Translucent objects (material opacity < 1) are drawn after the opaque ones,
+    farthest first by the centre of their bounds; each blends its nearest surface.
     """
 
     def __init__(self, size=(640, 480), shading: str = "phong", aa: int = 1,
@@ -129,8 +135,10 @@ class Renderer:
 
 
 # render() reuses backends (a GL context takes a while to open; numba kernels
-# compile once) — one per backend choice.
-_BACKENDS: OrderedDict = OrderedDict()
+# compile once) — one per backend choice. Their buffers are shared, so calls from
+# several threads take turns.
+_BACKENDS: dict = {}
+_LOCK = threading.Lock()
 
 
 def render(frame, size=(640, 480), shading: str = "phong", aa: int = 1, backend: str = "auto",
@@ -138,8 +146,9 @@ def render(frame, size=(640, 480), shading: str = "phong", aa: int = 1, backend:
     """Render one frame; see :class:`Renderer` for the parameters."""
     w, h = _check_size(size)
     line_color = _check_options(shading, aa, backend, line_color)
-    impl = _BACKENDS.get(backend)
-    if impl is None:
-        impl = _open_backend(backend)
-        _BACKENDS[backend] = impl
-    return impl.draw(frame, w, h, AA_FACTORS[aa], shading, bool(alpha), bool(cull), line_color)
+    with _LOCK:
+        impl = _BACKENDS.get(backend)
+        if impl is None:
+            impl = _BACKENDS[backend] = _open_backend(backend)
+        return impl.draw(frame, w, h, AA_FACTORS[aa], shading, bool(alpha), bool(cull),
+                         line_color)

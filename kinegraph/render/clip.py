@@ -5,11 +5,12 @@ those crossing the near plane (z = −w) are cut there into one or two triangles
 (Sutherland–Hodgman against a single plane). Every screen triangle remembers the
 triangle it came from and, when cut, the barycentric coordinates of its corners in
 that triangle, so that colours and normals are interpolated on the original.
-Screen triangles come out in the order of their sources, as OpenGL draws them.
+Screen triangles come out in the order of their sources, as OpenGL draws them, each
+with its rasterization set-up (edge functions, depth plane, pixel box).
 
 Screen coordinates: x right and y down in pixels, on a grid of 1/256 pixel; pixel
-(i, j) has its centre at (i + ½, j + ½); depth z in [0, 1] (OpenGL's window depth); 1/w for perspective
-correction (1 for an orthographic camera).
+(i, j) has its centre at (i + ½, j + ½); depth z in [0, 1] (OpenGL's window depth);
+1/w for perspective correction (1 for an orthographic camera).
 """
 
 from __future__ import annotations
@@ -178,17 +179,10 @@ def _setup(r, x, y, z, width, height, bias_factor, bias_units, coef, box):
 
 
 @njit(parallel=True, cache=True, error_model="numpy")
-def _fill(clip, tris, first, pieces, rows, cut_rows, total, cuts, width, height, bias_factor,
-          bias_units):
-    x = np.empty((total, 3))
-    y = np.empty((total, 3))
-    z = np.empty((total, 3))
-    inv_w = np.empty((total, 3))
-    source = np.empty(total, dtype=np.int64)
-    cut = np.full(total, -1, dtype=np.int64)
-    bary = np.zeros((cuts, 3, 3))
-    coef = np.empty((total, 12))
-    box = np.empty((total, 5), dtype=np.int64)
+def _fill(clip, tris, first, pieces, rows, cut_rows, width, height, bias_factor, bias_units,
+          x, y, z, inv_w, source, cut, bary, coef, box):
+    """Write the screen triangles into the given arrays (long enough, reused from
+    frame to frame: fresh ones would cost page faults every frame)."""
     for q in prange(len(pieces)):
         p = pieces[q]
         if p == 0:
@@ -200,6 +194,7 @@ def _fill(clip, tris, first, pieces, rows, cut_rows, total, cuts, width, height,
             for c in range(3):
                 _store(clip[tris[t, c]], width, height, r, c, x, y, z, inv_w, False)
             source[r] = t
+            cut[r] = -1
             _setup(r, x, y, z, width, height, bias_factor, bias_units, coef, box)
             continue
         corners = np.empty((3, 4))     # rare: only triangles crossing the near plane
@@ -232,11 +227,12 @@ def _fill(clip, tris, first, pieces, rows, cut_rows, total, cuts, width, height,
             _emit(pts, width, height, r + 1, k + 1, t, x, y, z, inv_w, source, cut, bary)
             _setup(r, x, y, z, width, height, bias_factor, bias_units, coef, box)
             _setup(r + 1, x, y, z, width, height, bias_factor, bias_units, coef, box)
-    return x, y, z, inv_w, source, cut, bary, coef, box
+
 
 
 @njit(cache=True, inline="always", error_model="numpy")
 def _emit(pts, width, height, r, k, t, x, y, z, inv_w, source, cut, bary):
+    bary[k] = 0.0
     j = 0
     for point, from_, to, s in pts:
         _store(point, width, height, r, j, x, y, z, inv_w, True)
@@ -251,13 +247,40 @@ def _emit(pts, width, height, r, k, t, x, y, z, inv_w, source, cut, bary):
     cut[r] = k
 
 
+class ScreenBuffers:
+    """The arrays of :class:`ScreenTriangles`, kept and grown as needed."""
+
+    def __init__(self):
+        self._rows = self._cuts = -1
+
+    def get(self, rows: int, cuts: int):
+        if rows > self._rows:
+            n = max(rows, int(self._rows * 1.5))
+            self._x, self._y, self._z, self._w = (np.empty((n, 3)) for _ in range(4))
+            self._source = np.empty(n, dtype=np.int64)
+            self._cut = np.empty(n, dtype=np.int64)
+            self._coef = np.empty((n, 12))
+            self._box = np.empty((n, 5), dtype=np.int64)
+            self._rows = n
+        if cuts > self._cuts:
+            self._bary = np.empty((max(cuts, int(self._cuts * 1.5), 16), 3, 3))
+            self._cuts = len(self._bary)
+        return (self._x[:rows], self._y[:rows], self._z[:rows], self._w[:rows],
+                self._source[:rows], self._cut[:rows], self._bary[:cuts], self._coef[:rows],
+                self._box[:rows])
+
+
 def screen_triangles(prep, first: int, end: int, cull: bool = False, bias_factor: float = 0.0,
-                     bias_units: float = 0.0) -> ScreenTriangles:
+                     bias_units: float = 0.0, buffers: ScreenBuffers | None = None
+                     ) -> ScreenTriangles:
     """Screen triangles for the prepared frame's source triangles ``first ≤ t < end``,
     ready for :func:`raster_cpu.rasterize`; fills ``prep.front`` for them. With
-    ``cull`` back faces are dropped; the depth offset is for the hidden-line mode."""
+    ``cull`` back faces are dropped; the depth offset is for the hidden-line mode.
+    The result lives in ``buffers`` (valid until their next use)."""
     pieces = _pieces(prep.clip, prep.positions, prep.triangles, first, end, prep.eye,
                      prep.view_dir, prep.orthographic, cull, prep.front)
     rows, cut_rows, total, cuts = _offsets(pieces)
-    return ScreenTriangles(*_fill(prep.clip, prep.triangles, first, pieces, rows, cut_rows, total,
-                                  cuts, prep.width, prep.height, bias_factor, bias_units))
+    arrays = (buffers or ScreenBuffers()).get(total, cuts)
+    _fill(prep.clip, prep.triangles, first, pieces, rows, cut_rows, prep.width, prep.height,
+          bias_factor, bias_units, *arrays)
+    return ScreenTriangles(*arrays)

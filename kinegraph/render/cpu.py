@@ -7,19 +7,14 @@ per-mesh data (normals, edges) of recently drawn meshes.
 
 from __future__ import annotations
 
-import os
-
-# numba's OpenMP workers spin after each parallel loop by default, taking a core
-# from the serial numpy steps in between (and from llvmpipe) on a small machine;
-# read when numba first starts its threads, so it must be set before that
-os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
-
-import numba  # noqa: E402
+# (OMP_WAIT_POLICY=PASSIVE, which keeps numba's idle workers from spinning, is set
+# in kinegraph/__init__.py, before any kernel can start the thread pool.)
+import numba
 import numpy as np
 
 from kinegraph.render import lines as line_kernels
 from kinegraph.render import raster_cpu as k
-from kinegraph.render.clip import screen_triangles
+from kinegraph.render.clip import ScreenBuffers, screen_triangles
 from kinegraph.render.image import background_rows
 from kinegraph.render.prepare import MeshCache, parse_background, prepare
 
@@ -35,6 +30,7 @@ class CpuBackend:
 
     def __init__(self):
         self.meshes = MeshCache()
+        self._screen = ScreenBuffers()
         self._size = None
 
     def _buffers(self, width: int, height: int):
@@ -50,10 +46,11 @@ class CpuBackend:
         w, h = width * factor, height * factor
         top, bottom = parse_background(frame.background)
         prep = prepare(frame, w, h, self.meshes, facing=False)   # clipping fills prep.front
+        self.meshes.evicted.clear()
         depth, ids, color = self._buffers(w, h)
         chunks = numba.get_num_threads()
-        k.fill_background(color, background_rows(top, bottom, h).astype(np.float64), alpha, chunks)
-        depth.fill(1.0)
+        k.clear(color, background_rows(top, bottom, h).astype(np.float64), alpha, depth, ids,
+                chunks)
         if shading in SURFACE_MODES:
             self._surfaces(prep, SURFACE_MODES[shading], cull, depth, ids, color, chunks)
         else:
@@ -90,8 +87,9 @@ class CpuBackend:
                       prep.eye, prep.view_dir, prep.orthographic, color, opacity, chunks)
 
     def _raster(self, prep, first, end, cull, depth, ids, chunks, bias_factor, bias_units):
-        ids.fill(-1)
-        st = screen_triangles(prep, first, end, cull, bias_factor, bias_units)
+        if first > 0:       # a later pass: forget the triangles of the one before
+            ids.fill(-1)
+        st = screen_triangles(prep, first, end, cull, bias_factor, bias_units, self._screen)
         if len(st) == 0:
             return None
         offsets, items = k.bin_bands(st.x, st.y, prep.width, prep.height, k.BAND_ROWS)

@@ -12,7 +12,6 @@ Meshes are uploaded once and kept (by mesh identity) across frames.
 from __future__ import annotations
 
 import ctypes.util
-from collections import OrderedDict
 
 import numpy as np
 
@@ -214,7 +213,7 @@ _BACKGROUND_VERTEX = """
 #version 430
 in vec2 in_vert;
 out float v_t;
-void main() { v_t = 0.5 - 0.5 * in_vert.y; gl_Position = vec4(in_vert, 0.0, 1.0); }
+void main() { v_t = 0.5 + 0.5 * in_vert.y; gl_Position = vec4(in_vert, 0.0, 1.0); }
 """
 
 _BACKGROUND_FRAGMENT = """
@@ -224,6 +223,23 @@ uniform vec3 bottom;
 in float v_t;
 out vec4 f_color;
 void main() { f_color = vec4(top * (1.0 - v_t) + bottom * v_t, 1.0); }
+"""
+
+
+_DOWNSAMPLE_FRAGMENT = """
+#version 430
+uniform sampler2D samples;
+uniform int factor;
+out vec4 f_color;
+void main() {
+    // the box filter of supersampling: the mean of factor × factor samples
+    ivec2 base = ivec2(gl_FragCoord.xy) * factor;
+    vec4 sum = vec4(0.0);
+    for (int j = 0; j < factor; ++j)
+        for (int i = 0; i < factor; ++i)
+            sum += texelFetch(samples, base + ivec2(i, j), 0);
+    f_color = sum / float(factor * factor);
+}
 """
 
 
@@ -244,6 +260,9 @@ def gl_unavailable_reason() -> str | None:
         return ("libEGL is not installed (Debian: apt-get install libegl1 libegl-mesa0 "
                 "libgl1-mesa-dri)")
     return None
+
+
+_FLIP_Y = np.diag([1.0, -1.0, 1.0, 1.0])
 
 
 def _color_source(data) -> int:
@@ -331,10 +350,15 @@ class GlBackend:
         quad = np.array([-1, -1, 1, -1, -1, 1, 1, 1], dtype="f4")
         self._quad_buffer = ctx.buffer(quad.tobytes())
         self._quad = ctx.vertex_array(self._background, [(self._quad_buffer, "2f", "in_vert")])
+        self._downsample = ctx.program(vertex_shader=_BACKGROUND_VERTEX,
+                                       fragment_shader=_DOWNSAMPLE_FRAGMENT)
+        self._downsample_quad = ctx.vertex_array(self._downsample,
+                                                 [(self._quad_buffer, "2f", "in_vert")])
+        self._small = None
+        self._small_key = None
         self._no_faces = ctx.buffer(np.zeros(4, dtype="f4").tobytes())
         self.meshes = MeshCache(capacity)
-        self._gpu: OrderedDict[int, _GpuMesh] = OrderedDict()
-        self._capacity = capacity
+        self._gpu: dict[int, _GpuMesh] = {}
         self._fbo = None
         self._fbo_key = None
 
@@ -367,18 +391,22 @@ class GlBackend:
         return self._fbo
 
     def _gpu_mesh(self, data) -> _GpuMesh:
+        """The mesh's GL buffers, uploaded on first use; those of meshes the mesh
+        cache has let go are released."""
+        for old in self.meshes.evicted:
+            gm = self._gpu.pop(id(old.mesh), None)
+            if gm is not None and gm.data is old:
+                gm.release()
+            elif gm is not None:
+                self._gpu[id(old.mesh)] = gm
+        self.meshes.evicted.clear()
         key = id(data.mesh)
         gm = self._gpu.get(key)
-        if gm is not None and gm.data.mesh is data.mesh:
-            self._gpu.move_to_end(key)
+        if gm is not None and gm.data is data:
             return gm
         if gm is not None:
             gm.release()
-        gm = _GpuMesh(self.ctx, data)
-        self._gpu[key] = gm
-        if len(self._gpu) > self._capacity:
-            _, old = self._gpu.popitem(last=False)
-            old.release()
+        gm = self._gpu[key] = _GpuMesh(self.ctx, data)
         return gm
 
     # --------------------------------------------------------------- frame
@@ -421,18 +449,44 @@ class GlBackend:
         if cull:
             ctx.enable(gl.CULL_FACE)
             ctx.cull_face = "back"
-        ctx.front_face = "ccw"
+        # the picture is drawn upside down (y flipped in _FLIP_Y) so that GL's first
+        # row is the image's top and the pixels come back without a copy; the flip
+        # turns counter-clockwise triangles clockwise on screen
+        ctx.front_face = "cw"
         if shading in ("flat", "gouraud", "phong"):
             self._surfaces(p, shading, fbo)
         else:
             self._lines(p, shading == "hidden-line", factor, line_color, top, bottom, fbo)
         ctx.finish()
         if precise:
+            if factor > 1:      # filter on the GL side: reading back 16× the pixels is slow
+                fbo = self._filtered(fbo, width, height, factor)
             data = np.frombuffer(fbo.read(components=4, dtype="f4"), dtype=np.float32)
-            img = data.reshape(h, w, 4)[::-1]
-            return to_uint8(np.ascontiguousarray(img), factor, alpha)
-        data = np.frombuffer(fbo.read(components=3, dtype="f1"), dtype=np.uint8)
-        return np.ascontiguousarray(data.reshape(h, w, 3)[::-1])
+            return to_uint8(data.reshape(height, width, 4), 1, alpha)
+        pixels = bytearray(w * h * 3)          # writable, unlike bytes
+        fbo.read_into(pixels, components=3, dtype="f1")
+        return np.frombuffer(pixels, dtype=np.uint8).reshape(h, w, 3)
+
+    def _filtered(self, fbo, width: int, height: int, factor: int):
+        """The supersampled picture box-filtered into a float framebuffer of the
+        final size."""
+        gl = self._gl
+        if self._small_key != (width, height):
+            if self._small is not None:
+                self._small.color_attachments[0].release()
+                self._small.release()
+            self._small = self.ctx.framebuffer(
+                color_attachments=[self.ctx.texture((width, height), 4, dtype="f4")])
+            self._small_key = (width, height)
+        self._small.use()
+        self.ctx.viewport = (0, 0, width, height)
+        self.ctx.disable(gl.DEPTH_TEST | gl.BLEND | gl.CULL_FACE)
+        fbo.color_attachments[0].use(location=0)
+        self._downsample["samples"].value = 0
+        self._downsample["factor"].value = factor
+        self._downsample_quad.render(gl.TRIANGLE_STRIP)
+        self.ctx.finish()
+        return self._small
 
     @staticmethod
     def _color_writes(fbo, on: bool):
@@ -446,7 +500,7 @@ class GlBackend:
             rows = np.zeros((4 * MAX_LIGHTS, 4), dtype="f4")
             rows[:4 * len(p.lights)] = p.lights.reshape(-1, 4)
             prog["lights"].write(rows[:prog["lights"].array_length].tobytes())
-        for name, value in (("view_projection", _mat4(p.view_projection)),
+        for name, value in (("view_projection", _mat4(_FLIP_Y @ p.view_projection)),
                             ("eye", p.eye.astype("f4").tobytes()),
                             ("view_dir", p.view_dir.astype("f4").tobytes())):
             if name in prog:
@@ -519,7 +573,7 @@ class GlBackend:
         ctx.enable(gl.BLEND)
         ctx.line_width = float(factor)
         prog = self._line_program
-        prog["view_projection"].write(_mat4(p.view_projection))
+        prog["view_projection"].write(_mat4(_FLIP_Y @ p.view_projection))
         rgb = line_color if line_color is not None else line_rules.contrast_color(top, bottom)
         prog["line_color"].value = tuple(float(c) for c in rgb)
         for data, m, material in p.objects:

@@ -20,14 +20,6 @@ def background_rows(top: np.ndarray, bottom: np.ndarray, height: int) -> np.ndar
     return (top[None] * (1.0 - t) + bottom[None] * t).astype(np.float32)
 
 
-def fill_background(color: np.ndarray, top, bottom, alpha: bool) -> None:
-    if alpha:
-        color[...] = 0.0
-        return
-    color[..., :3] = background_rows(top, bottom, color.shape[0])[:, None, :]
-    color[..., 3] = 1.0
-
-
 def box_filter(color: np.ndarray, factor: int) -> np.ndarray:
     """Average ``factor`` × ``factor`` blocks (float64 result)."""
     if factor == 1:

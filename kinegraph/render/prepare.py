@@ -125,11 +125,17 @@ class MeshData:
 class MeshCache:
     """Recently drawn meshes → :class:`MeshData`, keyed by ``id`` (the entry keeps
     the mesh alive, so an id cannot be reused while cached). Least recently used
-    entries go first."""
+    entries go first once there are more than ``capacity`` meshes or more than
+    ``max_vertices`` vertices in all (time-varying geometry makes a new mesh
+    every frame; the cache must not keep a whole film of them)."""
 
-    def __init__(self, capacity: int = 256):
+    def __init__(self, capacity: int = 256, max_vertices: int = 4_000_000):
         self.capacity = capacity
+        self.max_vertices = max_vertices
         self._entries: OrderedDict[int, MeshData] = OrderedDict()
+        self._vertices = 0
+        self.evicted: list = []   # MeshData dropped since the owner last looked
+        self.last_geometry = None  # see prepare()
 
     def get(self, mesh) -> MeshData:
         key = id(mesh)
@@ -137,11 +143,20 @@ class MeshCache:
         if data is not None and data.mesh is mesh:
             self._entries.move_to_end(key)
             return data
+        if data is not None:       # a dead mesh's id reused by a new one
+            self._drop(key)
         data = MeshData(mesh)
         self._entries[key] = data
-        if len(self._entries) > self.capacity:
-            self._entries.popitem(last=False)
+        self._vertices += len(data.vertices)
+        while len(self._entries) > 1 and (len(self._entries) > self.capacity
+                                          or self._vertices > self.max_vertices):
+            self._drop(next(iter(self._entries)))
         return data
+
+    def _drop(self, key):
+        old = self._entries.pop(key)
+        self._vertices -= len(old.vertices)
+        self.evicted.append(old)
 
     def __len__(self):
         return len(self._entries)
@@ -261,25 +276,19 @@ def plan(frame, width: int, height: int, cache: MeshCache) -> Plan:
                 len(opaque), pack_lights(frame.lights))
 
 
-def prepare(frame, width: int, height: int, cache: MeshCache, facing: bool = True) -> Prepared:
-    """Flatten ``frame`` into world-space arrays (see :class:`Prepared`); with
-    ``facing=False`` :attr:`Prepared.front` is left for the caller to fill."""
-    p = plan(frame, width, height, cache)
-    objects, eye, view_dir, orthographic, vp = p.objects, p.eye, p.view_dir, p.orthographic, \
-        p.view_projection
+def _geometry(objects):
+    """World-space arrays of all objects, concatenated in drawing order."""
     pos, nrm, vcol, tris, fcol = [], [], [], [], []
     uses_vc = np.zeros(len(objects), dtype=bool)
     mats = np.zeros((len(objects), 9), dtype=np.float64)
     v_off = np.zeros(len(objects) + 1, dtype=np.int64)
     t_off = np.zeros(len(objects) + 1, dtype=np.int64)
     for k, (data, m, material) in enumerate(objects):
-        lin = m[:3, :3]
-        det = np.linalg.det(lin)
         world_pos, world_nrm = data.world(m)
         pos.append(world_pos)
         nrm.append(world_nrm)
         nv, nt = len(data.vertices), len(data.triangles)
-        tri = data.triangles_mirrored if det < 0 else data.triangles
+        tri = data.triangles_mirrored if np.linalg.det(m[:3, :3]) < 0 else data.triangles
         tris.append(tri + v_off[k])
         if data.vertex_colors is not None:
             uses_vc[k] = True
@@ -301,11 +310,42 @@ def prepare(frame, width: int, height: int, cache: MeshCache, facing: bool = Tru
         return np.ascontiguousarray(np.concatenate(parts).astype(dtype, copy=False)) if parts \
             else np.zeros(shape, dtype=dtype)
 
-    positions = cat(pos, (0, 3))
-    normals = cat(nrm, (0, 3))
-    triangles = cat(tris, (0, 3), np.int64)
-    vertex_object = np.repeat(np.arange(len(objects), dtype=np.int32), np.diff(v_off))
-    triangle_object = np.repeat(np.arange(len(objects), dtype=np.int32), np.diff(t_off))
+    return dict(
+        positions=cat(pos, (0, 3)), normals=cat(nrm, (0, 3)), vertex_colors=cat(vcol, (0, 3)),
+        triangles=cat(tris, (0, 3), np.int64), face_colors=cat(fcol, (0, 3)),
+        vertex_object=np.repeat(np.arange(len(objects), dtype=np.int32), np.diff(v_off)),
+        triangle_object=np.repeat(np.arange(len(objects), dtype=np.int32), np.diff(t_off)),
+        object_uses_vertex_colors=uses_vc, object_materials=mats, vertex_offsets=v_off,
+        triangle_offsets=t_off)
+
+
+def prepare(frame, width: int, height: int, cache: MeshCache, facing: bool = True) -> Prepared:
+    """Flatten ``frame`` into world-space arrays (see :class:`Prepared`); with
+    ``facing=False`` :attr:`Prepared.front` is left for the caller to fill.
+
+    When the objects, their matrices and materials are those of the previous call
+    with the same ``cache`` (a still scene, perhaps seen by a moving camera), the
+    world-space arrays are reused (treat them as read-only)."""
+    p = plan(frame, width, height, cache)
+    objects, eye, view_dir, orthographic, vp = p.objects, p.eye, p.view_dir, p.orthographic, \
+        p.view_projection
+    # the key holds the MeshData themselves, so a compared identity cannot be stale
+    key = [(data, m.tobytes(), material) for data, m, material in objects]
+    last = getattr(cache, "last_geometry", None)
+    if last is not None and len(last[0]) == len(key) and all(
+            a[0] is b[0] and a[1] == b[1] and a[2] == b[2] for a, b in zip(last[0], key)):
+        geo = last[1]
+    else:
+        geo = _geometry(objects)
+        cache.last_geometry = (key, geo, None, None)
+        last = cache.last_geometry
+    positions, triangles = geo["positions"], geo["triangles"]
+    vp_key = vp.tobytes()
+    if last[2] == vp_key:
+        clip = last[3]
+    else:
+        clip = to_clip(positions, vp)
+        cache.last_geometry = (key, geo, vp_key, clip)
 
     if facing:
         a = positions[triangles[:, 0]]
@@ -316,15 +356,10 @@ def prepare(frame, width: int, height: int, cache: MeshCache, facing: bool = Tru
     else:
         front = np.empty(len(triangles), dtype=np.bool_)
 
-    prepared = Prepared(
-        width=width, height=height, eye=eye, view_dir=view_dir, orthographic=orthographic,
-        view_projection=vp, positions=positions, normals=normals,
-        vertex_colors=cat(vcol, (0, 3)), vertex_object=vertex_object, triangles=triangles,
-        triangle_object=triangle_object, face_colors=cat(fcol, (0, 3)), front=front,
-        clip=to_clip(positions, vp), object_uses_vertex_colors=uses_vc, object_materials=mats,
-        lights=p.lights, objects=objects, vertex_offsets=v_off,
-        triangle_offsets=t_off)
-    n_opaque = p.n_opaque
+    prepared = Prepared(width=width, height=height, eye=eye, view_dir=view_dir,
+                        orthographic=orthographic, view_projection=vp, front=front, clip=clip,
+                        lights=p.lights, objects=objects, **geo)
+    t_off, mats, n_opaque = geo["triangle_offsets"], geo["object_materials"], p.n_opaque
     if n_opaque:
         prepared.passes.append((0, int(t_off[n_opaque]), 1.0, -1))
     for k in range(n_opaque, len(objects)):

@@ -1,6 +1,7 @@
 """The CPU rasterizer: numba kernels for a z-buffer with deferred shading.
 
-Pipeline per drawing pass (see :mod:`kinegraph.render.cpu`):
+Pipeline per drawing pass (see :mod:`kinegraph.render.cpu`), after
+:mod:`kinegraph.render.clip` has made screen triangles with their edge functions:
 
 1. :func:`bin_bands` sorts screen triangles into horizontal bands of rows;
 2. :func:`rasterize` fills, band by band in parallel, a depth buffer and a buffer
@@ -10,7 +11,8 @@ Pipeline per drawing pass (see :mod:`kinegraph.render.cpu`):
    same bit for bit;
 3. :func:`resolve` shades each covered pixel once (flat colour per polygon,
    Gouraud colours, or Blinn–Phong per pixel), interpolating attributes with
-   perspective-correct barycentrics recomputed from the same edge functions.
+   perspective-correct barycentrics recomputed from the triangle's corners;
+4. :func:`finish` box-filters supersamples and rounds to 8 bits.
 
 Coverage follows the top-left rule at pixel centres, as OpenGL does, so two
 triangles sharing an edge cover each pixel along it exactly once.
@@ -33,15 +35,9 @@ FLAT, GOURAUD, PHONG = 0, 1, 2
 BAND_ROWS = 8
 
 
-@njit(cache=True, error_model="numpy")
-def bin_bands(x, y, width, height, band_rows):
-    """Triangles → bands of ``band_rows`` rows: (offsets, triangle list) in CSR
-    form; within a band, triangles keep their order."""
-    n_bands = (height + band_rows - 1) // band_rows
-    count = np.zeros(n_bands + 1, dtype=np.int64)
-    first = np.empty(len(x), dtype=np.int64)
-    last = np.empty(len(x), dtype=np.int64)
-    for r in range(len(x)):
+@njit(parallel=True, cache=True, error_model="numpy")
+def _band_spans(x, y, width, height, band_rows, first, last):
+    for r in prange(len(x)):
         xmin = min(x[r, 0], x[r, 1], x[r, 2])
         xmax = max(x[r, 0], x[r, 1], x[r, 2])
         ymin = min(y[r, 0], y[r, 1], y[r, 2])
@@ -53,23 +49,36 @@ def bin_bands(x, y, width, height, band_rows):
         j1 = min(height - 1.0, math.floor(ymax - 0.5))
         if j0 > j1:
             continue
-        b0 = int(j0) // band_rows
-        b1 = int(j1) // band_rows
-        first[r] = b0
-        last[r] = b1
-        for b in range(b0, b1 + 1):
-            count[b + 1] += 1
+        first[r] = int(j0) // band_rows
+        last[r] = int(j1) // band_rows
+
+
+@njit(cache=True, error_model="numpy")
+def _band_lists(first, last, n_bands):
+    count = np.zeros(n_bands + 1, dtype=np.int64)
+    for r in range(len(first)):
+        if first[r] >= 0:
+            for b in range(first[r], last[r] + 1):
+                count[b + 1] += 1
     for b in range(n_bands):
         count[b + 1] += count[b]
     fill = count[:-1].copy()
     items = np.empty(count[n_bands], dtype=np.int64)
-    for r in range(len(x)):
-        if first[r] < 0:
-            continue
-        for b in range(first[r], last[r] + 1):
-            items[fill[b]] = r
-            fill[b] += 1
+    for r in range(len(first)):
+        if first[r] >= 0:
+            for b in range(first[r], last[r] + 1):
+                items[fill[b]] = r
+                fill[b] += 1
     return count, items
+
+
+def bin_bands(x, y, width, height, band_rows):
+    """Triangles → bands of ``band_rows`` rows: (offsets, triangle list) in CSR
+    form; within a band, triangles keep their order."""
+    first = np.empty(len(x), dtype=np.int64)
+    last = np.empty(len(x), dtype=np.int64)
+    _band_spans(x, y, width, height, band_rows, first, last)
+    return _band_lists(first, last, (height + band_rows - 1) // band_rows)
 
 
 @njit(parallel=True, cache=True, error_model="numpy")
@@ -165,7 +174,8 @@ def shade_vertices(pos, nrm, vert_obj, obj_mat, lights, eye, view_dir, ortho, ou
         for side in range(2):
             s = 1.0 if side == 0 else -1.0
             d = surface_light(px, py, pz, s * nx, s * ny, s * nz, ex, ey, ez, lights,
-                              obj_mat[o, 0], obj_mat[o, 1], obj_mat[o, 2], obj_mat[o, 3], obj_mat[o, 8])
+                              obj_mat[o, 0], obj_mat[o, 1], obj_mat[o, 2], obj_mat[o, 3],
+                              obj_mat[o, 8])
             for q in range(6):
                 out[v, 6 * side + q] = d[q]
 
@@ -180,6 +190,12 @@ def _towards_eye(px, py, pz, eye, view_dir, ortho):
         return -view_dir[0], -view_dir[1], -view_dir[2]
     n = 1.0 / n
     return ex * n, ey * n, ez * n
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _blend3(values, va, vb, vc, column, b0, b1, b2):
+    """Column ``column`` of three vertices' rows, weighted by barycentrics."""
+    return b0 * values[va, column] + b1 * values[vb, column] + b2 * values[vc, column]
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -230,12 +246,12 @@ def resolve(mode, ids, x, y, inv_w, source, cut, bary, tris, pos, nrm, vcol, fco
                         br, bg, bb = fcol[t, 0], fcol[t, 1], fcol[t, 2]
                     if mode == GOURAUD:
                         off = 0 if front[t] else 6
-                        dr = b0 * vert_light[va, off] + b1 * vert_light[vb, off] + b2 * vert_light[vc, off]
-                        dg = b0 * vert_light[va, off + 1] + b1 * vert_light[vb, off + 1] + b2 * vert_light[vc, off + 1]
-                        db = b0 * vert_light[va, off + 2] + b1 * vert_light[vb, off + 2] + b2 * vert_light[vc, off + 2]
-                        sr = b0 * vert_light[va, off + 3] + b1 * vert_light[vb, off + 3] + b2 * vert_light[vc, off + 3]
-                        sg = b0 * vert_light[va, off + 4] + b1 * vert_light[vb, off + 4] + b2 * vert_light[vc, off + 4]
-                        sb = b0 * vert_light[va, off + 5] + b1 * vert_light[vb, off + 5] + b2 * vert_light[vc, off + 5]
+                        dr = _blend3(vert_light, va, vb, vc, off, b0, b1, b2)
+                        dg = _blend3(vert_light, va, vb, vc, off + 1, b0, b1, b2)
+                        db = _blend3(vert_light, va, vb, vc, off + 2, b0, b1, b2)
+                        sr = _blend3(vert_light, va, vb, vc, off + 3, b0, b1, b2)
+                        sg = _blend3(vert_light, va, vb, vc, off + 4, b0, b1, b2)
+                        sb = _blend3(vert_light, va, vb, vc, off + 5, b0, b1, b2)
                     else:
                         qx = b0 * pos[va, 0] + b1 * pos[vb, 0] + b2 * pos[vc, 0]
                         qy = b0 * pos[va, 1] + b1 * pos[vb, 1] + b2 * pos[vc, 1]
@@ -267,13 +283,16 @@ def resolve(mode, ids, x, y, inv_w, source, cut, bary, tris, pos, nrm, vcol, fco
                     color[j, i, 3] = opacity + keep * color[j, i, 3]
 
 
-@njit(cache=True, error_model="numpy")
-def fill_background(color, rows, alpha, n_chunks):
-    """Background rows (H×3) into ``color``, or transparent black with ``alpha``."""
+@njit(parallel=True, cache=True, error_model="numpy")
+def clear(color, rows, alpha, depth, ids, n_chunks):
+    """Start a frame: background rows (H×3) into ``color`` (transparent black with
+    ``alpha``), far depth, no triangle — in one sweep over the buffers."""
     height, width = color.shape[0], color.shape[1]
-    for chunk in range(n_chunks):      # serial: cheaper than waking the threads
+    for chunk in prange(n_chunks):
         for j in range(chunk, height, n_chunks):
             for i in range(width):
+                depth[j, i] = 1.0
+                ids[j, i] = -1
                 if alpha:
                     color[j, i, 0] = color[j, i, 1] = color[j, i, 2] = color[j, i, 3] = 0.0
                 else:
