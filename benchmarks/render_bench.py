@@ -20,7 +20,7 @@ Then how the time grows with triangle count (10k, 100k, 1M at 720p) and with
 resolution (480p, 720p, 1080p at 100k).
 
 Run:  .venv/bin/python benchmarks/render_bench.py [--frames 10] [--quick]
-      [--markdown docs/performance/render.md]
+      [--markdown render.md]   (the figures are kept in docs/performance.md)
 """
 
 from __future__ import annotations
