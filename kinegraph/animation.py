@@ -307,9 +307,16 @@ class Animation:
 
         See the module docstring for targets, properties and sources.
         """
+        named = target if isinstance(target, str) else None
         target = self._resolve(target)
         self._check_property(target, prop)
         binding = Binding(target, prop, source, start, end, time_map, segment, self.fps)
+        if named is not None and isinstance(target, Node):
+            # remembered by path: a node inside a Model is rebuilt at every evaluation
+            full = named if named.split("/")[0] == self.scene.name else f"{self.scene.name}/{named}"
+            static = flatten(self.scene)
+            binding.paths = tuple(p for p, n in zip(static.paths, static.nodes)
+                                  if n.name == target.name and (p == full or "/" not in named))
         self.bindings.append(binding)
         self.invalidate()
         return binding
@@ -477,7 +484,8 @@ class Animation:
                 groups.setdefault((id(b.target), b.prop), []).append(b)
                 # a node built by a Model is rebuilt with every configuration: it is
                 # found again by its path(s) in the rebuilt scene
-                b.paths = tuple(where.get(id(b.target), ()))
+                if id(b.target) in where or not b.paths:
+                    b.paths = tuple(where.get(id(b.target), ()))
             packed = _PackedChannels.build(self, groups) if not self._has_models else _PackedChannels.empty()
             self._plan = (groups, packed, [k for k in groups if k not in packed.keys])
         return self._plan[0]

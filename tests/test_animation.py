@@ -136,3 +136,57 @@ def test_bad_animation_arguments():
         Animation(Node("r"), duration=-1)
     with pytest.raises(AnimationError, match="expected a Node"):
         Animation("scene")
+
+
+def test_packed_channel_and_separately_evaluated_rotation_compose():
+    box = _box()
+    anim = Animation(Node("root", children=[box]))
+    anim.bind(box, "translation", Channel([0, 1], [[0, 0, 0], [2, 0, 0]]))
+    turn = quat_from_axis_angle((0, 0, 1), 1.0)
+    anim.bind(box, "rotation", Channel([0, 1], [[1, 0, 0, 0], list(turn)], "bezier", rotation=True))
+    frame = anim.evaluate(0.5)
+    assert np.allclose(frame.position("box"), [1, 0, 0])
+
+
+def test_explicit_end_holds_a_channel_in_the_fast_path_too():
+    box = _box()
+    anim = Animation(Node("root", children=[box]))
+    anim.bind(box, "translation", Channel([0, 2], [[0, 0, 0], [2, 0, 0]]), end=1.0)
+    assert np.allclose(anim.evaluate(1.5).position("box"), [1, 0, 0])
+    assert np.allclose(anim.sample(box, "translation", [1.5])[0], [1, 0, 0])
+
+
+def test_visibility_binding_can_show_a_hidden_subtree():
+    child = _box("child")
+    group = Node("group", children=[child], visible=False)
+    anim = Animation(Node("root", children=[group]), duration=2.0)
+    anim.bind(group, "visible", lambda t: t > 1)
+    assert "root/group/child" not in anim.evaluate(0.5).paths
+    assert "root/group/child" in anim.evaluate(1.5).paths
+
+
+def test_animated_material_starts_from_the_inherited_one_and_passes_down():
+    leaf = _box("leaf")
+    parent = Node("parent", children=[leaf], material=Material(color=(1, 0, 0)))
+    anim = Animation(Node("root", children=[parent]))
+    anim.bind(parent, "material.opacity", Channel([0, 1], [1.0, 0.0]))
+    mat = anim.evaluate(0.5).materials[0]
+    assert mat.color == (1.0, 0.0, 0.0) and np.isclose(mat.opacity, 0.5)
+    with pytest.raises(AnimationError, match="no animatable property 'opactiy'"):
+        anim.bind(parent, "material.opactiy", 1.0)
+
+
+def test_binding_a_node_inside_a_model_touches_only_that_node():
+    def build(a=0.0):
+        return Node("m", children=[Node("arm", translation=(a, 0, 0), mesh=cuboid(1.0))])
+
+    model = Model("m", build, dofs=[DOF("a", (0, 5))])
+    other = Node("arm", translation=(10, 0, 0), mesh=cuboid(1.0))
+    scene = Node("root", children=[model, Node("side", children=[other])])
+    anim = Animation(scene)
+    anim.bind(model, "a", Bezier([[0.0], [4.0]]), end=1)
+    anim.bind("m/arm", "scale", (2.0, 2.0, 2.0))
+    frame = anim.evaluate(1.0)
+    assert np.allclose(frame.world("root/m/arm")[:3, :3], 2 * np.eye(3))
+    assert np.allclose(frame.position("root/m/arm"), [4, 0, 0])
+    assert np.allclose(frame.world("root/side/arm")[:3, :3], np.eye(3))
