@@ -160,6 +160,17 @@ def misc_animation() -> Animation:
     return anim
 
 
+def oddly_named_animation() -> Animation:
+    """Quotes and a backslash in the names, and scene nodes named like the DEFs the
+    VRML writer makes itself (CLOCK, CAMERA); not in ALL."""
+    clock, camera = Node("CLOCK", mesh=cuboid(0.2)), Node("CAMERA", mesh=cuboid(0.2))
+    cam = PerspectiveCamera(position=(5, -5, 3), target=(0, 0, 0), name='cam "1"')
+    anim = Animation(Node("r", children=[clock, camera]), duration=2.0, fps=4,
+                     name='my "arm" \\ x', camera=cam)
+    anim.bind(clock, "translation", Channel([0, 2], [[0, 0, 0], [1, 0, 0]]))
+    return anim
+
+
 ALL = {"arm": arm_animation, "model": model_animation, "morph": morph_animation, "mover": mover_animation,
        "misc": misc_animation}
 

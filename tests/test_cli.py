@@ -3,7 +3,6 @@
 import json
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
@@ -25,14 +24,12 @@ def assert_one_line_error(result, *words):
         assert w in lines[0], lines[0]
 
 
-def test_help_is_fast_and_lists_commands():
-    start = time.perf_counter()
+def test_help_lists_commands_and_loads_nothing_heavy():
     result = kinegraph("--help")
     assert result.returncode == 0
     for command in ("render", "preview", "still", "info", "export", "storyboard", "conjugate"):
         assert command in result.stdout
-    # a generous bound for a loaded machine: heavy modules must not be imported
-    assert time.perf_counter() - start < 5
+    # fast start means no heavy module is imported just to parse the command line
     probe = subprocess.run([sys.executable, "-c", "import sys, kinegraph.cli.main as m; "
                             "m.build_parser(); print(sorted(k for k in ('numba', 'sympy', 'av', "
                             "'manifold3d', 'moderngl', 'trimesh') if k in sys.modules))"],
@@ -138,3 +135,34 @@ def test_render_film_reads_back(tmp_path):
         assert float(stream.average_rate) == 12
     assert len(frames) == 12 and frames[0].shape == (120, 160, 3)
     assert np.abs(frames[0].astype(int) - frames[-1].astype(int)).mean() > 0.5  # the arm moved
+
+
+def test_fps_resamples_the_whole_film_and_the_frame_range(tmp_path):
+    """--fps changes the frame count (the film keeps its duration): the default range
+    is the whole film at that rate, and --frames counts frames at that rate."""
+    from kinegraph.io.video import read_video
+
+    script = tmp_path / "tiny.py"
+    script.write_text("import kinegraph as kg\n"
+                      "box = kg.Node('box', mesh=kg.cuboid(1.0))\n"
+                      "animation = kg.Animation(box, duration=1.0, fps=8)\n")
+    slow = tmp_path / "slow.gif"
+    result = kinegraph("render", script, "-o", slow, "--fps", "4", "--size", "32x24", "--quiet",
+                       "--backend", "cpu")
+    assert result.returncode == 0, result.stderr
+    assert read_video(slow).count == 4
+    fast = tmp_path / "fast"
+    result = kinegraph("render", script, "-o", fast, "--fps", "16", "--frames", "10:", "--size",
+                       "32x24", "--quiet", "--backend", "cpu")
+    assert result.returncode == 0, result.stderr
+    assert read_video(fast).count == 6
+
+
+def test_conjugate_output_under_a_file_is_a_one_line_error_before_solving(tmp_path):
+    """-o whose folder is a file: one line naming it, exit 2 (not a traceback after the
+    solve)."""
+    blocker = tmp_path / "notes.txt"
+    blocker.write_text("a file, not a folder")
+    result = kinegraph("conjugate", ROOT / "examples" / "conjugate" / "disc_cam.toml",
+                       "-o", blocker / "cam.stl", "--grid", "8", "4")
+    assert_one_line_error(result, "notes.txt", "is a file, not a folder")

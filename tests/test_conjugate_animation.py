@@ -60,3 +60,17 @@ def test_cli_video_and_render_example(tmp_path):
                           capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stderr
     assert film.stat().st_size > 500
+
+
+def test_cam_film_rejects_a_film_without_length():
+    import pytest
+
+    from kinegraph.errors import ConjugateError
+
+    cam = disc_cam(LiftLaw.rise_dwell_return(5, "harmonic"), 20, grid=(2, 24))
+    for bad in (0.0, -1.0, float("nan"), "4"):
+        with pytest.raises(ConjugateError, match=r"animate_cam: duration = .*seconds > 0"):
+            animate_cam(cam, duration=bad)
+    anim = animate_cam(cam, duration=2.0, fps=6)
+    # the cam and its growing profile run on one clock: half the film, half a turn
+    assert anim.evaluate(1.0).world("disc_cam/cam")[0, 0] == pytest.approx(-1.0, abs=1e-9)

@@ -66,3 +66,26 @@ def test_bad_lift_laws():
         LiftLaw([LiftSegment(0, 1, "harmonic", 0, 1), LiftSegment(2, 3, "dwell", 1, 1)])
     with pytest.raises(ConjugateError, match="less than a full turn"):
         LiftLaw.rise_dwell_return(5, rise=3, dwell=2, ret=2)
+
+
+def test_lift_law_rejects_a_jump_between_segments_and_caches_its_functions():
+    with pytest.raises(ConjugateError, match="segment 1 starts at lift 5, but segment 0 ends "
+                                             "at lift 10.*s0 = 10"):
+        LiftLaw([LiftSegment(0, 1, "harmonic", 0, 10), LiftSegment(1, 2, "dwell", 5, 5)])
+    law = LiftLaw([LiftSegment(0, 1, "harmonic", 0, 10), LiftSegment(1, 2, "dwell", 10, 10)])
+    assert law([0.0, 0.5, 1.5]) == pytest.approx([0.0, 5.0, 10.0])
+    first = law.derivative(0.5)
+    assert law.derivative(0.5) == pytest.approx(first) == pytest.approx(5 * math.pi)
+    assert len(law._fns) == 2  # one compiled set per derivative order, reused
+
+
+def test_cam_parts_are_built_by_the_geometry_package():
+    from kinegraph.conjugate import meshing
+    from kinegraph.geometry.primitives import cuboid, cylinder
+
+    box = meshing.box((1.0, 2.0, 3.0), (1.0, 0.0, 0.0))
+    assert np.allclose(box.vertices, cuboid((1.0, 2.0, 3.0), center=True).vertices + [1, 0, 0])
+    assert box.is_watertight and box.volume == pytest.approx(6.0)
+    drum = meshing.cylinder(2.0, 3.0, 48)
+    assert np.allclose(drum.vertices, cylinder(2.0, 3.0, 48).vertices)
+    assert drum.is_watertight and drum.volume > 0

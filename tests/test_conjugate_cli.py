@@ -6,6 +6,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pytest
 import trimesh
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -60,3 +61,33 @@ def test_examples_run(tmp_path):
         proc = _run(ROOT / f"examples/conjugate/{name}.toml", "--grid", 32, 16, "--json")
         assert proc.returncode == 0, proc.stderr
         assert json.loads(proc.stdout)["roots_found"] > 0
+
+
+def test_problem_tables_reject_misspelt_keys_and_wrong_types():
+    from kinegraph.conjugate.problem import Problem
+    from kinegraph.errors import ConjugateError
+
+    def problem(**tables):
+        data = {"cutter": {"type": "ball", "d": 10.0, "h": 20.0},
+                "motion": {"cutter": {"a": "20*t"}}, "time": {"start": 0.0, "end": 1.0}}
+        data.update(tables)
+        return Problem.from_dict(data, "p.toml")
+
+    assert problem(grid={"u": 8, "t": 8}, solver={"trim": False}).grid == (8, 8)
+    cases = [
+        (dict(grid={"n": 8, "t": 8}), r"\[grid\]: unknown key\(s\) 'n'; valid keys are u, v, t"),
+        (dict(solver=3), r"\[solver\] must be a table"),
+        (dict(solver={"trim": "false"}), r"\[solver\] trim = 'false' must be true or false"),
+        (dict(cutter={"type": "ball", "d": 10.0, "h": 20.0, "radius": 2.0}),
+         r"\[cutter\]: unknown key\(s\) 'radius'"),
+        (dict(tiem={"start": 0.0}), r"unknown key\(s\) 'tiem'; valid top-level"),
+        (dict(motion={"cutter": "20*t"}), r"\[motion\]: \[cutter\] must be a table"),
+        (dict(motion={"cutter": {"a": True}}), r"\[motion.cutter\] a = True must be"),
+        (dict(motion={"cutter": {"start": {"a": 0.0}, "end": "x"}}),
+         r"\[motion.cutter\]: \[end\] must be a table"),
+        (dict(cutter={"type": "drill", "d": 10.0, "h": 20.0, "point_angle": 190.0}),
+         r"point_angle = .*190°.* 0 < point_angle ≤ π"),
+    ]
+    for tables, message in cases:
+        with pytest.raises(ConjugateError, match=message):
+            problem(**tables)

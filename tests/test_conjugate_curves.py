@@ -33,3 +33,20 @@ def test_a_kink_in_the_motion_is_rejected():
         PiecewiseMotion.from_sources(cutter={"a": Polyline([[0.0], [1.0], [3.0]])})
     with pytest.raises(ConjugateError, match="component 2 of a 2-D BSpline"):
         PiecewiseMotion.from_sources(cutter={"a": (PATH, 2)})
+
+
+def test_piecewise_motion_checks_the_grid_like_a_smooth_one():
+    import pytest
+
+    from kinegraph.conjugate.curves import PiecewiseMotion
+    from kinegraph.conjugate.cutter import GenericCutter
+    from kinegraph.conjugate.envelope import solve_envelope
+    from kinegraph.errors import ConjugateError
+    from kinegraph.motion import BSpline
+
+    path = BSpline([[0.0], [4.0], [12.0], [16.0]], degree=2)
+    motion = PiecewiseMotion.from_sources({"a": path}, {}, (0.0, 1.0))
+    assert len(motion.pieces) == 2
+    for grid in ((16, 1), (1, 16), ("x", 4)):
+        with pytest.raises(ConjugateError, match=r"grid .*(too small|two integers)"):
+            solve_envelope(GenericCutter.ball(10.0, 20.0), motion, grid=grid)

@@ -72,3 +72,9 @@ def test_tool_mesh_is_closed_and_has_the_right_volume():
     ball = GenericCutter.ball(10, 5).to_mesh(segments=256, per_arc=128)
     assert ball.is_watertight
     assert ball.volume == pytest.approx(2 / 3 * math.pi * 125, rel=1e-3)
+
+
+def test_drill_point_angle_out_of_range_is_named():
+    with pytest.raises(ConjugateError, match=r"point_angle = 118 rad .*0 < point_angle ≤ π"):
+        GenericCutter.drill(10.0, 20.0, point_angle=118.0)  # degrees given by mistake
+    assert GenericCutter.drill(10.0, 20.0, point_angle=math.pi).alpha == pytest.approx(0.0)

@@ -226,3 +226,18 @@ def _check_residuals(res):
     for p in res.patches:
         real = np.isfinite(p.roots) & ~p.extended
         assert np.all(p.residual[real] < 1e-9)
+
+
+def test_a_motion_with_infinite_velocity_at_a_sample_is_rejected_with_the_time():
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no RuntimeWarning leaks out either
+        with pytest.raises(ConjugateError, match=r"motion's velocity is not finite at t = 0 "
+                                                 r".*'cutter.a': 'sqrt\(t\)'"):
+            solve_envelope(GenericCutter.ball(10.0, 20.0), Motion.of({"a": "sqrt(t)"}),
+                           grid=(8, 8))
+    # off that instant the same motion is smooth and solves
+    result = solve_envelope(GenericCutter.ball(10.0, 20.0), Motion.of({"a": "sqrt(t)"}),
+                            grid=(8, 8), t_range=(0.5, 1.0))
+    assert result.diagnostics()["roots_found"] > 0

@@ -367,3 +367,13 @@ def test_merge_frames_holds_every_item():
         merge_frames([])
     with pytest.raises(RenderError, match="expected a Frame"):
         merge_frames([frames[0], "frame"])
+
+
+def test_superimpose_times_outside_the_film_are_errors():
+    """Frame numbers passed as times (a common slip) are named, with the film's range."""
+    from kinegraph.render.onion import superimpose
+
+    anim = _sliding_box()
+    for bad in ([0.0, 12.0], [-0.5]):
+        with pytest.raises(RenderError, match=r"outside the animation, which runs from 0 to 1 s"):
+            superimpose(anim, bad, size=(16, 12), backend="cpu")

@@ -262,3 +262,36 @@ def test_cubic_sources_become_exact_cubicspline_keys(tmp_path):
         fa, fb = anim.evaluate(t), back.evaluate(t)
         for n in "abcd":
             assert np.abs(fa.world(n) - fb.world(n)).max() < 1e-6, (n, t)
+
+
+def test_channel_cut_short_by_its_binding_end_is_not_written_past_it(tmp_path):
+    """A channel bound with an ``end`` before its last key holds there in kinegraph;
+    its own keys would play on in the file, so it is sampled instead."""
+    from kinegraph.animation import Animation
+    from kinegraph.geometry import cuboid
+    from kinegraph.motion import Channel
+    from kinegraph.scene import Node
+
+    a = Node("a", mesh=cuboid(0.2, name="a_box"))
+    anim = Animation(Node("r", children=[a]), duration=3.0, fps=4)
+    anim.bind(a, "translation", Channel([0, 1, 2, 3], [[0, 0, 0], [1, 0, 0], [2, 0, 0], [3, 0, 0]]),
+              start=0.0, end=1.5)
+    back = load_gltf(save_gltf(anim, tmp_path / "cut.glb"))
+    for t in (1.0, 1.5, 2.0, 3.0):
+        assert np.abs(anim.evaluate(t).world("a") - back.evaluate(t).world("a")).max() < 1e-6, t
+
+
+def test_damaged_files_are_format_errors_naming_the_file(tmp_path):
+    """A truncated .glb, JSON that is not an object, a dangling accessor index: each a
+    FormatError naming the file, not a traceback from deep inside the reader."""
+    good = save_gltf(S.arm_animation(), tmp_path / "arm.glb").read_bytes()
+    cases = {"cut_json.glb": good[:200], "cut_bin.glb": good[:-len(good) // 3],
+             "list.gltf": b"[1, 2]",
+             "dangling.gltf": json.dumps({"asset": {"version": "2.0"}, "scenes": [{"nodes": [0]}],
+                                          "nodes": [{"mesh": 0}], "meshes": [
+                                              {"primitives": [{"attributes": {"POSITION": 3}}]}]
+                                          }).encode()}
+    for name, data in cases.items():
+        (tmp_path / name).write_bytes(data)
+        with pytest.raises(FormatError, match=re.escape(name)):
+            load_gltf(tmp_path / name)

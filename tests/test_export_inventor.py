@@ -67,3 +67,10 @@ def test_errors(tmp_path):
         save_inventor(anim, tmp_path / "x.ivx")
     with pytest.raises(FormatError, match="does not exist"):
         save_inventor(anim, tmp_path / "nowhere" / "x.iv")
+
+
+def test_quotes_in_the_animation_name_are_escaped(tmp_path):
+    path = save_inventor(S.oddly_named_animation(), tmp_path / "odd.iv")
+    assert 'animation my \\"arm\\" \\\\ x' in path.read_text()
+    r = S.run([S.tool("ivcat"), "-o", "/dev/null", S.copy_for(path, "ivcat")])
+    assert r.returncode == 0, r.stdout + r.stderr

@@ -132,3 +132,35 @@ def test_errors(tmp_path):
     with pytest.raises(FormatError, match="no column header"):
         load_motion_file(tmp_path / "bad.motion")
     assert to_vrml(anim, time=0.0).count("Shape {") == 1
+
+
+def test_channel_keys_past_the_end_of_the_film_are_not_squeezed_onto_it():
+    """A channel whose last key lies after the film's end: its own keys, clipped to the
+    clock's fraction 1, would put the value of t = 4 s at t = 3 s; it is sampled."""
+    from kinegraph.animation import Animation
+    from kinegraph.geometry import cuboid
+    from kinegraph.motion import Channel
+    from kinegraph.scene import Node
+
+    c = Node("c", mesh=cuboid(0.2, name="c_box"))
+    anim = Animation(Node("r", children=[c]), duration=3.0, fps=4)
+    anim.bind(c, "translation", Channel([0, 2, 4], [[0, 0, 0], [2, 0, 0], [4, 0, 0]]))
+    text = to_vrml(anim)
+    block = text[text.index("PositionInterpolator"):]
+    keys = [float(k) for k in re.search(r"key \[([^\]]*)\]", block).group(1).split()]
+    values = re.search(r"keyValue \[([^\]]*)\]", block).group(1).replace(",", " ").split()
+    values = np.asarray(values, dtype=float).reshape(-1, 3)
+    assert keys[-1] == 1.0 and keys.count(1.0) == 1
+    assert np.allclose(values[-1], anim.evaluate(3.0).world("c")[:3, 3])
+
+
+def test_quotes_in_names_and_nodes_named_like_the_writers_own_defs(tmp_path):
+    """Names with quotes and backslashes are escaped in string fields; scene nodes
+    called CLOCK or CAMERA do not redefine the TimeSensor or the Viewpoint."""
+    path = save_vrml(S.oddly_named_animation(), tmp_path / "odd.wrl")
+    text = path.read_text()
+    assert 'title "my \\"arm\\" \\\\ x"' in text and 'description "cam \\"1\\""' in text
+    defs = re.findall(r"DEF (\S+)", text)
+    assert len(defs) == len(set(defs)), defs
+    r = S.run([S.tool("tovrmlx3d"), S.copy_for(path, "tovrmlx3d"), "--encoding=classic"])
+    assert r.returncode == 0 and r.stderr == "", r.stderr

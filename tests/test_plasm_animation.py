@@ -175,3 +175,19 @@ def test_luxo_example_follows_the_average_timing_of_the_storyboard():
     for t in (0.0, 8.0, 19.0, 24.0):
         frame = anim.evaluate(t)
         assert frame.triangle_count > 1000
+
+
+def test_animation_accepts_a_timeline_whose_subtiming_is_given_as_control_values():
+    from dataclasses import replace
+
+    from kinegraph.storyboard import Timeline
+
+    board = Storyboard(mode="average")
+    board.segment(0, 1, 4.0, name="only", subtiming=[0.0, 0.1, 0.6, 1.0])
+    timeline = board.schedule()
+    raw = Timeline(timeline.total, timeline.mode, timeline.critical_path, timeline.events,
+                   [replace(timeline.segments[0], time_map=[0.0, 0.1, 0.6, 1.0])])
+    move = MOVE(arm, behaviour([0, 1], BEZIER([[0, 0, 0], [30, 0, 0]]), 4))
+    keys = [b for b in ANIMATION([move], raw).bindings if b.prop == "a1"][0].source.times
+    same = [b for b in ANIMATION([move], timeline).bindings if b.prop == "a1"][0].source.times
+    assert np.asarray(keys) == pytest.approx(np.asarray(same))

@@ -268,3 +268,9 @@ def _span(lengths):
     starts = ends - np.abs(lengths)
     solid = np.asarray(lengths) > 0
     return ends[solid].max() - starts[solid].min()
+
+
+def test_torus_with_radii_swapped_says_which_order_is_valid():
+    with pytest.raises(PlasmError, match=r"outer radius 1 must exceed the inner radius 3; give "
+                                         r"\[inner, outer\], e.g. TORUS\(\[1, 3\]\)"):
+        TORUS([3, 1])

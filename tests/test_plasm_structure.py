@@ -122,3 +122,14 @@ def test_errors_name_the_operator_and_the_argument(call, words):
         call()
     for w in words:
         assert w in str(info.value)
+
+
+def test_rotation_given_several_angles_names_the_rotation_not_one_axis():
+    from kinegraph.plasm import R
+
+    for wrong in (np.array([0.1, 0.2]), [0.1], True):
+        with pytest.raises(PlasmError, match=r"R\(\[1, 2\]\) given .*one angle in radians"):
+            R([1, 2])(wrong)
+    with pytest.raises(PlasmError, match=r"R\(\[1, 2\]\): the angle nan must be a finite number"):
+        R([1, 2])(float("nan"))
+    assert R([1, 2])(np.array([PI / 2])).matrix[:2, :2] == pytest.approx(np.array([[0, -1], [1, 0]]))

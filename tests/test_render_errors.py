@@ -72,3 +72,12 @@ def test_empty_frame_renders_background():
     frame = make_frame([], golden_frame().camera, [], background=(0.0, 0.5, 1.0))
     img = render(frame, size=(4, 3), backend="cpu")
     assert np.all(img == np.array([0, 128, 255], np.uint8))
+
+
+@pytest.mark.parametrize("thing", [None, "frame", 3.0])
+def test_not_a_frame(thing):
+    """Something other than a Frame is named, not an AttributeError from inside."""
+    for draw in (lambda: render(thing, size=(8, 8), backend="cpu"),
+                 lambda: Renderer((8, 8), backend="cpu").render(thing)):
+        with pytest.raises(RenderError, match=f"given a {type(thing).__name__}; expected a Frame"):
+            draw()

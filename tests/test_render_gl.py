@@ -100,3 +100,24 @@ def test_without_gl_auto_notes_the_fallback_and_gl_says_why(monkeypatch, capfd):
     with pytest.raises(RenderError) as exc:
         Renderer((16, 12), backend="gl")
     assert "libEGL is not installed" in str(exc.value) and "backend='cpu'" in str(exc.value)
+
+
+def test_auto_draws_a_frame_with_more_lights_than_gl_takes_on_the_cpu():
+    """GL's shaders take 16 lights; "auto" then draws that frame on the CPU instead of
+    failing, and forcing GL says why it cannot."""
+    from render_scenes import make_frame
+
+    from kinegraph.render.gl_backend import MAX_LIGHTS
+    from kinegraph.scene import PointLight
+
+    base = golden_frame()
+    lights = tuple(base.lights) + tuple(PointLight(position=(k - 8.0, -6.0, 5.0), intensity=0.05)
+                                        for k in range(MAX_LIGHTS + 1 - len(base.lights)))
+    frame = make_frame(list(zip(base.meshes, base.matrices, base.materials)), base.camera,
+                       lights, base.background)
+    cpu = render(frame, size=(40, 30), backend="cpu")
+    assert np.array_equal(render(frame, size=(40, 30), backend="auto"), cpu)
+    assert np.array_equal(Renderer((40, 30), backend="auto").render(frame), cpu)
+    if gl_works():
+        with pytest.raises(RenderError, match=f"at most {MAX_LIGHTS}"):
+            render(frame, size=(40, 30), backend="gl")

@@ -543,3 +543,28 @@ def test_importing_the_storyboard_and_cli_help_load_no_numba():
 
 def test_modes_are_the_four_of_the_paper():
     assert MODES == ("earliest", "latest", "fluid", "average")
+
+
+def test_a_chosen_name_equal_to_another_segments_default_name_is_reported():
+    board = Storyboard()
+    board.segment(0, 1, 1.0)  # named "0->1" by default
+    board.segment(1, 2, 1.0, name="0->1")
+    with pytest.raises(StoryboardError, match=r"segment name '0->1' is used by 2 segments "
+                                              r"\(0→1, 1→2\).*0→1 has it by default"):
+        board.schedule()
+
+
+def test_array_level_duration_error_prints_a_plain_number():
+    with pytest.raises(StoryboardError, match=r"segment 0 has duration nan; durations must"):
+        critical_path_method([0], [1], [float("nan")], 2)
+
+
+def test_a_file_path_with_an_equals_sign_is_read_as_a_file(tmp_path):
+    folder = tmp_path / "take=2"
+    folder.mkdir()
+    path = folder / "board.toml"
+    path.write_text('mode = "earliest"\n[[segment]]\nfrom = 0\nto = 1\nduration = 2.5\n')
+    board = Storyboard.from_toml(str(path))
+    assert board.mode == "earliest" and board.schedule().total == 2.5
+    assert Storyboard.from_toml('mode = "latest"\n[[segment]]\nfrom = 0\nto = 1\n'
+                                'duration = 1.0\n').mode == "latest"

@@ -33,6 +33,8 @@ def run(args: argparse.Namespace) -> int:
     if out is not None and out.suffix.lower() not in (".stl", ".obj", ".ply"):
         raise FormatError(f"output {str(out)!r}: unknown format {out.suffix or '(none)'!r}; "
                           "valid: .stl, .obj, .ply")
+    if out is not None:
+        _prepare_folder(out)   # before the solve: a bad path fails at once, not after it
     if args.video:
         _check_video_support()
     bar = _progress()
@@ -75,21 +77,32 @@ def _check_video_support() -> None:
                              "with `kinegraph render` once the renderer is available")
 
 
-def _save(mesh, path: Path) -> None:
+def _prepare_folder(path: Path) -> None:
+    """Create the folder ``path`` goes into; a FormatError naming it when it cannot be
+    made or written, or when ``path`` itself is a folder."""
+    import os
+
     from kinegraph.errors import FormatError
 
-    path.parent.mkdir(parents=True, exist_ok=True)
+    folder = path.parent
+    blocker = next((f for f in (folder, *folder.parents) if f.exists() and not f.is_dir()), None)
+    if blocker is not None:
+        raise FormatError(f"output {str(path)!r}: {str(blocker)!r} is a file, not a folder")
     try:
-        from kinegraph.geometry import save_mesh  # the shared writer, when present
-    except ImportError:
-        save_mesh = None
-    try:
-        if save_mesh is not None:
-            save_mesh(mesh, path)
-        else:
-            mesh.to_trimesh().export(str(path))
+        folder.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
-        raise FormatError(f"cannot write {str(path)!r}: {exc.strerror or exc}") from None
+        raise FormatError(f"output {str(path)!r}: its folder {str(folder)!r} cannot be created "
+                          f"({exc.strerror or exc})") from None
+    if not os.access(folder, os.W_OK) or path.is_dir():
+        raise FormatError(f"output {str(path)!r}: cannot write there (no permission, or it is "
+                          "a folder)")
+
+
+def _save(mesh, path: Path) -> None:
+    from kinegraph.geometry import save_mesh
+
+    _prepare_folder(path)
+    save_mesh(mesh, path)   # its own errors are FormatErrors naming the path
 
 
 class _progress:

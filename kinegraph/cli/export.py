@@ -12,6 +12,7 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
+from kinegraph.cli import common
 from kinegraph.errors import FormatError
 
 FORMATS = {".glb": "glTF 2.0 binary", ".gltf": "glTF 2.0 JSON + .bin", ".wrl": "VRML97",
@@ -20,16 +21,13 @@ FORMATS = {".glb": "glTF 2.0 binary", ".gltf": "glTF 2.0 JSON + .bin", ".wrl": "
 
 
 def add_arguments(parser):
-    parser.add_argument("script", metavar="SCRIPT",
-                        help="a Python file that defines `animation` (a kinegraph Animation)")
+    common.add_script(parser)
     parser.add_argument("-o", "--output", required=True, metavar="FILE",
                         help="output file: " + ", ".join(FORMATS))
     parser.add_argument("--time", default=None, metavar="T",
                         help="write a still of the scene at T seconds instead of the animation")
     parser.add_argument("--samples", default=None, metavar="N",
                         help="samples per second for sampled motion (default: the animation's fps)")
-    parser.add_argument("--name", default=None,
-                        help="which Animation to export when the script defines several")
     parser.add_argument("--ascii", action="store_true", help="text STL/PLY instead of binary")
 
 

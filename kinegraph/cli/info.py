@@ -38,8 +38,8 @@ def run(args) -> int:
 
 
 def _jsonable(value):
+    # json.dumps asks only about what it cannot write itself (floats, np.float64 included,
+    # never come here): numpy arrays and integers, units and the like
     if hasattr(value, "tolist"):
         return value.tolist()
-    if isinstance(value, float):
-        return value
     return str(value)

@@ -29,11 +29,11 @@ def run(args) -> int:
     backend = common.parse_backend(args.backend)
     fps = common.parse_fps(args.fps)
     animation = load_animation(args.script, args.name)
-    frames = common.parse_frames(args.frames or f"0:{min(24, animation.frame_count)}",
-                                 animation.frame_count)
-    output = Path(args.output or Path("out") / (Path(args.script).stem + "-preview.gif"))
+    from kinegraph.render.film import film_frame_count, render_film
 
-    from kinegraph.render.film import render_film
+    count = film_frame_count(animation, fps)  # --fps resamples: frames at that rate
+    frames = common.parse_frames(args.frames or f"0:{min(24, count)}", count)
+    output = Path(args.output or Path("out") / (Path(args.script).stem + "-preview.gif"))
 
     path = render_film(animation, output, frames=frames, fps=fps, size=size, shading=args.shading,
                        aa=1, backend=backend, progress=not args.quiet)

@@ -28,10 +28,11 @@ def run(args) -> int:
     backend = common.parse_backend(args.backend)
     fps = common.parse_fps(args.fps)
     animation = load_animation(args.script, args.name)
-    frames = common.parse_frames(args.frames, animation.frame_count)
-    output = Path(args.output or Path("out") / (Path(args.script).stem + ".mp4"))
+    from kinegraph.render.film import film_frame_count, render_film
 
-    from kinegraph.render.film import render_film
+    count = film_frame_count(animation, fps)  # --fps resamples: frames at that rate
+    frames = common.parse_frames(args.frames, count)
+    output = Path(args.output or Path("out") / (Path(args.script).stem + ".mp4"))
 
     path = render_film(animation, output, frames=frames, fps=fps, size=size, shading=shading,
                        aa=aa, backend=backend, fade_in=args.fade_in, fade_out=args.fade_out,

@@ -63,6 +63,16 @@ class _GrowingSurface:
         return hit
 
 
+def _check_duration(duration, op: str) -> None:
+    try:
+        ok = bool(np.isfinite(duration) and duration > 0)
+    except TypeError:
+        ok = False
+    if not ok:
+        raise ConjugateError(f"{op}: duration = {duration!r}; expected a film length in "
+                             "seconds > 0")
+
+
 def _speck() -> Mesh:
     return Mesh(np.array([[0, 0, 0], [1e-6, 0, 0], [0, 1e-6, 0]], float), np.array([[0, 1, 2]]))
 
@@ -87,8 +97,7 @@ def animate_generation(result: EnvelopeResult, cutter_mesh: Mesh, duration: floa
 
     if not result.patches:
         raise ConjugateError("animate_generation: the result has no patches to animate")
-    if not (np.isfinite(duration) and duration > 0):
-        raise ConjugateError(f"animate_generation: duration = {duration}; expected seconds > 0")
+    _check_duration(duration, "animate_generation")
     growing = _GrowingSurface([result], float(duration))
 
     def cutter_matrix(tau: float) -> np.ndarray:
@@ -127,13 +136,10 @@ def animate_cam(cam, duration: float = 4.0, fps: float = 24.0, name: str | None 
     from kinegraph.animation import Animation
     from kinegraph.scene import Material, Node
 
+    _check_duration(duration, "animate_cam")
     frames = cam.params["frames"]
-    t0, t1 = float(cam.results[0].times[0]), float(cam.results[-1].times[-1])
-
-    def at(tau: float) -> float:
-        return t0 + (t1 - t0) * float(np.clip(tau / duration, 0.0, 1.0))
-
     grown = _GrowingSurface(cam.results, float(duration))
+    at = grown.problem_time  # film time → cam angle, shared with the growing surface
     growing = grown if cam.kind != "eccentric cam" else (lambda tau: cam.surface)
     carrier = "cam" if cam.kind != "eccentric cam" else "follower"
     nodes = []

@@ -81,7 +81,18 @@ class LiftLaw:
                 raise ConjugateError(f"lift segment {k} starts at {s.start}, but segment "
                                      f"{k - 1} ends at {segs[k - 1].end}; segments must be "
                                      "consecutive")
+        ends = [(float(sg.lift().subs(t, sg.start)), float(sg.lift().subs(t, sg.end)))
+                for sg in segs]
+        scale = max(1.0, max(abs(x) for pair in ends for x in pair))
+        for k in range(1, len(segs)):
+            before, after = ends[k - 1][1], ends[k][0]
+            if abs(after - before) > 1e-9 * scale:
+                raise ConjugateError(
+                    f"lift segment {k} starts at lift {after:g}, but segment {k - 1} ends at "
+                    f"lift {before:g} (cam angle {segs[k].start:g} rad); a follower cannot "
+                    f"jump: start segment {k} at s0 = {before:g}")
         self.segments = segs
+        self._fns: dict[int, list] = {}
 
     @classmethod
     def smooth(cls, expression, start: float = 0.0, end: float = 2 * math.pi) -> "LiftLaw":
@@ -120,10 +131,13 @@ class LiftLaw:
     def _eval(self, phi, order: int) -> np.ndarray:
         phi = np.asarray(phi, dtype=np.float64)
         out = np.full(phi.shape, np.nan)
-        for k, s in enumerate(self.segments):
+        fns = self._fns.get(order)
+        if fns is None:  # compiled once per derivative order, not on every call
+            fns = self._fns[order] = [sp.lambdify(t, sp.diff(s.lift(), t, order), "numpy")
+                                      for s in self.segments]
+        for k, (s, f) in enumerate(zip(self.segments, fns)):
             last = k == len(self.segments) - 1
             m = (phi >= s.start) & ((phi <= s.end) if last else (phi < s.end))
-            f = sp.lambdify(t, sp.diff(s.lift(), t, order), "numpy")
             out[m] = np.broadcast_to(f(phi[m]), phi[m].shape)
         return out
 

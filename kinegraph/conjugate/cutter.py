@@ -140,7 +140,13 @@ class GenericCutter:
               name="drill") -> "GenericCutter":
         """Twist drill: a cone point of included angle ``point_angle`` (radians,
         118° by default, so alpha = 31°), cylindrical side."""
-        alpha = math.pi / 2 - point_angle / 2
+        angle = _finite(point_angle, "point_angle")
+        if not 0.0 < angle <= math.pi:
+            raise ConjugateError(
+                f"cutter {name!r}: point_angle = {angle:.6g} rad ({math.degrees(angle):.4g}°) "
+                "is out of range; the included angle of the point must satisfy "
+                "0 < point_angle ≤ π (0° to 180°, radians here: 118° is math.radians(118))")
+        alpha = math.pi / 2 - angle / 2
         return cls(d, 0.0, alpha=alpha, beta=0.0, h=h, h1=h1, name=name)
 
     # ----------------------------------------------------------------- checks

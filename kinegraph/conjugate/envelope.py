@@ -271,14 +271,7 @@ def _solve_one(cutter, motion, grid, t_range, solve, scan, trim, kinds, slide_to
                              f"not {type(motion).__name__}")
     if solve not in ("u", "v"):
         raise ConjugateError(f"solve = {solve!r}: the contact condition is solved for 'u' or 'v'")
-    try:
-        ng, nt = (int(x) for x in grid)
-    except (TypeError, ValueError):
-        raise ConjugateError(f"grid {grid!r} must be two integers (samples of the surface "
-                             "parameter and of time)") from None
-    if ng < 2 or nt < 2:
-        raise ConjugateError(f"grid ({ng}, {nt}) is empty or too small: the envelope needs at "
-                             "least 2 samples of the surface parameter and 2 of time")
+    ng, nt = _grid_counts(grid)
     t0, t1 = (float(x) for x in t_range)
     if not (np.isfinite(t0) and np.isfinite(t1) and t1 > t0):
         raise ConjugateError(f"time range [{t0}, {t1}] must be finite with start < end")
@@ -318,6 +311,7 @@ def _solve_one(cutter, motion, grid, t_range, solve, scan, trim, kinds, slide_to
     derivations = [derive(s, motion, use_disk=use_disk_cache) for s in surfaces]
     timings["derive"] = _time.perf_counter() - tick
     timings["derive_symbolic"] = sum(d.seconds for d in derivations)
+    _check_finite_motion(derivations[0], motion, times)
     if progress:
         progress("derived")
 
@@ -349,15 +343,44 @@ def _solve_one(cutter, motion, grid, t_range, solve, scan, trim, kinds, slide_to
                           tuple(trim_ends))
 
 
-def _solve_pieces(cutter, motion, grid, solve, scan, trim, kinds, slide_tol, singular_tol,
-                  trim_samples, progress, use_disk_cache) -> "CompositeEnvelopeResult":
-    """A piecewise motion: each smooth piece solved on its own time samples (in
-    proportion to its duration), trimmed only at the very start and end."""
+def _check_finite_motion(d: Derivation, motion: Motion, times: np.ndarray) -> None:
+    """Raise where the motion, its velocity or its acceleration is not finite at a
+    time sample (e.g. sqrt(t) at t = 0): the contact condition is undefined there.
+    The time parts are the same for every patch, so one derivation suffices."""
+    with np.errstate(all="ignore"):
+        parts = (("position", d.transform(times)[:, :3, :]), ("velocity", d.twist(times)),
+                 ("acceleration", d.twist_rate(times)))
+        for what, values in parts:
+            bad = ~np.isfinite(values).reshape(len(times), -1).all(axis=1)
+            if bad.any():
+                k = int(np.flatnonzero(bad)[0])
+                moving = {f"{frame}.{name}": text for frame, params in motion.describe().items()
+                          for name, text in params.items() if text != "0"}
+                raise ConjugateError(
+                    f"the motion's {what} is not finite at t = {times[k]:g} (time sample "
+                    f"{k}; motion {moving}); the condition of contact needs a motion that is "
+                    "twice differentiable over the whole time range: move the time range off "
+                    "that instant or use a smooth expression")
+
+
+def _grid_counts(grid) -> tuple[int, int]:
+    """(n_g, n_t) from ``grid``, checked: two integers, each at least 2."""
     try:
         ng, nt = (int(x) for x in grid)
     except (TypeError, ValueError):
         raise ConjugateError(f"grid {grid!r} must be two integers (samples of the surface "
                              "parameter and of time)") from None
+    if ng < 2 or nt < 2:
+        raise ConjugateError(f"grid ({ng}, {nt}) is empty or too small: the envelope needs at "
+                             "least 2 samples of the surface parameter and 2 of time")
+    return ng, nt
+
+
+def _solve_pieces(cutter, motion, grid, solve, scan, trim, kinds, slide_tol, singular_tol,
+                  trim_samples, progress, use_disk_cache) -> "CompositeEnvelopeResult":
+    """A piecewise motion: each smooth piece solved on its own time samples (in
+    proportion to its duration), trimmed only at the very start and end."""
+    ng, nt = _grid_counts(grid)
     t0, t1 = motion.t_range
     parts = []
     n = len(motion.pieces)

@@ -1,6 +1,7 @@
 """Small mesh builders the conjugate package needs: grids of points to triangles,
-welding coincident boundary vertices, orienting triangles by known normals, and a
-revolved profile (for tools, rollers and cam drums). Lengths in scene units."""
+welding coincident boundary vertices, orienting triangles by known normals; the
+boxes, cylinders and revolved profiles of the cam parts are delegated to
+:mod:`kinegraph.geometry`. Lengths in scene units."""
 
 from __future__ import annotations
 
@@ -96,36 +97,24 @@ def orient_block(points: np.ndarray, triangles: np.ndarray, normals: np.ndarray,
 
 def revolve_profile(profile: np.ndarray, segments: int, name: str = "revolved") -> Mesh:
     """A closed mesh from a profile (K, 2) of (radius, height) points revolved
-    about z in ``segments`` steps. The profile should start and end on the axis
-    (radius 0) to close; points on the axis become single vertices."""
-    prof = np.asarray(profile, np.float64)
-    angles = np.linspace(0.0, 2 * np.pi, segments, endpoint=False)
-    rho, zeta = prof[:, 0:1], prof[:, 1:2]
-    pts = np.stack([rho * np.cos(angles), rho * np.sin(angles),
-                    np.broadcast_to(zeta, (len(prof), segments))], axis=-1)
-    index = np.arange(pts.shape[0] * segments).reshape(len(prof), segments)
-    on_axis = prof[:, 0] <= 1e-12 * max(1.0, float(np.abs(prof).max()))
-    index[on_axis] = index[on_axis, :1]
-    tri = grid_triangles(index, wrap=True)
-    # ∂/∂profile × ∂/∂angle points into the material for a profile that runs from
-    # the tip outwards and up, so reverse to face outwards.
-    tri = tri[:, ::-1]
-    (pts2, tri2), _ = compact(pts.reshape(-1, 3), tri)
-    return Mesh(pts2, tri2, name=name)
+    about z in ``segments`` steps, running from the axis outwards and up back to
+    the axis; built by :func:`kinegraph.geometry.revolve.revolve` (one source of
+    truth for geometry)."""
+    from kinegraph.geometry.revolve import revolve
+
+    return revolve(np.asarray(profile, np.float64), segments, name=name)
 
 
 def box(size, center=(0.0, 0.0, 0.0), name: str = "box") -> Mesh:
-    """An axis-aligned box of the given (sx, sy, sz) size, outward-facing."""
-    sx, sy, sz = (float(s) / 2 for s in size)
-    corners = np.array([[x, y, z] for z in (-sz, sz) for y in (-sy, sy) for x in (-sx, sx)])
-    quads = [(0, 2, 3, 1), (4, 5, 7, 6), (0, 1, 5, 4), (2, 6, 7, 3), (0, 4, 6, 2), (1, 3, 7, 5)]
-    tri = []
-    for a, b, c, d in quads:
-        tri += [(a, b, c), (a, c, d)]
-    return Mesh(corners + np.asarray(center, float), np.array(tri), name=name)
+    """An axis-aligned box of the given (sx, sy, sz) size about ``center``, outward-facing."""
+    from kinegraph.geometry.primitives import cuboid
+
+    return cuboid(tuple(float(x) for x in size), center=True, name=name).translated(
+        tuple(float(x) for x in center))
 
 
 def cylinder(radius: float, length: float, segments: int = 48, name: str = "cylinder") -> Mesh:
     """A closed cylinder along z from z = 0 to z = length."""
-    prof = np.array([[0.0, 0.0], [radius, 0.0], [radius, length], [0.0, length]])
-    return revolve_profile(prof, segments, name)
+    from kinegraph.geometry.primitives import cylinder as closed_cylinder
+
+    return closed_cylinder(radius, length, segments, name=name)

@@ -24,6 +24,14 @@ from kinegraph.conjugate.symbolic import MOTION_PARAMETERS, Motion, Surface
 from kinegraph.errors import ConjugateError
 
 CUTTER_TYPES = ("generic", "flat", "ball", "bull-nose", "tapered", "drill", "surface")
+# Keys each table may hold: anything else is a misspelling that would silently fall
+# back to a default, so it is reported instead.
+TOP_KEYS = ("name", "cutter", "motion", "time", "grid", "solver")
+CUTTER_KEYS = ("type", "name", "d", "r", "e", "f", "alpha", "beta", "h", "h1", "fillet",
+               "point_angle", "x", "y", "z", "u", "v", "solve", "periodic_v", "flip_normal")
+TIME_KEYS = ("start", "end")
+GRID_KEYS = ("u", "v", "t")
+SOLVER_KEYS = ("scan", "trim")
 
 
 @dataclass
@@ -50,23 +58,26 @@ class Problem:
         """A problem from the parsed TOML tables; errors name the file and key."""
         if not isinstance(data, dict):
             raise ConjugateError(f"{source}: expected a table of [cutter], [motion], [time]")
+        _known(data, TOP_KEYS, source, "top-level keys/tables")
         cutter_t = _table(data, "cutter", source)
+        _known(cutter_t, CUTTER_KEYS, f"{source} [cutter]", "keys")
         cutter, solve_for = _cutter(cutter_t, source)
         time_t = _table(data, "time", source)
+        _known(time_t, TIME_KEYS, f"{source} [time]", "keys")
         t0 = _num(_key(time_t, "start", f"{source} [time]"), f"{source} [time] start")
         t1 = _num(_key(time_t, "end", f"{source} [time]"), f"{source} [time] end")
         if not t1 > t0:
             raise ConjugateError(f"{source} [time]: end = {t1} must be after start = {t0}")
         motion = _motion(_table(data, "motion", source), source, (t0, t1))
-        grid_t = data.get("grid", {})
-        if not isinstance(grid_t, dict):
-            raise ConjugateError(f"{source}: [grid] must be a table with u (or v) and t")
+        grid_t = _table(data, "grid", source, {})
+        _known(grid_t, GRID_KEYS, f"{source} [grid]", "keys")
         g_key = "u" if "u" in grid_t or solve_for == "v" else "v"
         ng = _int(grid_t.get(g_key, 128), f"{source} [grid] {g_key}")
         nt = _int(grid_t.get("t", 128), f"{source} [grid] t")
-        solver = data.get("solver", {})
+        solver = _table(data, "solver", source, {})
+        _known(solver, SOLVER_KEYS, f"{source} [solver]", "keys")
         scan = _int(solver.get("scan", 32), f"{source} [solver] scan")
-        trim = bool(solver.get("trim", True))
+        trim = _bool(solver.get("trim", True), f"{source} [solver] trim")
         return cls(cutter, motion, (t0, t1), (ng, nt), solve_for, scan, trim,
                    name=str(data.get("name", Path(source).stem)))
 
@@ -85,13 +96,29 @@ def load_problem(path) -> Problem:
     return Problem.from_dict(data, str(p))
 
 
-def _table(data: dict, key: str, source: str) -> dict:
+def _table(data: dict, key: str, source: str, default: dict | None = None) -> dict:
+    """``data[key]``, which must be a table; ``default`` (if given) when it is absent."""
+    if key not in data and default is not None:
+        return default
     if key not in data:
         raise ConjugateError(f"{source}: the table [{key}] is missing; a problem needs "
                              "[cutter], [motion.cutter] and/or [motion.blank], and [time]")
     value = data[key]
     if not isinstance(value, dict):
         raise ConjugateError(f"{source}: [{key}] must be a table, not {type(value).__name__}")
+    return value
+
+
+def _known(table: dict, valid: tuple[str, ...], where: str, what: str) -> None:
+    unknown = sorted(set(table) - set(valid))
+    if unknown:
+        raise ConjugateError(f"{where}: unknown key(s) {', '.join(map(repr, unknown))}; valid "
+                             f"{what} are {', '.join(valid)}")
+
+
+def _bool(value, where: str) -> bool:
+    if not isinstance(value, bool):
+        raise ConjugateError(f"{where} = {value!r} must be true or false")
     return value
 
 
@@ -129,8 +156,9 @@ def _cutter(t: dict, source: str):
             raise ConjugateError(f"{where}: solve = {solve_for!r}; valid: 'u' or 'v'")
         surface = Surface.from_expressions(
             str(t["x"]), str(t["y"]), str(t["z"]), t["u"], t["v"],
-            periodic_v=bool(t.get("periodic_v", False)),
-            flip_normal=bool(t.get("flip_normal", False)), name=str(t.get("name", "surface")))
+            periodic_v=_bool(t.get("periodic_v", False), f"{where} periodic_v"),
+            flip_normal=_bool(t.get("flip_normal", False), f"{where} flip_normal"),
+            name=str(t.get("name", "surface")))
         return surface, solve_for
     num = {k: _num(t[k], f"{where} {k}") for k in ("d", "r", "e", "f", "alpha", "beta", "h", "h1")
            if k in t}
@@ -144,7 +172,9 @@ def _cutter(t: dict, source: str):
     if kind == "generic":
         return GenericCutter.from_degrees(num["d"], num["r"], num.get("e"), num.get("f"),
                                           num.get("alpha", 0.0), num.get("beta", 0.0),
-                                          num["h"], h1, bool(t.get("fillet", True)), name), "v"
+                                          num["h"], h1,
+                                          _bool(t.get("fillet", True), f"{where} fillet"),
+                                          name), "v"
     if kind == "flat":
         return GenericCutter.flat(num["d"], num["h"], h1, name), "v"
     if kind == "ball":
@@ -165,6 +195,8 @@ def _motion(t: dict, source: str, t_range: tuple[float, float]) -> Motion:
                              "[motion.cutter], [motion.blank]")
     if not t:
         raise ConjugateError(f"{source} [motion]: give [motion.cutter] and/or [motion.blank]")
+    for frame in t:
+        _table(t, frame, f"{source} [motion]")
     linear = any(isinstance(t.get(f), dict) and ("start" in t[f] or "end" in t[f])
                  for f in ("cutter", "blank"))
     if not linear:
@@ -186,13 +218,16 @@ def _motion(t: dict, source: str, t_range: tuple[float, float]) -> Motion:
                                  f"keys ({', '.join(extra)}) are not allowed; put each of "
                                  f"{', '.join(MOTION_PARAMETERS)} in [motion.{frame}.start] "
                                  f"and [motion.{frame}.end]")
-        parts[frame] = (table.get("start", {}), table.get("end", {}))
+        parts[frame] = tuple(_table(table, end, f"{source} [motion.{frame}]", {})
+                             for end in ("start", "end"))
     (cs, ce), (bs, be) = parts["cutter"], parts["blank"]
     return Motion.linear(cs, ce, bs, be, *t_range)
 
 
 def _is_curve(value) -> bool:
-    return hasattr(value, "breakpoints") and hasattr(value, "domain")
+    from kinegraph.conjugate.curves import _is_curve as is_curve
+
+    return is_curve(value)
 
 
 def _value(value, where: str):
@@ -200,7 +235,7 @@ def _value(value, where: str):
     degree = 3 }`` or ``{ bezier = [...] }`` (values of the parameter, its curve's
     domain stretched over the time range)."""
     if not isinstance(value, dict):
-        return _expr(value)
+        return _expr(value, where)
     kinds = [k for k in ("bspline", "bezier") if k in value]
     extra = sorted(set(value) - {"bspline", "bezier", "degree"})
     if len(kinds) != 1 or extra:
@@ -221,7 +256,7 @@ def _value(value, where: str):
         raise ConjugateError(f"{where}: {exc.one_line()}") from None
 
 
-def _expr(value):
+def _expr(value, where: str = "motion value"):
     if isinstance(value, bool):
-        raise ConjugateError(f"motion value {value!r} must be a number or an expression string")
+        raise ConjugateError(f"{where} = {value!r} must be a number or an expression string")
     return value

@@ -1,7 +1,9 @@
-"""Number and list formatting shared by the text exporters (VRML97, Open Inventor)."""
+"""Number and list formatting shared by the text exporters (VRML97, Open Inventor),
+and the output-path check every exporter makes before it writes."""
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import numpy as np
@@ -16,6 +18,38 @@ def num(x) -> str:
     if abs(x) < 1e-12:
         return "0"
     return f"{x:.7f}".rstrip("0").rstrip(".")
+
+
+def quoted(text) -> str:
+    """A string field (VRML SFString, Inventor SbString): in double quotes, with
+    quotes and backslashes escaped — a name like ``my "arm"`` would end it early."""
+    return '"' + str(text).replace("\\", "\\\\").replace('"', '\\"') + '"'
+
+
+class Names:
+    """Unique DEF names: the characters VRML and Inventor allow (letters, digits, _;
+    not a digit first), ``_2``, ``_3`` … on repeats, never one of ``reserved`` (the
+    names the writer DEFs itself, the format's keywords)."""
+
+    def __init__(self, reserved=()):
+        self.used: set = set(reserved)
+
+    def __call__(self, name: str) -> str:
+        base = re.sub(r"[^A-Za-z0-9_]", "_", name) or "node"
+        if base[0].isdigit():
+            base = "_" + base
+        out, k = base, 2
+        while out in self.used:
+            out, k = f"{base}_{k}", k + 1
+        self.used.add(out)
+        return out
+
+
+def unit_normals(mesh) -> np.ndarray:
+    """A mesh's vertex normals as unit rows (+Z where a normal is zero)."""
+    n = np.asarray(mesh.vertex_normals, dtype=np.float64)
+    ln = np.linalg.norm(n, axis=1, keepdims=True)
+    return np.where(ln > 1e-12, n / np.where(ln > 1e-12, ln, 1.0), [0.0, 0.0, 1.0])
 
 
 def vec(v) -> str:
@@ -54,3 +88,15 @@ def write_text(path: Path, text: str):
         path.write_text(text, encoding="utf-8")
     except OSError as exc:
         raise FormatError(f"cannot write {str(path)!r}: {exc.strerror or exc}") from None
+
+
+def output_path(path, suffixes, what: str) -> Path:
+    """``path`` as a Path, checked before any work: it ends in one of ``suffixes``
+    (``what`` names the kind of file, e.g. "a glTF file") and its folder exists."""
+    path = Path(path)
+    if path.suffix.lower() not in suffixes:
+        raise FormatError(f"{str(path)!r}: {what} must end in {' or '.join(suffixes)}")
+    folder = path.parent if str(path.parent) else Path(".")
+    if not folder.is_dir():
+        raise FormatError(f"cannot write {str(path)!r}: folder {str(folder)!r} does not exist")
+    return path

@@ -40,6 +40,7 @@ from pathlib import Path
 import numpy as np
 
 from kinegraph.errors import FormatError, KinegraphError
+from kinegraph.io._text import output_path
 from kinegraph.io.sampling import (Sampled, continuous_quaternions, decompose_many, direct_tracks,
                                    mesh_key, sample, segment_paths)
 
@@ -415,12 +416,7 @@ def save_gltf(animation, path, samples: float | None = None, time: float | None 
     it). With ``time``, only the scene at that time is written, without animations."""
     from urllib.parse import quote
 
-    path = Path(path)
-    if path.suffix.lower() not in (".glb", ".gltf"):
-        raise FormatError(f"{str(path)!r}: a glTF file must end in .glb or .gltf")
-    folder = path.parent if str(path.parent) else Path(".")
-    if not folder.is_dir():
-        raise FormatError(f"cannot write {str(path)!r}: folder {str(folder)!r} does not exist")
+    path = output_path(path, (".glb", ".gltf"), "a glTF file")
     doc, blob = to_gltf(animation, samples, time)
     try:
         if path.suffix.lower() == ".glb":
@@ -471,7 +467,11 @@ def read_gltf(path) -> tuple[dict, list[bytes]]:
             size, kind = struct.unpack_from("<II", data, offset)
             chunk = data[offset + 8: offset + 8 + size]
             if kind == 0x4E4F534A:
-                doc = json.loads(chunk.decode("utf-8"))
+                try:
+                    doc = json.loads(chunk.decode("utf-8"))
+                except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+                    raise FormatError(f"{str(path)!r}: the JSON chunk of the .glb is damaged "
+                                      f"({exc})") from None
             elif kind == 0x004E4942:
                 bin_chunk = chunk
             offset += 8 + size
@@ -483,6 +483,9 @@ def read_gltf(path) -> tuple[dict, list[bytes]]:
         except (UnicodeDecodeError, json.JSONDecodeError) as exc:
             raise FormatError(f"{str(path)!r} is neither a .glb nor glTF JSON ({exc})") from None
         bin_chunk = None
+    if not isinstance(doc, dict):
+        raise FormatError(f"{str(path)!r}: the glTF JSON is a {type(doc).__name__}, not an object "
+                          "with asset, nodes, meshes …")
     for i, b in enumerate(doc.get("buffers", [])):
         uri = b.get("uri")
         if uri is None:
@@ -629,6 +632,17 @@ def load_gltf(path, animation: str | int | None = None):
     ``mesh`` binding). Camera and light motion is not read. A file written by kinegraph loses its Z-up root node;
     any other file's roots are rotated +90° about X so that its Y-up becomes Z-up.
     """
+    try:
+        return _load_gltf(path, animation)
+    except KinegraphError:
+        raise
+    except (KeyError, IndexError, TypeError, ValueError, AttributeError, struct.error) as exc:
+        # a damaged or incomplete file: a missing entry, an index or accessor past the end
+        raise FormatError(f"cannot read glTF {str(path)!r}: the file is damaged or incomplete "
+                          f"({type(exc).__name__}: {exc})") from None
+
+
+def _load_gltf(path, animation):
     from kinegraph.animation import Animation
     from kinegraph.scene.camera import OrthographicCamera, PerspectiveCamera
     from kinegraph.scene.lights import AmbientLight, DirectionalLight, PointLight, SpotLight

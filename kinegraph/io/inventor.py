@@ -33,7 +33,8 @@ import numpy as np
 
 from kinegraph.errors import FormatError
 from kinegraph.io.sampling import Sampled, decompose_many, mesh_key, sample
-from kinegraph.io._text import continuous_axis_angle, num, rows, vec, write_text
+from kinegraph.io._text import (Names, continuous_axis_angle, num, output_path, quoted, rows,
+                                unit_normals, vec, write_text)
 from kinegraph.io.vrml import save_motion_files
 
 CLOCK = "KINEGRAPH_SAMPLE"
@@ -46,23 +47,11 @@ class _Writer:
         self.count = 0                  # nodes as ivinfo counts them (USE counts again)
         self.defs: dict[int, tuple[str, int]] = {}
         self.shape_defs: dict[str, tuple[str, int]] = {}
-        self.names: set = set()
+        self.name = Names((CLOCK, "DEF", "USE"))  # unique DEF names
         self.clock_written = False
         n = len(sampled.times) - 1
         self.expression = (f"oa = floor(fmod(a, {num(sampled.duration)}) * {n} / {num(sampled.duration)} + 0.5)"
                            if n > 0 else "oa = 0")
-
-    def name(self, base: str) -> str:
-        import re
-
-        out = re.sub(r"[^A-Za-z0-9_]", "_", base) or "node"
-        if out[0].isdigit():
-            out = "_" + out
-        k, cand = 2, out
-        while cand in self.names:
-            cand, k = f"{out}_{k}", k + 1
-        self.names.add(cand)
-        return cand
 
     def clock(self) -> str:
         """The sample-index output: defined at its first use, USE'd after."""
@@ -110,10 +99,7 @@ class _Writer:
         out.append(f"Coordinate3 {{ point [\n{rows(mesh.vertices)} ] }}")
         self.count += 2
         if not flat:
-            n = np.asarray(mesh.vertex_normals, dtype=np.float64)
-            ln = np.linalg.norm(n, axis=1, keepdims=True)
-            n = np.where(ln > 1e-12, n / np.where(ln > 1e-12, ln, 1.0), [0.0, 0.0, 1.0])
-            out.append(f"Normal {{ vector [\n{rows(n)} ] }}")
+            out.append(f"Normal {{ vector [\n{rows(unit_normals(mesh))} ] }}")
             out.append("NormalBinding { value PER_VERTEX_INDEXED }")
             self.count += 2
         tri = mesh.triangles
@@ -218,7 +204,7 @@ class _Writer:
                 f"{len(self.s.times)} samples" if self.animate else f"kinegraph: {anim.name} at t = "
                 f"{self.s.times[0]:g} s, Z-up, metres")
         self.count += 1
-        return ("#Inventor V2.1 ascii\n\nSeparator {\nInfo { string \"" + info + "\" }\n"
+        return ("#Inventor V2.1 ascii\n\nSeparator {\nInfo { string " + quoted(info) + " }\n"
                 + "\n".join(body) + "\n}\n")
 
 
@@ -243,12 +229,7 @@ def save_inventor(animation, path, samples: float | None = None, time: float | N
                   motion_files: bool = True) -> Path:
     """Write an ``.iv`` file (a still at ``time`` when given; otherwise animated by
     engines, with the ``.motion`` files beside it)."""
-    path = Path(path)
-    if path.suffix.lower() != ".iv":
-        raise FormatError(f"{str(path)!r}: an Open Inventor file must end in .iv")
-    folder = path.parent if str(path.parent) else Path(".")
-    if not folder.is_dir():
-        raise FormatError(f"cannot write {str(path)!r}: folder {str(folder)!r} does not exist")
+    path = output_path(path, (".iv",), "an Open Inventor file")
     text, _ = to_inventor(animation, samples, time)
     write_text(path, text)
     if motion_files and time is None:

@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from kinegraph.errors import FormatError
+from kinegraph.io._text import output_path
 from kinegraph.geometry.mesh import Mesh, merge
 from kinegraph.geometry.meshio import load_mesh, save_mesh
 
@@ -50,12 +51,7 @@ def frame_mesh(animation, time: float = 0.0) -> Mesh:
 def save_frame(animation, path, time: float = 0.0, ascii: bool = False) -> Path:
     """Write the frame at ``time`` to an .obj (+ .mtl), .stl or .ply file; ``ascii``
     picks text STL/PLY instead of binary."""
-    path = Path(path)
-    if path.suffix.lower() not in MESH_FORMATS:
-        raise FormatError(f"{str(path)!r}: a mesh file must end in {', '.join(MESH_FORMATS)}")
-    folder = path.parent if str(path.parent) else Path(".")
-    if not folder.is_dir():
-        raise FormatError(f"cannot write {str(path)!r}: folder {str(folder)!r} does not exist")
+    path = output_path(path, MESH_FORMATS, "a mesh file")
     return save_mesh(frame_mesh(animation, time), path, ascii=ascii)
 
 

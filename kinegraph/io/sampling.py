@@ -337,7 +337,7 @@ def direct_tracks(animation) -> dict:
             continue
         if b.time_map is not None:
             continue
-        track = _channel_track(b, prop) if b.kind == "channel" else \
+        track = _channel_track(b, prop, animation.duration) if b.kind == "channel" else \
             _cubic_track(b, prop, animation.duration) if b.kind == "curve" else None
         if track is not None:
             track.segment = b.segment
@@ -345,7 +345,7 @@ def direct_tracks(animation) -> dict:
     return out
 
 
-def _channel_track(b, prop):
+def _channel_track(b, prop, duration):
     times = np.atleast_1d(np.asarray(b.source.times, dtype=np.float64))
     values = np.asarray(b.source.values, dtype=np.float64).reshape(len(times), -1)
     interp = [str(x).lower() for x in getattr(b.source, "interpolations", ["linear"] * len(times))]
@@ -353,6 +353,12 @@ def _channel_track(b, prop):
     dim = 4 if prop == "rotation" else 3
     if values.shape[1] not in (1, dim) or (values.shape[1] == 1 and prop != "scale") \
             or np.any(np.diff(times) <= 0):
+        return None
+    # The binding holds the channel at local time 0 and at end − start, and the film
+    # stops at its duration: keys outside (a binding cut short, keys before 0 or after
+    # the end of the film) would play on in the file, or be squeezed onto its last key.
+    stop = min(b.end if b.end is not None else np.inf, float(duration))
+    if times[0] < 0 or b.start + times[-1] > stop + 1e-12:
         return None
     if kinds == {"linear"}:
         mode = "LINEAR"
@@ -411,8 +417,8 @@ def _cubic_track(b, prop, duration):
         return None
     u0, u1 = src.domain
     end = b.end if b.end is not None else duration
-    if not end > b.start or not u1 > u0:
-        return None
+    if not end > b.start or not u1 > u0 or end > float(duration) + 1e-12:
+        return None  # (keys after the film's end would lengthen the clip: sample instead)
     times = b.start + (knots - u0) / (u1 - u0) * (end - b.start)
     dt = np.diff(times)
     out_t = np.asarray(src.out_tangents, dtype=np.float64)

@@ -52,23 +52,14 @@ from pathlib import Path
 import numpy as np
 
 from kinegraph.errors import FormatError
-from kinegraph.io._text import axis_angle, continuous_axis_angle, num, rows, vec, write_text
+from kinegraph.io._text import (Names, axis_angle, continuous_axis_angle, num, output_path, quoted,
+                                rows, unit_normals, vec, write_text)
 from kinegraph.io.sampling import Sampled, decompose_many, direct_tracks, mesh_key, sample, sample_times
 
 
-class _Names:
-    def __init__(self):
-        self.used: set = set()
-
-    def __call__(self, name: str) -> str:
-        base = re.sub(r"[^A-Za-z0-9_]", "_", name) or "node"
-        if base[0].isdigit():
-            base = "_" + base
-        out, k = base, 2
-        while out in self.used:
-            out, k = f"{base}_{k}", k + 1
-        self.used.add(out)
-        return out
+# names this writer DEFs itself, and VRML97's keywords: no scene node may take them
+_RESERVED = ("CLOCK", "CAMERA", "kinegraph_z_up", "DEF", "USE", "ROUTE", "TO", "IS", "PROTO",
+             "EXTERNPROTO", "TRUE", "FALSE", "NULL", "eventIn", "eventOut", "exposedField", "field")
 
 
 def _step_keys(times, values):
@@ -83,7 +74,7 @@ class _Writer:
     def __init__(self, sampled: Sampled, animate: bool):
         self.s = sampled
         self.animate = animate and len(sampled.times) > 1
-        self.names = _Names()
+        self.names = Names(_RESERVED)
         self.defs: dict[int, str] = {}     # id(Node) → DEF name of a shared node
         self.interps: list[str] = []
         self.routes: list[str] = []
@@ -141,10 +132,7 @@ class _Writer:
         if flat:
             parts.append("creaseAngle 0")
         elif coord_def is None:
-            n = np.asarray(mesh.vertex_normals, dtype=np.float64)
-            ln = np.linalg.norm(n, axis=1, keepdims=True)
-            n = np.where(ln > 1e-12, n / np.where(ln > 1e-12, ln, 1.0), [0.0, 0.0, 1.0])
-            parts.append(f"normal Normal {{ vector [\n{rows(n)} ] }}")
+            parts.append(f"normal Normal {{ vector [\n{rows(unit_normals(mesh))} ] }}")
         else:
             parts.append("creaseAngle 1.2")  # moving vertices: let the browser re-derive normals
         if mesh.face_colors is not None:
@@ -239,7 +227,7 @@ class _Writer:
         t, q, _ = decompose_many(np.array([c.world_matrix for c in cams]))
         fov = float(getattr(cam, "fov", np.radians(45.0)))
         out = [f"DEF CAMERA Viewpoint {{ position {vec(t[0])} orientation {vec(axis_angle(q[:1])[0])} "
-               f"fieldOfView {num(fov)} description \"{cam.name}\" }}"]
+               f"fieldOfView {num(fov)} description {quoted(cam.name)} }}"]
         if self.animate and np.ptp(t, axis=0).max() > 1e-9:
             self.interpolator("PositionInterpolator", "CAMERA", "position", self.s.times, t)
         if self.animate and np.ptp(q, axis=0).max() > 1e-9:
@@ -268,7 +256,7 @@ class _Writer:
             "#VRML V2.0 utf8",
             f"# written by kinegraph: animation {anim.name!r}, {self.s.duration:g} s, Z-up scene "
             "rotated to VRML's Y-up at the root; units: metres, seconds, radians",
-            f"WorldInfo {{ title \"{anim.name}\" }}",
+            f"WorldInfo {{ title {quoted(anim.name)} }}",
             "NavigationInfo { headlight FALSE type [ \"EXAMINE\", \"ANY\" ] }",
             f"Background {{ skyColor [ {vec(np.clip(sky, 0, 1))} ] }}",
             "DEF kinegraph_z_up Transform { rotation 1 0 0 -1.5707963267948966\n children [\n"
@@ -286,21 +274,11 @@ def to_vrml(animation, samples: float | None = None, time: float | None = None) 
     return _Writer(sampled, animate=time is None).write()
 
 
-def _target(path, suffixes, what) -> Path:
-    path = Path(path)
-    if path.suffix.lower() not in suffixes:
-        raise FormatError(f"{str(path)!r}: a {what} file must end in {' or '.join(suffixes)}")
-    folder = path.parent if str(path.parent) else Path(".")
-    if not folder.is_dir():
-        raise FormatError(f"cannot write {str(path)!r}: folder {str(folder)!r} does not exist")
-    return path
-
-
 def save_vrml(animation, path, samples: float | None = None, time: float | None = None,
               motion_files: bool = True) -> Path:
     """Write a ``.wrl`` file (and, for an animated export, the ``.motion`` files beside
     it, see :func:`save_motion_files`)."""
-    path = _target(path, (".wrl",), "VRML97")
+    path = output_path(path, (".wrl",), "a VRML97 file")
     write_text(path, to_vrml(animation, samples, time))
     if motion_files and time is None:
         save_motion_files(animation, path, samples)

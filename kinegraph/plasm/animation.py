@@ -112,9 +112,9 @@ def _time_fraction(time_map, u: np.ndarray) -> np.ndarray:
     if time_map is None:
         return u
     if not callable(time_map):
-        from kinegraph.storyboard.subtiming import SubTiming
+        from kinegraph.storyboard.subtiming import check_subtiming
 
-        time_map = SubTiming(np.asarray(time_map, dtype=np.float64))
+        time_map = check_subtiming(time_map, "ANIMATION: the segment's")
     return np.asarray(time_map(u), dtype=np.float64)
 
 

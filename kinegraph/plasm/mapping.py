@@ -192,7 +192,9 @@ def TORUS(radii) -> Fun:
     r1 = _positive(radii[0], "TORUS", "inner radius")
     r2 = _positive(radii[1], "TORUS", "outer radius")
     if r2 <= r1:
-        raise PlasmError(f"TORUS([{r1:g}, {r2:g}]): the outer radius must exceed the inner one")
+        raise PlasmError(f"TORUS([{r1:g}, {r2:g}]): the outer radius {r2:g} must exceed the "
+                         f"inner radius {r1:g}; give [inner, outer], e.g. TORUS([{min(r1, r2):g}, "
+                         f"{max(r1, r2) if r1 != r2 else 2 * r1:g}])")
     tube, centre = (r2 - r1) / 2, (r1 + r2) / 2
 
     def make(divisions=(12, 32)):

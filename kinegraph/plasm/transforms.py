@@ -136,9 +136,15 @@ def R(axes) -> Fun:
     i, j = ax[0] - 1, ax[1] - 1
 
     def rotate(angle):
-        a = _values(angle, [ax[0]], "R")[0] if not isinstance(angle, (list, tuple)) else None
-        if a is None:
+        a = np.asarray(angle, dtype=object if isinstance(angle, (list, tuple)) else None)
+        if isinstance(angle, (bool, np.bool_)) or a.size != 1 or isinstance(angle, (list, tuple)):
             raise PlasmError(f"R({ax}) given {angle!r}; it needs one angle in radians")
+        try:
+            a = float(a.reshape(-1)[0])
+        except (TypeError, ValueError):
+            raise PlasmError(f"R({ax}): the angle {angle!r} is not a number of radians") from None
+        if not np.isfinite(a):
+            raise PlasmError(f"R({ax}): the angle {a!r} must be a finite number of radians")
         c, s = np.cos(a), np.sin(a)
         m = np.eye(4)
         m[i, i], m[i, j], m[j, i], m[j, j] = c, -s, s, c

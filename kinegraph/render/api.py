@@ -6,7 +6,8 @@ transparent background). Row 0 is the top of the picture.
 
 Backends: ``"cpu"`` (numba rasterizer, always available, bit-for-bit deterministic),
 ``"gl"`` (moderngl on EGL: Mesa's llvmpipe without a GPU) and ``"auto"`` (GL when
-it starts, else CPU with a one-line note on stderr).
+it starts, else CPU with a one-line note on stderr; a frame with more lights than the
+GL shaders take, 16, is drawn by the CPU backend).
 """
 
 from __future__ import annotations
@@ -59,6 +60,17 @@ def _check_options(shading, aa, backend, line_color):
     return None
 
 
+_FRAME_FIELDS = ("matrices", "meshes", "materials", "camera", "lights", "background")
+
+
+def _check_frame(frame):
+    """A Frame (what Animation.evaluate returns), not something else by mistake."""
+    if not all(hasattr(frame, f) for f in _FRAME_FIELDS):
+        raise RenderError(f"render was given a {type(frame).__name__}; expected a Frame, "
+                          "e.g. animation.evaluate(t)")
+    return frame
+
+
 def _open_backend(backend: str):
     if backend == "cpu":
         from kinegraph.render.cpu import CpuBackend
@@ -81,6 +93,12 @@ def _open_backend(backend: str):
     return CpuBackend()
 
 
+def _fits(impl, frame) -> bool:
+    """Whether a backend can draw the frame (GL takes a bounded number of lights)."""
+    limit = getattr(impl, "max_lights", None)
+    return limit is None or len(frame.lights) <= limit
+
+
 class Renderer:
     """Renders frame after frame with the same settings, keeping the backend's
     compiled kernels or GL context, its buffers and its uploaded meshes.
@@ -88,7 +106,8 @@ class Renderer:
     size : (width, height) in pixels.
     shading : one of :data:`SHADING_MODES`.
     aa : samples per pixel, 1, 4 or 16 (rendered at 1×, 2× or 4× and box-filtered).
-    backend : "auto", "cpu" or "gl".
+    backend : "auto", "cpu" or "gl" (with "auto", a frame with more lights than GL
+        takes is drawn by the CPU backend; :attr:`backend` names the main one).
     alpha : return RGBA (straight alpha) with a transparent background instead of
         the frame's background colour or gradient.
     cull : skip triangles whose back faces the camera (otherwise both sides are
@@ -110,7 +129,9 @@ class Renderer:
         self.aa = aa
         self.alpha = bool(alpha)
         self.cull = bool(cull)
+        self._auto = backend == "auto"
         self._backend = _open_backend(backend)
+        self._cpu = None   # auto's CPU backend for frames GL cannot draw, opened when needed
 
     @property
     def backend(self) -> str:
@@ -120,8 +141,14 @@ class Renderer:
     def render(self, frame) -> np.ndarray:
         """One frame → H×W×3 (or ×4) uint8 image."""
         w, h = self.size
-        return self._backend.draw(frame, w, h, AA_FACTORS[self.aa], self.shading, self.alpha,
-                                  self.cull, self.line_color)
+        frame = _check_frame(frame)
+        impl = self._backend
+        if self._auto and not _fits(impl, frame):
+            if self._cpu is None:
+                self._cpu = _open_backend("cpu")
+            impl = self._cpu
+        return impl.draw(frame, w, h, AA_FACTORS[self.aa], self.shading, self.alpha,
+                         self.cull, self.line_color)
 
     def close(self):
         """Release the GL context (if any) now rather than at garbage collection."""
@@ -146,9 +173,14 @@ def render(frame, size=(640, 480), shading: str = "phong", aa: int = 1, backend:
     """Render one frame; see :class:`Renderer` for the parameters."""
     w, h = _check_size(size)
     line_color = _check_options(shading, aa, backend, line_color)
+    _check_frame(frame)
     with _LOCK:
         impl = _BACKENDS.get(backend)
         if impl is None:
             impl = _BACKENDS[backend] = _open_backend(backend)
+        if backend == "auto" and not _fits(impl, frame):
+            impl = _BACKENDS.get("cpu")
+            if impl is None:
+                impl = _BACKENDS["cpu"] = _open_backend("cpu")
         return impl.draw(frame, w, h, AA_FACTORS[aa], shading, bool(alpha), bool(cull),
                          line_color)

@@ -40,6 +40,16 @@ def frame_range(frames, count: int) -> tuple[int, int]:
     return a, b
 
 
+def film_frame_count(animation, fps=None) -> int:
+    """Frames in the film of ``animation`` at ``fps`` frames per second (default: the
+    animation's): round(duration × fps), at least one — the count :func:`render_film`
+    renders, which differs from ``animation.frame_count`` when the rate does."""
+    from kinegraph.io.video import _fps
+
+    rate = _fps(animation.fps if fps is None else fps)
+    return max(1, int(round(float(animation.duration) * float(rate))))
+
+
 def render_film(animation, path, frames=None, fps=None, size=(640, 480), shading: str = "phong",
                 aa: int = 1, backend: str = "auto", fade_in: int = 0, fade_out: int = 0,
                 fade_color=(0.0, 0.0, 0.0), progress: bool | None = True, renderer=None,
@@ -64,8 +74,7 @@ def render_film(animation, path, frames=None, fps=None, size=(640, 480), shading
     from kinegraph.render import effects
 
     rate = _fps(animation.fps if fps is None else fps)
-    count = max(1, int(round(float(animation.duration) * float(rate))))
-    first, stop = frame_range(frames, count)
+    first, stop = frame_range(frames, film_frame_count(animation, rate))
     # Open the output first: a bad path fails before minutes of rendering, not after.
     writer = VideoWriter(path, fps=rate, **writer_options)
     own_renderer = renderer is None

@@ -328,6 +328,7 @@ class GlBackend:
     """Draws frames with OpenGL 4.3+ through moderngl."""
 
     name = "gl"
+    max_lights = MAX_LIGHTS   # lights a frame may have (the shaders' uniform array)
 
     def __init__(self, capacity: int = 256):
         reason = gl_unavailable_reason()

@@ -147,7 +147,13 @@ def superimpose(animation, times=None, size=(640, 480), shading: str = "phong", 
             raise RenderError("superimpose was given a sequence that is not a non-empty list of "
                               "Frames; pass an Animation or Frames from Animation.evaluate")
     elif hasattr(animation, "evaluate") and hasattr(animation, "duration"):
-        frames = [animation.evaluate(t) for t in _times(key_times(animation) if times is None else times)]
+        t = _times(key_times(animation) if times is None else times)
+        duration = float(animation.duration)
+        outside = t[(t < 0.0) | (t > duration)]
+        if len(outside):
+            raise RenderError(f"superimpose time {outside[0]:g} s is outside the animation, which "
+                              f"runs from 0 to {duration:g} s (times are seconds, not frames)")
+        frames = [animation.evaluate(x) for x in t]
     else:
         raise RenderError(f"superimpose needs an Animation or a list of Frames; got a "
                           f"{type(animation).__name__}")

@@ -108,7 +108,7 @@ def as_graph_arrays(source, target, duration, n_events: int):
     bad = np.flatnonzero(~np.isfinite(duration) | (duration < 0))
     if bad.size:
         raise StoryboardError(
-            f"segment {int(bad[0])} has duration {duration[bad[0]]!r}; durations must "
+            f"segment {int(bad[0])} has duration {float(duration[bad[0]])!r}; durations must "
             "be finite numbers of seconds ≥ 0")
     return source, target, duration, n_events
 

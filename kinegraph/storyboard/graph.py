@@ -228,8 +228,8 @@ class Storyboard:
         inners: list[Timeline | None] = []
         counts: dict[str, list[Segment]] = defaultdict(list)
         for seg in self._segments:
-            if seg.named:
-                counts[seg.name].append(seg)
+            # Default names ("0->1") count too: a user may choose one for another arc.
+            counts[seg.name].append(seg)
             inner = None
             if seg.storyboard is not None:
                 if seg.subtiming is not None:
@@ -252,7 +252,9 @@ class Storyboard:
                 problems.append(
                     f"segment name {name!r} is used by {len(same)} segments ("
                     + ", ".join(_arrow(s.source, s.target) for s in same)
-                    + "); segment names must be unique")
+                    + "); segment names must be unique"
+                    + "".join(f" ({_arrow(x.source, x.target)} has it by default: name "
+                              "that segment too)" for x in same if not x.named))
         return durations, inners
 
     @staticmethod

@@ -38,8 +38,9 @@ SEGMENT_KEYS = ("from", "to", "duration", "name", "actor", "subtiming", "storybo
 def load_toml(path_or_text):
     """A :class:`Storyboard` from a TOML file (``Path`` or path string) or TOML text.
 
-    A string holding a newline or ``=`` is read as TOML text, any other string as a
-    path. Structural problems (missing ``from``/``to``, wrong types, unknown keys)
+    A string holding a newline, or an ``=`` while naming no existing file, is read
+    as TOML text, any other string as a path. Structural problems (missing
+    ``from``/``to``, wrong types, unknown keys)
     raise :class:`FormatError`; durations and the graph are checked when the
     storyboard is validated or scheduled.
     """
@@ -52,7 +53,8 @@ def load_toml(path_or_text):
 
 
 def _read(path_or_text):
-    if isinstance(path_or_text, str) and ("\n" in path_or_text or "=" in path_or_text):
+    if isinstance(path_or_text, str) and ("\n" in path_or_text or (
+            "=" in path_or_text and not Path(path_or_text).is_file())):
         return path_or_text, "storyboard text", Path.cwd()
     if not isinstance(path_or_text, (str, Path)):
         raise FormatError(f"cannot read a storyboard from {type(path_or_text).__name__}; "
