@@ -135,9 +135,14 @@ def test_animation_on_a_storyboard_timeline_with_subtiming():
     assert anim.segments == {"first": (0.0, 2.0), "second": (2.0, 6.0)}
     second = [x for x in anim.bindings if x.segment == "second" and x.prop == "a2"][0]
     u = np.array(Sampling(10))
-    cubic = (3 * (1 - u) ** 2 * u * 0.1 + 3 * (1 - u) * u ** 2 * 0.6 + u ** 3)
+    # u = B(s): the sample with parameter u is reached at the fraction s of the segment
+    # where the sub-timing's Bézier B gives u (the storyboard's local_time convention)
+    s = np.asarray(second.source.times) / 4.0
+    cubic = 3 * (1 - s) ** 2 * s * 0.1 + 3 * (1 - s) * s ** 2 * 0.6 + s ** 3
     assert second.start == 2.0
-    assert np.asarray(second.source.times) == pytest.approx(4.0 * cubic)
+    assert cubic == pytest.approx(u, abs=1e-4)
+    seg = timeline.segment("second")
+    assert seg.local_time(2.0 + np.asarray(second.source.times)) == pytest.approx(u, abs=1e-4)
     assert keyframe_times(anim) == [0.0, 2.0, 6.0]
     with pytest.raises(PlasmError, match="3 MOVEs.*2 segments"):
         ANIMATION([MOVE(arm, b1)] * 3, timeline)

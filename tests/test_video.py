@@ -400,3 +400,13 @@ def test_render_still(tmp_path):
     assert np.array_equal(np.asarray(Image.open(path)), image)
     with pytest.raises(RenderError, match="outside the animation"):
         render_still(anim, 3.0, backend="cpu")
+
+
+def test_quality_outside_the_crf_range_is_refused(tmp_path):
+    import pytest
+
+    from kinegraph.errors import FormatError
+    from kinegraph.io.video import VideoWriter
+
+    with pytest.raises(FormatError, match="0–51"):
+        VideoWriter(tmp_path / "x.mp4", quality=99)

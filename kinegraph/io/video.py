@@ -137,6 +137,10 @@ class VideoWriter:
         self.kind = _kind(self.path, os.fspath(path))
         self.fps = _fps(fps)
         self.codec = codec
+        if isinstance(quality, bool) or not isinstance(quality, (int, float)) \
+                or int(quality) != quality or not 0 <= quality <= 51:
+            raise FormatError(f"video quality = {quality!r}: expected libx264's CRF, a whole number "
+                              "0–51 (0 lossless, 18 visually lossless, 23 the usual default)")
         self.quality = int(quality)
         self.options = dict(options or {})
         if loop is not None and (int(loop) != loop or not 0 <= loop < 65536):

@@ -107,15 +107,24 @@ def _segment_for(moves, timeline):
 
 
 def _time_fraction(time_map, u: np.ndarray) -> np.ndarray:
-    """Fractions of a segment's interval at behaviour parameters ``u``: the segment's
-    sub-timing (a callable map, or its Bézier control values), linear when it has none."""
+    """Fractions s of a segment's interval at which its behaviour reaches the
+    parameters ``u``, linear without a sub-timing.
+
+    The sub-timing (a callable map, or its Bézier control values) follows the
+    storyboard's convention, ``u = B(s)`` (the convention of ``Animation.bind``'s
+    ``time_map`` and of ``ScheduledSegment.local_time``), so a sample's time is
+    ``s = B⁻¹(u)``: with [0, 0.1, 0.6, 1] the segment starts slowly, as the paper
+    says of its segment 7→8. B is monotone; it is inverted on a dense table.
+    """
     if time_map is None:
         return u
     if not callable(time_map):
         from kinegraph.storyboard.subtiming import check_subtiming
 
         time_map = check_subtiming(time_map, "ANIMATION: the segment's")
-    return np.asarray(time_map(u), dtype=np.float64)
+    s = np.linspace(0.0, 1.0, 4097)
+    b = np.maximum.accumulate(np.asarray(time_map(s), dtype=np.float64))
+    return np.interp(u, b, s)
 
 
 def _keys(move: Move, segment) -> tuple[float, np.ndarray, np.ndarray]:
