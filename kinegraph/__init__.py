@@ -1,7 +1,8 @@
 """kinegraph — a programmable and interactive 3D animation system.
 
 ``import kinegraph as kg`` gives the common names; they are imported on first use so
-that importing kinegraph (and starting the command line) stays fast.
+that importing kinegraph (and starting the command line) stays fast. Subpackages
+(``kinegraph.render``, ``kinegraph.plasm``, …) are imported as usual.
 """
 
 from __future__ import annotations
@@ -43,7 +44,6 @@ _EXPORTS = {
         "ScriptError")},
     "Storyboard": "kinegraph.storyboard",
     "Timeline": "kinegraph.storyboard",
-    "render": "kinegraph.render",
 }
 
 __all__ = sorted(_EXPORTS)
@@ -53,8 +53,7 @@ def __getattr__(name: str):
     module = _EXPORTS.get(name)
     if module is None:
         raise AttributeError(f"module 'kinegraph' has no attribute {name!r}")
-    value = getattr(importlib.import_module(module), name) if name != "render" else \
-        importlib.import_module(module).render
+    value = getattr(importlib.import_module(module), name)
     globals()[name] = value
     return value
 
