@@ -50,7 +50,7 @@ import numpy as np
 
 from kinegraph.errors import AnimationError
 from kinegraph.motion.quaternion import quat_multiply, slerp
-from kinegraph.scene.flatten import Instances, flatten
+from kinegraph.scene.flatten import Instances, expand, flatten
 from kinegraph.scene.lights import default_lights
 from kinegraph.scene.material import DEFAULT_MATERIAL, Material
 from kinegraph.scene.model import Model
@@ -476,7 +476,8 @@ class Animation:
         """(target id, prop) → its bindings, in the order they were added."""
         if self._plan is None:
             groups: dict = {}
-            static = self._instances({})
+            self._instances({})
+            static = self._static  # everything but the insides of Models
             where: dict[int, list[str]] = {}
             for p, n in zip(static.paths, static.nodes):
                 where.setdefault(id(n), []).append(p)
@@ -486,7 +487,11 @@ class Animation:
                 # found again by its path(s) in the rebuilt scene
                 if id(b.target) in where or not b.paths:
                     b.paths = tuple(where.get(id(b.target), ()))
-            packed = _PackedChannels.build(self, groups) if not self._has_models else _PackedChannels.empty()
+                if isinstance(b.target, Node) and not b.paths:
+                    raise AnimationError(f"node {b.target.name!r} is animated but is not in the "
+                                         f"scene under {self.scene.name!r}; add it to the scene, "
+                                         "or bind a node inside a Model by its name or path")
+            packed = _PackedChannels.build(self, groups)
             self._plan = (groups, packed, [k for k in groups if k not in packed.keys])
         return self._plan[0]
 
@@ -577,30 +582,38 @@ class Animation:
         return self._static_draw
 
     def _instances(self, dof_values) -> Instances:
+        """The instance table for a configuration. Rows of everything outside Models
+        (the cached prefix) never move; Models' subtrees are rebuilt and appended."""
         if self._static is None:
-            self._static = flatten(self.scene)
-            self._has_models = bool(self._static.models)
+            self._static = flatten(self.scene, defer_models=True)
+            self._has_models = bool(self._static.deferred)
         if not self._has_models:
             return self._static
-        return flatten(self.scene, dof_values)
+        return expand(self._static, dof_values)
 
     def _rest_locals(self, inst: Instances) -> np.ndarray:
+        if self._static_locals is None:
+            self._static_locals = self._static.local_matrices()
         if inst is self._static:
-            if self._static_locals is None:
-                self._static_locals = inst.local_matrices()
             return self._static_locals
-        return inst.local_matrices()
+        extra = Instances(inst.nodes[len(self._static):]).local_matrices()
+        return np.concatenate([self._static_locals, extra])
 
-    def _rows(self, inst: Instances) -> dict[int, list[int]]:
-        """Node id → the instance rows it occupies."""
-        if inst is self._static and self._static_rows is not None:
-            return self._static_rows
-        rows: dict = {}
-        for i, node in enumerate(inst.nodes):
-            rows.setdefault(id(node), []).append(i)
-            rows[("path", inst.paths[i])] = [i]
-        if inst is self._static:
+    def _rows(self, inst: Instances) -> dict:
+        """Node id (or ``("path", path)``) → the instance rows it occupies."""
+        if self._static_rows is None:
+            rows: dict = {}
+            for i, node in enumerate(self._static.nodes):
+                rows.setdefault(id(node), []).append(i)
+                rows[("path", self._static.paths[i])] = [i]
             self._static_rows = rows
+        if inst is self._static:
+            return self._static_rows
+        rows = dict(self._static_rows)
+        for i in range(len(self._static), len(inst)):
+            key = id(inst.nodes[i])
+            rows[key] = rows.get(key, []) + [i]
+            rows[("path", inst.paths[i])] = [i]
         return rows
 
     # ------------------------------------------------------------ queries
@@ -752,17 +765,13 @@ class _PackedChannels:
                        if not packable(g) and isinstance(g[0].target, Node)
                        and g[0].prop in (*_TRS, "matrix", "increments", "path")}
         candidates = [b for b in candidates if id(b.target) not in loose_nodes]
+        # only nodes outside Models keep their rows from frame to frame
+        rows = animation._rows(animation._static)
+        candidates = [b for b in candidates if id(b.target) in rows]
         plan = cls(candidates)
         if not candidates:
             return plan
-        inst = animation._instances({})
-        rows = animation._rows(inst)
-        nodes = []
-        for b in candidates:
-            if id(b.target) not in rows:
-                raise AnimationError(f"node {b.target.name!r} is animated but is not in the scene "
-                                     f"under {animation.scene.name!r}")
-            nodes.append(b.target)
+        nodes = [b.target for b in candidates]
         uniq = {id(n): n for n in nodes}
         plan.node_ids = list(uniq)
         pos = {nid: k for k, nid in enumerate(plan.node_ids)}

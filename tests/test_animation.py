@@ -190,3 +190,20 @@ def test_binding_a_node_inside_a_model_touches_only_that_node():
     assert np.allclose(frame.world("root/m/arm")[:3, :3], 2 * np.eye(3))
     assert np.allclose(frame.position("root/m/arm"), [4, 0, 0])
     assert np.allclose(frame.world("root/side/arm")[:3, :3], np.eye(3))
+
+
+def test_packed_nodes_and_a_model_in_one_scene():
+    box = _box()
+    model = Model("m", lambda a=0.0: Node("mr", children=[_box("tip", translation=(a, 0, 0))]),
+                  dofs=[DOF("a", (0, 5))])
+    anim = Animation(Node("root", children=[box, model]))
+    anim.bind(box, "translation", Channel([0, 2], [[0, 0, 0], [4, 0, 0]]))
+    anim.bind(model, "a", Bezier([[0.0], [5.0]]), end=2)
+    frame = anim.evaluate(1.0)
+    assert anim._plan[1].keys  # the box takes the packed path despite the Model
+    assert np.allclose(frame.position("box"), [2, 0, 0])
+    assert np.allclose(frame.position("tip"), [2.5, 0, 0])
+    assert frame.instance_paths[:2] == ["root", "root/box"]
+    with pytest.raises(AnimationError, match="not in the scene"):
+        anim.bind(_box("stray"), "translation", (1, 2, 3))
+        anim.evaluate(0.0)

@@ -25,6 +25,7 @@ class Instances:
     visible: list = field(default_factory=list)      # False when the node or an ancestor is hidden
     materials: list = field(default_factory=list)    # effective material (inherited)
     models: list = field(default_factory=list)       # (path, Model, Node built) for each Model met
+    deferred: list = field(default_factory=list)     # Models not built yet (see flatten)
 
     def __post_init__(self):
         self._levels = None
@@ -66,23 +67,51 @@ class Instances:
         return world
 
 
-def flatten(root, dof_values=None, material=None) -> Instances:
+def flatten(root, dof_values=None, material=None, defer_models: bool = False) -> Instances:
     """Unroll the DAG under ``root`` into an :class:`Instances` table.
 
     ``dof_values`` maps a :class:`Model` (or its name) to a dict of DOF values used to
-    build it; Models not mentioned are built at their defaults. A node that is its own
-    ancestor raises a :class:`SceneError` naming the loop.
+    build it; Models not mentioned are built at their defaults. With
+    ``defer_models`` the Models are not built: each is recorded in
+    ``inst.deferred`` and :func:`expand` appends their subtrees later — so the rows
+    of everything else stay put from one configuration to the next. A node that is
+    its own ancestor raises a :class:`SceneError` naming the loop.
     """
-    from kinegraph.scene.model import Model
-    from kinegraph.scene.node import Node
-
-    dof_values = dof_values or {}
     inst = Instances()
-    on_path: list = []
+    _Visitor(inst, dof_values or {}, defer_models).visit(root, -1, "", 0, True, material)
+    return inst
 
-    def visit(item, parent: int, path: str, depth: int, visible: bool, inherited):
+
+def expand(prefix: Instances, dof_values=None) -> Instances:
+    """``prefix`` (made with ``defer_models=True``) with its Models built for
+    ``dof_values`` and their subtrees appended after the prefix rows (parents still
+    come before their children, which is all the evaluation needs)."""
+    inst = Instances(list(prefix.nodes), list(prefix.paths), list(prefix.parents),
+                     list(prefix.depths), list(prefix.visible), list(prefix.materials),
+                     list(prefix.models))
+    visitor = _Visitor(inst, dof_values or {}, False)
+    for model, parent, path, depth, visible, inherited in prefix.deferred:
+        visitor.visit(model, parent, path, depth, visible, inherited)
+    return inst
+
+
+class _Visitor:
+    """Depth-first walk appending rows to an Instances table."""
+
+    def __init__(self, inst: Instances, dof_values: dict, defer_models: bool):
+        self.inst, self.dof_values, self.defer = inst, dof_values, defer_models
+        self.on_path: list = []
+
+    def visit(self, item, parent: int, path: str, depth: int, visible: bool, inherited):
+        from kinegraph.scene.model import Model
+        from kinegraph.scene.node import Node
+
+        inst, on_path = self.inst, self.on_path
         if isinstance(item, Model):
-            values = dof_values.get(item, dof_values.get(item.name, {}))
+            if self.defer:
+                inst.deferred.append((item, parent, path, depth, visible, inherited))
+                return
+            values = self.dof_values.get(item, self.dof_values.get(item.name, {}))
             built = item.build(**values)
             inst.models.append((path + "/" + built.name if path else built.name, item, built))
             item = built
@@ -104,8 +133,5 @@ def flatten(root, dof_values=None, material=None) -> Instances:
         inst.materials.append(mat)
         on_path.append(item)
         for child in item.children:
-            visit(child, index, here, depth + 1, vis, mat)
+            self.visit(child, index, here, depth + 1, vis, mat)
         on_path.pop()
-
-    visit(root, -1, "", 0, True, material)
-    return inst
