@@ -427,6 +427,28 @@ class Animation:
             spans[b.segment] = [min(lo, b.start), max(hi, end)]
         return {k: (v[0], v[1]) for k, v in spans.items()}
 
+    def key_times(self) -> list[float]:
+        """Moments worth drawing at once (superimposition, onion skin), seconds:
+        the boundaries of the labelled segments (storyboard segments, actors) when
+        there are any; else the starts and ends of bindings and the keys of keyframe
+        channels; nine even times when that gives fewer than three."""
+        duration = float(self.duration)
+        spans = self.segments
+        if spans:
+            found = {t for span in spans.values() for t in span}
+        else:
+            found = {0.0, duration}
+            for b in self.bindings:
+                found.add(b.start)
+                if b.end is not None:
+                    found.add(b.end)
+                if b.kind == "channel":
+                    found.update(b.start + float(t) for t in np.atleast_1d(b.source.times))
+        times = sorted({round(float(t), 9) for t in found if 0.0 <= t <= duration})
+        if len(times) < 3:
+            times = np.linspace(0.0, duration, 9).tolist()
+        return times
+
     # -------------------------------------------------------------- camera
     @property
     def camera(self):

@@ -309,10 +309,10 @@ def _without_box(frame):
 
 
 def test_superimpose_default_key_times_and_frames_input():
-    from kinegraph.render.onion import key_times, superimpose
+    from kinegraph.render.onion import superimpose
 
     anim = _sliding_box()
-    times = key_times(anim)
+    times = anim.key_times()
     assert times[0] == 0.0 and times[-1] == 1.0 and len(times) == 9  # only 0 and 1: nine samples
     frames = [anim.evaluate(t) for t in (0.0, 1.0)]
     a = superimpose(frames, size=(48, 32), shading="flat", backend="cpu")

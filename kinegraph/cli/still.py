@@ -15,20 +15,8 @@ def add_arguments(parser):
     parser.add_argument("-o", "--output", default=None, help="frame.png (default out/SCRIPT.png)")
     parser.add_argument("--superimpose", action="store_true",
                         help="draw all key-frames at once (the script's `keyframes`, else its "
-                             "segment boundaries), older ones fading")
+                             "segment boundaries or keys), older ones fading")
     common.add_look(parser, aa="4")
-
-
-def keyframe_times(namespace: dict, animation) -> list[float]:
-    """The times to superimpose: the script's ``keyframes`` list, else the start
-    and end of every labelled segment, else 8 evenly spaced times."""
-    times = namespace.get("keyframes")
-    if times is None:
-        spans = animation.segments
-        times = sorted({t for span in spans.values() for t in span}) if spans else None
-    if times is None:
-        times = [animation.duration * i / 7 for i in range(8)]
-    return [float(t) for t in times]
 
 
 def run(args) -> int:
@@ -45,7 +33,8 @@ def run(args) -> int:
     if args.superimpose:
         from kinegraph.render.onion import superimpose
 
-        image = superimpose(animation, keyframe_times(namespace, animation), size=size,
+        # the script's own `keyframes` list, else the animation's key times
+        image = superimpose(animation, namespace.get("keyframes"), size=size,
                             shading=shading, aa=aa, backend=backend)
     else:
         if not 0 <= args.time <= animation.duration:

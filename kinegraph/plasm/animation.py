@@ -189,7 +189,7 @@ def ANIMATION(moves, timeline=None, *, fps: float = 24.0, static=(), camera=None
 
 
 def keyframe_times(animation) -> list[float]:
-    """The distinct start and end times (s) of an animation's labelled segments:
-    the key-frames ``kinegraph still --superimpose`` draws together."""
-    spans = animation.segments.values()
-    return sorted({round(float(t), 9) for span in spans for t in span})
+    """The key-frames ``kinegraph still --superimpose`` draws together: for an
+    animation of MOVE segments, their start and end times (s) — see
+    :meth:`kinegraph.animation.Animation.key_times`."""
+    return animation.key_times()

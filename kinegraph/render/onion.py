@@ -102,24 +102,6 @@ def merge_frames(frames: Iterable[Frame], fade: float | None = None, camera=None
                  world_matrices=np.concatenate(world_matrices) if world_matrices else stacked)
 
 
-def key_times(animation) -> np.ndarray:
-    """Moments worth superimposing: the boundaries of segments and bindings and the
-    key times of keyframe channels (seconds, sorted, within the film); nine even
-    samples when the animation has fewer than two such moments."""
-    duration = float(animation.duration)
-    found = {0.0, duration}
-    for b in animation.bindings:
-        found.add(float(b.start))
-        if b.end is not None:
-            found.add(float(b.end))
-        if b.kind == "channel":
-            found.update(float(b.start + t) for t in np.atleast_1d(b.source.times))
-    times = np.array(sorted(t for t in found if 0.0 <= t <= duration))
-    if len(times) < 3:
-        times = np.linspace(0.0, duration, 9)
-    return times
-
-
 def _times(times) -> np.ndarray:
     t = np.atleast_1d(np.asarray(times, dtype=np.float64)).reshape(-1)
     if t.size == 0 or not np.all(np.isfinite(t)):
@@ -133,7 +115,7 @@ def superimpose(animation, times=None, size=(640, 480), shading: str = "phong", 
     """An H×W×3 uint8 picture of the animation at several ``times`` (s) at once.
 
     ``animation`` is an :class:`~kinegraph.animation.Animation` (evaluated at ``times``;
-    by default at its :func:`key_times`) or a sequence of Frames (``times`` is then
+    by default at its ``Animation.key_times()``) or a sequence of Frames (``times`` is then
     not used). All poses are seen by one camera (the latest frame's); the latest pose
     is opaque and each earlier one ``fade`` (0–1] times as opaque as the one after it,
     but never below ``min_opacity``; scenery that does not move is drawn once, solid.
@@ -147,7 +129,7 @@ def superimpose(animation, times=None, size=(640, 480), shading: str = "phong", 
             raise RenderError("superimpose was given a sequence that is not a non-empty list of "
                               "Frames; pass an Animation or Frames from Animation.evaluate")
     elif hasattr(animation, "evaluate") and hasattr(animation, "duration"):
-        t = _times(key_times(animation) if times is None else times)
+        t = _times(animation.key_times() if times is None else times)
         duration = float(animation.duration)
         outside = t[(t < 0.0) | (t > duration)]
         if len(outside):
