@@ -29,8 +29,33 @@ PICTURES = [
 ]
 
 
+def groove_picture(path: Path) -> int:
+    """The bull-nose groove solved by `kinegraph conjugate`, seen from below its end."""
+    import tempfile
+
+    import kinegraph as kg
+    from kinegraph.io.video import write_image
+    from kinegraph.render import render
+
+    with tempfile.TemporaryDirectory() as tmp:
+        stl = Path(tmp) / "groove.stl"
+        code = kinegraph(["conjugate", str(EX / "conjugate" / "bullnose_groove.toml"), "-o", str(stl)])
+        if code:
+            return code
+        mesh = kg.load_mesh(stl)
+    node = kg.Node("groove", mesh=mesh, material=kg.Material(color=(0.85, 0.55, 0.2), specular=0.4))
+    lights = [kg.AmbientLight(intensity=0.4), kg.DirectionalLight(direction=(-0.6, 1.0, 0.6)),
+              kg.DirectionalLight(direction=(-1.0, 0.2, 0.1), intensity=0.4)]
+    anim = kg.Animation(kg.Node("cut", children=[node]), view=(1.0, -0.8, -0.45), lights=lights)
+    write_image(path, render(anim.evaluate(0.0), size=(480, 300), aa=4))
+    return 0
+
+
 def main() -> int:
     IMAGES.mkdir(parents=True, exist_ok=True)
+    code = groove_picture(IMAGES / "groove.png")
+    if code:
+        return code
     for name, argv in PICTURES:
         script = Path(argv[1])
         if not script.exists():
