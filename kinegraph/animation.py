@@ -29,13 +29,16 @@ light, camera               any field (``intensity``, ``position``, ``fov``, …
 Sources and their clocks
 ------------------------
 * a keyframe :class:`~kinegraph.motion.Channel`: its key times are seconds after
-  ``start``; it ends with its last key;
+  ``start``; it ends with its last key (or at ``end`` if given: it holds there);
 * a curve (``Bezier``, ``BSpline``, … anything with ``domain``): its domain is
-  stretched over [start, end], optionally reshaped by ``time_map`` ([0, 1] → [0, 1]);
+  stretched over [start, end];
 * ``Increments``: frame numbers (t − start)·fps; it ends after its frames;
 * ``FollowPath``: its parameter runs over [0, 1] on [start, end];
-* a plain function: called with the seconds since ``start``;
+* a plain function: called with the seconds since ``start`` (held within
+  [0, end − start]; ``end`` defaults to the animation's duration);
 * anything else: a constant.
+A ``time_map`` ([0, 1] → [0, 1], e.g. an easing function or a storyboard segment's
+sub-timing) reshapes the elapsed fraction of [start, end] for every kind of source.
 Before its start a binding holds its first value, after its end its last. When
 several bindings drive the same property, the one that started last (at or before t)
 is in force — so consecutive segments (MOVE chains, storyboards) hand over cleanly.
