@@ -570,7 +570,12 @@ class Animation:
                 if "visible" in values:
                     visibility[r] = bool(values["visible"])
                 if "mesh" in values:
-                    meshes_override[r] = values["mesh"]
+                    mesh = values["mesh"]
+                    if mesh is not None and not hasattr(mesh, "triangles"):
+                        raise AnimationError(f"node {node.name!r} mesh: its source gave a "
+                                             f"{type(mesh).__name__}; expected a kinegraph Mesh "
+                                             "(or None to hide it)")
+                    meshes_override[r] = mesh
                 fields_ = {k[9:]: _plain(v) for k, v in values.items()
                            if isinstance(k, str) and k.startswith("material.")}
                 if "material" in values or fields_:
@@ -735,16 +740,19 @@ def _plain(value):
 def _node_matrix(node: Node, values: dict):
     """The local matrix of a node given its animated values, or None if unchanged."""
     if "matrix" in values:
-        return np.asarray(values["matrix"], dtype=np.float64)
+        return _sized(values["matrix"], (4, 4), node, "matrix", "a 4×4 matrix")
     if not any(k in values for k in (*_TRS, "increments", "path")):
         return None
     t, r, s = (np.array(x, dtype=np.float64) for x in node.trs())
     if "translation" in values:
-        t = np.asarray(values["translation"], dtype=np.float64).reshape(3)
+        t = _sized(values["translation"], (3,), node, "translation", "(x, y, z)")
     if "rotation" in values:
-        r = np.asarray(values["rotation"], dtype=np.float64).reshape(4)
+        r = _sized(values["rotation"], (4,), node, "rotation",
+                   "a quaternion (w, x, y, z) — for angles use kinegraph.motion.euler_to_quaternion")
     if "scale" in values:
-        s = np.broadcast_to(np.asarray(values["scale"], dtype=np.float64).reshape(-1), (3,))
+        v = np.asarray(values["scale"], dtype=np.float64).reshape(-1)
+        s = np.full(3, v[0]) if v.size == 1 else _sized(v, (3,), node, "scale",
+                                                         "(sx, sy, sz) or one number")
     offset = np.zeros(3)
     inc = values.get("increments")
     if inc is not None:
@@ -757,6 +765,20 @@ def _node_matrix(node: Node, values: dict):
         if "rotation" in path:
             r = quat_multiply(np.asarray(path["rotation"], dtype=np.float64), r)
     return compose(t + offset, r, s)[0]
+
+
+def _sized(value, shape, node: Node, prop: str, valid: str) -> np.ndarray:
+    """An animated value as a float array of ``shape``, or an error naming the node,
+    the property and what it should be."""
+    try:
+        a = np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        a = None
+    if a is None or a.size != int(np.prod(shape)) or not np.all(np.isfinite(a)):
+        got = "no numbers" if a is None else f"{a.size} value(s)"
+        raise AnimationError(f"node {node.name!r} {prop}: its source gave {got} ({str(value)[:60]}); "
+                             f"expected {valid}")
+    return a.reshape(shape)
 
 
 class _PackedChannels:

@@ -207,3 +207,16 @@ def test_packed_nodes_and_a_model_in_one_scene():
     with pytest.raises(AnimationError, match="not in the scene"):
         anim.bind(_box("stray"), "translation", (1, 2, 3))
         anim.evaluate(0.0)
+
+
+@pytest.mark.parametrize("prop, source, words", [
+    ("translation", (1, 2), "translation: its source gave 2 value"),
+    ("rotation", (0, 0, 1.0), "euler_to_quaternion"),
+    ("mesh", lambda t: "cube", "expected a kinegraph Mesh"),
+])
+def test_a_source_of_the_wrong_shape_is_named(prop, source, words):
+    box = _box()
+    anim = Animation(Node("root", children=[box]))
+    anim.bind(box, prop, source)
+    with pytest.raises(AnimationError, match=words):
+        anim.evaluate(0.0)
