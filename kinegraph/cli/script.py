@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import runpy
 import sys
+import types
 import traceback
 from pathlib import Path
 
@@ -79,7 +80,9 @@ def load_namespace_and_animation(path, name: str | None = None):
     if found:
         raise ScriptError(f"{path}: no Animation named {wanted!r}; it defines the Animations "
                           f"{', '.join(sorted(found))} (choose one with --name)")
-    defined = sorted(k for k in namespace if not k.startswith("_") and not k.startswith("@"))
+    # what the script itself defines (not the modules it imports)
+    defined = sorted(k for k, v in namespace.items()
+                     if not k.startswith("_") and not isinstance(v, types.ModuleType))
     raise ScriptError(f"{path}: defines no Animation named {wanted!r} (names it defines: "
                       f"{', '.join(defined[:15]) or 'none'}); assign one, e.g. "
                       "`animation = kg.Animation(scene)`")
