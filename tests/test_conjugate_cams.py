@@ -89,3 +89,8 @@ def test_cam_parts_are_built_by_the_geometry_package():
     drum = meshing.cylinder(2.0, 3.0, 48)
     assert np.allclose(drum.vertices, cylinder(2.0, 3.0, 48).vertices)
     assert drum.is_watertight and drum.volume > 0
+
+
+def test_a_dwell_that_changes_its_lift_is_refused():
+    with pytest.raises(ConjugateError, match="a dwell holds its lift"):
+        LiftLaw([LiftSegment(0.0, 1.0, "dwell", 2.0, 3.0)])

@@ -196,3 +196,13 @@ def test_animation_accepts_a_timeline_whose_subtiming_is_given_as_control_values
     keys = [b for b in ANIMATION([move], raw).bindings if b.prop == "a1"][0].source.times
     same = [b for b in ANIMATION([move], timeline).bindings if b.prop == "a1"][0].source.times
     assert np.asarray(keys) == pytest.approx(np.asarray(same))
+
+
+def test_a_misspelt_move_name_is_an_error_when_others_match_by_name():
+    board = Storyboard(mode="average")
+    board.segment(0, 1, 2.0, name="first")
+    board.segment(1, 2, 2.0, name="second")
+    timeline = board.schedule()
+    b = behaviour([0, 1], BEZIER([[0, 0, 0], [30, 0, 0]]), 4)
+    with pytest.raises(PlasmError, match="'secnod' names no segment.*first, second"):
+        ANIMATION([MOVE(arm, b, name="first"), MOVE(arm, b, name="secnod")], timeline)

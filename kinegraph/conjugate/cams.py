@@ -77,6 +77,10 @@ class LiftLaw:
             if not s.end > s.start:
                 raise ConjugateError(f"lift segment {k}: end angle {s.end} must exceed the "
                                      f"start angle {s.start}")
+            if s.law == "dwell" and s.s1 != s.s0:
+                raise ConjugateError(f"lift segment {k}: a dwell holds its lift, but s0 = {s.s0:g} "
+                                     f"and s1 = {s.s1:g}; give s1 = s0 (or a rising law such as "
+                                     "'cycloidal')")
             if k and abs(s.start - segs[k - 1].end) > 1e-12:
                 raise ConjugateError(f"lift segment {k} starts at {s.start}, but segment "
                                      f"{k - 1} ends at {segs[k - 1].end}; segments must be "

@@ -97,6 +97,10 @@ def _segment_for(moves, timeline):
         if m.name in by_name:
             out.append(by_name[m.name])
             continue
+        if m.name is not None and _names_segments(moves, by_name):
+            # some MOVEs are matched by name, so a name that matches nothing is a slip
+            raise PlasmError(f"ANIMATION: MOVE {m.name!r} names no segment of the timeline; "
+                             f"its segments are {', '.join(sorted(by_name))}")
         if k >= len(free):
             raise PlasmError(f"ANIMATION: {len(moves)} MOVEs but the timeline has only "
                              f"{len(leaves)} segments with a duration ({', '.join(s.name for s in leaves)}); "
@@ -104,6 +108,11 @@ def _segment_for(moves, timeline):
         out.append(free[k])
         k += 1
     return out
+
+
+def _names_segments(moves, by_name) -> bool:
+    """True when at least one MOVE is matched to its segment by name."""
+    return any(m.name in by_name for m in moves)
 
 
 def _time_fraction(time_map, u: np.ndarray) -> np.ndarray:

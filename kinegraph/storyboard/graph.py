@@ -20,6 +20,8 @@ or load one with :meth:`Storyboard.from_toml`.
 
 from __future__ import annotations
 
+import functools
+
 from collections import defaultdict, deque
 from dataclasses import dataclass
 from math import isfinite
@@ -80,7 +82,17 @@ class Segment:
         """The sub-timing as a ``BezierTimeMap``, or ``None`` (linear) without one."""
         if self.subtiming is None:
             return None
-        return check_subtiming(self.subtiming, self.label)
+        try:
+            key = tuple(float(v) for v in self.subtiming)
+        except (TypeError, ValueError):
+            return check_subtiming(self.subtiming, self.label)  # raises, naming the segment
+        return _cached_time_map(key, self.label)
+
+
+@functools.lru_cache(maxsize=1024)
+def _cached_time_map(values: tuple, label: str):
+    """A sub-timing's map, built (and its monotonicity checked) once per value list."""
+    return check_subtiming(list(values), label)
 
 
 class Storyboard:
