@@ -21,7 +21,6 @@ or load one with :meth:`Storyboard.from_toml`.
 from __future__ import annotations
 
 import functools
-
 from collections import defaultdict, deque
 from dataclasses import dataclass
 from math import isfinite
