@@ -19,7 +19,7 @@ from kinegraph.motion import Channel
 from kinegraph.scene import Node, trs_matrix
 
 
-def build(n: int, keys: int = 8, depth: int = 3, seed: int = 1):
+def build(n: int, keys: int = 8, depth: int = 3, seed: int = 1, interpolation: str = "linear"):
     """n animated nodes (translation + rotation channels) in groups `depth` deep."""
     rng = np.random.default_rng(seed)
     box = cuboid(0.1, center=True)
@@ -33,9 +33,10 @@ def build(n: int, keys: int = 8, depth: int = 3, seed: int = 1):
         parent = node
         times = np.sort(rng.uniform(0, 4, keys))
         times[0] = 0.0
-        tr = Channel(times, rng.normal(size=(keys, 3)))
+        tr = Channel(times, rng.normal(size=(keys, 3)), interpolation)
         q = rng.normal(size=(keys, 4))
-        rot = Channel(times, q / np.linalg.norm(q, axis=1, keepdims=True), rotation=True)
+        rot = Channel(times, q / np.linalg.norm(q, axis=1, keepdims=True), interpolation,
+                      rotation=True)
         anim.bind(node, "translation", tr)
         anim.bind(node, "rotation", rot)
         nodes.append(node)
@@ -73,9 +74,10 @@ def timed(fn, repeat):
 
 
 def main():
-    print(f"{'nodes':>8} {'kinegraph ms/frame':>20} {'naive ms/frame':>16} {'speed-up':>9}")
-    for n in (1_000, 10_000, 50_000):
-        anim, nodes, chans = build(n)
+    print(f"{'keys':>7} {'nodes':>8} {'kinegraph ms/frame':>20} {'naive ms/frame':>16} {'speed-up':>9}")
+    for interpolation, n in [("linear", 1_000), ("linear", 10_000), ("linear", 50_000),
+                             ("bezier", 10_000), ("tcb", 10_000)]:
+        anim, nodes, chans = build(n, interpolation=interpolation)
         anim.evaluate(0.0)  # builds the packed plan once
         times = iter(np.linspace(0.1, 3.9, 1000))
         k = timed(lambda: anim.evaluate(next(times)), 21)
@@ -85,7 +87,7 @@ def main():
         frame = anim.evaluate(1.7)
         ref = naive_frame(anim.scene, by_node, 1.7)
         assert np.allclose(frame.world(nodes[-1].name), ref[nodes[-1].name], atol=1e-9)
-        print(f"{n:>8} {k * 1e3:>20.2f} {naive * 1e3:>16.1f} {naive / k:>8.0f}×")
+        print(f"{interpolation:>7} {n:>8} {k * 1e3:>20.2f} {naive * 1e3:>16.1f} {naive / k:>8.0f}×")
 
 
 if __name__ == "__main__":

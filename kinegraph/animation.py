@@ -52,7 +52,8 @@ from typing import Any, Callable, Iterator
 import numpy as np
 
 from kinegraph.errors import AnimationError
-from kinegraph.motion.quaternion import quat_multiply, slerp
+from kinegraph.motion.channel import Channel, ChannelBatch
+from kinegraph.motion.quaternion import quat_multiply
 from kinegraph.scene.flatten import Instances, expand, flatten
 from kinegraph.scene.lights import default_lights
 from kinegraph.scene.material import DEFAULT_MATERIAL, Material
@@ -782,10 +783,9 @@ def _sized(value, shape, node: Node, prop: str, valid: str) -> np.ndarray:
 
 
 class _PackedChannels:
-    """Many nodes' translation/rotation/scale keyed by linear or step Channels,
-    evaluated together: key times padded into one (B, K) array, the key index of
-    every channel found by one comparison, values interpolated in one gather —
-    instead of one Python call per channel."""
+    """Many nodes' translation/rotation/scale keyed by Channels, evaluated together
+    (one :class:`~kinegraph.motion.channel.ChannelBatch` per property and value size)
+    instead of one Python call per channel; local matrices composed in one go."""
 
     def __init__(self, bindings):
         self.bindings = bindings
@@ -801,13 +801,12 @@ class _PackedChannels:
             b = group[0]
             # a (node, prop) with several bindings switches between them: not packed
             return (len(group) == 1 and isinstance(b.target, Node) and b.prop in _TRS
-                    and b.kind == "channel" and b.time_map is None
-                    and getattr(b.source, "is_linear", False) and b.target.matrix is None
-                    and b.end == b._natural_end())
+                    and isinstance(b.source, Channel) and b.time_map is None
+                    and b.target.matrix is None and b.end == b._natural_end())
 
         candidates = [g[0] for g in groups.values() if packable(g)]
         # A node whose transform is also driven by something evaluated on its own
-        # (a path, increments, a bezier channel…) is composed in one place, not packed.
+        # (a path, increments, a curve…) is composed in one place, not packed.
         loose_nodes = {id(g[0].target) for g in groups.values()
                        if not packable(g) and isinstance(g[0].target, Node)
                        and g[0].prop in (*_TRS, "matrix", "increments", "path")}
@@ -818,57 +817,33 @@ class _PackedChannels:
         plan = cls(candidates)
         if not candidates:
             return plan
-        nodes = [b.target for b in candidates]
-        uniq = {id(n): n for n in nodes}
+        uniq = {id(b.target): b.target for b in candidates}
         plan.node_ids = list(uniq)
         pos = {nid: k for k, nid in enumerate(plan.node_ids)}
         plan.rest = {p: np.array([np.asarray(uniq[nid].trs()[i], dtype=np.float64)
                                   for nid in plan.node_ids]) for i, p in enumerate(_TRS)}
         plan.row_of = np.concatenate([rows[nid] for nid in plan.node_ids]).astype(np.int64)
         plan.node_of_row = np.concatenate([[pos[nid]] * len(rows[nid]) for nid in plan.node_ids])
-        plan.groups = {}
+        plan.batches = []  # (prop, node positions, start times, ChannelBatch)
         for p in _TRS:
-            group = [b for b in candidates if b.prop == p]
-            if not group:
-                continue
-            kmax = max(len(np.atleast_1d(b.source.times)) for b in group)
-            dim = 4 if p == "rotation" else 3
-            times = np.full((len(group), kmax), np.inf)
-            values = np.zeros((len(group), kmax, dim))
-            step = np.zeros((len(group), kmax), dtype=bool)
-            for g, b in enumerate(group):
-                ts = np.atleast_1d(np.asarray(b.source.times, dtype=np.float64))
-                vs = np.asarray(b.source.values, dtype=np.float64).reshape(len(ts), -1)
-                if vs.shape[1] == 1 and p == "scale":
-                    vs = np.repeat(vs, 3, axis=1)
-                if vs.shape[1] != dim:
-                    raise AnimationError(f"node {b.target.name!r} {p} channel has values of size "
-                                         f"{vs.shape[1]}; expected {dim}")
-                times[g, :len(ts)] = ts + b.start
-                values[g, :len(ts)] = vs
-                values[g, len(ts):] = vs[-1]
-                interp = list(getattr(b.source, "interpolations", ["linear"] * len(ts)))
-                step[g, :len(ts)] = [str(x) == "step" for x in interp]
-            plan.groups[p] = (np.array([pos[id(b.target)] for b in group]), times, values, step)
+            want = 4 if p == "rotation" else 3
+            by_dim: dict[int, list] = {}
+            for b in candidates:
+                if b.prop == p:
+                    by_dim.setdefault(b.source.dim, []).append(b)
+            for dim, group in by_dim.items():
+                if dim != want and not (p == "scale" and dim == 1):
+                    raise AnimationError(f"node {group[0].target.name!r} {p} channel has values "
+                                         f"of size {dim}; expected {want}")
+                plan.batches.append((p, np.array([pos[id(b.target)] for b in group]),
+                                     np.array([b.start for b in group]),
+                                     ChannelBatch([b.source for b in group])))
         return plan
 
     def apply(self, t: float, local: np.ndarray):
         comps = {p: self.rest[p].copy() for p in _TRS}
-        for p, (idx, times, values, step) in self.groups.items():
-            n = times.shape[1]
-            k = np.clip((times <= t).sum(axis=1) - 1, 0, n - 1)
-            nxt = np.minimum(k + 1, n - 1)
-            g = np.arange(len(idx))
-            t0, t1 = times[g, k], times[g, nxt]
-            span = np.where(np.isfinite(t1) & (t1 > t0), t1 - t0, 1.0)
-            w = np.clip((t - t0) / span, 0.0, 1.0)
-            w = np.where(step[g, k] | ~np.isfinite(t1) | (nxt == k), 0.0, w)
-            w = np.where(t < times[:, 0], 0.0, w)
-            v0, v1 = values[g, k], values[g, nxt]
-            if p == "rotation":
-                out = slerp(v0, v1, w)
-            else:
-                out = v0 + (v1 - v0) * w[:, None]
-            comps[p][idx] = out
+        for p, idx, starts, batch in self.batches:
+            values = batch(t - starts)
+            comps[p][idx] = np.repeat(values, 3, axis=1) if values.shape[1] == 1 else values
         mats = compose(comps["translation"], comps["rotation"], comps["scale"])
         local[self.row_of] = mats[self.node_of_row]

@@ -143,9 +143,33 @@ def test_packed_channel_and_separately_evaluated_rotation_compose():
     anim = Animation(Node("root", children=[box]))
     anim.bind(box, "translation", Channel([0, 1], [[0, 0, 0], [2, 0, 0]]))
     turn = quat_from_axis_angle((0, 0, 1), 1.0)
-    anim.bind(box, "rotation", Channel([0, 1], [[1, 0, 0, 0], list(turn)], "bezier", rotation=True))
+    # a curve is evaluated on its own, so the node leaves the packed batch
+    anim.bind(box, "rotation", Bezier([[1, 0, 0, 0], list(turn)]), end=1)
     frame = anim.evaluate(0.5)
     assert np.allclose(frame.position("box"), [1, 0, 0])
+    assert not anim._plan[1].keys
+
+
+def test_every_interpolation_takes_the_packed_path_and_agrees_with_the_channels():
+    rng = np.random.default_rng(11)
+    root = Node("root")
+    anim = Animation(root)
+    channels = []
+    for i, kind in enumerate(["step", "linear", "bezier", "tcb"] * 5):
+        node = root.add(_box(f"n{i}")).children[-1]
+        times = np.sort(rng.uniform(0, 3, 4)) + np.arange(4) * 1e-2
+        tr = Channel(times, rng.normal(size=(4, 3)), kind)
+        q = rng.normal(size=(4, 4))
+        rot = Channel(times, q / np.linalg.norm(q, axis=1, keepdims=True), kind, rotation=True)
+        anim.bind(node, "translation", tr)
+        anim.bind(node, "rotation", rot)
+        channels.append((node, tr, rot))
+    for t in (0.0, 0.7, 1.9, 3.5):
+        frame = anim.evaluate(t)
+        for node, tr, rot in channels:
+            expected = kg.scene.trs_matrix(tr(np.array([t]))[0], rot(np.array([t]))[0], (1, 1, 1))
+            assert np.allclose(frame.world(node.name), expected, atol=1e-12)
+    assert len(anim._plan[1].keys) == 40
 
 
 def test_explicit_end_holds_a_channel_in_the_fast_path_too():

@@ -224,3 +224,26 @@ def test_increment_errors():
         Increments().then(rotation=(1, 2))
     with pytest.raises(MotionError, match="unknown key"):
         Increments.sequence([{"frames": 24, "spin": 1}])
+
+
+def test_channel_batch_agrees_with_its_channels_for_every_interpolation():
+    from kinegraph.motion import ChannelBatch
+
+    rng = np.random.default_rng(5)
+    channels = []
+    for _ in range(120):
+        k = int(rng.integers(1, 6))
+        times = np.sort(rng.uniform(0, 5, k)) + np.arange(k) * 1e-3
+        rotation = bool(rng.integers(0, 2))
+        values = rng.normal(size=(k, 4))
+        if rotation:
+            values /= np.linalg.norm(values, axis=1, keepdims=True)
+        kinds = list(rng.choice(["step", "linear", "bezier", "tcb"], size=k))
+        channels.append(Channel(times, values, kinds, rotation=rotation))
+    batch = ChannelBatch(channels)
+    for t in np.linspace(-1, 6, 29):
+        expected = np.array([c(np.array([t]))[0] for c in channels])
+        # equal to rounding: Bézier rows may take one more Newton step in company
+        assert np.allclose(batch(t), expected, rtol=0, atol=1e-12)
+    with pytest.raises(MotionError, match="one size"):
+        ChannelBatch([Channel([0, 1], [0, 1]), Channel([0, 1], [[0, 0], [1, 1]])])

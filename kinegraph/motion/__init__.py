@@ -16,7 +16,7 @@ Radians, seconds, Z-up, quaternions (w, x, y, z), column vectors throughout.
 
 from kinegraph.motion.arclength import ArcLength, arc_length_reparametrize
 from kinegraph.motion.bspline import BSpline
-from kinegraph.motion.channel import INTERPOLATIONS, Channel, Key
+from kinegraph.motion.channel import INTERPOLATIONS, Channel, ChannelBatch, Key
 from kinegraph.motion.curves import Bezier, Curve, Polyline
 from kinegraph.motion.easing import (EASINGS, ease_in, ease_in_out, ease_out, easing, linear,
                                      smootherstep, smoothstep)
@@ -34,7 +34,8 @@ from kinegraph.motion.quaternion import (Quaternion, SquadSpline, align_hemisphe
 from kinegraph.motion.timemap import BezierTimeMap
 
 __all__ = [
-    "ArcLength", "BSpline", "Bezier", "BezierTimeMap", "CatmullRom", "Channel", "Curve",
+    "ArcLength", "BSpline", "Bezier", "BezierTimeMap", "CatmullRom", "Channel", "ChannelBatch",
+    "Curve",
     "EASINGS", "FollowPath", "Hermite", "INTERPOLATIONS", "IncrementSequence",
     "Increments", "Key", "KochanekBartels", "Polyline", "Quaternion", "SquadSpline",
     "align_hemisphere", "arc_length_reparametrize", "degrees", "ease_in", "ease_in_out",

@@ -420,3 +420,90 @@ class Channel:
     def __repr__(self) -> str:
         return (f"Channel({self.name!r}, {self.times.shape[0]} keys, dim={self.dim}, "
                 f"domain={self.domain})")
+
+
+class ChannelBatch:
+    """Many channels of one size, each evaluated at its own time, in one pass.
+
+    Evaluating a scene means asking thousands of channels for one value each; one
+    Python call per channel would cost more than the arithmetic. A batch concatenates
+    the channels' segments (their Bézier controls and TCB tangents, prepared once by
+    each :class:`Channel`) and evaluates them together — the same formulas as
+    :meth:`Channel.__call__`, so a batch gives the same values as its channels.
+    """
+
+    def __init__(self, channels: Sequence[Channel]):
+        channels = list(channels)
+        if not channels:
+            raise MotionError("ChannelBatch: no channels given")
+        dims = {c.dim for c in channels}
+        if len(dims) != 1:
+            raise MotionError(f"ChannelBatch: channels of sizes {sorted(dims)}; a batch holds "
+                              "channels of one size")
+        self.dim = dims.pop()
+        counts = np.array([c.times.shape[0] for c in channels])
+        kmax = int(counts.max())
+        b = len(channels)
+        self.key_times = np.full((b, kmax), np.inf)
+        self.first = np.empty(b)
+        self.last = np.empty(b)
+        self.last_value = np.empty((b, self.dim))
+        self.rotation = np.array([c.rotation for c in channels])
+        self.segments = np.maximum(counts - 1, 1)  # a one-key channel: one held segment
+        self.offset = np.concatenate([[0], np.cumsum(self.segments)[:-1]])
+        kinds, t0, t1, v0, v1, bx, bv, ta, tb = ([] for _ in range(9))
+        for r, c in enumerate(channels):
+            t, v = c.times, c.values
+            self.key_times[r, :len(t)] = t
+            self.first[r], self.last[r] = t[0], t[-1]
+            self.last_value[r] = v[-1]
+            if len(t) == 1:  # held: a step "segment" of unit length
+                kinds.append([_STEP])
+                t0.append(t), t1.append(t + 1.0), v0.append(v), v1.append(v)
+                bx.append(np.zeros((1, 4))), bv.append(np.zeros((1, 4, self.dim)))
+                ta.append(np.zeros((1, self.dim))), tb.append(np.zeros((1, self.dim)))
+                continue
+            kinds.append(c._kinds[:-1])
+            t0.append(t[:-1]), t1.append(t[1:]), v0.append(v[:-1]), v1.append(v[1:])
+            bx.append(c._bezier_x), bv.append(c._bezier_v)
+            ta.append(c._tcb_out[:-1]), tb.append(c._tcb_in[1:])
+        self.kinds = np.concatenate(kinds)
+        self.t0, self.t1 = np.concatenate(t0), np.concatenate(t1)
+        self.v0, self.v1 = np.concatenate(v0), np.concatenate(v1)
+        self.bezier_x, self.bezier_v = np.concatenate(bx), np.concatenate(bv)
+        self.tcb_out, self.tcb_in = np.concatenate(ta), np.concatenate(tb)
+
+    def __len__(self) -> int:
+        return len(self.first)
+
+    def __call__(self, t) -> np.ndarray:
+        """Values (B, dim) of the B channels at times ``t`` (seconds; one number for
+        all, or one per channel), held at each channel's ends."""
+        tt = np.clip(np.broadcast_to(np.asarray(t, dtype=np.float64), self.first.shape),
+                     self.first, self.last)
+        k = np.clip((self.key_times <= tt[:, None]).sum(axis=1) - 1, 0, self.segments - 1)
+        g = self.offset + k
+        kinds = self.kinds[g]
+        s = (tt - self.t0[g]) / (self.t1[g] - self.t0[g])
+        out = self.v0[g].copy()  # step segments hold their first value
+        m = kinds == _LINEAR
+        if np.any(m):
+            rot, flat = m & self.rotation, m & ~self.rotation
+            if np.any(rot):
+                out[rot] = slerp(self.v0[g[rot]], self.v1[g[rot]], s[rot])
+            out[flat] = self.v0[g[flat]] + s[flat, None] * (self.v1[g[flat]] - self.v0[g[flat]])
+        m = kinds == _BEZIER
+        if np.any(m):
+            param = Channel._solve_bezier_time(self.bezier_x[g[m]], tt[m])
+            c = self.bezier_v[g[m]]
+            out[m] = _cubic_bezier(c[:, 0], c[:, 1], c[:, 2], c[:, 3], param)
+        m = kinds == _TCB
+        if np.any(m):
+            b00, b10, b01, b11 = (x[:, None] for x in hermite_basis(s[m], 0))
+            out[m] = (b00 * self.v0[g[m]] + b10 * self.tcb_out[g[m]] + b01 * self.v1[g[m]]
+                      + b11 * self.tcb_in[g[m]])
+        end = tt >= self.last
+        out[end] = self.last_value[end]
+        smooth = self.rotation & ((kinds == _BEZIER) | (kinds == _TCB)) & ~end
+        out[smooth] /= np.linalg.norm(out[smooth], axis=1, keepdims=True)
+        return out
