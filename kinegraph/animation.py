@@ -309,7 +309,10 @@ class Animation:
              time_map: Callable | None = None, segment: str | None = None) -> Binding:
         """Drive ``prop`` of ``target`` by ``source`` from ``start`` to ``end`` (s).
 
-        See the module docstring for targets, properties and sources.
+        See the module docstring for targets, properties and sources. A node shared
+        by several parents is one node: its binding moves every instance of it.
+        Binding by name or path looks the node up in the whole scene; to bind many
+        thousands of nodes, pass the Node objects.
         """
         named = target if isinstance(target, str) else None
         target = self._resolve(target)
@@ -344,20 +347,8 @@ class Animation:
         return target
 
     def _models_by_name(self) -> dict:
-        found = {}
-
-        def visit(item, seen):
-            if id(item) in seen:
-                return
-            seen.add(id(item))
-            if isinstance(item, Model):
-                found[item.name] = item
-            elif isinstance(item, Node):
-                for child in item.children:
-                    visit(child, seen)
-
-        visit(self.scene, set())
-        return found
+        """Every Model in the scene by name, those inside other Models' builds too."""
+        return {model.name: model for _, model, _ in flatten(self.scene).models}
 
     def _check_property(self, target, prop):
         from dataclasses import fields
@@ -554,7 +545,12 @@ class Animation:
         inst = self._instances(dof_values)
         local = self._rest_locals(inst).copy()
         if packed.keys:
-            packed.apply(t, local)
+            mats = packed.apply(t, local)
+            # a packed node may also stand inside a Model's build: its rows there too
+            for r in range(len(self._static), len(inst)):
+                k = packed.position.get(id(inst.nodes[r]))
+                if k is not None:
+                    local[r] = mats[k]
         rows = self._rows(inst)
         visibility: dict[int, bool] = {}      # row → own visibility flag from a binding
         meshes_override: dict[int, Any] = {}  # row → mesh
@@ -790,6 +786,7 @@ class _PackedChannels:
     def __init__(self, bindings):
         self.bindings = bindings
         self.keys = {(id(b.target), b.prop) for b in bindings}
+        self.position: dict[int, int] = {}  # node id → its index among the packed nodes
 
     @classmethod
     def empty(cls):
@@ -819,7 +816,7 @@ class _PackedChannels:
             return plan
         uniq = {id(b.target): b.target for b in candidates}
         plan.node_ids = list(uniq)
-        pos = {nid: k for k, nid in enumerate(plan.node_ids)}
+        pos = plan.position = {nid: k for k, nid in enumerate(plan.node_ids)}
         plan.rest = {p: np.array([np.asarray(uniq[nid].trs()[i], dtype=np.float64)
                                   for nid in plan.node_ids]) for i, p in enumerate(_TRS)}
         plan.row_of = np.concatenate([rows[nid] for nid in plan.node_ids]).astype(np.int64)
@@ -840,10 +837,15 @@ class _PackedChannels:
                                      ChannelBatch([b.source for b in group])))
         return plan
 
-    def apply(self, t: float, local: np.ndarray):
+    def apply(self, t: float, local: np.ndarray) -> np.ndarray:
+        """Write the packed nodes' local matrices into their rows of ``local``; returns
+        the matrices, one per packed node (in ``node_ids`` order)."""
         comps = {p: self.rest[p].copy() for p in _TRS}
         for p, idx, starts, batch in self.batches:
-            values = batch(t - starts)
+            # before its start a binding holds its value at local time 0 (keys at
+            # negative times are not played early), as Binding.local does
+            values = batch(np.maximum(t - starts, 0.0))
             comps[p][idx] = np.repeat(values, 3, axis=1) if values.shape[1] == 1 else values
         mats = compose(comps["translation"], comps["rotation"], comps["scale"])
         local[self.row_of] = mats[self.node_of_row]
+        return mats

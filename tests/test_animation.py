@@ -244,3 +244,29 @@ def test_a_source_of_the_wrong_shape_is_named(prop, source, words):
     anim.bind(box, prop, source)
     with pytest.raises(AnimationError, match=words):
         anim.evaluate(0.0)
+
+
+def test_packed_channel_also_moves_the_node_inside_a_model_build():
+    shared = _box("shared")
+    model = Model("arm", lambda a=0.0: Node("arm", children=[shared]), dofs=[DOF("a", (0, 1))])
+    anim = Animation(Node("root", children=[Node("static", children=[shared]), model]))
+    anim.bind(shared, "translation", Channel([0, 1], [[0, 0, 0], [5, 0, 0]]))
+    frame = anim.evaluate(1.0)
+    assert np.allclose(frame.position("root/static/shared"), [5, 0, 0])
+    assert np.allclose(frame.position("root/arm/shared"), [5, 0, 0])
+
+
+def test_keys_before_zero_are_not_played_before_the_start():
+    box = _box()
+    anim = Animation(Node("root", children=[box]))
+    anim.bind(box, "translation", Channel([-1, 1], [[0, 0, 0], [2, 0, 0]]), start=1.0)
+    assert np.allclose(anim.evaluate(0.5).position("box"), anim.sample(box, "translation", [0.5])[0])
+
+
+def test_a_model_inside_a_model_is_bound_by_name():
+    hand = Model("hand", lambda g=0.0: Node("palm", children=[_box("finger", translation=(g, 0, 0))]),
+                 dofs=[DOF("g", (0, 1))])
+    arm = Model("arm", lambda a=0.0: Node("arm", children=[hand]), dofs=[DOF("a", (0, 1))])
+    anim = Animation(Node("root", children=[arm]))
+    anim.bind("hand", "g", Bezier([[0.0], [1.0]]), end=1)
+    assert np.allclose(anim.evaluate(1.0).position("finger"), [1, 0, 0])

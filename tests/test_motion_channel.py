@@ -247,3 +247,24 @@ def test_channel_batch_agrees_with_its_channels_for_every_interpolation():
         assert np.allclose(batch(t), expected, rtol=0, atol=1e-12)
     with pytest.raises(MotionError, match="one size"):
         ChannelBatch([Channel([0, 1], [0, 1]), Channel([0, 1], [[0, 0], [1, 1]])])
+
+
+def test_channel_batch_with_one_long_channel_among_short_ones():
+    from kinegraph.motion import ChannelBatch
+
+    rng = np.random.default_rng(8)
+    short = [Channel([0.0, 0.5 + rng.uniform()], rng.normal(size=(2, 3)), "bezier")
+             for _ in range(300)]
+    one_key = Channel([0.7], [[1.0, 2.0, 3.0]])
+    long = Channel(np.linspace(0.0, 40.0, 4801), rng.normal(size=(4801, 3)))  # 120 fps mocap
+    channels = short + [one_key, long]
+    batch = ChannelBatch(channels)
+    # key times are stored end to end, not as a (channels × longest channel) table
+    total = sum(len(c.times) for c in channels)
+    assert sum(a.size for a in vars(batch).values() if isinstance(a, np.ndarray)) < 100 * total
+    for t in [-1.0, 0.0, 0.35, 1.0, 12.3, long.times[2400], 40.0, 41.0]:
+        expected = np.array([c(t) for c in channels])
+        assert np.allclose(batch(t), expected, rtol=0, atol=1e-12)
+    # each channel at its own time, landing exactly on its keys
+    own = np.array([rng.choice(c.times) for c in channels])
+    assert np.allclose(batch(own), [c(x) for c, x in zip(channels, own)], rtol=0, atol=1e-12)

@@ -7,7 +7,7 @@ from kinegraph.errors import SceneError
 from kinegraph.geometry import cuboid
 from kinegraph.motion import quat_from_axis_angle
 from kinegraph.scene import (DOF, Material, Model, Node, OrthographicCamera, PerspectiveCamera,
-                             PointLight, SpotLight, decompose, flatten,
+                             PointLight, SpotLight, decompose, flatten, framing_camera,
                              trs_matrix)
 
 
@@ -112,3 +112,60 @@ def test_camera_matrices_follow_opengl_conventions():
     ortho = OrthographicCamera(height=4, position=(0, 0, 5), target=(0, 0, 0), up=(0, 1, 0))
     edge = ortho.projection_matrix(2.0) @ ortho.view_matrix @ np.array([4.0, 2.0, 0, 1])
     assert np.allclose(edge[:2], [1, 1])
+
+
+def test_a_camera_far_from_the_origin_is_not_taken_for_one_at_its_target():
+    # np.allclose's relative tolerance once refused a camera 3 units from a target at 10⁶
+    cam = PerspectiveCamera(position=(1e6, 1e6, 1e6), target=(1e6 + 3, 1e6, 1e6))
+    assert np.allclose(cam.view_matrix @ np.array([1e6 + 3, 1e6, 1e6, 1.0]), [0, 0, -3, 1])
+    with pytest.raises(SceneError, match="target away"):
+        PerspectiveCamera(position=(1e6, 1e6, 1e6), target=(1e6, 1e6, 1e6))
+
+
+def _in_view(cam, points, aspect=4 / 3):
+    p = np.c_[np.asarray(points, dtype=float), np.ones(len(points))] @ cam.view_matrix.T
+    depth = -p[:, 2]
+    tan_v = np.tan(cam.fov / 2)
+    return bool(np.all(depth > cam.near) and np.all(depth < cam.far)
+                and np.all(np.abs(p[:, 1]) <= tan_v * depth)
+                and np.all(np.abs(p[:, 0]) <= tan_v * aspect * depth))
+
+
+@pytest.mark.parametrize("points", [[[1.0, 2.0, 3.0]],                  # one point
+                                    [[1.0, 2.0, 3.0], [1.0, 2.0, 3.0]],  # a box of no size
+                                    [[0, 0, 0], [2, 0, 0], [0, 3, 0]],   # flat
+                                    [[1e6, 1e6, 1e6]]])                  # one point, far out
+def test_framing_camera_frames_a_point_or_a_flat_scene(points):
+    cam = framing_camera(np.array(points, dtype=float))
+    assert np.allclose(cam.target, np.mean([np.min(points, 0), np.max(points, 0)], axis=0))
+    assert _in_view(cam, points)
+    assert np.linalg.norm(np.subtract(cam.position, cam.target)) > 0.5
+
+
+def test_framing_camera_errors_name_what_is_wrong():
+    with pytest.raises(SceneError, match="no points"):
+        framing_camera(np.zeros((0, 3)))
+    with pytest.raises(SceneError, match="non-finite"):
+        framing_camera([[0, 0, np.nan], [1, 1, 1]])
+    with pytest.raises(SceneError, match="direction"):
+        framing_camera([[0, 0, 0], [1, 1, 1]], direction=(0, 0, 0))
+
+
+def test_a_model_that_builds_itself_is_an_error_not_a_recursion():
+    from kinegraph.scene.flatten import expand
+
+    fractal = Model("fractal", lambda a=0.0: Node("branch", children=[fractal]))
+    root = Node("root", children=[Node("trunk", children=[fractal])])
+    with pytest.raises(SceneError, match="model 'fractal' contains itself"):
+        flatten(root)
+    with pytest.raises(SceneError, match="model 'fractal' contains itself"):
+        expand(flatten(root, defer_models=True))
+    # a loop back to a node outside the Model reads the same deferred or not
+    loop_root = Node("top")
+    loop_root.add(Model("back", lambda a=0.0: Node("inner", children=[loop_root])))
+    messages = []
+    for make in (lambda: flatten(loop_root), lambda: expand(flatten(loop_root, defer_models=True))):
+        with pytest.raises(SceneError, match="its own ancestor") as caught:
+            make()
+        messages.append(str(caught.value))
+    assert messages[0] == messages[1] and "top → inner → top" in messages[0]

@@ -442,9 +442,21 @@ class ChannelBatch:
                               "channels of one size")
         self.dim = dims.pop()
         counts = np.array([c.times.shape[0] for c in channels])
-        kmax = int(counts.max())
         b = len(channels)
-        self.key_times = np.full((b, kmax), np.inf)
+        # all key times end to end (not a (B, most keys) table: one long channel among
+        # thousands of short ones would make that table huge and every call slow)
+        self.key_times = np.concatenate([c.times for c in channels])
+        self.key_start = np.concatenate([[0], np.cumsum(counts)[:-1]])
+        self.key_count = counts
+        kmax = int(counts.max())
+        self._search_steps = kmax.bit_length()
+        # channels of similar lengths: a (B, most keys) table, padded with +inf, counts
+        # the keys in one comparison; it is kept only while the padding stays small
+        self._table = None
+        if b * kmax <= 4 * int(counts.sum()):
+            self._table = np.full((b, kmax), np.inf)
+            for r, c in enumerate(channels):
+                self._table[r, :len(c.times)] = c.times
         self.first = np.empty(b)
         self.last = np.empty(b)
         self.last_value = np.empty((b, self.dim))
@@ -454,7 +466,6 @@ class ChannelBatch:
         kinds, t0, t1, v0, v1, bx, bv, ta, tb = ([] for _ in range(9))
         for r, c in enumerate(channels):
             t, v = c.times, c.values
-            self.key_times[r, :len(t)] = t
             self.first[r], self.last[r] = t[0], t[-1]
             self.last_value[r] = v[-1]
             if len(t) == 1:  # held: a step "segment" of unit length
@@ -476,12 +487,28 @@ class ChannelBatch:
     def __len__(self) -> int:
         return len(self.first)
 
+    def _keys_at_or_before(self, tt: np.ndarray) -> np.ndarray:
+        """How many of its keys each channel has at or before its time: one comparison
+        with the padded table, or a binary search run on all channels at once (log₂
+        of the most keys steps)."""
+        if self._table is not None:
+            return (self._table <= tt[:, None]).sum(axis=1)
+        lo = np.zeros(len(tt), dtype=np.int64)
+        hi = self.key_count.astype(np.int64)
+        for _ in range(self._search_steps):
+            mid = (lo + hi) // 2
+            open_ = lo < hi
+            after = self.key_times[self.key_start + np.minimum(mid, self.key_count - 1)] > tt
+            lo = np.where(open_ & ~after, mid + 1, lo)
+            hi = np.where(open_ & after, mid, hi)
+        return lo
+
     def __call__(self, t) -> np.ndarray:
         """Values (B, dim) of the B channels at times ``t`` (seconds; one number for
         all, or one per channel), held at each channel's ends."""
         tt = np.clip(np.broadcast_to(np.asarray(t, dtype=np.float64), self.first.shape),
                      self.first, self.last)
-        k = np.clip((self.key_times <= tt[:, None]).sum(axis=1) - 1, 0, self.segments - 1)
+        k = np.clip(self._keys_at_or_before(tt) - 1, 0, self.segments - 1)
         g = self.offset + k
         kinds = self.kinds[g]
         s = (tt - self.t0[g]) / (self.t1[g] - self.t0[g])

@@ -23,7 +23,11 @@ class _Camera(Record):
         for key in ("near", "far", "fov", "height"):
             if hasattr(self, key):
                 object.__setattr__(self, key, _number(getattr(self, key), f"{type(self).__name__} {key}"))
-        if np.allclose(self.position, self.target):
+        # coincident up to rounding, judged by the coordinates' size (np.allclose's
+        # relative tolerance would refuse a camera 5 units from a target at x = 10⁶)
+        gap = float(np.linalg.norm(np.subtract(self.position, self.target)))
+        if gap <= 1e-12 * max(1.0, float(np.abs(self.position).max()),
+                              float(np.abs(self.target).max())):
             raise SceneError(f"{type(self).__name__}: position and target are both {self.position}; "
                              "the camera needs a target away from its position")
         if not (0 < self.near < self.far):
@@ -110,14 +114,24 @@ def framing_camera(points, direction=(1.0, -1.4, 0.9), fov=np.radians(35.0),
     """A perspective camera looking from ``direction`` at what ``points`` hold — an
     (N, 3) point cloud, or a (2, 3) bounding box (its eight corners) — just far enough
     for every point to fit the picture (with ``margin`` to spare) at width/height
-    ``aspect``, or wider."""
+    ``aspect``, or wider. A single point (or a box of no size) is framed as the
+    unit cube around it."""
     pts = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+    if len(pts) == 0 or not np.all(np.isfinite(pts)):
+        what = "no points" if len(pts) == 0 else "points with non-finite coordinates"
+        raise SceneError(f"framing_camera: {what}; expected at least one finite (x, y, z) "
+                         "point to frame")
+    d = np.asarray(direction, dtype=np.float64).reshape(-1)
+    if d.shape != (3,) or not np.all(np.isfinite(d)) or not np.linalg.norm(d) > 0:
+        raise SceneError(f"framing_camera: direction {direction!r}; expected a non-zero "
+                         "(x, y, z) vector from the scene towards the camera")
+    d = d / np.linalg.norm(d)
+    if np.ptp(pts, axis=0).max() == 0:  # no extent to measure a distance by
+        pts = np.stack([pts[0] - 0.5, pts[0] + 0.5])
     corners = np.array(np.meshgrid(*pts.T)).reshape(3, -1).T if len(pts) == 2 else pts
     b = np.stack([corners.min(axis=0), corners.max(axis=0)])
     centre = b.mean(axis=0)
     radius = max(float(np.linalg.norm(b[1] - b[0])) / 2, 1e-6)
-    d = np.asarray(direction, dtype=np.float64)
-    d /= np.linalg.norm(d)
     tan_v = np.tan(fov / 2) / margin
     tan_h = tan_v * aspect
 

@@ -91,6 +91,13 @@ def expand(prefix: Instances, dof_values=None) -> Instances:
                      list(prefix.models))
     visitor = _Visitor(inst, dof_values or {}, False)
     for model, parent, path, depth, visible, inherited in prefix.deferred:
+        # the Model's ancestors are on the path, so a loop through them is reported
+        # as flatten reports it
+        ancestors, row = [], parent
+        while row >= 0:
+            ancestors.append(inst.nodes[row])
+            row = inst.parents[row]
+        visitor.on_path = ancestors[::-1]
         visitor.visit(model, parent, path, depth, visible, inherited)
     return inst
 
@@ -101,6 +108,7 @@ class _Visitor:
     def __init__(self, inst: Instances, dof_values: dict, defer_models: bool):
         self.inst, self.dof_values, self.defer = inst, dof_values, defer_models
         self.on_path: list = []
+        self.models_on_path: list = []  # Models being built above the current item
 
     def visit(self, item, parent: int, path: str, depth: int, visible: bool, inherited):
         from kinegraph.scene.model import Model
@@ -111,10 +119,21 @@ class _Visitor:
             if self.defer:
                 inst.deferred.append((item, parent, path, depth, visible, inherited))
                 return
+            if any(item is m for m in self.models_on_path):
+                # a new tree at every build: the node check below would never fire
+                loop = " → ".join(m.name for m in self.models_on_path[
+                    [id(m) for m in self.models_on_path].index(id(item)):])
+                raise SceneError(f"model {item.name!r} contains itself ({loop} → {item.name}); "
+                                 "a Model must not build a tree holding the same Model")
             values = self.dof_values.get(item, self.dof_values.get(item.name, {}))
             built = item.build(**values)
             inst.models.append((path + "/" + built.name if path else built.name, item, built))
-            item = built
+            self.models_on_path.append(item)
+            try:
+                self.visit(built, parent, path, depth, visible, inherited)
+            finally:
+                self.models_on_path.pop()
+            return
         if not isinstance(item, Node):
             raise SceneError(f"{path or 'scene'}: {item!r} is a {type(item).__name__}; expected a Node")
         if any(item is n for n in on_path):
