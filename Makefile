@@ -13,9 +13,10 @@ SYSTEM_STAMP := $(VENV)/.system-packages
 NODE_STAMP := tools/node/node_modules/.installed
 
 # Debian packages: EGL/Mesa for the GL backend (llvmpipe without a GPU); assimp,
-# view3dscene, Open Inventor clients and a virtual X server for the format tests.
+# view3dscene, Open Inventor clients and a virtual X server for the format tests;
+# Graphviz to draw storyboards.
 DEBIAN_PACKAGES := libegl1 libegl-mesa0 libgl1-mesa-dri assimp-utils view3dscene \
-                   inventor-clients xvfb xauth
+                   inventor-clients xvfb xauth graphviz
 
 .PHONY: demo test install system-packages node-tools bench clean
 

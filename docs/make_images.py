@@ -18,6 +18,7 @@ IMAGES = ROOT / "docs" / "images"
 EX = ROOT / "examples"
 
 PICTURES = [
+    ("luxo-storyboard.png", ["storyboard", EX / "luxo_storyboard.toml", "--dot"]),
     ("arm.png", ["still", EX / "arm.py", "--time", "1.5", "--size", "480x360"]),
     ("vase.png", ["still", EX / "vase.py", "--time", "1.2", "--size", "480x360"]),
     ("luxo.png", ["still", EX / "luxo.py", "--time", "8", "--size", "640x360"]),
@@ -61,7 +62,10 @@ def main() -> int:
         if not script.exists():
             print(f"skipping {name}: {script.name} not found", file=sys.stderr)
             continue
-        code = kinegraph([str(a) for a in argv] + ["-o", str(IMAGES / name), "--aa", "4"])
+        if argv[0] == "storyboard":  # a picture of the graph, not a render
+            code = kinegraph([str(a) for a in argv] + [str(IMAGES / name)])
+        else:
+            code = kinegraph([str(a) for a in argv] + ["-o", str(IMAGES / name), "--aa", "4"])
         if code:
             return code
     return 0

@@ -568,3 +568,14 @@ def test_a_file_path_with_an_equals_sign_is_read_as_a_file(tmp_path):
     assert board.mode == "earliest" and board.schedule().total == 2.5
     assert Storyboard.from_toml('mode = "latest"\n[[segment]]\nfrom = 0\nto = 1\n'
                                 'duration = 1.0\n').mode == "latest"
+
+
+def test_cli_draws_the_storyboard_with_graphviz(tmp_path):
+    svg = tmp_path / "luxo.svg"
+    proc = run_cli(EXAMPLE, "--dot", svg)
+    assert proc.returncode == 0, proc.stderr
+    text = svg.read_text()
+    assert text.lstrip().startswith("<?xml") and "<svg" in text
+    assert 'stroke-width="3"' in text  # the critical path is drawn bold
+    proc = run_cli(EXAMPLE, "--dot", tmp_path / "luxo.jpg")
+    assert proc.returncode == 2 and "valid: .dot, .gv, .svg, .png, .pdf" in proc.stderr

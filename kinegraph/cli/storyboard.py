@@ -2,7 +2,8 @@
 
 Prints a table of events (t, T, tm) and segments (duration, slack, critical, chosen
 interval); ``--json`` prints the issue's JSON object instead; ``--dot`` writes a
-Graphviz picture with the critical path in bold.
+Graphviz picture with the critical path in bold (DOT text, or SVG/PNG/PDF drawn by
+Graphviz).
 """
 
 from __future__ import annotations
@@ -17,8 +18,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("file", metavar="FILE", help="storyboard TOML file")
     parser.add_argument("--json", action="store_true",
                         help="print the timeline as one JSON object")
-    parser.add_argument("--dot", metavar="OUT.dot",
-                        help="write a Graphviz DOT picture (critical path bold)")
+    parser.add_argument("--dot", metavar="OUT",
+                        help="write the storyboard as a Graphviz picture, critical path bold: "
+                             "OUT.dot (DOT text), or OUT.svg / OUT.png / OUT.pdf (drawn by "
+                             "Graphviz's `dot`)")
     parser.add_argument("--mode", choices=MODES,
                         help="timing mode (default: the file's mode)")
 
@@ -30,16 +33,45 @@ def run(args: argparse.Namespace) -> int:
     board = Storyboard.from_toml(_as_path(args.file))
     timeline = board.schedule(args.mode)
     if args.dot:
-        try:
-            with open(args.dot, "w", encoding="utf-8") as out:
-                out.write(timeline_to_dot(timeline, name=board.name or "storyboard"))
-        except OSError as exc:
-            raise FormatError(f"cannot write DOT file {args.dot!r}: {exc.strerror}") from None
+        write_picture(timeline_to_dot(timeline, name=board.name or "storyboard"), args.dot)
     if args.json:
         print(json.dumps(timeline.to_dict(), indent=2))
     else:
         print(format_table(timeline, board.name))
     return 0
+
+
+PICTURE_FORMATS = (".svg", ".png", ".pdf")
+
+
+def write_picture(dot_text: str, path: str) -> None:
+    """DOT text to ``path``: as text for ``.dot``/``.gv``, drawn by Graphviz for
+    ``.svg``/``.png``/``.pdf``."""
+    import shutil
+    import subprocess
+    from pathlib import Path
+
+    from kinegraph.errors import FormatError
+
+    suffix = Path(path).suffix.lower()
+    if suffix in (".dot", ".gv"):
+        try:
+            Path(path).write_text(dot_text, encoding="utf-8")
+        except OSError as exc:
+            raise FormatError(f"cannot write DOT file {path!r}: {exc.strerror}") from None
+        return
+    if suffix not in PICTURE_FORMATS:
+        raise FormatError(f"--dot {path!r}: unknown picture format {suffix or '(none)'!r}; "
+                          f"valid: .dot, .gv, {', '.join(PICTURE_FORMATS)}")
+    dot = shutil.which("dot")
+    if dot is None:
+        raise FormatError(f"--dot {path!r}: drawing {suffix} needs Graphviz's `dot` program "
+                          "(Debian package graphviz); or write the .dot text instead")
+    result = subprocess.run([dot, f"-T{suffix[1:]}", "-o", str(path)], input=dot_text,
+                            capture_output=True, text=True)
+    if result.returncode:
+        message = (result.stderr.strip().splitlines() or ["no message"])[-1]
+        raise FormatError(f"--dot {path!r}: Graphviz failed: {message}")
 
 
 def _as_path(name: str):
