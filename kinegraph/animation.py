@@ -314,16 +314,10 @@ class Animation:
         Binding by name or path looks the node up in the whole scene; to bind many
         thousands of nodes, pass the Node objects.
         """
-        named = target if isinstance(target, str) else None
-        target = self._resolve(target)
+        target, paths = self._resolve(target)
         self._check_property(target, prop)
         binding = Binding(target, prop, source, start, end, time_map, segment, self.fps)
-        if named is not None and isinstance(target, Node):
-            # remembered by path: a node inside a Model is rebuilt at every evaluation
-            full = named if named.split("/")[0] == self.scene.name else f"{self.scene.name}/{named}"
-            static = flatten(self.scene)
-            binding.paths = tuple(p for p, n in zip(static.paths, static.nodes)
-                                  if n.name == target.name and (p == full or "/" not in named))
+        binding.paths = paths
         self.bindings.append(binding)
         self.invalidate()
         return binding
@@ -336,19 +330,24 @@ class Animation:
         self._static_locals = self._static_rows = self._static_draw = None
         self._auto_camera = None
 
-    def _resolve(self, target):
-        if isinstance(target, str):
-            if target == "camera":
-                return "camera"
-            models = self._models_by_name()
-            if target in models:
-                return models[target]
-            return self.scene.find(target)
-        return target
-
-    def _models_by_name(self) -> dict:
-        """Every Model in the scene by name, those inside other Models' builds too."""
-        return {model.name: model for _, model, _ in flatten(self.scene).models}
+    def _resolve(self, target) -> tuple:
+        """(target, instance paths): a name or path is looked up in the scene — Models
+        by name, those inside other Models' builds too, then nodes. A named node is
+        remembered by its paths, since a node inside a Model is rebuilt at every
+        evaluation."""
+        if not isinstance(target, str):
+            return target, ()
+        if target == "camera":
+            return "camera", ()
+        inst = flatten(self.scene)
+        models = {model.name: model for _, model, _ in inst.models}
+        if target in models:
+            return models[target], ()
+        node = inst.find(target)
+        full = target if target.split("/")[0] == self.scene.name else f"{self.scene.name}/{target}"
+        paths = tuple(p for p, n in zip(inst.paths, inst.nodes)
+                      if n.name == node.name and (p == full or "/" not in target))
+        return node, paths
 
     def _check_property(self, target, prop):
         from dataclasses import fields
@@ -493,8 +492,7 @@ class Animation:
         """(target id, prop) → its bindings, in the order they were added."""
         if self._plan is None:
             groups: dict = {}
-            self._instances({})
-            static = self._static  # everything but the insides of Models
+            static = self._prefix()  # everything but the insides of Models
             where: dict[int, list[str]] = {}
             for p, n in zip(static.paths, static.nodes):
                 where.setdefault(id(n), []).append(p)
@@ -608,15 +606,19 @@ class Animation:
             self._static_draw = (tuple(p), tuple(me), tuple(ma), tuple(no), np.asarray(keep, dtype=np.int64))
         return self._static_draw
 
-    def _instances(self, dof_values) -> Instances:
-        """The instance table for a configuration. Rows of everything outside Models
-        (the cached prefix) never move; Models' subtrees are rebuilt and appended."""
+    def _prefix(self) -> Instances:
+        """The cached instance table of everything outside Models (their rows never
+        move from one configuration to the next)."""
         if self._static is None:
             self._static = flatten(self.scene, defer_models=True)
             self._has_models = bool(self._static.deferred)
-        if not self._has_models:
-            return self._static
-        return expand(self._static, dof_values)
+        return self._static
+
+    def _instances(self, dof_values) -> Instances:
+        """The instance table for a configuration: the prefix, with the Models'
+        subtrees built for ``dof_values`` and appended."""
+        prefix = self._prefix()
+        return expand(prefix, dof_values) if self._has_models else prefix
 
     def _rest_locals(self, inst: Instances) -> np.ndarray:
         if self._static_locals is None:
@@ -646,7 +648,7 @@ class Animation:
     # ------------------------------------------------------------ queries
     def sample(self, target, prop: str, times) -> np.ndarray:
         """Values of one property at an array of times (for exporters and tests)."""
-        target = self._resolve(target)
+        target, _ = self._resolve(target)
         times = np.atleast_1d(np.asarray(times, dtype=np.float64))
         out = []
         for t in times:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from render_scenes import box, make_frame, quad, translate, uv_sphere
+from render_scenes import box, make_frame, quad, uv_sphere
 
 from kinegraph.geometry.mesh import Mesh
 from kinegraph.render import render

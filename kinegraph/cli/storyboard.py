@@ -27,7 +27,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from kinegraph.errors import FormatError
     from kinegraph.storyboard import Storyboard, timeline_to_dot
 
     board = Storyboard.from_toml(_as_path(args.file))

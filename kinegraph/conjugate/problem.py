@@ -16,12 +16,15 @@ import math
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable
+from typing import TYPE_CHECKING, Callable
 
 from kinegraph.conjugate.cutter import GenericCutter
 from kinegraph.conjugate.envelope import EnvelopeResult, solve_envelope
 from kinegraph.conjugate.symbolic import MOTION_PARAMETERS, Motion, Surface
 from kinegraph.errors import ConjugateError
+
+if TYPE_CHECKING:  # named in an annotation only
+    from kinegraph.conjugate.curves import PiecewiseMotion
 
 CUTTER_TYPES = ("generic", "flat", "ball", "bull-nose", "tapered", "drill", "surface")
 # Keys each table may hold: anything else is a misspelling that would silently fall

@@ -12,6 +12,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from kinegraph.errors import SceneError
+from kinegraph.scene.model import Model
+from kinegraph.scene.node import Node
 
 
 @dataclass
@@ -42,6 +44,28 @@ class Instances:
                 if len(depths) else []
             self._parents = np.asarray(self.parents, dtype=np.int64)
         return self._levels
+
+    def find(self, name: str):
+        """The node called ``name``, or at path ``"a/b/c"`` (from the root, whose name
+        may be left out), among these instances; a SceneError names what exists."""
+        root = self.paths[0] if self.paths else ""
+        if "/" in name:
+            full = name if name.split("/")[0] == root else f"{root}/{name}"
+            for path, node in zip(self.paths, self.nodes):
+                if path == full:
+                    return node
+            raise SceneError(f"no node at path {name!r} under {root!r}; "
+                             f"paths: {', '.join(self.paths[:12])}{' …' if len(self.paths) > 12 else ''}")
+        found = {id(n): n for n in self.nodes if n.name == name}
+        if not found:
+            names = sorted({n.name for n in self.nodes})
+            raise SceneError(f"no node named {name!r} under {root!r}; "
+                             f"names: {', '.join(names[:20])}{' …' if len(names) > 20 else ''}")
+        if len(found) > 1:
+            paths = [p for p, n in zip(self.paths, self.nodes) if n.name == name]
+            raise SceneError(f"{len(found)} different nodes are named {name!r}; "
+                             f"use a path instead: {', '.join(paths[:6])}")
+        return next(iter(found.values()))
 
     def local_matrices(self) -> np.ndarray:
         """(K, 4, 4) rest local matrices of every instance."""
@@ -111,9 +135,6 @@ class _Visitor:
         self.models_on_path: list = []  # Models being built above the current item
 
     def visit(self, item, parent: int, path: str, depth: int, visible: bool, inherited):
-        from kinegraph.scene.model import Model
-        from kinegraph.scene.node import Node
-
         inst, on_path = self.inst, self.on_path
         if isinstance(item, Model):
             if self.defer:

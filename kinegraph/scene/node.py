@@ -112,21 +112,4 @@ class Node:
         """The node called ``name`` (or at path ``"a/b/c"`` below this node)."""
         from kinegraph.scene.flatten import flatten
 
-        inst = flatten(self)
-        if "/" in name:
-            full = name if name.split("/")[0] == self.name else f"{self.name}/{name}"
-            for path, node in zip(inst.paths, inst.nodes):
-                if path == full:
-                    return node
-            raise SceneError(f"no node at path {name!r} under {self.name!r}; "
-                             f"paths: {', '.join(inst.paths[:12])}{' …' if len(inst.paths) > 12 else ''}")
-        found = {id(n): n for n in inst.nodes if n.name == name}
-        if not found:
-            names = sorted({n.name for n in inst.nodes})
-            raise SceneError(f"no node named {name!r} under {self.name!r}; "
-                             f"names: {', '.join(names[:20])}{' …' if len(names) > 20 else ''}")
-        if len(found) > 1:
-            paths = [p for p, n in zip(inst.paths, inst.nodes) if n.name == name]
-            raise SceneError(f"{len(found)} different nodes are named {name!r}; "
-                             f"use a path instead: {', '.join(paths[:6])}")
-        return next(iter(found.values()))
+        return flatten(self).find(name)
