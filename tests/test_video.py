@@ -92,7 +92,8 @@ def test_mp4_is_streamed_while_frames_arrive(tmp_path):
         for i in range(150):
             writer.write(rng.integers(0, 256, (96, 128, 3), dtype=np.uint8))  # noise: big packets
             if i % 50 == 49:
-                sizes.append(path.stat().st_size if path.exists() else 0)
+                sizes.append(writer.partial_path.stat().st_size)
+                assert not path.exists()  # the film appears when it is complete
     assert sizes[0] < sizes[1] < sizes[2]
     assert writer.frames_written == 150 and read_video(path).count == 150
 
@@ -201,11 +202,32 @@ def test_png_sequence_in_a_directory_keeps_alpha(tmp_path):
     assert read_video(tmp_path / "frames").count == 2
 
 
-def test_png_is_written_at_once(tmp_path):
+def test_png_is_written_at_once_and_moved_into_place_at_close(tmp_path):
+    """Each frame is on disk as soon as it is written (memory does not grow), in a
+    hidden staging folder; the sequence appears under its name when the writer closes."""
     with VideoWriter(tmp_path / "seq" / "f_%02d.png") as writer:
         for i, img in enumerate(moving_square(3)):
             writer.write(img)
-            assert (tmp_path / "seq" / f"f_{i:02d}.png").is_file()
+            staged = [p.name for p in tmp_path.rglob("f_*.png")]
+            assert len(staged) == i + 1 and not (tmp_path / "seq").exists()
+    assert sorted(p.name for p in (tmp_path / "seq").iterdir()) == ["f_00.png", "f_01.png", "f_02.png"]
+    assert [p.name for p in tmp_path.iterdir()] == ["seq"]  # no staging folder left
+
+
+def test_a_sequence_replaces_its_frames_and_keeps_other_files(tmp_path):
+    frames = tmp_path / "frames"
+    write_video(frames, moving_square(3))
+    (frames / "notes.txt").write_text("mine")
+    write_video(frames, moving_square(5))
+    assert sorted(p.name for p in frames.iterdir()) == \
+        [f"frame_{i:04d}.png" for i in range(5)] + ["notes.txt"]
+    with pytest.raises(ZeroDivisionError):
+        with VideoWriter(frames) as writer:
+            writer.write(np.zeros((H, W, 3), np.uint8))
+            raise ZeroDivisionError
+    assert len(list(frames.iterdir())) == 6  # nothing replaced, no staging folder left
+    first = next(read_video(frames).frames)
+    assert np.array_equal(first, next(moving_square(1)))
 
 
 def test_write_image(tmp_path):
@@ -235,6 +257,8 @@ def test_unwritable_path_is_named(tmp_path):
     folder.mkdir()
     with pytest.raises(FormatError, match="is a directory"):
         VideoWriter(folder)
+    with pytest.raises(FormatError, match="cannot write '/proc/x.mp4'"):
+        VideoWriter("/proc/x.mp4")  # found when the writer opens, before any frame
 
 
 def test_png_path_without_pattern(tmp_path):
@@ -258,15 +282,48 @@ def test_frame_size_and_type_errors(tmp_path):
         VideoWriter(tmp_path / "b.mp4", size=(0, 10))
 
 
-def test_a_failing_render_leaves_a_playable_film(tmp_path):
-    path = tmp_path / "partial.mp4"
-    with pytest.raises(ZeroDivisionError):
+@pytest.mark.parametrize("name", ["film.mp4", "film.gif", "frames/frame_%04d.png"])
+def test_a_failing_render_leaves_the_old_film_and_no_temporary(tmp_path, name):
+    """An exception while frames are being written: the film already there is
+    byte-identical afterwards, and nothing else is left in the folder."""
+    path = tmp_path / name
+    write_video(path, moving_square(3), fps=24)
+    before = {p: p.read_bytes() for p in tmp_path.rglob("*") if p.is_file()}
+    with pytest.raises(ZeroDivisionError) as info:
         with VideoWriter(path, fps=24) as writer:
             for i, img in enumerate(moving_square(8)):
                 writer.write(img)
                 if i == 4:
                     raise ZeroDivisionError
-    assert read_video(path).count == 5
+    after = {p: p.read_bytes() for p in tmp_path.rglob("*") if p.is_file()}
+    assert after == before
+    assert sorted(tmp_path.rglob(".*")) == []
+    from kinegraph.io.atomic import unchanged_note
+
+    assert unchanged_note(info.value) == f"nothing written; {path.parent.name if '%' in name else name} unchanged"
+
+
+def test_a_failed_first_film_leaves_nothing(tmp_path):
+    with pytest.raises(KeyboardInterrupt) as info:
+        with VideoWriter(tmp_path / "new.mp4") as writer:
+            writer.write(next(moving_square(1)))
+            raise KeyboardInterrupt
+    assert list(tmp_path.iterdir()) == []
+    from kinegraph.io.atomic import unchanged_note
+
+    assert unchanged_note(info.value) == "nothing written"
+
+
+def test_a_writer_never_closed_leaves_no_temporary(tmp_path):
+    import gc
+
+    writer = VideoWriter(tmp_path / "lost.gif")
+    writer.write(next(moving_square(1)))
+    assert len(list(tmp_path.iterdir())) == 1  # the temporary, under a hidden name
+    assert all(p.name.startswith(".kinegraph-") for p in tmp_path.iterdir())
+    del writer
+    gc.collect()
+    assert list(tmp_path.iterdir()) == []
 
 
 def test_read_errors(tmp_path):

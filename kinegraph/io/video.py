@@ -25,6 +25,11 @@ is padded by repeating the last column/row (``VideoWriter.size`` is the size wri
 Any frame rate is accepted, fractional ones too (29.97 is stored as 2997/100, and
 ``Fraction(30000, 1001)`` exactly); GIF delays are whole centiseconds, so a GIF keeps
 the film's duration but not an exact rate.
+
+Nothing is written under the film's name until the film is complete (see
+:mod:`kinegraph.io.atomic`): the frames go to a hidden temporary beside it (a staging
+folder for a PNG sequence), which replaces the old film when the writer closes. An
+exception or Ctrl-C before that leaves the old film as it was and no temporary.
 """
 
 from __future__ import annotations
@@ -86,19 +91,20 @@ def _check_image(image, index: int) -> np.ndarray:
     return a
 
 
-def _prepare_parent(path: Path, what: str) -> None:
-    """Create the directory a file goes into; fail early, naming the path."""
-    parent = path.parent if what != "dir" else path
-    try:
-        parent.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise FormatError(f"cannot write {str(path)!r}: its folder {str(parent)!r} cannot be "
-                          f"created ({exc.strerror or exc})") from None
-    if not parent.is_dir() or not os.access(parent, os.W_OK):
-        raise FormatError(f"cannot write {str(path)!r}: folder {str(parent)!r} is not writable")
-    if what not in ("dir", "png") and path.is_dir():
-        raise FormatError(f"cannot write video {str(path)!r}: it is a directory; give a file name "
-                          f"such as {str(path / 'film.mp4')!r}")
+def _open_output(path: Path, kind: str):
+    """The atomic output of a film (see :mod:`kinegraph.io.atomic`), opened at once so
+    that a path that cannot be written fails before any frame is rendered: a temporary
+    file for MP4 and GIF, a staging folder for a PNG sequence (for a pattern, the folder
+    it names)."""
+    from kinegraph.io.atomic import AtomicFile, AtomicFiles
+
+    if kind in ("h264", "gif"):
+        if path.is_dir():
+            raise FormatError(f"cannot write video {str(path)!r}: it is a directory; give a file "
+                              f"name such as {str(path / 'film.mp4')!r}")
+        return AtomicFile(path)
+    folder = path if kind == "dir" else (path.parent if str(path.parent) else Path("."))
+    return AtomicFiles(folder, folder=True)
 
 
 def h264_codec() -> str:
@@ -127,8 +133,12 @@ class VideoWriter:
     the encoder. ``loop`` is the GIF's repeat count (0 = for ever, None = play once).
     PNG sequences are numbered from ``start_number``.
 
-    If the block raises, the frames written so far are finished into a playable file
-    before the exception goes on. Closing a writer that received no frame is an error.
+    The film appears under ``path`` only when the writer closes normally; until then
+    the frames go to a temporary beside it. If the block raises (Ctrl-C included), the
+    temporary is removed and an existing file at ``path`` is left exactly as it was.
+    Closing a writer that received no frame is an error (and writes nothing).
+    PNG frames of a sequence replace the same names in an existing folder; other files
+    there stay.
     """
 
     def __init__(self, path, fps=24, size=None, codec: str | None = None, quality: int = 18,
@@ -151,11 +161,15 @@ class VideoWriter:
         self.frames_written = 0
         self.size = None if size is None else self._check_size(size)
         self.frame_size = self.size  # size of the frames given (before any padding)
+        self._output = _open_output(self.path, self.kind)
         if self.kind == "dir":
             self.pattern = self.path / DEFAULT_PNG_NAME
         elif self.kind == "png":
             self.pattern = self.path
-        _prepare_parent(self.path, self.kind)
+        if self.kind in ("dir", "png"):
+            self._target = self._output.path / self.pattern.name  # frames wait in the stage
+        else:
+            self._target = self._output.path  # the temporary file, same extension
         self._container = None
         self._stream = None
         self._closed = False
@@ -163,6 +177,12 @@ class VideoWriter:
 
     def __repr__(self) -> str:
         return f"VideoWriter({str(self.path)!r}, {self.kind}, {self.fps} fps, {self.frames_written} frames)"
+
+    @property
+    def partial_path(self) -> Path:
+        """Where the frames go until the writer closes: a hidden temporary file beside
+        ``path`` (a staging folder for a PNG sequence)."""
+        return self._output.path
 
     @staticmethod
     def _check_size(size) -> tuple[int, int]:
@@ -179,7 +199,7 @@ class VideoWriter:
         return self
 
     def __exit__(self, exc_type, exc, tb) -> None:
-        self.close(_failing=exc_type is not None)
+        self.close(_failing=exc)
 
     # ----------------------------------------------------------- write
     def write(self, image) -> None:
@@ -206,13 +226,15 @@ class VideoWriter:
     def _write_png(self, a: np.ndarray, index: int) -> None:
         from PIL import Image
 
-        target = str(self.pattern) % (self.start_number + index)
+        number = self.start_number + index
+        target = str(self._target) % number
         try:
             # level 3 is about twice as fast as the default 6, for larger files (up to
             # 2–3× on smooth gradients): sequences are intermediate, speed matters more
             Image.fromarray(a).save(target, format="PNG", compress_level=3)
         except OSError as exc:
-            raise FormatError(f"cannot write {target!r}: {exc.strerror or exc}") from None
+            raise FormatError(f"cannot write {str(self.pattern) % number!r}: "
+                              f"{exc.strerror or exc}") from None
         if self.size is None:
             self.size = self.frame_size
 
@@ -224,12 +246,13 @@ class VideoWriter:
             if self.kind == "gif":
                 from kinegraph.io.gif import GifStream
 
-                self._container = open(self.path, "wb")
+                self._container = open(self._target, "wb")
                 self._gif = GifStream(self._container, (w, h), float(self.fps), loop=self.loop)
                 self.size = (w, h)
                 return
             else:
-                self._container = av.open(str(self.path), "w", format=H264_EXTENSIONS[self.path.suffix.lower()],
+                self._container = av.open(str(self._target), "w",
+                                          format=H264_EXTENSIONS[self.path.suffix.lower()],
                                           options={"movflags": "+faststart"}
                                           if self.path.suffix.lower() in (".mp4", ".m4v", ".mov") else {})
                 codec = self.codec or h264_codec()
@@ -277,36 +300,47 @@ class VideoWriter:
 
     # ----------------------------------------------------------- close
     def _abandon(self) -> None:
-        """Close a container that could not be set up, and remove the empty file."""
+        """Close a container that could not be set up (its temporary goes at close)."""
         if self._container is not None:
             try:
                 self._container.close()
             except Exception:  # noqa: BLE001 - already failing; the first error is the one to report
                 pass
         self._container = None
-        if self.frames_written == 0 and self.path.is_file():
-            self.path.unlink()
 
-    def close(self, _failing: bool = False) -> None:
-        """Flush the encoder and finish the file (idempotent)."""
+    def close(self, _failing: BaseException | bool | None = None) -> None:
+        """Flush the encoder, finish the file and put it in place (idempotent).
+
+        ``_failing`` (the exception that stops the film, from ``__exit__``) discards
+        the temporary instead: the old file at ``path`` stays."""
         if self._closed:
             return
         self._closed = True
-        if self._container is not None:
-            try:
-                if self._gif is not None:
-                    self._gif.close()
-                else:
-                    for packet in self._stream.encode(None):  # drain the encoder's look-ahead
-                        self._container.mux(packet)
-            except Exception as exc:  # noqa: BLE001 - reported unless another error is on its way
-                if not _failing:
-                    raise FormatError(f"finishing {str(self.path)!r} failed: {exc}") from None
-            finally:
-                self._container.close()
-                self._container = None
-        if self.frames_written == 0 and not _failing:
-            raise FormatError(f"no frames were written to {str(self.path)!r}; a film needs at least one frame")
+        try:
+            if self._container is not None:
+                try:
+                    if self._gif is not None:
+                        self._gif.close()
+                    elif not _failing:
+                        for packet in self._stream.encode(None):  # drain the encoder's look-ahead
+                            self._container.mux(packet)
+                finally:
+                    self._container.close()
+                    self._container = None
+        except Exception as exc:  # noqa: BLE001 - reported unless another error is on its way
+            if not _failing:
+                error = FormatError(f"finishing {str(self.path)!r} failed: {exc}")
+                self._output.discard(error)
+                raise error from None
+        if _failing:
+            self._output.discard(_failing if isinstance(_failing, BaseException) else None)
+            return
+        if self.frames_written == 0:
+            error = FormatError(f"no frames were written to {str(self.path)!r}; a film needs at "
+                                "least one frame")
+            self._output.discard(error)
+            raise error
+        self._output.commit()
 
 
 def write_video(path, images: Iterable, fps=24, **options) -> Path:
@@ -323,13 +357,21 @@ def write_image(path, image) -> Path:
     the extension). Returns the path."""
     from PIL import Image
 
+    from kinegraph.io.atomic import AtomicFile
+
     path = Path(path)
     a = _check_image(image, 0)
-    _prepare_parent(path, "image")
+    output = AtomicFile(path)  # the temporary keeps the extension: Pillow picks the format
     try:
-        Image.fromarray(a).save(path)
+        Image.fromarray(a).save(output.path)
     except (OSError, ValueError, KeyError) as exc:
-        raise FormatError(f"cannot write image {str(path)!r}: {exc}") from None
+        error = FormatError(f"cannot write image {str(path)!r}: {exc}")
+        output.discard(error)
+        raise error from None
+    except BaseException as exc:
+        output.discard(exc)
+        raise
+    output.commit()
     return path
 
 
