@@ -7,6 +7,8 @@ reads the same: one line naming the bad value and listing the valid ones.
 from __future__ import annotations
 
 import re
+import sys
+from pathlib import Path
 
 from kinegraph.errors import KinegraphError, RenderError
 from kinegraph.render import BACKENDS
@@ -88,3 +90,18 @@ def parse_fps(value) -> float | None:
     if not fps > 0:
         raise KinegraphError(f"--fps {value!r}: expected a positive number of frames per second")
     return fps
+
+
+def prepare_output(path) -> Path:
+    """The one rule for output folders, in every command: the folder ``path`` goes
+    into is created when missing, and one line on stderr says so ("kinegraph: created
+    folder out/"). For a PNG sequence folder that is the folder's parent (the sequence
+    folder itself appears when the film is complete). A file in the way is a
+    FormatError naming it."""
+    from kinegraph.io.atomic import ensure_folder
+
+    path = Path(path)
+    created = ensure_folder(path.parent, path)
+    if created is not None:
+        print(f"kinegraph: created folder {created}/", file=sys.stderr)
+    return path

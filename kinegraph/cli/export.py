@@ -5,6 +5,9 @@ The format comes from the extension: .glb/.gltf (glTF 2.0), .wrl (VRML97, with
 (one frame as a mesh). ``--time T`` writes a still of the scene at T seconds (mesh
 formats are always stills, at 0 s by default); ``--samples N`` sets how many samples
 per second sampled motion gets (default: the animation's fps).
+
+The writing is :func:`kinegraph.io.export` (the table of formats is
+:data:`kinegraph.io.formats.FORMATS`): atomic, so a failed export leaves the old files.
 """
 
 from __future__ import annotations
@@ -14,10 +17,11 @@ from pathlib import Path
 
 from kinegraph.cli import common
 from kinegraph.errors import FormatError
+from kinegraph.io.formats import FORMATS as _TABLE
+from kinegraph.io.formats import export_format
 
-FORMATS = {".glb": "glTF 2.0 binary", ".gltf": "glTF 2.0 JSON + .bin", ".wrl": "VRML97",
-           ".iv": "Open Inventor 2.1", ".obj": "Wavefront OBJ + MTL", ".stl": "STL (binary)",
-           ".ply": "PLY (binary)"}
+#: extension → description (the library's table, kept here under its old name)
+FORMATS = {ext: row.description for ext, row in _TABLE.items()}
 
 
 def add_arguments(parser):
@@ -45,42 +49,27 @@ def _number(text, option: str, positive: bool) -> float | None:
 
 
 def check_output(path: str) -> Path:
-    """The output path, checked before any work: a known extension and a writable folder."""
+    """The output path, checked before any work: a known extension, and not a folder
+    or a read-only file. (A missing folder is created when the export is written.)"""
     out = Path(path)
-    ext = out.suffix.lower()
-    if ext not in FORMATS:
-        raise FormatError(f"-o {path!r}: unknown format {ext or '(no extension)'!r}; valid extensions: "
-                          f"{', '.join(FORMATS)}")
-    folder = out.parent if str(out.parent) else Path(".")
-    if not folder.is_dir():
-        raise FormatError(f"-o {path!r}: folder {str(folder)!r} does not exist")
-    if not os.access(folder, os.W_OK) or (out.exists() and (out.is_dir() or not os.access(out, os.W_OK))):
+    try:
+        export_format(out)
+    except FormatError:
+        ext = out.suffix.lower()
+        raise FormatError(f"-o {path!r}: unknown format {ext or '(no extension)'!r}; valid "
+                          f"extensions: {', '.join(FORMATS)}") from None
+    if out.is_dir() or (out.exists() and not os.access(out, os.W_OK)):
         raise FormatError(f"-o {path!r}: cannot write there (no permission, or it is a folder)")
     return out
 
 
 def export(animation, out: Path, time: float | None = None, samples: float | None = None,
            ascii: bool = False) -> Path:
-    """Write ``animation`` to ``out`` in the format of its extension."""
-    ext = out.suffix.lower()
-    if time is not None and time > animation.duration:
-        raise FormatError(f"--time {time:g}: the animation {animation.name!r} lasts "
-                          f"{animation.duration:g} s; give a time in [0, {animation.duration:g}]")
-    if ext in (".glb", ".gltf"):
-        from kinegraph.io.gltf import save_gltf
+    """Write ``animation`` to ``out`` in the format of its extension (the library's
+    :func:`kinegraph.io.export`)."""
+    from kinegraph.io.formats import export as export_file
 
-        return save_gltf(animation, out, samples=samples, time=time)
-    if ext == ".wrl":
-        from kinegraph.io.vrml import save_vrml
-
-        return save_vrml(animation, out, samples=samples, time=time)
-    if ext == ".iv":
-        from kinegraph.io.inventor import save_inventor
-
-        return save_inventor(animation, out, samples=samples, time=time)
-    from kinegraph.io.meshfiles import save_frame
-
-    return save_frame(animation, out, time=time or 0.0, ascii=ascii)
+    return export_file(animation, out, time=time, samples=samples, ascii=ascii)
 
 
 def run(args) -> int:
@@ -90,9 +79,15 @@ def run(args) -> int:
     time = _number(args.time, "--time", positive=False)
     samples = _number(args.samples, "--samples", positive=True)
     animation = load_animation(args.script, args.name)
+    if time is not None and time > animation.duration:
+        raise FormatError(f"--time {time:g}: the animation {animation.name!r} lasts "
+                          f"{animation.duration:g} s; give a time in [0, {animation.duration:g}]")
+    common.prepare_output(out)
     written = export(animation, out, time=time, samples=samples, ascii=args.ascii)
-    if time is None and out.suffix.lower() in (".obj", ".stl", ".ply"):
+    ext = out.suffix.lower()
+    if time is None and not _TABLE[ext].animated:
         time = 0.0  # mesh formats have no animation: the still at the start
     what = f"still at {time:g} s" if time is not None else f"{animation.duration:g} s animation"
-    print(f"wrote {written} ({FORMATS[out.suffix.lower()]}, {what})")
+    kind = FORMATS[ext] + ((" text" if args.ascii else " binary") if ext in (".stl", ".ply") else "")
+    print(f"wrote {written} ({kind}, {what})")
     return 0

@@ -5,13 +5,22 @@ Each sub-command lives in ``kinegraph/cli/<name>.py`` and provides
 is imported before a sub-command runs, so ``kinegraph --help`` answers at once.
 
 Errors: a :class:`kinegraph.errors.KinegraphError` (bad input) is printed as one line
-``kinegraph: error: ...`` and the exit code is 2, as argparse does for bad options.
+``kinegraph: error: ...`` and the exit code is 2, as argparse does for bad options. So
+is an exception raised by the user's own code (a bound function, the script): the
+user's file and line, the time and frame when it happened while rendering, the
+exception. ``--debug`` prints the full traceback first. Only kinegraph's own bugs
+show a traceback without it (exit 1).
+
+Ctrl-C and SIGTERM stop a command the same way (exit 130 and 143): every writer is
+atomic, so the message says what was left alone — "nothing written; film.mp4
+unchanged".
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import signal
 import sys
 
 # name -> (module, one-line help). Order is the order shown in --help.
@@ -40,9 +49,15 @@ def build_parser(load: str | None = None) -> argparse.ArgumentParser:
         prog="kinegraph",
         description="kinegraph: programmable 3D animation — model, animate, render, export.")
     parser.add_argument("--version", action="version", version=_version())
+    parser.add_argument("--debug", action="store_true",
+                        help="on an error, print the full traceback too")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     for name, (module, help_text) in COMMANDS.items():
         p = sub.add_parser(name, help=help_text, description=help_text)
+        # also after the command (`kinegraph render x.py --debug`); SUPPRESS keeps a
+        # --debug given before it
+        p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
+                       help="on an error, print the full traceback too")
         if name == load:
             importlib.import_module(module).add_arguments(p)
     return parser
@@ -66,19 +81,69 @@ def main(argv: list[str] | None = None) -> int:
         parser.print_help()
         return 0
     from kinegraph.errors import KinegraphError
+    from kinegraph.io.atomic import unchanged_note
 
+    debug = bool(getattr(args, "debug", False))
     module = importlib.import_module(COMMANDS[args.command][0])
+    previous = _stop_on_sigterm()
     try:
         return int(module.run(args) or 0)
     except KinegraphError as exc:
-        print(f"kinegraph: error: {exc.one_line()}", file=sys.stderr)
+        _report(f"error: {exc.one_line()}", exc, unchanged_note(exc), debug)
         return 2
-    except KeyboardInterrupt:
-        print("kinegraph: interrupted", file=sys.stderr)
-        return 130
+    except KeyboardInterrupt as exc:
+        _report("interrupted", exc, unchanged_note(exc), debug)
+        return 128 + getattr(exc, "signal", signal.SIGINT)
     except BrokenPipeError:  # output piped into `head` and the like: stop quietly
         sys.stderr.close()
         return 0
+    except Exception as exc:  # noqa: BLE001 - the user's code one line, kinegraph's bugs in full
+        from kinegraph.render.film import user_code_error
+
+        error = user_code_error(exc, "error in your code")
+        if error is None:
+            note = unchanged_note(exc)
+            if note:
+                print(f"kinegraph: {note}", file=sys.stderr)
+            raise
+        _report(f"error: {error.one_line()}", exc, unchanged_note(exc), debug)
+        return 2
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised like Ctrl-C so that the same clean-up runs (``signal``: the
+    number, for the exit code 128 + 15)."""
+
+    signal = signal.SIGTERM
+
+
+def _on_sigterm(signum, frame):
+    # a second SIGTERM must not cut the clean-up short (temporaries being removed)
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    raise Terminated()
+
+
+def _stop_on_sigterm():
+    """Handle SIGTERM as Ctrl-C while a command runs; the previous handler (None off
+    the main thread, where Python cannot install one)."""
+    try:
+        return signal.signal(signal.SIGTERM, _on_sigterm)
+    except ValueError:  # not the main thread: leave signals alone
+        return None
+
+
+def _report(message: str, exc: BaseException, note: str | None, debug: bool) -> None:
+    """One line on stderr (after the traceback with ``--debug``)."""
+    if debug:
+        import traceback
+
+        traceback.print_exception(exc, file=sys.stderr)
+    if note and note not in message:
+        message += f"; {note}"
+    print(f"kinegraph: {message}", file=sys.stderr)
 
 
 if __name__ == "__main__":  # python -m kinegraph.cli.main

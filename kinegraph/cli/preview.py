@@ -33,7 +33,12 @@ def run(args) -> int:
 
     count = film_frame_count(animation, fps)  # --fps resamples: frames at that rate
     frames = common.parse_frames(args.frames or f"0:{min(24, count)}", count)
-    output = Path(args.output or Path("out") / (Path(args.script).stem + "-preview.gif"))
+    # the path as given (a trailing slash asks for a PNG sequence folder)
+    output = args.output or str(Path("out") / (Path(args.script).stem + "-preview.gif"))
+    from kinegraph.io.video import output_kind
+
+    output_kind(output)  # a bad extension is an error before any folder is made
+    common.prepare_output(output)
 
     path = render_film(animation, output, frames=frames, fps=fps, size=size, shading=args.shading,
                        aa=1, backend=backend, progress=not args.quiet)

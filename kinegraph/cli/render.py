@@ -32,7 +32,12 @@ def run(args) -> int:
 
     count = film_frame_count(animation, fps)  # --fps resamples: frames at that rate
     frames = common.parse_frames(args.frames, count)
-    output = Path(args.output or Path("out") / (Path(args.script).stem + ".mp4"))
+    # the path as given (a trailing slash asks for a PNG sequence folder)
+    output = args.output or str(Path("out") / (Path(args.script).stem + ".mp4"))
+    from kinegraph.io.video import output_kind
+
+    output_kind(output)  # a bad extension is an error before any folder is made
+    common.prepare_output(output)
 
     path = render_film(animation, output, frames=frames, fps=fps, size=size, shading=shading,
                        aa=aa, backend=backend, fade_in=args.fade_in, fade_out=args.fade_out,

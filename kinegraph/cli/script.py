@@ -35,12 +35,14 @@ def run_script(path) -> dict:
         return runpy.run_path(str(path), run_name="__kinegraph_script__")
     except SyntaxError as exc:
         raise ScriptError(f"{path}:{exc.lineno}: syntax error: {exc.msg}") from None
+    # the script's own exception stays the cause: `kinegraph --debug` shows its traceback
     except KinegraphError as exc:
-        raise ScriptError(f"{path}:{_script_line(exc, path)}: {exc.one_line()}") from None
+        raise ScriptError(f"{path}:{_script_line(exc, path)}: {exc.one_line()}") from exc
     except SystemExit as exc:
         raise ScriptError(f"{path}: the script called exit({exc.code})") from None
     except Exception as exc:  # noqa: BLE001 - any failure in user code is reported
-        raise ScriptError(f"{path}:{_script_line(exc, path)}: {type(exc).__name__}: {exc}") from None
+        raise ScriptError(f"{path}:{_script_line(exc, path)}: {type(exc).__name__}: "
+                          f"{' '.join(str(exc).split())}") from exc
     finally:
         if added and folder in sys.path:
             sys.path.remove(folder)

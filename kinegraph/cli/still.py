@@ -41,9 +41,11 @@ def run(args) -> int:
             raise AnimationError(f"--time {args.time:g}: the animation runs from 0 to "
                                  f"{animation.duration:g} s")
         from kinegraph.render import render
+        from kinegraph.render.film import evaluate_at
 
-        image = render(animation.evaluate(args.time), size=size, shading=shading, aa=aa,
+        image = render(evaluate_at(animation, args.time), size=size, shading=shading, aa=aa,
                        backend=backend)
+    common.prepare_output(output)
     write_image(output, image)
     print(output)
     return 0

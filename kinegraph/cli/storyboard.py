@@ -12,6 +12,7 @@ import argparse
 import json
 
 from kinegraph.storyboard.cpm import MODES  # numpy only: numba loads when scheduling
+from kinegraph.storyboard.dot import PICTURE_FORMATS
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -40,37 +41,17 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-PICTURE_FORMATS = (".svg", ".png", ".pdf")
-
-
 def write_picture(dot_text: str, path: str) -> None:
-    """DOT text to ``path``: as text for ``.dot``/``.gv``, drawn by Graphviz for
-    ``.svg``/``.png``/``.pdf``."""
-    import shutil
-    import subprocess
+    """DOT text to ``path`` (see :func:`kinegraph.storyboard.dot.save_picture`), its
+    folder created when missing, as every command does."""
     from pathlib import Path
 
-    from kinegraph.errors import FormatError
+    from kinegraph.cli.common import prepare_output
+    from kinegraph.storyboard.dot import TEXT_FORMATS, save_picture
 
-    suffix = Path(path).suffix.lower()
-    if suffix in (".dot", ".gv"):
-        try:
-            Path(path).write_text(dot_text, encoding="utf-8")
-        except OSError as exc:
-            raise FormatError(f"cannot write DOT file {path!r}: {exc.strerror}") from None
-        return
-    if suffix not in PICTURE_FORMATS:
-        raise FormatError(f"--dot {path!r}: unknown picture format {suffix or '(none)'!r}; "
-                          f"valid: .dot, .gv, {', '.join(PICTURE_FORMATS)}")
-    dot = shutil.which("dot")
-    if dot is None:
-        raise FormatError(f"--dot {path!r}: drawing {suffix} needs Graphviz's `dot` program "
-                          "(Debian package graphviz); or write the .dot text instead")
-    result = subprocess.run([dot, f"-T{suffix[1:]}", "-o", str(path)], input=dot_text,
-                            capture_output=True, text=True)
-    if result.returncode:
-        message = (result.stderr.strip().splitlines() or ["no message"])[-1]
-        raise FormatError(f"--dot {path!r}: Graphviz failed: {message}")
+    if Path(path).suffix.lower() in TEXT_FORMATS + PICTURE_FORMATS:
+        prepare_output(path)  # (a bad extension is an error without a folder made)
+    save_picture(dot_text, path)
 
 
 def _as_path(name: str):

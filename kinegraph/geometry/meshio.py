@@ -10,6 +10,10 @@ STL and PLY go through trimesh. What each format keeps:
 - STL: triangles only, single precision, no colours; shared vertices are re-welded
   on load.
 - PLY: vertices, triangles, face or vertex colours (8-bit).
+
+:data:`FORMATS` is the one table of mesh file formats: the exporters, the importers
+and the command line all read it. Files are written atomically (see
+:mod:`kinegraph.io.atomic`): an existing file is replaced only by a complete one.
 """
 
 from __future__ import annotations
@@ -21,10 +25,15 @@ import numpy as np
 from kinegraph.errors import FormatError, GeometryError
 from kinegraph.geometry.mesh import Mesh
 
-FORMATS = (".obj", ".stl", ".ply")
+#: extension → what is written (the one table of mesh formats; order is the order shown)
+FORMATS = {".obj": "Wavefront OBJ + MTL", ".stl": "STL", ".ply": "PLY"}
 
 
-def _suffix(path: Path, verb: str) -> str:
+def mesh_format(path, verb: str = "write") -> str:
+    """The extension of ``path`` (lower case) when it is a mesh format of
+    :data:`FORMATS`; else a FormatError listing the valid ones (``verb``: "write" or
+    "read", for the message)."""
+    path = Path(path)
     ext = path.suffix.lower()
     if ext not in FORMATS:
         raise FormatError(f"cannot {verb} {str(path)!r}: unknown mesh format "
@@ -41,32 +50,42 @@ def save_mesh(mesh: Mesh, path, ascii: bool = False) -> Path:
     """
     if not isinstance(mesh, Mesh):
         raise FormatError(f"save_mesh: got a {type(mesh).__name__}, not a Mesh")
-    path = Path(path)
-    ext = _suffix(path, "write")
-    try:
-        if ext == ".obj":
-            _write_obj(mesh, path)
-        else:
-            import trimesh.exchange.ply
-            import trimesh.exchange.stl
+    from kinegraph.io.atomic import AtomicFile, AtomicFiles
 
-            tm = mesh.to_trimesh()
-            if ext == ".stl":
-                data = (trimesh.exchange.stl.export_stl_ascii(tm).encode() if ascii
-                        else trimesh.exchange.stl.export_stl(tm))
-            else:
-                data = trimesh.exchange.ply.export_ply(
-                    tm, encoding="ascii" if ascii else "binary", vertex_normal=False)
-            path.write_bytes(data)
+    path = Path(path)
+    ext = mesh_format(path, "write")
+    # OBJ writes its MTL beside it: both are staged under their final names
+    # (a missing folder is an error here, as for the other exchange formats' writers)
+    output = AtomicFiles(path, make_folder=False) if ext == ".obj" else AtomicFile(path, make_folder=False)
+    try:
+        with output as staged:
+            _write(mesh, staged, ext, ascii)
     except OSError as exc:
         raise FormatError(f"cannot write {str(path)!r}: {exc.strerror or exc}") from None
     return path
 
 
+def _write(mesh: Mesh, path: Path, ext: str, ascii: bool) -> None:
+    if ext == ".obj":
+        _write_obj(mesh, path)
+    else:
+        import trimesh.exchange.ply
+        import trimesh.exchange.stl
+
+        tm = mesh.to_trimesh()
+        if ext == ".stl":
+            data = (trimesh.exchange.stl.export_stl_ascii(tm).encode() if ascii
+                    else trimesh.exchange.stl.export_stl(tm))
+        else:
+            data = trimesh.exchange.ply.export_ply(
+                tm, encoding="ascii" if ascii else "binary", vertex_normal=False)
+        path.write_bytes(data)
+
+
 def load_mesh(path, name: str | None = None) -> Mesh:
     """Read a mesh from an .obj, .stl or .ply file (named after the file's stem)."""
     path = Path(path)
-    ext = _suffix(path, "read")
+    ext = mesh_format(path, "read")
     name = name or path.stem
     if not path.is_file():
         raise FormatError(f"cannot read {str(path)!r}: no such file")

@@ -188,6 +188,13 @@ def _note(exc: BaseException | None, target: Path, existed: bool) -> None:
         pass
 
 
+def _folder(folder: Path, target: Path, make: bool) -> None:
+    if make:
+        ensure_folder(folder, target)
+    elif not folder.is_dir():
+        raise FormatError(f"cannot write {str(target)!r}: folder {str(folder)!r} does not exist")
+
+
 def _check_target(target: Path, folder_ok: bool) -> None:
     if target.is_dir() and not folder_ok:
         raise FormatError(f"cannot write {str(target)!r}: it is a folder; give a file name "
@@ -202,16 +209,16 @@ class AtomicFile:
 
     ``path`` is the temporary (``.kinegraph-…`` + the target's extension), created
     empty at once — so an unwritable folder fails here, before any work. The folder
-    is created when missing. :meth:`discard` (or garbage collection of an uncommitted
+    is created when missing (``make_folder=False``: a FormatError instead). :meth:`discard` (or garbage collection of an uncommitted
     AtomicFile) removes the temporary. As a context manager: commit on success,
     discard on any exception, Ctrl-C included.
     """
 
-    def __init__(self, target):
+    def __init__(self, target, make_folder: bool = True):
         self.target = Path(target)
         _check_target(self.target, folder_ok=False)
         self.folder = self.target.parent if str(self.target.parent) else Path(".")
-        ensure_folder(self.folder, self.target)
+        _folder(self.folder, self.target, make_folder)
         remove_leftovers(self.folder)
         self.existed = self.target.exists()
         try:
@@ -277,7 +284,7 @@ class AtomicFiles:
     stay); the staging folder is made inside an existing ``target``, else beside it.
     """
 
-    def __init__(self, target, folder: bool = False):
+    def __init__(self, target, folder: bool = False, make_folder: bool = True):
         self.target = Path(target)
         self.is_folder = folder
         _check_target(self.target, folder_ok=folder)
@@ -285,7 +292,7 @@ class AtomicFiles:
             raise FormatError(f"cannot write {str(self.target)!r}: it is a file, and a PNG "
                               "sequence goes into a folder")
         self.folder = self.target.parent if str(self.target.parent) else Path(".")
-        ensure_folder(self.folder, self.target)
+        _folder(self.folder, self.target, make_folder)
         self.existed = self.target.exists()
         # an existing sequence folder holds its own staging folder: same file system
         # even when the folder is a mount point
@@ -357,10 +364,12 @@ def _remove(path: Path) -> None:
 
 
 @contextmanager
-def atomic_path(target, sidecars: bool = False) -> Iterator[Path]:
+def atomic_path(target, sidecars: bool = False, make_folder: bool = True) -> Iterator[Path]:
     """Context manager yielding the path to write instead of ``target``: a temporary
     file (``sidecars=False``) or the target's name in a staging folder (``sidecars``:
     the writer also writes files beside it). See :class:`AtomicFile` and
     :class:`AtomicFiles`."""
-    with (AtomicFiles(target) if sidecars else AtomicFile(target)) as path:
+    output = (AtomicFiles(target, make_folder=make_folder) if sidecars
+              else AtomicFile(target, make_folder=make_folder))
+    with output as path:
         yield path

@@ -15,11 +15,10 @@ from pathlib import Path
 import numpy as np
 
 from kinegraph.errors import FormatError
-from kinegraph.io._text import output_path
 from kinegraph.geometry.mesh import Mesh, merge
-from kinegraph.geometry.meshio import load_mesh, save_mesh
+from kinegraph.geometry.meshio import FORMATS, load_mesh, mesh_format, save_mesh
 
-MESH_FORMATS = (".obj", ".stl", ".ply")
+MESH_FORMATS = tuple(FORMATS)  # the extensions of geometry.meshio's table
 IMPORT_FORMATS = MESH_FORMATS + (".glb", ".gltf")
 
 
@@ -51,7 +50,7 @@ def frame_mesh(animation, time: float = 0.0) -> Mesh:
 def save_frame(animation, path, time: float = 0.0, ascii: bool = False) -> Path:
     """Write the frame at ``time`` to an .obj (+ .mtl), .stl or .ply file; ``ascii``
     picks text STL/PLY instead of binary."""
-    path = output_path(path, MESH_FORMATS, "a mesh file")
+    mesh_format(path)  # a bad extension fails before the frame is built
     return save_mesh(frame_mesh(animation, time), path, ascii=ascii)
 
 

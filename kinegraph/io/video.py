@@ -72,6 +72,13 @@ def _kind(path: Path, text: str) -> str:
     raise FormatError(f"cannot write video {text!r}: unknown extension {path.suffix!r}; valid: {VALID}")
 
 
+def output_kind(path) -> str:
+    """What :class:`VideoWriter` writes for ``path``: 'h264', 'gif', 'png' (a numbered
+    pattern) or 'dir' (a PNG sequence folder); a FormatError listing the valid paths
+    otherwise. Checks the name only: nothing is created."""
+    return _kind(Path(path), os.fspath(path))
+
+
 def _fps(fps) -> Fraction:
     try:
         rate = Fraction(fps) if isinstance(fps, (int, Fraction)) else Fraction(float(fps))

@@ -5,13 +5,81 @@ evaluate a frame, render it (one :class:`~kinegraph.render.api.Renderer` for the
 film, so compiled kernels and uploaded meshes are reused), apply the fades, hand the
 picture to the :class:`~kinegraph.io.video.VideoWriter` — one frame at a time, so a film
 of any length renders in the memory of a few frames.
+
+The film replaces an existing file only once it is complete: an error, Ctrl-C or
+SIGTERM halfway leaves the old film as it was (see :mod:`kinegraph.io.atomic`). An
+exception raised by the user's own code while a frame is evaluated (a bound function,
+a mesh source) becomes a :class:`~kinegraph.errors.ScriptError` naming the time, the
+frame, the exception and the user's file and line (:func:`evaluate_at`).
 """
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
-from kinegraph.errors import RenderError
+from kinegraph.errors import KinegraphError, RenderError, ScriptError
+
+
+def user_location(exc: BaseException) -> tuple[str, int] | None:
+    """(file, line) of the deepest traceback frame of ``exc`` in the user's own code —
+    not in kinegraph, the standard library or an installed package — or None when
+    there is none (the error is kinegraph's own). The file is relative to the current
+    folder when it lies inside it."""
+    import sysconfig
+    import traceback
+
+    import kinegraph
+
+    skip = {str(Path(kinegraph.__file__).resolve().parent)}
+    for key in ("stdlib", "platstdlib", "purelib", "platlib"):
+        folder = sysconfig.get_paths().get(key)
+        if folder:
+            skip.add(str(Path(folder).resolve()))
+    for frame in reversed(traceback.extract_tb(exc.__traceback__)):
+        if frame.filename.startswith("<"):
+            continue  # <frozen …>, <string>: not a file the user can open
+        resolved = Path(frame.filename).resolve()
+        if any(str(resolved).startswith(folder + os.sep) for folder in skip):
+            continue
+        try:
+            shown = str(resolved.relative_to(Path.cwd()))
+        except ValueError:
+            shown = str(resolved)
+        return shown, frame.lineno
+    return None
+
+
+def user_code_error(exc: BaseException, where: str) -> KinegraphError | None:
+    """The one-line error for ``exc``, raised by the user's code at ``where`` (e.g.
+    "t = 1.542 s (frame 37)"): ``file:line: where: Type: message``, a ScriptError; a
+    KinegraphError keeps its class and gets ``where`` in front. None when ``exc`` is
+    not the user's (kinegraph's own bug: let it show its traceback)."""
+    if isinstance(exc, KinegraphError):
+        try:
+            return type(exc)(f"{where}: {exc.one_line()}")
+        except TypeError:  # a subclass with its own constructor: keep it as it is
+            return None
+    location = user_location(exc)
+    if location is None or not isinstance(exc, Exception):
+        return None
+    message = " ".join(str(exc).split())
+    return ScriptError(f"{location[0]}:{location[1]}: {where}: {type(exc).__name__}"
+                       f"{': ' + message if message else ''}")
+
+
+def evaluate_at(animation, time: float, index: int | None = None):
+    """``animation.evaluate(time, index)``; an exception from the user's code in it
+    becomes the one-line error of :func:`user_code_error` (the original is its
+    ``__cause__``, shown by ``kinegraph --debug``)."""
+    try:
+        return animation.evaluate(time, index=index)
+    except Exception as exc:  # noqa: BLE001 - sorted into the user's and ours below
+        frame = "" if index is None else f" (frame {index})"
+        error = user_code_error(exc, f"t = {time:.4g} s{frame}")
+        if error is None:
+            raise
+        raise error from exc
 
 
 def frame_range(frames, count: int) -> tuple[int, int]:
@@ -76,19 +144,25 @@ def render_film(animation, path, frames=None, fps=None, size=(640, 480), shading
     rate = _fps(animation.fps if fps is None else fps)
     first, stop = frame_range(frames, film_frame_count(animation, rate))
     # Open the output first: a bad path fails before minutes of rendering, not after.
+    # The writer puts the frames in a temporary beside ``path``; the film replaces
+    # ``path`` only when the writer closes without an error.
     writer = VideoWriter(path, fps=rate, **writer_options)
     own_renderer = renderer is None
     if own_renderer:
         from kinegraph.render.api import Renderer
 
-        renderer = Renderer(size=size, shading=shading, aa=aa, backend=backend)
+        try:
+            renderer = Renderer(size=size, shading=shading, aa=aa, backend=backend)
+        except BaseException as exc:
+            writer.close(_failing=exc)  # no temporary left behind
+            raise
 
     def pictures():
         indices = range(first, stop)
         shown = progress_bar(indices, total=len(indices), label=writer.path.name,
                              force=None if progress else False)
         for i in shown:
-            yield renderer.render(animation.evaluate(float(i / rate), index=i))
+            yield renderer.render(evaluate_at(animation, float(i / rate), index=i))
 
     images = pictures()
     if fade_in:
@@ -115,7 +189,7 @@ def render_still(animation, time: float, path=None, size=(640, 480), shading: st
     if not (0.0 <= t <= float(animation.duration)):
         raise RenderError(f"still time {time!r} s is outside the animation, which runs from 0 to "
                           f"{float(animation.duration):g} s")
-    image = render(animation.evaluate(t), size=size, shading=shading, aa=aa, backend=backend, alpha=alpha)
+    image = render(evaluate_at(animation, t), size=size, shading=shading, aa=aa, backend=backend, alpha=alpha)
     if path is None:
         return image
     from kinegraph.io.video import write_image

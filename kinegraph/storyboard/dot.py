@@ -4,10 +4,13 @@ Events are circles labelled with their id and (t, T); segments are arcs labelled
 name and duration. The critical path is drawn bold (every critical segment and
 critical event: thick and bold; with several critical paths all of them); dummy
 segments are dashed, as the hatched arcs of the paper's Figure 8. Render with
-``dot -Tsvg storyboard.dot -o storyboard.svg``.
+``dot -Tsvg storyboard.dot -o storyboard.svg``, or let :func:`save_picture` write the
+text or the drawing.
 """
 
 from __future__ import annotations
+
+from pathlib import Path
 
 from kinegraph.storyboard.timeline import Timeline
 
@@ -50,3 +53,48 @@ def timeline_to_dot(timeline: Timeline, name: str = "storyboard") -> str:
                      f"[{', '.join(attributes)}];")
     lines.append("}")
     return "\n".join(lines) + "\n"
+
+
+PICTURE_FORMATS = (".svg", ".png", ".pdf")   # drawn by Graphviz's `dot`
+TEXT_FORMATS = (".dot", ".gv")               # the DOT text itself
+
+
+def save_picture(dot_text: str, path) -> Path:
+    """DOT text to ``path``: as text for ``.dot``/``.gv``, drawn by Graphviz for
+    ``.svg``/``.png``/``.pdf``. Written atomically (an existing file is replaced only
+    by a complete one; see :mod:`kinegraph.io.atomic`); the folder is created when
+    missing. Returns the path."""
+    import shutil
+    import subprocess
+
+    from kinegraph.errors import FormatError
+    from kinegraph.io.atomic import AtomicFile
+
+    path = Path(path)
+    suffix = path.suffix.lower()
+    if suffix not in TEXT_FORMATS + PICTURE_FORMATS:
+        raise FormatError(f"--dot {str(path)!r}: unknown picture format {suffix or '(none)'!r}; "
+                          f"valid: {', '.join(TEXT_FORMATS + PICTURE_FORMATS)}")
+    dot = None
+    if suffix in PICTURE_FORMATS:
+        dot = shutil.which("dot")
+        if dot is None:
+            raise FormatError(f"--dot {str(path)!r}: drawing {suffix} needs Graphviz's `dot` "
+                              "program (Debian package graphviz); or write the .dot text instead")
+    try:
+        output = AtomicFile(path)
+    except FormatError as exc:
+        raise FormatError(f"cannot write DOT file {str(path)!r}: {exc.one_line()}") from None
+    with output as staged:
+        if dot is None:
+            try:
+                staged.write_text(dot_text, encoding="utf-8")
+            except OSError as exc:
+                raise FormatError(f"cannot write DOT file {str(path)!r}: {exc.strerror}") from None
+        else:
+            result = subprocess.run([dot, f"-T{suffix[1:]}", "-o", str(staged)], input=dot_text,
+                                    capture_output=True, text=True)
+            if result.returncode:
+                message = (result.stderr.strip().splitlines() or ["no message"])[-1]
+                raise FormatError(f"--dot {str(path)!r}: Graphviz failed: {message}")
+    return path

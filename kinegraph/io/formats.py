@@ -1,0 +1,118 @@
+"""Exporting by extension: the one table of exchange formats and :func:`export`.
+
+========  ==========================  =========  =================================
+ext       format                      motion     files written
+========  ==========================  =========  =================================
+.glb      glTF 2.0 binary             animated   one file
+.gltf     glTF 2.0 JSON + .bin        animated   FILE.gltf, FILE.bin
+.wrl      VRML97                      animated   FILE.wrl, FILE.SEGMENT.motion
+.iv       Open Inventor 2.1           animated   FILE.iv, FILE.SEGMENT.motion
+.obj      Wavefront OBJ + MTL         still      FILE.obj, FILE.mtl
+.stl      STL                         still      one file
+.ply      PLY                         still      one file
+========  ==========================  =========  =================================
+
+The mesh rows come from :data:`kinegraph.geometry.meshio.FORMATS`. Every export is
+atomic (see :mod:`kinegraph.io.atomic`): the files are written under temporary names
+and moved over the old ones only when all are complete.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import NamedTuple
+
+from kinegraph.errors import FormatError
+from kinegraph.geometry.meshio import FORMATS as MESH_FORMATS
+
+
+class ExportFormat(NamedTuple):
+    """One row of :data:`FORMATS`."""
+
+    description: str
+    animated: bool   # keeps the motion (else a still of one time)
+    sidecars: bool   # writes files beside the target (staged with it)
+
+
+FORMATS: dict[str, ExportFormat] = {
+    ".glb": ExportFormat("glTF 2.0 binary", True, False),
+    ".gltf": ExportFormat("glTF 2.0 JSON + .bin", True, True),
+    ".wrl": ExportFormat("VRML97", True, True),
+    ".iv": ExportFormat("Open Inventor 2.1", True, True),
+    **{ext: ExportFormat(text, False, ext == ".obj") for ext, text in MESH_FORMATS.items()},
+}
+
+
+def export_format(path) -> str:
+    """The extension of ``path`` (lower case) when :func:`export` writes it; else a
+    FormatError listing the valid extensions."""
+    ext = Path(path).suffix.lower()
+    if ext not in FORMATS:
+        raise FormatError(f"cannot export {str(path)!r}: unknown format "
+                          f"{ext or '(no extension)'!r}; valid extensions: {', '.join(FORMATS)}")
+    return ext
+
+
+def _as_animation(item):
+    from kinegraph.animation import Animation
+
+    if isinstance(item, Animation):
+        return item
+    try:
+        return Animation(item, name=getattr(item, "name", None) or "scene")
+    except Exception:  # noqa: BLE001 - anything but a scene: say what is accepted
+        raise FormatError(f"export: got a {type(item).__name__}; expected an Animation, or a "
+                          "scene (a Node or a Model)") from None
+
+
+def export(animation_or_scene, path, *, time: float | None = None,
+           samples: float | None = None, ascii: bool = False) -> Path:
+    """Write an Animation (or a scene: a Node or a Model, exported as it stands) to
+    ``path`` in the format of its extension (see :data:`FORMATS`); return the path.
+
+    time : seconds; write a still of the scene at that time instead of the animation.
+        Mesh formats are always stills (at 0 s by default).
+    samples : samples per second for sampled motion (default: the animation's fps).
+    ascii : text STL/PLY instead of binary (other formats ignore it).
+
+    The folder is created when missing. Nothing replaces an existing file until the
+    whole export is written; on any failure the old files stay as they were.
+    """
+    from kinegraph.io.atomic import AtomicFile, AtomicFiles, ensure_folder
+
+    ext = export_format(path)
+    target = Path(path)
+    animation = _as_animation(animation_or_scene)
+    if time is not None:
+        time = float(time)
+        if not 0.0 <= time <= animation.duration:
+            raise FormatError(f"--time {time:g}: the animation {animation.name!r} lasts "
+                              f"{animation.duration:g} s; give a time in "
+                              f"[0, {animation.duration:g}]")
+    if ext in MESH_FORMATS:  # save_mesh writes atomically itself
+        from kinegraph.geometry.meshio import save_mesh
+        from kinegraph.io.meshfiles import frame_mesh
+
+        if target.is_dir():
+            raise FormatError(f"cannot write {str(target)!r}: it is a folder")
+        ensure_folder(target.parent, target)
+        return save_mesh(frame_mesh(animation, time or 0.0), target, ascii=ascii)
+    output = AtomicFiles(target) if FORMATS[ext].sidecars else AtomicFile(target)
+    with output as staged:  # the writers write the staged path; it is moved into place
+        _write(animation, staged, ext, time, samples)
+    return target
+
+
+def _write(animation, path: Path, ext: str, time, samples) -> None:
+    if ext in (".glb", ".gltf"):
+        from kinegraph.io.gltf import save_gltf
+
+        save_gltf(animation, path, samples=samples, time=time)
+    elif ext == ".wrl":
+        from kinegraph.io.vrml import save_vrml
+
+        save_vrml(animation, path, samples=samples, time=time)
+    else:
+        from kinegraph.io.inventor import save_inventor
+
+        save_inventor(animation, path, samples=samples, time=time)
