@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -118,7 +119,6 @@ def test_cli_still_samples_and_name(script, tmp_path, capsys):
 
 @pytest.mark.parametrize("args,message", [
     (["-o", "{tmp}/x.fbx"], "unknown format '.fbx'"),
-    (["-o", "{tmp}/no/such/folder/x.glb"], "does not exist"),
     (["-o", "{tmp}/x.glb", "--time", "-1"], "--time '-1'"),
     (["-o", "{tmp}/x.glb", "--time", "9"], "lasts 2 s"),
     (["-o", "{tmp}/x.glb", "--samples", "0"], "--samples '0'"),
@@ -145,3 +145,76 @@ def test_real_command_line(script, tmp_path):
     assert out.read_text().startswith("#VRML V2.0 utf8")
     r = S.run([sys.executable, "-m", "kinegraph", "export", script, "-o", tmp_path / "x.dae"])
     assert r.returncode == 2 and r.stderr.count("\n") == 1 and "unknown format '.dae'" in r.stderr
+
+
+def test_cli_creates_a_missing_folder_and_says_so(script, tmp_path, capsys):
+    """The folder rule of every command: made, and one line on stderr."""
+    out = tmp_path / "no" / "such" / "x.glb"
+    assert main(["export", str(script), "-o", str(out)]) == 0
+    assert out.is_file()
+    assert capsys.readouterr().err == f"kinegraph: created folder {tmp_path / 'no'}/\n"
+
+
+# ------------------------------------------------- the library's export by extension
+@pytest.mark.parametrize("ext", [".glb", ".gltf", ".wrl", ".iv", ".obj", ".stl", ".ply"])
+def test_export_picks_the_writer_by_extension(arm, tmp_path, ext):
+    import kinegraph.io
+
+    out = kinegraph.io.export(arm, tmp_path / f"arm{ext}")
+    assert out == tmp_path / f"arm{ext}" and out.stat().st_size > 100
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]  # no temporary left
+    if ext == ".gltf":  # its .bin beside it, referred to by its final name
+        doc, blobs = read_gltf(out)
+        assert doc["buffers"][0]["uri"] == "arm.bin" and len(blobs[0]) > 0
+    if ext in (".wrl", ".iv"):
+        assert (tmp_path / "arm.lift.motion").is_file()
+
+
+def test_export_a_scene_and_the_table(tmp_path):
+    import kinegraph.io
+    from kinegraph.io.formats import FORMATS
+    from kinegraph.geometry.meshio import FORMATS as MESHES
+
+    out = kinegraph.io.export(S.planar_arm(0.3, 0.2), tmp_path / "arm.stl")
+    assert len(trimesh.load(out).faces) > 0
+    assert set(MESHES) <= set(FORMATS) and not FORMATS[".stl"].animated
+    with pytest.raises(FormatError) as info:
+        kinegraph.io.export(S.planar_arm(), tmp_path / "arm.fbx")
+    assert "'.fbx'" in str(info.value) and all(ext in str(info.value) for ext in FORMATS)
+    with pytest.raises(FormatError, match="expected an Animation"):
+        kinegraph.io.export(42, tmp_path / "x.glb")
+
+
+def _then_fail(write):
+    """A write that does its work, then fails as a full disk would."""
+    def failing(self, data):
+        write(self, data)
+        raise OSError(28, "No space left on device")
+    return failing
+
+
+@pytest.mark.parametrize("ext", [".gltf", ".obj", ".stl"])
+def test_a_failed_export_leaves_the_old_files(arm, tmp_path, ext, monkeypatch):
+    import kinegraph.io
+    import kinegraph.io.meshfiles
+
+    out = kinegraph.io.export(S.mover_animation(), tmp_path / f"arm{ext}")  # another scene
+    before = {p.name: p.read_bytes() for p in tmp_path.iterdir()}
+    assert len(before) == (2 if ext in (".gltf", ".obj") else 1)
+
+    def broken(*args, **kwargs):
+        raise OSError(28, "No space left on device")
+
+    import kinegraph.io.gltf
+
+    monkeypatch.setattr(kinegraph.io.gltf, "_write_glb", broken)
+    monkeypatch.setattr(kinegraph.io.gltf.json, "dumps", broken)  # .gltf: after the .bin
+    monkeypatch.setattr(trimesh.exchange.stl, "export_stl", lambda mesh: b"half a file")
+    monkeypatch.setattr(Path, "write_bytes", _then_fail(Path.write_bytes))
+    import kinegraph.geometry.meshio as meshio
+
+    monkeypatch.setattr(meshio, "_write_obj", lambda mesh, path: (
+        path.with_suffix(".mtl").write_text("half"), broken()))
+    with pytest.raises((FormatError, OSError)):
+        kinegraph.io.export(arm, out)
+    assert {p.name: p.read_bytes() for p in tmp_path.iterdir()} == before
