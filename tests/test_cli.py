@@ -166,3 +166,63 @@ def test_conjugate_output_under_a_file_is_a_one_line_error_before_solving(tmp_pa
     result = kinegraph("conjugate", ROOT / "examples" / "conjugate" / "disc_cam.toml",
                        "-o", blocker / "cam.stl", "--grid", "8", "4")
     assert_one_line_error(result, "notes.txt", "is a file, not a folder")
+
+
+# ------------------------------------------- output folders, bad targets, user errors
+TINY = ("import kinegraph as kg\n"
+        "box = kg.Node('box', mesh=kg.cuboid(1.0))\n"
+        "animation = kg.Animation(box, duration=0.5, fps=8)\n")
+
+
+def test_every_command_creates_a_missing_folder_and_says_so(tmp_path):
+    script = tmp_path / "tiny.py"
+    script.write_text(TINY)
+    fast = ["--size", "32x24", "--backend", "cpu"]
+    result = kinegraph("render", script, *fast, "--quiet", cwd=tmp_path)  # default out/tiny.mp4
+    assert result.returncode == 0, result.stderr
+    assert result.stderr == "kinegraph: created folder out/\n"
+    assert (tmp_path / "out" / "tiny.mp4").is_file()
+    for args, made in ((["still", script, "-o", tmp_path / "a" / "b" / "x.png", *fast], "a"),
+                       (["preview", script, "-o", tmp_path / "p" / "x.gif", "--quiet", *fast], "p"),
+                       (["render", script, "-o", tmp_path / "s" / "frames/", "--quiet", *fast], "s")):
+        result = kinegraph(*args)
+        assert result.returncode == 0, result.stderr
+        assert result.stderr == f"kinegraph: created folder {tmp_path / made}/\n"
+    assert len(list((tmp_path / "s" / "frames").glob("frame_*.png"))) == 4
+    board = ROOT / "examples" / "luxo_storyboard.toml"
+    result = kinegraph("storyboard", board, "--dot", tmp_path / "d" / "luxo.dot")
+    assert result.returncode == 0, result.stderr
+    assert result.stderr == f"kinegraph: created folder {tmp_path / 'd'}/\n"
+    assert (tmp_path / "d" / "luxo.dot").read_text().startswith("digraph")
+
+
+def test_an_unwritable_target_fails_before_the_first_frame(tmp_path):
+    marker = tmp_path / "evaluated"
+    script = tmp_path / "watch.py"
+    script.write_text(TINY + f"def z(t):\n    open({str(marker)!r}, 'w').close()\n"
+                      "    return [0, 0, t]\nanimation.bind(box, 'translation', z)\n")
+    result = kinegraph("render", script, "-o", "/proc/x.mp4", "--size", "32x24", "--quiet",
+                       "--backend", "cpu")
+    assert_one_line_error(result, "cannot write '/proc/x.mp4'")
+    assert not marker.exists()  # no frame was evaluated
+
+
+def test_an_error_in_a_bound_function_is_one_line_with_time_frame_and_line(tmp_path):
+    script = tmp_path / "bug.py"
+    # at 10 fps (frame 3: t = 0.3 s), off the 9 times the automatic camera samples
+    script.write_text(TINY.replace("fps=8", "fps=10") + "def z(t):\n    if abs(t - 0.3) < 1e-9:\n"
+                      "        raise KeyError('wing')\n    return [0, 0, t]\n"
+                      "animation.bind(box, 'translation', z)\n")
+    out = tmp_path / "bug.mp4"
+    result = kinegraph("render", script, "-o", out, "--size", "32x24", "--quiet", "--backend", "cpu")
+    assert_one_line_error(result, "bug.py:6: t = 0.3 s (frame 3): KeyError: 'wing'",
+                          "nothing written")
+    assert not out.exists() and list(tmp_path.iterdir()) == [script]
+    result = kinegraph("still", script, "--time", "0.3", "-o", tmp_path / "x.png",
+                       "--size", "32x24", "--backend", "cpu")
+    assert_one_line_error(result, "bug.py:6: t = 0.3 s: KeyError")
+    debug = kinegraph("--debug", "info", tmp_path / "missing.py")
+    assert debug.returncode == 2 and debug.stderr.startswith("Traceback")
+    debug = kinegraph("still", script, "--time", "0.3", "-o", tmp_path / "x.png", "--debug",
+                      "--size", "32x24", "--backend", "cpu")
+    assert debug.returncode == 2 and "Traceback" in debug.stderr and "raise KeyError" in debug.stderr
