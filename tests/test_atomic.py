@@ -10,8 +10,14 @@ import sys
 import pytest
 
 from kinegraph.errors import FormatError
-from kinegraph.io.atomic import (AtomicFile, AtomicFiles, atomic_path, ensure_folder,
-                                 remove_leftovers, unchanged_note)
+from kinegraph.io.atomic import (
+    AtomicFile,
+    AtomicFiles,
+    atomic_path,
+    ensure_folder,
+    remove_leftovers,
+    unchanged_note,
+)
 
 
 def names(folder):
@@ -31,15 +37,13 @@ def test_the_target_appears_complete_with_its_extension_kept(tmp_path):
 def test_an_exception_keeps_the_old_file_and_notes_it(tmp_path):
     target = tmp_path / "film.mp4"
     target.write_bytes(b"old")
-    with pytest.raises(ValueError) as info:
-        with atomic_path(target) as tmp:
-            tmp.write_bytes(b"half")
-            raise ValueError("boom")
+    with pytest.raises(ValueError) as info, atomic_path(target) as tmp:
+        tmp.write_bytes(b"half")
+        raise ValueError("boom")
     assert target.read_bytes() == b"old" and names(tmp_path) == ["film.mp4"]
     assert unchanged_note(info.value) == "nothing written; film.mp4 unchanged"
-    with pytest.raises(KeyboardInterrupt) as info:
-        with atomic_path(tmp_path / "new.gif"):
-            raise KeyboardInterrupt
+    with pytest.raises(KeyboardInterrupt) as info, atomic_path(tmp_path / "new.gif"):
+        raise KeyboardInterrupt
     assert unchanged_note(info.value) == "nothing written" and names(tmp_path) == ["film.mp4"]
     assert unchanged_note(ValueError()) is None
 
@@ -69,10 +73,9 @@ def test_sidecars_are_staged_under_their_final_names(tmp_path):
             staged.write_bytes(content)
     assert names(tmp_path) == ["scene.bin", "scene.gltf"]
     assert (tmp_path / "scene.bin").read_bytes() == b"second"
-    with pytest.raises(OSError):
-        with AtomicFiles(target) as staged:
-            staged.with_suffix(".bin").write_bytes(b"third")
-            raise OSError("disk full")
+    with pytest.raises(OSError), AtomicFiles(target) as staged:
+        staged.with_suffix(".bin").write_bytes(b"third")
+        raise OSError("disk full")
     assert (tmp_path / "scene.bin").read_bytes() == b"second"
     assert names(tmp_path) == ["scene.bin", "scene.gltf"]
 
@@ -114,7 +117,7 @@ def test_ensure_folder_reports_the_outermost_folder_made(tmp_path):
 
 def test_leftovers_of_dead_processes_are_swept_live_ones_kept(tmp_path):
     dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"],
-                          capture_output=True, text=True).stdout.strip()
+                          capture_output=True, text=True, check=True).stdout.strip()
     with atomic_path(tmp_path / "live.mp4") as live:
         host = live.name.split("-")[1]
         stale = tmp_path / f".kinegraph-{host}-{dead}-abcd1234.mp4"

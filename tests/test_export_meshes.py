@@ -5,11 +5,11 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+import export_scenes as S
 import numpy as np
 import pytest
 import trimesh
 
-import export_scenes as S
 from kinegraph.cli.main import main
 from kinegraph.errors import FormatError
 from kinegraph.io.gltf import read_gltf, save_gltf
@@ -172,8 +172,8 @@ def test_export_picks_the_writer_by_extension(arm, tmp_path, ext):
 
 def test_export_a_scene_and_the_table(tmp_path):
     import kinegraph.io
-    from kinegraph.io.formats import FORMATS
     from kinegraph.geometry.meshio import FORMATS as MESHES
+    from kinegraph.io.formats import FORMATS
 
     out = kinegraph.io.export(S.planar_arm(0.3, 0.2), tmp_path / "arm.stl")
     assert len(trimesh.load(out).faces) > 0
@@ -211,7 +211,7 @@ def test_a_failed_export_leaves_the_old_files(arm, tmp_path, ext, monkeypatch):
     monkeypatch.setattr(kinegraph.io.gltf.json, "dumps", broken)  # .gltf: after the .bin
     monkeypatch.setattr(trimesh.exchange.stl, "export_stl", lambda mesh: b"half a file")
     monkeypatch.setattr(Path, "write_bytes", _then_fail(Path.write_bytes))
-    import kinegraph.geometry.meshio as meshio
+    from kinegraph.geometry import meshio
 
     monkeypatch.setattr(meshio, "_write_obj", lambda mesh, path: (
         path.with_suffix(".mtl").write_text("half"), broken()))

@@ -113,11 +113,12 @@ def test_an_exception_in_the_script_mid_render_leaves_the_old_film(setup):
 
 
 def test_debug_shows_the_traceback_of_the_users_code(setup):
-    script, target, marker = setup
+    script, target, _ = setup
     proc = subprocess.run(
         [sys.executable, "-m", "kinegraph", "--debug", "render", str(script), "-o", str(target),
          "--size", "32x24", "--backend", "cpu", "--quiet", "--frames", "30:40"],
-        capture_output=True, text=True, timeout=300, env={**os.environ, "STOP_AT": "1"})
+        capture_output=True, text=True, timeout=300, env={**os.environ, "STOP_AT": "1"},
+        check=False)
     assert proc.returncode == 2
     assert "Traceback" in proc.stderr and "ZeroDivisionError: division by zero" in proc.stderr
     assert proc.stderr.strip().splitlines()[-1].startswith("kinegraph: error: ")
@@ -137,7 +138,7 @@ def test_sigkill_leaves_the_old_film_and_the_next_run_sweeps_the_leftover(setup)
     proc = subprocess.run(
         [sys.executable, "-m", "kinegraph", "render", str(script), "-o", str(target),
          "--size", "32x24", "--backend", "cpu", "--quiet", "--frames", "0:3"],
-        capture_output=True, text=True, timeout=300)
+        capture_output=True, text=True, timeout=300, check=False)
     assert proc.returncode == 0, proc.stderr
     assert [p.name for p in target.parent.iterdir()] == ["film.mp4"]
     assert target.read_bytes() != OLD and target.read_bytes()[4:8] == b"ftyp"

@@ -221,10 +221,9 @@ def test_a_sequence_replaces_its_frames_and_keeps_other_files(tmp_path):
     write_video(frames, moving_square(5))
     assert sorted(p.name for p in frames.iterdir()) == \
         [f"frame_{i:04d}.png" for i in range(5)] + ["notes.txt"]
-    with pytest.raises(ZeroDivisionError):
-        with VideoWriter(frames) as writer:
-            writer.write(np.zeros((H, W, 3), np.uint8))
-            raise ZeroDivisionError
+    with pytest.raises(ZeroDivisionError), VideoWriter(frames) as writer:
+        writer.write(np.zeros((H, W, 3), np.uint8))
+        raise ZeroDivisionError
     assert len(list(frames.iterdir())) == 6  # nothing replaced, no staging folder left
     first = next(read_video(frames).frames)
     assert np.array_equal(first, next(moving_square(1)))
@@ -289,12 +288,11 @@ def test_a_failing_render_leaves_the_old_film_and_no_temporary(tmp_path, name):
     path = tmp_path / name
     write_video(path, moving_square(3), fps=24)
     before = {p: p.read_bytes() for p in tmp_path.rglob("*") if p.is_file()}
-    with pytest.raises(ZeroDivisionError) as info:
-        with VideoWriter(path, fps=24) as writer:
-            for i, img in enumerate(moving_square(8)):
-                writer.write(img)
-                if i == 4:
-                    raise ZeroDivisionError
+    with pytest.raises(ZeroDivisionError) as info, VideoWriter(path, fps=24) as writer:
+        for i, img in enumerate(moving_square(8)):
+            writer.write(img)
+            if i == 4:
+                raise ZeroDivisionError
     after = {p: p.read_bytes() for p in tmp_path.rglob("*") if p.is_file()}
     assert after == before
     assert sorted(tmp_path.rglob(".*")) == []
@@ -304,10 +302,9 @@ def test_a_failing_render_leaves_the_old_film_and_no_temporary(tmp_path, name):
 
 
 def test_a_failed_first_film_leaves_nothing(tmp_path):
-    with pytest.raises(KeyboardInterrupt) as info:
-        with VideoWriter(tmp_path / "new.mp4") as writer:
-            writer.write(next(moving_square(1)))
-            raise KeyboardInterrupt
+    with pytest.raises(KeyboardInterrupt) as info, VideoWriter(tmp_path / "new.mp4") as writer:
+        writer.write(next(moving_square(1)))
+        raise KeyboardInterrupt
     assert list(tmp_path.iterdir()) == []
     from kinegraph.io.atomic import unchanged_note
 

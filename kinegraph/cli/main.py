@@ -97,7 +97,7 @@ def main(argv: list[str] | None = None) -> int:
     except BrokenPipeError:  # output piped into `head` and the like: stop quietly
         sys.stderr.close()
         return 0
-    except Exception as exc:  # noqa: BLE001 - the user's code one line, kinegraph's bugs in full
+    except Exception as exc:
         from kinegraph.render.film import user_code_error
 
         error = user_code_error(exc, "error in your code")

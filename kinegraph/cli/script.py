@@ -9,8 +9,8 @@ from __future__ import annotations
 
 import runpy
 import sys
-import types
 import traceback
+import types
 from pathlib import Path
 
 from kinegraph.errors import KinegraphError, ScriptError
@@ -40,7 +40,7 @@ def run_script(path) -> dict:
         raise ScriptError(f"{path}:{_script_line(exc, path)}: {exc.one_line()}") from exc
     except SystemExit as exc:
         raise ScriptError(f"{path}: the script called exit({exc.code})") from None
-    except Exception as exc:  # noqa: BLE001 - any failure in user code is reported
+    except Exception as exc:
         raise ScriptError(f"{path}:{_script_line(exc, path)}: {type(exc).__name__}: "
                           f"{' '.join(str(exc).split())}") from exc
     finally:

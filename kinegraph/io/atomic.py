@@ -42,9 +42,9 @@ import shutil
 import socket
 import tempfile
 import weakref
+from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Iterator
 
 from kinegraph.errors import FormatError
 

@@ -74,7 +74,7 @@ def evaluate_at(animation, time: float, index: int | None = None):
     ``__cause__``, shown by ``kinegraph --debug``)."""
     try:
         return animation.evaluate(time, index=index)
-    except Exception as exc:  # noqa: BLE001 - sorted into the user's and ours below
+    except Exception as exc:
         frame = "" if index is None else f" (frame {index})"
         error = user_code_error(exc, f"t = {time:.4g} s{frame}")
         if error is None:

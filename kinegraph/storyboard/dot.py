@@ -93,7 +93,7 @@ def save_picture(dot_text: str, path) -> Path:
                 raise FormatError(f"cannot write DOT file {str(path)!r}: {exc.strerror}") from None
         else:
             result = subprocess.run([dot, f"-T{suffix[1:]}", "-o", str(staged)], input=dot_text,
-                                    capture_output=True, text=True)
+                                    capture_output=True, text=True, check=False)
             if result.returncode:
                 message = (result.stderr.strip().splitlines() or ["no message"])[-1]
                 raise FormatError(f"--dot {str(path)!r}: Graphviz failed: {message}")
