@@ -128,3 +128,16 @@ def test_leftovers_of_dead_processes_are_swept_live_ones_kept(tmp_path):
         assert live.exists() and other_host.exists()  # ours is alive; theirs unknown
         live.write_bytes(b"done")
     assert names(tmp_path) == [other_host.name, "live.mp4"]
+
+
+@pytest.mark.skipif(not hasattr(__import__("signal"), "pthread_sigmask"), reason="POSIX only")
+def test_ctrl_c_during_the_renames_waits_until_they_are_done():
+    import signal
+
+    from kinegraph.io.atomic import _signals_held
+
+    done = []
+    with pytest.raises(KeyboardInterrupt), _signals_held():
+        os.kill(os.getpid(), signal.SIGINT)
+        done.append("renames")  # unmasked, the interrupt would come before this line
+    assert done == ["renames"]

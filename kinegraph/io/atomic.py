@@ -109,7 +109,7 @@ def remove_leftovers(folder) -> list[Path]:
 
 
 def _alive(pid: int) -> bool:
-    if pid == os.getpid():
+    if pid == os.getpid() or os.name == "nt":  # Windows' os.kill(pid, 0) would stop it
         return True
     try:
         os.kill(pid, 0)
@@ -162,6 +162,25 @@ def _set_mode(tmp: Path, target: Path) -> None:
         os.chmod(tmp, mode)
     except OSError:
         pass
+
+
+@contextmanager
+def _signals_held():
+    """Ctrl-C and SIGTERM wait until the block is done (where the OS allows it): the
+    renames of a commit are not cut in half — a .gltf never left old beside its new
+    .bin. A signal that came meanwhile is delivered at the end."""
+    import signal
+
+    held = {signal.SIGINT, getattr(signal, "SIGTERM", signal.SIGINT)}
+    try:
+        previous = signal.pthread_sigmask(signal.SIG_BLOCK, held)
+    except (AttributeError, ValueError, OSError):  # no such call here
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
 
 
 # ----------------------------------------------------------------- the notes
@@ -242,11 +261,16 @@ class AtomicFile:
         try:
             _fsync_path(self.path)
             _set_mode(self.path, self.target)
-            os.replace(self.path, self.target)
+            with _signals_held():
+                os.replace(self.path, self.target)
+                self.done = True
         except OSError as exc:
-            self.discard()
-            raise FormatError(f"cannot write {str(self.target)!r}: {exc.strerror or exc}") from None
-        self.done = True
+            error = FormatError(f"cannot write {str(self.target)!r}: {exc.strerror or exc}")
+            self.discard(error)
+            raise error from None
+        except BaseException as exc:  # Ctrl-C during the fsync: the old file stays
+            self.discard(exc)
+            raise
         self._cleanup.detach()
         _fsync_folder(self.folder)
         return self.target
@@ -318,20 +342,25 @@ class AtomicFiles:
             files = sorted(p for p in self.stage.iterdir() if p.is_file())
             for f in files:
                 _fsync_path(f)
-            if self.is_folder and not self.target.exists():
-                _set_mode(self.stage, self.target)
-                os.replace(self.stage, self.target)
-            else:
-                into = self.target if self.is_folder else self.folder
-                main = self.stage / self.target.name
-                for f in sorted(files, key=lambda p: p == main):  # the target's file last
-                    _set_mode(f, into / f.name)
-                    os.replace(f, into / f.name)
-                _fsync_folder(into)
+            with _signals_held():
+                if self.is_folder and not self.target.exists():
+                    _set_mode(self.stage, self.target)
+                    os.replace(self.stage, self.target)
+                else:
+                    into = self.target if self.is_folder else self.folder
+                    main = self.stage / self.target.name
+                    for f in sorted(files, key=lambda p: p == main):  # the target's file last
+                        _set_mode(f, into / f.name)
+                        os.replace(f, into / f.name)
+                    _fsync_folder(into)
+                self.done = True
         except OSError as exc:
-            self.discard()
-            raise FormatError(f"cannot write {str(self.target)!r}: {exc.strerror or exc}") from None
-        self.done = True
+            error = FormatError(f"cannot write {str(self.target)!r}: {exc.strerror or exc}")
+            self.discard(error)
+            raise error from None
+        except BaseException as exc:  # Ctrl-C during the fsyncs: nothing moved yet
+            self.discard(exc)
+            raise
         self._cleanup()   # the emptied staging folder (gone already when renamed)
         _fsync_folder(self.folder)
         return self.target
