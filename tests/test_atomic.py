@@ -130,14 +130,23 @@ def test_leftovers_of_dead_processes_are_swept_live_ones_kept(tmp_path):
     assert names(tmp_path) == [other_host.name, "live.mp4"]
 
 
-@pytest.mark.skipif(not hasattr(__import__("signal"), "pthread_sigmask"), reason="POSIX only")
 def test_ctrl_c_during_the_renames_waits_until_they_are_done():
     import signal
+    import threading
 
     from kinegraph.io.atomic import _signals_held
 
     done = []
-    with pytest.raises(KeyboardInterrupt), _signals_held():
-        os.kill(os.getpid(), signal.SIGINT)
-        done.append("renames")  # unmasked, the interrupt would come before this line
+    # another thread alive, as numba's and PyAV's are while rendering
+    stop = threading.Event()
+    worker = threading.Thread(target=stop.wait)
+    worker.start()
+    try:
+        with pytest.raises(KeyboardInterrupt), _signals_held():
+            signal.raise_signal(signal.SIGINT)
+            done.append("renames")  # not held, the interrupt would come before this line
+    finally:
+        stop.set()
+        worker.join()
     assert done == ["renames"]
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler

@@ -166,21 +166,36 @@ def _set_mode(tmp: Path, target: Path) -> None:
 
 @contextmanager
 def _signals_held():
-    """Ctrl-C and SIGTERM wait until the block is done (where the OS allows it): the
-    renames of a commit are not cut in half — a .gltf never left old beside its new
-    .bin. A signal that came meanwhile is delivered at the end."""
-    import signal
+    """Ctrl-C and SIGTERM wait until the block is done: the renames of a commit are
+    not cut in half (a .gltf never left old beside its new .bin). A signal that came
+    meanwhile goes to the handler it was meant for at the end.
 
-    held = {signal.SIGINT, getattr(signal, "SIGTERM", signal.SIGINT)}
-    try:
-        previous = signal.pthread_sigmask(signal.SIG_BLOCK, held)
-    except (AttributeError, ValueError, OSError):  # no such call here
+    Python runs signal handlers in the main thread only, so swapping the handlers
+    there defers them reliably (masking the signal would not: another thread, numba's
+    or PyAV's, would take it). Off the main thread a signal interrupts the main
+    thread, not this block, and nothing needs doing."""
+    import signal
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
         yield
         return
+    caught: list[int] = []
+    previous = {}
     try:
+        for number in (signal.SIGINT, getattr(signal, "SIGTERM", None)):
+            if number is not None:
+                previous[number] = signal.signal(number, lambda n, frame: caught.append(n))
         yield
     finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
+        for number, handler in previous.items():
+            signal.signal(number, handler)
+        for number in caught[:1]:  # one is enough: it stops the program
+            handler = previous[number]
+            if callable(handler):
+                handler(number, None)
+            elif handler != signal.SIG_IGN:
+                signal.raise_signal(number)  # the default action, now that it is back
 
 
 # ----------------------------------------------------------------- the notes
