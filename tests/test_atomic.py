@@ -150,3 +150,15 @@ def test_ctrl_c_during_the_renames_waits_until_they_are_done():
         worker.join()
     assert done == ["renames"]
     assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+
+
+def test_a_symbolic_link_stays_a_link_to_the_new_file(tmp_path):
+    real = tmp_path / "store" / "film.gif"
+    real.parent.mkdir()
+    real.write_bytes(b"old")
+    link = tmp_path / "film.gif"
+    link.symlink_to(real)
+    with atomic_path(link) as tmp:
+        tmp.write_bytes(b"new")
+    assert link.is_symlink() and real.read_bytes() == b"new"
+    assert names(tmp_path) == ["film.gif", "store"] and names(real.parent) == ["film.gif"]

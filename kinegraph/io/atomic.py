@@ -243,20 +243,25 @@ class AtomicFile:
 
     ``path`` is the temporary (``.kinegraph-…`` + the target's extension), created
     empty at once — so an unwritable folder fails here, before any work. The folder
-    is created when missing (``make_folder=False``: a FormatError instead). :meth:`discard` (or garbage collection of an uncommitted
-    AtomicFile) removes the temporary. As a context manager: commit on success,
-    discard on any exception, Ctrl-C included.
+    is created when missing (``make_folder=False``: a FormatError instead).
+    :meth:`discard` (or garbage collection of an uncommitted AtomicFile) removes the
+    temporary. As a context manager: commit on success, discard on any exception,
+    Ctrl-C included. A target that is a symbolic link stays one: the file it points
+    to is replaced.
     """
 
     def __init__(self, target, make_folder: bool = True):
         self.target = Path(target)
         _check_target(self.target, folder_ok=False)
-        self.folder = self.target.parent if str(self.target.parent) else Path(".")
+        # the file itself, through symbolic links: renaming over a link would replace
+        # the link, not the file the user keeps elsewhere
+        self._dest = Path(os.path.realpath(self.target)) if self.target.is_symlink() else self.target
+        self.folder = self._dest.parent if str(self._dest.parent) else Path(".")
         _folder(self.folder, self.target, make_folder)
         remove_leftovers(self.folder)
         self.existed = self.target.exists()
         try:
-            fd, name = tempfile.mkstemp(prefix=_prefix(), suffix=self.target.suffix,
+            fd, name = tempfile.mkstemp(prefix=_prefix(), suffix=self._dest.suffix,
                                         dir=self.folder)
         except OSError as exc:
             raise FormatError(f"cannot write {str(self.target)!r}: {exc.strerror or exc} "
@@ -275,9 +280,9 @@ class AtomicFile:
             return self.target
         try:
             _fsync_path(self.path)
-            _set_mode(self.path, self.target)
+            _set_mode(self.path, self._dest)
             with _signals_held():
-                os.replace(self.path, self.target)
+                os.replace(self.path, self._dest)
                 self.done = True
         except OSError as exc:
             error = FormatError(f"cannot write {str(self.target)!r}: {exc.strerror or exc}")
