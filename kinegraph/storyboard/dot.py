@@ -84,7 +84,8 @@ def save_picture(dot_text: str, path) -> Path:
     try:
         output = AtomicFile(path)
     except FormatError as exc:
-        raise FormatError(f"cannot write DOT file {str(path)!r}: {exc.one_line()}") from None
+        reason = exc.one_line().split(": ", 1)[-1]  # without its own "cannot write PATH"
+        raise FormatError(f"cannot write DOT file {str(path)!r}: {reason}") from None
     with output as staged:
         if dot is None:
             try:
