@@ -524,7 +524,7 @@ def test_cli_errors_are_one_line_with_exit_code_2(tmp_path):
         assert len(lines) == 1 and lines[0].startswith("kinegraph: error: ")
         assert result.stdout == ""
     assert "cycle" in run_cli(bad).stderr
-    unwritable = run_cli(EXAMPLE, "--dot", tmp_path / "no" / "such" / "dir.dot")
+    unwritable = run_cli(EXAMPLE, "--dot", "/proc/x.dot")
     assert unwritable.returncode == 2 and "cannot write DOT file" in unwritable.stderr
 
 
