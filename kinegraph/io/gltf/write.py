@@ -1,0 +1,415 @@
+"""glTF 2.0 export: an :class:`~kinegraph.animation.Animation` as a .glb, or a .gltf with
+a .bin beside it (see the package docstring for what is written and how)."""
+
+from __future__ import annotations
+
+import json
+import struct
+from pathlib import Path
+
+import numpy as np
+
+from kinegraph.errors import FormatError
+from kinegraph.io._text import output_path
+from kinegraph.io.gltf.common import UP_NODE, Z_TO_Y, xyzw
+from kinegraph.io.sampling import (
+    Sampled,
+    continuous_quaternions,
+    decompose_many,
+    direct_tracks,
+    mesh_key,
+    sample,
+    segment_paths,
+)
+
+_FLOAT, _UINT = 5126, 5125
+_ARRAY, _ELEMENTS = 34962, 34963
+_TYPES = {1: "SCALAR", 2: "VEC2", 3: "VEC3", 4: "VEC4", 16: "MAT4"}
+_PATHS = {"translation": 3, "rotation": 4, "scale": 3}
+
+
+# ------------------------------------------------------------------ export
+class _Buffer:
+    """The binary buffer, its views and accessors, built as arrays are added."""
+
+    def __init__(self, doc: dict):
+        self.doc = doc
+        self.chunks: list[bytes] = []
+        self.length = 0
+
+    def add(self, array, *, target=None, minmax=False, integer=False) -> int:
+        a = np.ascontiguousarray(array, dtype=np.uint32 if integer else np.float32)
+        count = a.shape[0]
+        width = int(np.prod(a.shape[1:])) if a.ndim > 1 else 1
+        data = a.tobytes()
+        pad = (-self.length) % 4
+        if pad:
+            self.chunks.append(b"\0" * pad)
+            self.length += pad
+        view = {"buffer": 0, "byteOffset": self.length, "byteLength": len(data)}
+        if target is not None:
+            view["target"] = target
+        self.chunks.append(data)
+        self.length += len(data)
+        self.doc.setdefault("bufferViews", []).append(view)
+        acc = {"bufferView": len(self.doc["bufferViews"]) - 1, "componentType": _UINT if integer else _FLOAT,
+               "count": int(count), "type": _TYPES[width]}
+        if minmax and count:
+            flat = a.reshape(count, width)
+            acc["min"] = [float(x) for x in flat.min(axis=0)]
+            acc["max"] = [float(x) for x in flat.max(axis=0)]
+        self.doc.setdefault("accessors", []).append(acc)
+        return len(self.doc["accessors"]) - 1
+
+    def bytes(self) -> bytes:
+        blob = b"".join(self.chunks)
+        return blob + b"\0" * ((-len(blob)) % 4)
+
+
+def _unit_rows(v: np.ndarray) -> np.ndarray:
+    n = np.linalg.norm(v, axis=1, keepdims=True)
+    out = np.where(n > 1e-12, v / np.where(n > 1e-12, n, 1.0), np.array([0.0, 0.0, 1.0]))
+    return out
+
+
+def _mesh_arrays(mesh, flat: bool):
+    """(positions, normals, colours or None, indices or None, corner map) of a mesh as
+    glTF wants them. Flat shading or per-face colours need one vertex per corner."""
+    v, tri = mesh.vertices, mesh.triangles
+    if flat or mesh.face_colors is not None:
+        corners = tri.reshape(-1)
+        pos = v[corners]
+        if flat:
+            nrm = np.repeat(_unit_rows(np.asarray(mesh.face_normals, dtype=np.float64)), 3, axis=0)
+        else:
+            nrm = _unit_rows(np.asarray(mesh.vertex_normals, dtype=np.float64))[corners]
+        col = None
+        if mesh.face_colors is not None:
+            col = np.repeat(np.asarray(mesh.face_colors), 3, axis=0)
+        elif mesh.vertex_colors is not None:
+            col = np.asarray(mesh.vertex_colors)[corners]
+        return pos, nrm, col, None, corners
+    nrm = _unit_rows(np.asarray(mesh.vertex_normals, dtype=np.float64))
+    col = None if mesh.vertex_colors is None else np.asarray(mesh.vertex_colors)
+    return v, nrm, col, tri.reshape(-1), None
+
+
+class _Writer:
+    def __init__(self, sampled: Sampled, name: str, animate: bool = True):
+        self.s = sampled
+        self.animate = animate
+        self.doc: dict = {"asset": {"version": "2.0", "generator": "kinegraph"},
+                          "scene": 0, "scenes": [{"name": name, "nodes": [0]}],
+                          "nodes": [{"name": UP_NODE, "rotation": [float(x) for x in Z_TO_Y],
+                                     "children": [],
+                                     "extras": {"kinegraph": {"role": "z_up", "units": "m"}}}]}
+        self.buf = _Buffer(self.doc)
+        self.members = segment_paths(sampled.animation, sampled) if animate else {}
+        self.materials: dict = {}
+        self.meshes: dict = {}
+        # per animation label: list of (gltf node, path, times, values, interpolation)
+        self.channels: dict[str, list] = {"film": []}
+        for label in sampled.segments:
+            self.channels.setdefault(label, [])
+
+    # ---------------------------------------------------------------- parts
+    def material(self, mat) -> int | None:
+        if mat is None:
+            return None
+        key = tuple(sorted((k, str(v)) for k, v in mat.to_dict().items()))
+        if key in self.materials:
+            return self.materials[key]
+        roughness = float((2.0 / (mat.shininess + 2.0)) ** 0.25)
+        entry = {"name": mat.name,
+                 "pbrMetallicRoughness": {"baseColorFactor": [*map(float, np.clip(mat.color, 0, 1)),
+                                                              float(mat.opacity)],
+                                          "metallicFactor": 0.0, "roughnessFactor": roughness},
+                 "extras": {"kinegraph": {k: (list(v) if isinstance(v, tuple) else v)
+                                          for k, v in mat.to_dict().items()}}}
+        emissive = [float(x) for x in np.clip(mat.emissive, 0, 1)]
+        if any(emissive):
+            entry["emissiveFactor"] = emissive
+        if mat.opacity < 1.0:
+            entry["alphaMode"] = "BLEND"
+        self.doc.setdefault("materials", []).append(entry)
+        self.materials[key] = len(self.doc["materials"]) - 1
+        return self.materials[key]
+
+    def mesh(self, mesh, mat, morphs=None) -> int:
+        """A glTF mesh (one primitive); ``morphs`` are later shapes of the same
+        topology, written as morph targets."""
+        flat = bool(mat is not None and mat.flat)
+        key = (mesh_key(mesh), id(mat), flat) if morphs is None else None
+        if key is not None and key in self.meshes:
+            return self.meshes[key]
+        pos, nrm, col, idx, corners = _mesh_arrays(mesh, flat)
+        attrs = {"POSITION": self.buf.add(pos, target=_ARRAY, minmax=True),
+                 "NORMAL": self.buf.add(nrm, target=_ARRAY)}
+        if col is not None:
+            attrs["COLOR_0"] = self.buf.add(np.clip(col, 0, 1), target=_ARRAY)
+        prim = {"attributes": attrs, "mode": 4}
+        if idx is not None:
+            prim["indices"] = self.buf.add(idx, target=_ELEMENTS, integer=True)
+        m = self.material(mat)
+        if m is not None:
+            prim["material"] = m
+        entry = {"name": mesh.name, "primitives": [prim]}
+        if morphs:
+            base = np.asarray(pos, dtype=np.float32)
+            targets = []
+            for other in morphs:
+                p = other.vertices if corners is None else other.vertices[corners]
+                delta = np.asarray(p, dtype=np.float32) - base
+                targets.append({"POSITION": self.buf.add(delta, target=_ARRAY, minmax=True)})
+            prim["targets"] = targets
+            entry["weights"] = [0.0] * len(targets)
+        self.doc.setdefault("meshes", []).append(entry)
+        index = len(self.doc["meshes"]) - 1
+        if key is not None:
+            self.meshes[key] = index
+        return index
+
+    def node(self, entry: dict, parent: int | None) -> int:
+        self.doc["nodes"].append(entry)
+        i = len(self.doc["nodes"]) - 1
+        parent_entry = self.doc["nodes"][0 if parent is None else parent]
+        parent_entry.setdefault("children", []).append(i)
+        return i
+
+    # ------------------------------------------------------------ channels
+    def sampled_channel(self, gnode: int, path: str, values: np.ndarray, interp="LINEAR", owner=None):
+        """The film channel for per-sample values (S, dim), and a channel in each
+        segment clip whose bindings move ``owner`` (an instance path, or "camera"),
+        holding the samples inside the segment with times counted from its start."""
+        if not self.animate:
+            return
+        times = self.s.times
+        self.channels["film"].append((gnode, path, times, values, interp))
+        for label, (a, b) in self.s.segments.items():
+            if owner not in self.members.get(label, ()):
+                continue
+            m = (times >= a - 1e-9) & (times <= b + 1e-9)
+            if m.any():
+                self.channels[label].append((gnode, path, times[m] - a, values[m], interp))
+
+    def direct_channel(self, gnode: int, path: str, track):
+        self.channels["film"].append((gnode, path, track.times, track.values, track.interpolation))
+        if track.segment in self.s.segments:
+            a = self.s.segments[track.segment][0]
+            self.channels[track.segment].append((gnode, path, track.times - a, track.values,
+                                                 track.interpolation))
+
+    def write_animations(self):
+        anims = []
+        for label, chans in self.channels.items():
+            if not chans:
+                continue
+            samplers, channels = [], []
+            inputs: dict = {}
+            for gnode, path, times, values, interp in chans:
+                tkey = (np.asarray(times, dtype=np.float32).tobytes())
+                if tkey not in inputs:
+                    inputs[tkey] = self.buf.add(np.asarray(times).reshape(-1), minmax=True)
+                vals = np.asarray(values, dtype=np.float64)
+                if path == "rotation":
+                    vals = vals[..., [1, 2, 3, 0]]
+                    vals = vals / np.linalg.norm(vals, axis=-1, keepdims=True) if interp != "CUBICSPLINE" \
+                        else vals
+                if path == "weights":
+                    out = vals.reshape(-1)
+                else:
+                    out = vals.reshape(-1, vals.shape[-1])
+                samplers.append({"input": inputs[tkey], "output": self.buf.add(out),
+                                 "interpolation": interp})
+                channels.append({"sampler": len(samplers) - 1, "target": {"node": gnode, "path": path}})
+            anims.append({"name": label, "samplers": samplers, "channels": channels})
+        if anims:
+            self.doc["animations"] = anims
+
+    # ------------------------------------------------------------ assembly
+    def build(self):
+        s = self.s
+        direct = direct_tracks(s.animation) if self.animate else {}
+        gnode_of: dict[int, int] = {}
+        for i, n in enumerate(s.nodes):
+            entry = {"name": n.name}
+            t0, q0, s0 = n.translation[0], n.rotation[0], n.scale[0]
+            if np.any(np.abs(t0) > 0):
+                entry["translation"] = [float(x) for x in t0]
+            if not np.allclose(q0, [1, 0, 0, 0], atol=0):
+                entry["rotation"] = xyzw(q0 / np.linalg.norm(q0))
+            if not np.allclose(s0, 1.0, atol=0):
+                entry["scale"] = [float(x) for x in s0]
+            kind = n.geometry
+            mat = n.material
+            if kind != "none" and all(m is None or m.triangle_count == 0 for m in n.meshes):
+                kind = "none"  # glTF accessors may not be empty: nothing to draw, no mesh
+            if kind == "static":
+                entry["mesh"] = self.mesh(next(m for m in n.meshes if m is not None), mat)
+            elif kind == "morph":
+                # one target per distinct shape after the first; each sample shows its own
+                keys = [mesh_key(m) for m in n.meshes]
+                shapes = list(dict.fromkeys(keys))
+                target_of = {k: j - 1 for j, k in enumerate(shapes)}       # base shape → −1
+                first = {k: n.meshes[keys.index(k)] for k in shapes[1:]}
+                entry["mesh"] = self.mesh(n.meshes[0], mat, morphs=list(first.values()))
+            entry["extras"] = {"kinegraph": {"path": n.path}}
+            g = self.node(entry, gnode_of.get(n.parent) if n.parent >= 0 else None)
+            gnode_of[i] = g
+            present = n.scale.any(axis=1)
+            for prop in ("translation", "rotation", "scale"):
+                track = direct.get((id(n.node), prop)) if not n.in_model else None
+                if track is not None and present.all():
+                    self.direct_channel(g, prop, track)
+                elif n.animated(prop):
+                    values = getattr(n, prop)
+                    interp = "STEP" if (prop == "scale" and not present.all()) else "LINEAR"
+                    self.sampled_channel(g, prop, values, interp, owner=n.path)
+            if kind == "morph":
+                weights = np.zeros((len(s.times), len(shapes) - 1))
+                for row, k in enumerate(keys):
+                    if target_of[k] >= 0:
+                        weights[row, target_of[k]] = 1.0
+                self.sampled_channel(g, "weights", weights, owner=n.path)
+            elif kind == "flipbook":
+                self.flipbook(n, g)
+        self.camera()
+        self.lights()
+        self.write_animations()
+        ambient = [l for l in s.lights[0] if type(l).__name__ == "AmbientLight"] if s.lights else []
+        extras = {"duration": float(s.duration), "fps": float(s.animation.fps),
+                  "segments": {k: list(v) for k, v in s.segments.items()}}
+        if ambient:
+            extras["ambient"] = [{"color": list(l.color), "intensity": l.intensity} for l in ambient]
+        self.doc["scenes"][0]["extras"] = {"kinegraph": extras}
+
+    def flipbook(self, n, g: int):
+        """One child per distinct mesh, shown (scale 1) only at its samples."""
+        keys = [None if m is None else mesh_key(m) for m in n.meshes]
+        distinct: dict = {}
+        for k, m in zip(keys, n.meshes):
+            if k is not None and k not in distinct:
+                distinct[k] = m
+        for j, (k, m) in enumerate(distinct.items()):
+            shown = np.array([kk == k for kk in keys], dtype=np.float64)
+            entry = {"name": f"{n.name}#{j}", "mesh": self.mesh(m, n.material),
+                     "extras": {"kinegraph": {"role": "flipbook", "path": n.path}}}
+            if not shown[0]:
+                entry["scale"] = [0.0, 0.0, 0.0]
+            child = self.node(entry, g)
+            self.sampled_channel(child, "scale", np.repeat(shown[:, None], 3, axis=1), "STEP", owner=n.path)
+
+    def camera(self):
+        s = self.s
+        cams = s.cameras
+        if not cams or cams[0] is None:
+            return
+        cam = cams[0]
+        if type(cam).__name__ == "OrthographicCamera":
+            spec = {"type": "orthographic",
+                    "orthographic": {"xmag": cam.height / 2, "ymag": cam.height / 2,
+                                     "znear": cam.near, "zfar": cam.far}}
+        else:
+            spec = {"type": "perspective",
+                    "perspective": {"yfov": float(cam.fov), "znear": float(cam.near), "zfar": float(cam.far)}}
+        spec["name"] = cam.name
+        self.doc["cameras"] = [spec]
+        mats = np.array([c.world_matrix for c in cams])
+        t, q, _ = decompose_many(mats)
+        q = continuous_quaternions(q)
+        entry = {"name": cam.name, "camera": 0, "translation": [float(x) for x in t[0]],
+                 "rotation": xyzw(q[0]), "extras": {"kinegraph": {"role": "camera"}}}
+        g = self.node(entry, None)
+        if np.ptp(t, axis=0).max() > 1e-9:
+            self.sampled_channel(g, "translation", t, owner="camera")
+        if np.ptp(q, axis=0).max() > 1e-9:
+            self.sampled_channel(g, "rotation", q, owner="camera")
+
+    def lights(self):
+        from kinegraph.scene.transform import look_at_matrix
+
+        s = self.s
+        if not s.lights:
+            return
+        specs = []
+        for light in s.lights[0]:
+            kind = type(light).__name__
+            if kind == "AmbientLight":
+                continue
+            spec = {"name": light.name, "color": [float(x) for x in np.clip(light.color, 0, 1)],
+                    "intensity": float(light.intensity)}
+            entry = {"name": light.name, "extras": {"kinegraph": {"role": "light"}}}
+            if kind == "DirectionalLight":
+                spec["type"] = "directional"
+                eye = np.zeros(3)
+            else:
+                eye = np.asarray(light.position, dtype=np.float64)
+                entry["translation"] = [float(x) for x in eye]
+                spec["type"] = "point"
+            direction = getattr(light, "direction", None)
+            if direction is not None:
+                up = (0.0, 0.0, 1.0) if abs(direction[2]) < 0.99 else (0.0, 1.0, 0.0)
+                m = look_at_matrix(eye, eye + np.asarray(direction), up)
+                _, q, _ = decompose_many(m[None])
+                entry["rotation"] = xyzw(q[0])
+            if kind == "SpotLight":
+                spec["type"] = "spot"
+                outer = float(light.angle)
+                inner = min(outer * (1.0 - float(light.blend)), outer * 0.999)
+                spec["spot"] = {"innerConeAngle": inner, "outerConeAngle": outer}
+            specs.append(spec)
+            entry["extensions"] = {"KHR_lights_punctual": {"light": len(specs) - 1}}
+            self.node(entry, None)
+        if specs:
+            self.doc.setdefault("extensions", {})["KHR_lights_punctual"] = {"lights": specs}
+            self.doc["extensionsUsed"] = ["KHR_lights_punctual"]
+
+
+def to_gltf(animation, samples: float | None = None, time: float | None = None) -> tuple[dict, bytes]:
+    """The glTF JSON document and its binary buffer for an Animation (see the module
+    docstring for what is written). ``samples``: samples per second for sampled
+    motion (default the animation's fps); ``time``: only the scene at that time
+    (seconds), without animations."""
+    if time is None:
+        w = _Writer(sample(animation, samples), animation.name)
+    else:
+        w = _Writer(sample(animation, times=[float(time)]), animation.name, animate=False)
+    w.build()
+    blob = w.buf.bytes()
+    if blob:
+        w.doc["buffers"] = [{"byteLength": len(blob)}]
+    return w.doc, blob
+
+
+def save_gltf(animation, path, samples: float | None = None, time: float | None = None) -> Path:
+    """Write ``animation`` to ``path`` (.glb binary, or .gltf JSON with a .bin beside
+    it). With ``time``, only the scene at that time is written, without animations."""
+    from urllib.parse import quote
+
+    path = output_path(path, (".glb", ".gltf"), "a glTF file")
+    doc, blob = to_gltf(animation, samples, time)
+    try:
+        if path.suffix.lower() == ".glb":
+            _write_glb(path, doc, blob)
+        else:
+            if blob:
+                bin_path = path.with_suffix(".bin")
+                doc["buffers"][0]["uri"] = quote(bin_path.name)  # a URI: spaces etc. escaped
+                bin_path.write_bytes(blob)
+            path.write_text(json.dumps(doc, indent=1))
+    except OSError as exc:
+        raise FormatError(f"cannot write {str(path)!r}: {exc.strerror or exc}") from None
+    return path
+
+
+def _write_glb(path: Path, doc: dict, blob: bytes):
+    text = json.dumps(doc, separators=(",", ":")).encode("utf-8")
+    text += b" " * ((-len(text)) % 4)
+    parts = [struct.pack("<II", len(text), 0x4E4F534A), text]
+    if blob:
+        parts += [struct.pack("<II", len(blob), 0x004E4942), blob]
+    body = b"".join(parts)
+    with open(path, "wb") as f:
+        f.write(struct.pack("<III", 0x46546C67, 2, 12 + len(body)))
+        f.write(body)
+
