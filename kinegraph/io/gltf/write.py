@@ -12,6 +12,8 @@ import numpy as np
 from kinegraph.errors import FormatError
 from kinegraph.io._text import output_path
 from kinegraph.io.gltf.common import UP_NODE, Z_TO_Y, xyzw
+from kinegraph.io.gltf.look import (fit_light_levels, light_color, light_level, material_factors,
+                                    seen_surfaces)
 from kinegraph.io.sampling import (
     Sampled,
     continuous_quaternions,
@@ -106,6 +108,7 @@ class _Writer:
         self.buf = _Buffer(self.doc)
         self.members = segment_paths(sampled.animation, sampled) if animate else {}
         self.materials: dict = {}
+        self.ambient_light: dict | None = None    # for the scene extras (glTF has none)
         self.meshes: dict = {}
         # per animation label: list of (gltf node, path, times, values, interpolation)
         self.channels: dict[str, list] = {"film": []}
@@ -113,24 +116,28 @@ class _Writer:
             self.channels.setdefault(label, [])
 
     # ---------------------------------------------------------------- parts
-    def material(self, mat) -> int | None:
-        if mat is None:
-            return None
-        key = tuple(sorted((k, str(v)) for k, v in mat.to_dict().items()))
+    def material(self, mat, double_sided: bool) -> int:
+        """The glTF material for a kinegraph Material (the renderer's default when
+        None) seen from one side or, for open surfaces, from both (kinegraph draws
+        both sides of every triangle; a viewer culls back faces unless told)."""
+        from kinegraph.scene.material import DEFAULT_MATERIAL
+
+        mat = DEFAULT_MATERIAL if mat is None else mat
+        key = (tuple(sorted((k, str(v)) for k, v in mat.to_dict().items())), double_sided)
         if key in self.materials:
             return self.materials[key]
-        roughness = float((2.0 / (mat.shininess + 2.0)) ** 0.25)
+        f = material_factors(mat)
         entry = {"name": mat.name,
-                 "pbrMetallicRoughness": {"baseColorFactor": [*map(float, np.clip(mat.color, 0, 1)),
-                                                              float(mat.opacity)],
-                                          "metallicFactor": 0.0, "roughnessFactor": roughness},
+                 "pbrMetallicRoughness": {"baseColorFactor": f["baseColorFactor"],
+                                          "metallicFactor": 0.0, "roughnessFactor": f["roughnessFactor"]},
                  "extras": {"kinegraph": {k: (list(v) if isinstance(v, tuple) else v)
                                           for k, v in mat.to_dict().items()}}}
-        emissive = [float(x) for x in np.clip(mat.emissive, 0, 1)]
-        if any(emissive):
-            entry["emissiveFactor"] = emissive
+        if any(f["emissiveFactor"]):
+            entry["emissiveFactor"] = f["emissiveFactor"]
         if mat.opacity < 1.0:
             entry["alphaMode"] = "BLEND"
+        if double_sided:
+            entry["doubleSided"] = True
         self.doc.setdefault("materials", []).append(entry)
         self.materials[key] = len(self.doc["materials"]) - 1
         return self.materials[key]
@@ -150,9 +157,8 @@ class _Writer:
         prim = {"attributes": attrs, "mode": 4}
         if idx is not None:
             prim["indices"] = self.buf.add(idx, target=_ELEMENTS, integer=True)
-        m = self.material(mat)
-        if m is not None:
-            prim["material"] = m
+        # a closed surface's inside is never seen; an open one's back is
+        prim["material"] = self.material(mat, double_sided=not mesh.is_watertight)
         entry = {"name": mesh.name, "primitives": [prim]}
         if morphs:
             base = np.asarray(pos, dtype=np.float32)
@@ -281,6 +287,8 @@ class _Writer:
                   "segments": {k: list(v) for k, v in s.segments.items()}}
         if ambient:
             extras["ambient"] = [{"color": list(l.color), "intensity": l.intensity} for l in ambient]
+        if self.ambient_light is not None:
+            extras["ambient_light"] = [self.ambient_light]
         self.doc["scenes"][0]["extras"] = {"kinegraph": extras}
 
     def flipbook(self, n, g: int):
@@ -326,19 +334,50 @@ class _Writer:
             self.sampled_channel(g, "rotation", q, owner="camera")
 
     def lights(self):
+        """KHR_lights_punctual lights at their first-sample placement, and the ambient
+        light for the scene extras, their levels fitted to kinegraph's shading (see
+        :mod:`~kinegraph.io.gltf.look`). Each light node keeps kinegraph's own light
+        in its extras for the importer."""
         from kinegraph.scene.transform import look_at_matrix
 
         s = self.s
         if not s.lights:
             return
+        # point and spot lights are fitted as seen from the middle of the picture:
+        # glTF's fall off as 1/d², kinegraph's as 1/(c + l·d + q·d²)
+        cam = s.cameras[0] if s.cameras else None
+        middle = np.asarray(getattr(cam, "target", (0.0, 0.0, 0.0)), dtype=np.float64)
+        punctual = [light for light in s.lights[0] if type(light).__name__ != "AmbientLight"]
+        ambient = sum(light_level(light) for light in s.lights[0] if type(light).__name__ == "AmbientLight")
+        towards, levels, reach = [], [], []
+        for light in punctual:
+            if type(light).__name__ == "DirectionalLight":
+                towards.append(-np.asarray(light.direction, dtype=np.float64))
+                levels.append(light_level(light))
+                reach.append(None)
+            else:
+                gap = np.asarray(light.position, dtype=np.float64) - middle
+                d = max(float(np.linalg.norm(gap)), 1e-9)
+                c, lin, q = light.attenuation
+                towards.append(gap / d if d > 1e-9 else np.array([0.0, 0.0, 1.0]))
+                levels.append(light_level(light) / (c + lin * d + q * d * d))
+                reach.append(d)
+        surfaces = seen_surfaces(s.animation.evaluate(float(s.times[0])))
+        g_ambient, g = fit_light_levels(ambient, np.reshape(towards, (-1, 3)), levels, surfaces)
+        if ambient > 0:
+            self.ambient_light = {"color": [1.0, 1.0, 1.0], "intensity": float(np.pi * g_ambient)}
         specs = []
-        for light in s.lights[0]:
+        for light, level, d in zip(punctual, g, reach):
             kind = type(light).__name__
-            if kind == "AmbientLight":
-                continue
-            spec = {"name": light.name, "color": [float(x) for x in np.clip(light.color, 0, 1)],
-                    "intensity": float(light.intensity)}
-            entry = {"name": light.name, "extras": {"kinegraph": {"role": "light"}}}
+            color = light_color(light)
+            lum = 0.2126 * color[0] + 0.7152 * color[1] + 0.0722 * color[2]
+            lux = np.pi * level / max(lum, 1e-9)       # the Lambert term divides by π
+            spec = {"name": light.name, "color": color,
+                    "intensity": float(lux if d is None else lux * d * d)}  # lux, or candela
+            entry = {"name": light.name,
+                     "extras": {"kinegraph": {"role": "light",
+                                              "light": {k: (list(v) if isinstance(v, tuple) else v)
+                                                        for k, v in light.to_dict().items()}}}}
             if kind == "DirectionalLight":
                 spec["type"] = "directional"
                 eye = np.zeros(3)
