@@ -1,5 +1,10 @@
 """glTF 2.0 import: a .glb or .gltf file back into an
-:class:`~kinegraph.animation.Animation` (see the package docstring for the conventions)."""
+:class:`~kinegraph.animation.Animation` (see the package docstring for the conventions).
+
+Every part of the file is read through :class:`~kinegraph.io.gltf.checked.Document`,
+so a damaged file raises a :class:`~kinegraph.errors.FormatError` naming the file and
+the item at fault.
+"""
 
 from __future__ import annotations
 
@@ -10,96 +15,99 @@ from pathlib import Path
 import numpy as np
 
 from kinegraph.errors import FormatError, KinegraphError
+from kinegraph.io.gltf.checked import Document
+from kinegraph.io.gltf.look import linear_to_srgb
 
-_COMPONENTS = {5120: np.int8, 5121: np.uint8, 5122: np.int16, 5123: np.uint16, 5125: np.uint32,
-               5126: np.float32}
-_WIDTH = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT2": 4, "MAT3": 9, "MAT4": 16}
+_JSON, _BIN = 0x4E4F534A, 0x004E4942
 
 
 def read_gltf(path) -> tuple[dict, list[bytes]]:
     """The JSON document and the bytes of each buffer of a .glb or .gltf file."""
     path = Path(path)
+    where = repr(str(path))
     try:
         data = path.read_bytes()
     except OSError as exc:
-        raise FormatError(f"cannot read {str(path)!r}: {exc.strerror or exc}") from None
-    blobs: list[bytes] = []
+        raise FormatError(f"cannot read {where}: {exc.strerror or exc}") from None
     if data[:4] == b"glTF":
-        _, version, length = struct.unpack_from("<III", data, 0)
-        if version != 2:
-            raise FormatError(f"{str(path)!r} is glTF version {version}; only 2.0 is read")
-        offset, doc, bin_chunk = 12, None, None
-        while offset + 8 <= min(length, len(data)):
-            size, kind = struct.unpack_from("<II", data, offset)
-            chunk = data[offset + 8: offset + 8 + size]
-            if kind == 0x4E4F534A:
-                try:
-                    doc = json.loads(chunk.decode("utf-8"))
-                except (UnicodeDecodeError, json.JSONDecodeError) as exc:
-                    raise FormatError(f"{str(path)!r}: the JSON chunk of the .glb is damaged "
-                                      f"({exc})") from None
-            elif kind == 0x004E4942:
-                bin_chunk = chunk
-            offset += 8 + size
-        if doc is None:
-            raise FormatError(f"{str(path)!r}: a .glb without a JSON chunk")
+        doc, bin_chunk = _glb_chunks(data, where)
     else:
         try:
             doc = json.loads(data.decode("utf-8"))
         except (UnicodeDecodeError, json.JSONDecodeError) as exc:
-            raise FormatError(f"{str(path)!r} is neither a .glb nor glTF JSON ({exc})") from None
+            raise FormatError(f"{where} is neither a .glb nor glTF JSON ({exc})") from None
         bin_chunk = None
     if not isinstance(doc, dict):
-        raise FormatError(f"{str(path)!r}: the glTF JSON is a {type(doc).__name__}, not an object "
+        raise FormatError(f"{where}: the glTF JSON is a {type(doc).__name__}, not an object "
                           "with asset, nodes, meshes …")
-    for i, b in enumerate(doc.get("buffers", [])):
-        uri = b.get("uri")
+    checked = Document(doc, [], where)
+    blobs: list[bytes] = []
+    for i, b in enumerate(checked.items("buffers")):
+        uri = checked.field(b, "uri", f"buffer {i}", str, None)
         if uri is None:
             if bin_chunk is None:
-                raise FormatError(f"{str(path)!r}: buffer {i} has no uri and there is no BIN chunk")
+                raise FormatError(f"{where}: buffer {i} has no uri and there is no BIN chunk")
             blobs.append(bin_chunk)
         elif uri.startswith("data:"):
             import base64
+            import binascii
 
-            blobs.append(base64.b64decode(uri.split(",", 1)[1]))
+            try:
+                blobs.append(base64.b64decode(uri.partition(",")[2], validate=True))
+            except binascii.Error as exc:
+                raise FormatError(f"{where}: buffer {i}: its data URI is not base64 ({exc})") from None
         else:
             from urllib.parse import unquote
 
             try:
                 blobs.append((path.parent / unquote(uri)).read_bytes())
             except OSError as exc:
-                raise FormatError(f"{str(path)!r}: buffer file {uri!r} cannot be read "
+                raise FormatError(f"{where}: buffer file {uri!r} cannot be read "
                                   f"({exc.strerror or exc})") from None
     return doc, blobs
 
 
+def _glb_chunks(data: bytes, where: str) -> tuple[object, bytes | None]:
+    """The parsed JSON chunk and the BIN chunk (or None) of a .glb's bytes."""
+    if len(data) < 12:
+        raise FormatError(f"{where}: a .glb of {len(data)} bytes; its header alone takes 12")
+    _, version, length = struct.unpack_from("<III", data, 0)
+    if version != 2:
+        raise FormatError(f"{where} is glTF version {version}; only 2.0 is read")
+    offset, doc, bin_chunk = 12, None, None
+    end = min(length, len(data))
+    while offset + 8 <= end:
+        size, kind = struct.unpack_from("<II", data, offset)
+        if offset + 8 + size > len(data):
+            raise FormatError(f"{where}: a .glb chunk at byte {offset} declares {size} bytes; the "
+                              f"file ends {len(data) - offset - 8} bytes later (cut short?)")
+        chunk = data[offset + 8: offset + 8 + size]
+        if kind == _JSON:
+            try:
+                doc = json.loads(chunk.decode("utf-8"))
+            except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+                raise FormatError(f"{where}: the JSON chunk of the .glb is damaged ({exc})") from None
+        elif kind == _BIN:
+            bin_chunk = chunk
+        offset += 8 + size
+    if doc is None:
+        raise FormatError(f"{where}: a .glb without a JSON chunk")
+    return doc, bin_chunk
+
+
 def _accessor(doc, blobs, index: int) -> np.ndarray:
-    acc = doc["accessors"][index]
-    width = _WIDTH[acc["type"]]
-    dtype = np.dtype(_COMPONENTS[acc["componentType"]])
-    count = acc["count"]
-    if "sparse" in acc:
-        raise FormatError(f"accessor {index} is sparse; sparse accessors are not read")
-    if "bufferView" not in acc:
-        return np.zeros((count, width))
-    view = doc["bufferViews"][acc["bufferView"]]
-    blob = blobs[view["buffer"]]
-    start = view.get("byteOffset", 0) + acc.get("byteOffset", 0)
-    stride = view.get("byteStride", dtype.itemsize * width)
-    rows = np.ndarray((count, width), dtype=dtype, buffer=blob, offset=start,
-                      strides=(stride, dtype.itemsize))
-    out = rows.astype(np.float64)
-    if acc.get("normalized"):
-        out /= float(np.iinfo(dtype).max)
-    return out
+    """Accessor ``index`` of a document and its buffers (as :func:`read_gltf` returns
+    them) as a float64 (count, width) array."""
+    return Document(doc, blobs, "glTF").accessor(index)
 
 
-def _local(entry) -> dict:
+def _local(d: Document, entry: dict, owner: str) -> dict:
+    """A node's local transform as Node keyword arguments (w x y z rotation)."""
     if "matrix" in entry:
-        return {"matrix": np.asarray(entry["matrix"], dtype=np.float64).reshape(4, 4).T}
-    r = entry.get("rotation", [0, 0, 0, 1])
-    return {"translation": entry.get("translation", [0, 0, 0]),
-            "rotation": [r[3], r[0], r[1], r[2]], "scale": entry.get("scale", [1, 1, 1])}
+        return {"matrix": d.numbers(entry, "matrix", owner, 16).reshape(4, 4).T}
+    x, y, z, w = d.numbers(entry, "rotation", owner, 4, [0, 0, 0, 1])
+    return {"translation": d.numbers(entry, "translation", owner, 3, [0, 0, 0]),
+            "rotation": [w, x, y, z], "scale": d.numbers(entry, "scale", owner, 3, [1, 1, 1])}
 
 
 def sampler_channel(times, values, interpolation: str, rotation: bool = False, name: str = "gltf"):
@@ -150,41 +158,82 @@ class MorphedMesh:
         return _morphed(self.base, self.deltas, self.weights(t))
 
 
-def _material(entry):
+def _material(d: Document, index: int, entry: dict):
+    """A kinegraph Material: the one kinegraph wrote in the extras when there is one,
+    else from the PBR factors (linear colours back to display values)."""
+    from dataclasses import fields
+
     from kinegraph.scene.material import Material
 
-    extra = entry.get("extras", {}).get("kinegraph")
-    if isinstance(extra, dict):
+    owner = f"material {index}"
+    extra = d.extras(entry)
+    known = {f.name for f in fields(Material)}
+    if extra and set(extra) - {"type"} <= known:
         try:
-            return Material(**{k: (tuple(v) if isinstance(v, list) else v) for k, v in extra.items()})
-        except Exception:  # noqa: BLE001 - not ours or damaged: fall back to the PBR terms
+            return Material(**{k: (tuple(v) if isinstance(v, list) else v) for k, v in extra.items()
+                               if k != "type"})
+        except KinegraphError:  # values kinegraph would not make: fall back to the PBR terms
             pass
-    pbr = entry.get("pbrMetallicRoughness", {})
-    base = pbr.get("baseColorFactor", [1, 1, 1, 1])
-    rough = float(pbr.get("roughnessFactor", 1.0))
+    pbr = d.field(entry, "pbrMetallicRoughness", owner, dict, {})
+    base = d.numbers(pbr, "baseColorFactor", owner, 4, [1, 1, 1, 1])
+    rough = float(d.field(pbr, "roughnessFactor", owner, "number", 1.0))
     shininess = float(np.clip(2.0 / max(rough, 1e-3) ** 4 - 2.0, 1.0, 1000.0))
-    return Material(color=tuple(base[:3]), opacity=float(base[3]), shininess=shininess,
-                    emissive=tuple(entry.get("emissiveFactor", [0, 0, 0])),
-                    name=entry.get("name", "material"))
+    emissive = d.numbers(entry, "emissiveFactor", owner, 3, [0, 0, 0])
+    return Material(color=tuple(linear_to_srgb(base[:3])), opacity=float(np.clip(base[3], 0, 1)),
+                    shininess=shininess, emissive=tuple(linear_to_srgb(emissive)),
+                    name=str(entry.get("name", "material")))
 
 
-def _primitive_mesh(doc, blobs, prim, name):
+def _primitive_mesh(d: Document, mesh_index: int, p_index: int, prim: dict, name: str):
+    """(Mesh, morph deltas (T, N, 3) or None) of one triangle primitive."""
     from kinegraph.geometry.mesh import Mesh
 
-    if prim.get("mode", 4) != 4:
-        raise FormatError(f"mesh {name!r}: primitive mode {prim.get('mode')} is not triangles; "
-                          "only triangle meshes (mode 4) are read")
-    attrs = prim["attributes"]
-    pos = _accessor(doc, blobs, attrs["POSITION"])
-    idx = (_accessor(doc, blobs, prim["indices"]).reshape(-1).astype(np.int64)
-           if "indices" in prim else np.arange(len(pos)))
-    normals = _accessor(doc, blobs, attrs["NORMAL"]) if "NORMAL" in attrs else None
-    colors = _accessor(doc, blobs, attrs["COLOR_0"])[:, :3] if "COLOR_0" in attrs else None
-    mesh = Mesh(pos, idx.reshape(-1, 3), normals=normals, vertex_colors=colors, name=name)
+    owner = f"mesh {mesh_index} primitive {p_index}"
+    mode = d.field(prim, "mode", owner, int, 4)
+    if mode != 4:
+        raise d.error(f"mesh {name!r}: primitive mode {mode} is not triangles; "
+                      "only triangle meshes (mode 4) are read")
+    attrs = d.field(prim, "attributes", owner, dict)
+    if "POSITION" not in attrs:
+        raise d.error(f"{owner} has no POSITION attribute")
+    pos = d.accessor(attrs["POSITION"], owner, "POSITION")
+    if pos.shape[1] != 3:
+        raise d.error(f"{owner}: POSITION holds {pos.shape[1]}-vectors; expected VEC3")
+    if "indices" in prim:
+        idx = d.accessor(prim["indices"], owner, "indices").reshape(-1)
+        if len(idx) and (idx.min() < 0 or idx.max() >= len(pos) or np.any(idx != np.round(idx))):
+            raise d.error(f"{owner}: indices reach {int(idx.max())}; there are {len(pos)} vertices")
+        idx = idx.astype(np.int64)
+    else:
+        idx = np.arange(len(pos))
+    if len(idx) % 3:
+        raise d.error(f"{owner}: {len(idx)} corners do not make whole triangles")
+
+    def attribute(key, widths):
+        if key not in attrs:
+            return None
+        a = d.accessor(attrs[key], owner, key)
+        if a.shape[0] != len(pos) or a.shape[1] not in widths:
+            raise d.error(f"{owner}: {key} has {a.shape[0]} × {a.shape[1]} values; expected "
+                          f"{len(pos)} × {' or '.join(map(str, widths))} (one per vertex)")
+        return a
+
+    normals = attribute("NORMAL", (3,))
+    colors = attribute("COLOR_0", (3, 4))
+    mesh = Mesh(pos, idx.reshape(-1, 3), normals=normals,
+                vertex_colors=None if colors is None else colors[:, :3], name=name)
     deltas = None
-    if prim.get("targets"):
-        deltas = np.stack([_accessor(doc, blobs, t["POSITION"]) if "POSITION" in t else np.zeros_like(pos)
-                           for t in prim["targets"]])
+    targets = d.items("targets", prim, owner)
+    if targets:
+        deltas = []
+        for t_index, target in enumerate(targets):
+            delta = (d.accessor(target["POSITION"], f"{owner} target {t_index}", "POSITION")
+                     if "POSITION" in target else np.zeros_like(pos))
+            if delta.shape != pos.shape:
+                raise d.error(f"{owner} target {t_index}: POSITION has {delta.shape[0]} × "
+                              f"{delta.shape[1]} values; expected {len(pos)} × 3")
+            deltas.append(delta)
+        deltas = np.stack(deltas)
     return mesh, deltas
 
 
@@ -197,182 +246,279 @@ def load_gltf(path, animation: str | int | None = None):
     :class:`~kinegraph.motion.Channel` bound to its node (morph weights drive a
     ``mesh`` binding). Camera and light motion is not read. A file written by kinegraph loses its Z-up root node;
     any other file's roots are rotated +90° about X so that its Y-up becomes Z-up.
+
+    A damaged or incomplete file raises :class:`~kinegraph.errors.FormatError` naming
+    the file and the item at fault.
     """
-    try:
-        return _load_gltf(path, animation)
-    except KinegraphError:
-        raise
-    except (KeyError, IndexError, TypeError, ValueError, AttributeError, struct.error) as exc:
-        # a damaged or incomplete file: a missing entry, an index or accessor past the end
-        raise FormatError(f"cannot read glTF {str(path)!r}: the file is damaged or incomplete "
-                          f"({type(exc).__name__}: {exc})") from None
-
-
-def _load_gltf(path, animation):
-    from kinegraph.animation import Animation
-    from kinegraph.scene.camera import OrthographicCamera, PerspectiveCamera
-    from kinegraph.scene.lights import (
-        AmbientLight,
-        DirectionalLight,
-        PointLight,
-        SpotLight,
-    )
-    from kinegraph.scene.node import Node
-
     doc, blobs = read_gltf(path)
-    name = Path(path).stem
-    gnodes = doc.get("nodes", [])
-    scene_index = doc.get("scene", 0)
-    scenes = doc.get("scenes", [{"nodes": list(range(len(gnodes)))}])
-    roots = scenes[scene_index].get("nodes", []) if scenes else []
-    materials = [_material(m) for m in doc.get("materials", [])]
-    made: dict[int, Node] = {}        # glTF node index → Node (scene nodes only)
-    morphs: dict[int, tuple] = {}
-    camera_nodes, light_nodes = [], []
-    mesh_cache: dict = {}
+    d = Document(doc, blobs, repr(str(path)))
+    try:
+        return _Reader(d, Path(path).stem).animation(animation)
+    except FormatError:
+        raise
+    except KinegraphError as exc:  # values the scene refuses (a NaN, a zero-length axis …)
+        raise d.error(exc.one_line()) from None
 
-    def role(i):
-        return gnodes[i].get("extras", {}).get("kinegraph", {}).get("role") \
-            if isinstance(gnodes[i].get("extras", {}).get("kinegraph"), dict) else None
 
-    def build(i, parent_world):
-        entry = gnodes[i]
-        local = _local(entry)
-        node = Node(str(entry.get("name") or f"node{i}").replace("/", "_"), **local)
+class _Reader:
+    """The state of one import: the checked document and what has been built."""
+
+    def __init__(self, d: Document, name: str):
+        self.d, self.name = d, name
+        self.nodes = d.items("nodes")
+        self.materials = [_material(d, i, m) for i, m in enumerate(d.items("materials"))]
+        self.made: dict = {}           # glTF node index → Node (scene nodes only)
+        self.morphs: dict = {}         # glTF node index → [(holder Node, base mesh, deltas)]
+        self.camera_nodes: list = []   # (camera index, world matrix)
+        self.light_nodes: list = []    # (light index, world matrix, kinegraph's own light or None)
+        self.mesh_cache: dict = {}
+        self.visiting: set = set()
+        self.ours = False              # written by kinegraph (one Z-up root node)
+
+    def role(self, i: int):
+        return self.d.extras(self.nodes[i]).get("role")
+
+    def children(self, i: int) -> list:
+        owner = f"node {i}"
+        kids = self.d.field(self.nodes[i], "children", owner, list, [])
+        return [self.d.ref("nodes", c, owner, "children")[0] for c in kids]
+
+    def build(self, i: int, parent_world):
+        from kinegraph.scene.node import Node
+
+        d, entry, owner = self.d, self.nodes[i], f"node {i}"
+        if i in self.visiting or i in self.made:
+            raise d.error(f"{owner} is reached twice (a cycle, or a node with two parents)")
+        self.visiting.add(i)
+        node = Node(str(entry.get("name") or f"node{i}").replace("/", "_"), **_local(d, entry, owner))
         world = parent_world @ node.local_matrix
         if "camera" in entry:
-            camera_nodes.append((entry["camera"], world))
-        if "KHR_lights_punctual" in entry.get("extensions", {}):
-            light_nodes.append((entry["extensions"]["KHR_lights_punctual"]["light"], world))
-        if role(i) in ("camera", "light"):
+            self.camera_nodes.append((d.ref("cameras", entry["camera"], owner, "camera")[0], world))
+        ext = d.field(entry, "extensions", owner, dict, {})
+        if "KHR_lights_punctual" in ext:
+            light = d.field(ext, "KHR_lights_punctual", owner, dict)
+            index = d.field(light, "light", f"{owner} KHR_lights_punctual", int)
+            self.light_nodes.append((index, world, d.extras(entry).get("light")))
+        if self.role(i) in ("camera", "light"):
             return node  # read for its placement only; its motion is not imported
         if "mesh" in entry:
-            gm = doc["meshes"][entry["mesh"]]
-            prims = gm["primitives"]
-            for p_index, prim in enumerate(prims):
-                key = (entry["mesh"], p_index)
-                if key not in mesh_cache:
-                    mesh_cache[key] = _primitive_mesh(doc, blobs, prim, gm.get("name", f"mesh{entry['mesh']}"))
-                mesh, deltas = mesh_cache[key]
-                mat = materials[prim["material"]] if "material" in prim else None
-                holder = node if len(prims) == 1 else Node(f"{node.name}.{p_index}")
-                holder.mesh, holder.material = mesh, mat
-                if deltas is not None:
-                    w0 = np.asarray(entry.get("weights", gm.get("weights", [0.0] * len(deltas))))
-                    if np.any(w0):
-                        holder.mesh = _morphed(mesh, deltas, w0)
-                    morphs.setdefault(i, []).append((holder, mesh, deltas))
-                if holder is not node:
-                    node.add(holder)
-        made[i] = node
-        for c in entry.get("children", []):
-            if role(c) in ("camera", "light"):
-                build(c, world)  # read for the camera / lights, not part of the scene
-                continue
-            node.add(build(c, world))
+            self.attach_mesh(i, node)
+        self.made[i] = node
+        for c in self.children(i):
+            child = self.build(c, world)
+            if self.role(c) not in ("camera", "light"):  # those are read, not part of the scene
+                node.add(child)
         return node
 
-    ours = len(roots) == 1 and role(roots[0]) == "z_up"
-    if ours:
-        top = [c for c in gnodes[roots[0]].get("children", [])]
-        scene_roots = []
-        for c in top:
-            n = build(c, np.eye(4))
-            if role(c) not in ("camera", "light"):
-                scene_roots.append(n)
-    else:
-        to_z = Node("y_up_to_z_up", rotation=(np.sqrt(0.5), np.sqrt(0.5), 0.0, 0.0))
-        for r in roots:
-            to_z.add(build(r, to_z.local_matrix))
-        scene_roots = [to_z]
-        # cameras and lights were met with world matrices in Z-up already
-    root = scene_roots[0] if len(scene_roots) == 1 else Node(name, children=scene_roots)
+    def attach_mesh(self, i: int, node):
+        from kinegraph.scene.node import Node
 
-    camera = None
-    if camera_nodes:
-        ci, world = camera_nodes[0]
-        spec = doc["cameras"][ci]
-        pos = world[:3, 3]
-        target = pos - world[:3, 2]
-        up = world[:3, 1]
+        d, entry = self.d, self.nodes[i]
+        m_index, gm = d.ref("meshes", entry["mesh"], f"node {i}", "mesh")
+        prims = d.items("primitives", gm, f"mesh {m_index}")
+        for p_index, prim in enumerate(prims):
+            key = (m_index, p_index)
+            if key not in self.mesh_cache:
+                self.mesh_cache[key] = _primitive_mesh(d, m_index, p_index, prim,
+                                                       str(gm.get("name", f"mesh{m_index}")))
+            mesh, deltas = self.mesh_cache[key]
+            mat = None
+            if "material" in prim:
+                mat = self.materials[d.ref("materials", prim["material"], f"mesh {m_index} primitive "
+                                           f"{p_index}", "material")[0]]
+            holder = node if len(prims) == 1 else Node(f"{node.name}.{p_index}")
+            holder.mesh, holder.material = mesh, mat
+            if deltas is not None:
+                default = gm.get("weights", [0.0] * len(deltas))
+                w0 = d.numbers(entry, "weights", f"node {i}", len(deltas), default)
+                if np.any(w0):
+                    holder.mesh = _morphed(mesh, deltas, w0)
+                self.morphs.setdefault(i, []).append((holder, mesh, deltas))
+            if holder is not node:
+                node.add(holder)
+
+    def camera(self):
+        from kinegraph.scene.camera import OrthographicCamera, PerspectiveCamera
+
+        if not self.camera_nodes:
+            return None
+        d = self.d
+        ci, world = self.camera_nodes[0]
+        spec, owner = d.items("cameras")[ci], f"camera {ci}"
+        pos, target, up = world[:3, 3], world[:3, 3] - world[:3, 2], world[:3, 1]
+        name = str(spec.get("name", "camera"))
         if spec.get("type") == "orthographic":
-            o = spec["orthographic"]
-            camera = OrthographicCamera(height=2 * o["ymag"], position=tuple(pos), target=tuple(target),
-                                        up=tuple(up), near=o["znear"], far=o["zfar"],
-                                        name=spec.get("name", "camera"))
-        else:
-            p = spec["perspective"]
-            camera = PerspectiveCamera(fov=p["yfov"], position=tuple(pos), target=tuple(target), up=tuple(up),
-                                       near=p["znear"], far=p.get("zfar", 1000.0),
-                                       name=spec.get("name", "camera"))
-    lights = []
-    specs = doc.get("extensions", {}).get("KHR_lights_punctual", {}).get("lights", [])
-    for li, world in light_nodes:
-        spec = specs[li]
-        common = {"color": tuple(spec.get("color", [1, 1, 1])), "intensity": spec.get("intensity", 1.0),
-                  "name": spec.get("name", spec["type"])}
-        direction = tuple(-world[:3, 2])
-        if spec["type"] == "directional":
-            lights.append(DirectionalLight(direction=direction, **common))
-        elif spec["type"] == "point":
-            lights.append(PointLight(position=tuple(world[:3, 3]), **common))
-        else:
-            sp = spec.get("spot", {})
-            outer = sp.get("outerConeAngle", np.pi / 4)
-            inner = sp.get("innerConeAngle", 0.0)
-            lights.append(SpotLight(position=tuple(world[:3, 3]), direction=direction, angle=outer,
-                                    blend=float(np.clip(1 - inner / outer, 0, 1)), **common))
-    extras = scenes[scene_index].get("extras", {}).get("kinegraph", {}) if scenes else {}
-    for amb in extras.get("ambient", []) if isinstance(extras, dict) else []:
-        lights.append(AmbientLight(color=tuple(amb["color"]), intensity=amb["intensity"]))
+            o = d.field(spec, "orthographic", owner, dict)
+            return OrthographicCamera(height=2 * d.field(o, "ymag", owner, "number"), position=tuple(pos),
+                                      target=tuple(target), up=tuple(up),
+                                      near=d.field(o, "znear", owner, "number"),
+                                      far=d.field(o, "zfar", owner, "number"), name=name)
+        if spec.get("type") != "perspective":
+            raise d.error(f"{owner}: type {spec.get('type')!r}; valid: perspective, orthographic")
+        p = d.field(spec, "perspective", owner, dict)
+        return PerspectiveCamera(fov=d.field(p, "yfov", owner, "number"), position=tuple(pos),
+                                 target=tuple(target), up=tuple(up),
+                                 near=d.field(p, "znear", owner, "number"),
+                                 far=d.field(p, "zfar", owner, "number", 1000.0), name=name)
 
-    anims = doc.get("animations", [])
-    chosen = None
-    if anims:
+    def lights(self, extras: dict) -> list:
+        from kinegraph.scene.lights import AmbientLight, DirectionalLight, PointLight, SpotLight
+
+        d = self.d
+        ext = d.field(d.doc, "extensions", "the document", dict, {})
+        specs = d.items("lights", d.field(ext, "KHR_lights_punctual", "the document", dict, {}),
+                        "KHR_lights_punctual")
+        lights = []
+        for li, world, ours in self.light_nodes:
+            if not 0 <= li < len(specs):
+                raise d.error(f"KHR_lights_punctual light {li} does not exist ({len(specs)} lights)")
+            spec, owner = specs[li], f"KHR_lights_punctual light {li}"
+            kind = spec.get("type")
+            if kind not in ("directional", "point", "spot"):
+                raise d.error(f"{owner}: type {kind!r}; valid: directional, point, spot")
+            if not isinstance(ours, dict) and self.ours:
+                # written by an older kinegraph: its own colour and intensity as they are
+                ours = {"color": d.numbers(spec, "color", owner, 3, [1, 1, 1]).tolist(),
+                        "intensity": d.field(spec, "intensity", owner, "number", 1.0),
+                        "name": str(spec.get("name", kind))}
+            if isinstance(ours, dict):
+                # kinegraph's own light: its colour, intensity, attenuation and cone as
+                # they were (the glTF values are fitted for viewers, see look.py)
+                common = {k: (tuple(v) if isinstance(v, list) else v) for k, v in ours.items()
+                          if k in ("color", "intensity", "name", "attenuation", "blend", "angle")}
+            else:
+                # glTF's photometric values: the Lambert term divides by π, and its
+                # point and spot lights fall off as 1/d²
+                common = {"color": tuple(linear_to_srgb(d.numbers(spec, "color", owner, 3, [1, 1, 1]))),
+                          "intensity": float(d.field(spec, "intensity", owner, "number", 1.0)) / np.pi,
+                          "name": str(spec.get("name", kind))}
+                if kind != "directional":
+                    common["attenuation"] = (0.0, 0.0, 1.0)
+            direction = tuple(-world[:3, 2])
+            if kind == "directional":
+                common.pop("attenuation", None)
+                lights.append(DirectionalLight(direction=direction, **common))
+            elif kind == "point":
+                lights.append(PointLight(position=tuple(world[:3, 3]), **common))
+            else:
+                if "angle" not in common:
+                    sp = d.field(spec, "spot", owner, dict, {})
+                    outer = float(d.field(sp, "outerConeAngle", owner, "number", np.pi / 4))
+                    inner = float(d.field(sp, "innerConeAngle", owner, "number", 0.0))
+                    common["angle"] = outer
+                    common["blend"] = float(np.clip(1 - inner / outer, 0, 1)) if outer > 0 else 0.0
+                lights.append(SpotLight(position=tuple(world[:3, 3]), direction=direction, **common))
+        for i, amb in enumerate(d.items("ambient", extras, "scene extras")):
+            lights.append(AmbientLight(color=tuple(d.numbers(amb, "color", f"ambient light {i}", 3)),
+                                       intensity=d.field(amb, "intensity", f"ambient light {i}", "number")))
+        return lights
+
+    def chosen_animation(self, animation):
+        d = self.d
+        anims = d.items("animations")
+        if not anims:
+            return None
         if animation is None:
-            chosen = next((a for a in anims if a.get("name") == "film"), anims[0])
-        elif isinstance(animation, int):
+            return next((a for a in anims if a.get("name") == "film"), anims[0])
+        if isinstance(animation, int):
             if not 0 <= animation < len(anims):
-                raise FormatError(f"{str(path)!r} has {len(anims)} animations; index {animation} "
-                                  f"is out of range 0..{len(anims) - 1}")
-            chosen = anims[animation]
+                raise d.error(f"it has {len(anims)} animations; index {animation} "
+                              f"is out of range 0..{len(anims) - 1}")
+            return anims[animation]
+        chosen = next((a for a in anims if a.get("name") == animation), None)
+        if chosen is None:
+            raise d.error(f"it has no animation {animation!r}; it has "
+                          f"{', '.join(str(a.get('name')) for a in anims)}")
+        return chosen
+
+    def tracks(self, chosen) -> list:
+        """(glTF node, path, times, values, interpolation) of each channel that moves
+        a node of the scene."""
+        d = self.d
+        name = f"animation {chosen.get('name')!r}"
+        samplers = d.items("samplers", chosen, name)
+        out = []
+        for c_index, ch in enumerate(d.items("channels", chosen, name)):
+            owner = f"{name} channel {c_index}"
+            target = d.field(ch, "target", owner, dict)
+            if "node" not in target:
+                continue  # a channel for an extension's object: not read
+            node = d.ref("nodes", target["node"], owner, "target node")[0]
+            if node not in self.made and node not in self.morphs:
+                continue  # the camera's or a light's motion: not read
+            path = d.field(target, "path", owner, str)
+            if path not in ("translation", "rotation", "scale", "weights"):
+                raise d.error(f"{owner}: path {path!r}; valid: translation, rotation, scale, weights")
+            s_index = d.field(ch, "sampler", owner, int)
+            if not 0 <= s_index < len(samplers):
+                raise d.error(f"{owner}: sampler {s_index} does not exist ({len(samplers)} samplers)")
+            smp, s_owner = samplers[s_index], f"{name} sampler {s_index}"
+            times = d.accessor(smp.get("input"), s_owner, "input").reshape(-1)
+            values = d.accessor(smp.get("output"), s_owner, "output")
+            interp = d.field(smp, "interpolation", s_owner, str, "LINEAR")
+            per_key = 3 if interp == "CUBICSPLINE" else 1
+            width = {"translation": 3, "rotation": 4, "scale": 3}.get(path)
+            if width is None:  # weights: one per morph target of each primitive
+                width = len(self.morphs[node][0][2]) if node in self.morphs else values.size // max(len(times), 1)
+            if len(times) == 0 or values.size != len(times) * per_key * width:
+                raise d.error(f"{s_owner}: {len(times)} key times and {values.size} output values; "
+                              f"a {path} channel needs {per_key * width} per key")
+            out.append((node, path, times, values, interp))
+        return out
+
+    def animation(self, animation):
+        from kinegraph.animation import Animation
+        from kinegraph.scene.node import Node
+
+        d = self.d
+        scenes = d.items("scenes")
+        scene_index = d.field(d.doc, "scene", "the document", int, 0)
+        if scenes:
+            scene_index, scene = d.ref("scenes", scene_index, "the document", "scene")
+            roots = [d.ref("nodes", r, f"scene {scene_index}", "nodes")[0]
+                     for r in d.field(scene, "nodes", f"scene {scene_index}", list, [])]
         else:
-            chosen = next((a for a in anims if a.get("name") == animation), None)
-            if chosen is None:
-                raise FormatError(f"{str(path)!r} has no animation {animation!r}; it has "
-                                  f"{', '.join(str(a.get('name')) for a in anims)}")
-    duration = None
-    tracks = []
-    if chosen is not None:
-        for ch in chosen["channels"]:
-            target = ch["target"]
-            if "node" not in target or target["node"] not in made and target["node"] not in morphs:
+            scene, roots = {}, list(range(len(self.nodes)))
+        ours = self.ours = len(roots) == 1 and self.role(roots[0]) == "z_up"
+        if ours:
+            scene_roots = []
+            for c in self.children(roots[0]):
+                n = self.build(c, np.eye(4))
+                if self.role(c) not in ("camera", "light"):
+                    scene_roots.append(n)
+        else:
+            # cameras and lights are met with world matrices in Z-up already
+            to_z = Node("y_up_to_z_up", rotation=(np.sqrt(0.5), np.sqrt(0.5), 0.0, 0.0))
+            for r in roots:
+                to_z.add(self.build(r, to_z.local_matrix))
+            scene_roots = [to_z]
+        if not scene_roots:
+            raise d.error("its scene holds no nodes")
+        root = scene_roots[0] if len(scene_roots) == 1 else Node(self.name, children=scene_roots)
+        extras = d.extras(scene)
+        chosen = self.chosen_animation(animation)
+        tracks = self.tracks(chosen) if chosen is not None else []
+        duration = max((float(t[2].max()) for t in tracks), default=None)
+        fps = float(d.field(extras, "fps", "scene extras", "number", 24.0))
+        segments = d.field(extras, "segments", "scene extras", dict, {})
+        # a kinegraph file knows its full length (the last key may come before the end)
+        if chosen is not None and chosen.get("name") == "film" and "duration" in extras:
+            duration = float(d.field(extras, "duration", "scene extras", "number"))
+        elif chosen is not None and isinstance(chosen.get("name"), str) and chosen["name"] in segments:
+            a, b = d.numbers(segments, chosen["name"], "scene extras segments", 2)
+            duration = float(b) - float(a)
+        anim = Animation(root, duration=duration if duration and duration > 0 else None, fps=fps,
+                         camera=self.camera(), lights=self.lights(extras) or None, name=self.name)
+        for gi, prop, times, values, interp in tracks:
+            if prop == "weights":
+                for holder, mesh, deltas in self.morphs.get(gi, []):
+                    w = sampler_channel(times, values.reshape(-1, len(deltas)), interp,
+                                        name=f"{holder.name}.weights")
+                    anim.bind(holder, "mesh", MorphedMesh(mesh, deltas, w))
                 continue
-            smp = chosen["samplers"][ch["sampler"]]
-            times = _accessor(doc, blobs, smp["input"]).reshape(-1)
-            values = _accessor(doc, blobs, smp["output"])
-            interp = smp.get("interpolation", "LINEAR")
-            tracks.append((target["node"], target["path"], times, values, interp))
-            duration = max(duration or 0.0, float(times.max()))
-    if not isinstance(extras, dict):
-        extras = {}
-    fps = float(extras.get("fps", 24.0))
-    # a kinegraph file knows its full length (the last key may come before the end)
-    if chosen is not None and chosen.get("name") == "film" and "duration" in extras:
-        duration = float(extras["duration"])
-    elif chosen is not None and chosen.get("name") in extras.get("segments", {}):
-        a, b = extras["segments"][chosen["name"]]
-        duration = float(b) - float(a)
-    anim = Animation(root, duration=duration if duration and duration > 0 else None, fps=fps, camera=camera,
-                     lights=lights or None, name=name)
-    for gi, prop, times, values, interp in tracks:
-        if prop == "weights":
-            for holder, mesh, deltas in morphs.get(gi, []):
-                w = sampler_channel(times, values.reshape(-1, len(deltas)), interp, name=f"{holder.name}.weights")
-                anim.bind(holder, "mesh", MorphedMesh(mesh, deltas, w))
-            continue
-        if gi not in made:
-            continue
-        anim.bind(made[gi], prop, sampler_channel(times, values, interp, rotation=prop == "rotation",
-                                                  name=f"{made[gi].name}.{prop}"))
-    return anim
+            if gi not in self.made:
+                continue
+            node = self.made[gi]
+            anim.bind(node, prop, sampler_channel(times, values, interp, rotation=prop == "rotation",
+                                                  name=f"{node.name}.{prop}"))
+        return anim
