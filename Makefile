@@ -14,9 +14,10 @@ NODE_STAMP := tools/node/node_modules/.installed
 
 # Debian packages: EGL/Mesa for the GL backend (llvmpipe without a GPU); assimp,
 # view3dscene, Open Inventor clients and a virtual X server for the format tests;
-# Graphviz to draw storyboards.
+# Graphviz to draw storyboards; Chromium for the browser test of glTF exports (driven
+# by Playwright with software WebGL).
 DEBIAN_PACKAGES := libegl1 libegl-mesa0 libgl1-mesa-dri assimp-utils view3dscene \
-                   inventor-clients xvfb xauth graphviz
+                   inventor-clients xvfb xauth graphviz chromium
 
 .PHONY: demo test install system-packages node-tools bench clean
 

@@ -1,0 +1,154 @@
+"""glTF exports seen in a real viewer: three.js (GLTFLoader + AnimationMixer) in
+headless Chromium, with the file's own camera and lights, against kinegraph's CPU
+renderer at the same size, camera and times.
+
+The page (tests/browser/), three.js (tools/node/node_modules/three) and the .glb are
+served by Playwright's request routing on a made-up origin; every other request is
+refused, so nothing leaves the machine. Chromium is Debian's package (the Makefile
+installs it); the test skips without it, except in CI (CI=true), where it fails.
+A failing comparison leaves kinegraph | three.js | difference pictures in
+out/gltf_browser/ for a person to look at.
+"""
+
+from __future__ import annotations
+
+import base64
+import io
+import os
+import shutil
+from pathlib import Path
+from urllib.parse import urlparse
+
+import numpy as np
+import pytest
+from PIL import Image
+from scipy.ndimage import binary_erosion
+
+from kinegraph.cli.script import load_namespace_and_animation
+from kinegraph.io.gltf import save_gltf
+from kinegraph.render import render
+
+ROOT = Path(__file__).resolve().parent.parent
+PAGE = ROOT / "tests" / "browser"
+THREE = ROOT / "tools" / "node" / "node_modules" / "three"
+ARTIFACTS = ROOT / "out" / "gltf_browser"
+ORIGIN = "http://kinegraph.test"
+SIZE = (320, 240)
+FRACTIONS = (0.0, 0.37, 0.8)       # of each film's duration
+MAX_MEAN_ERROR = 6.0               # levels of 255, inside the model
+MIN_SILHOUETTE = 0.99              # share of pixels on which both agree
+CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
+                 # software WebGL (SwiftShader), since there is no GPU
+                 "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
+                 # no name resolves: the page's origin exists only in the routing below
+                 "--host-resolver-rules=MAP * ~NOTFOUND"]
+TYPES = {".html": "text/html", ".js": "text/javascript", ".glb": "model/gltf-binary"}
+
+
+def _missing() -> str | None:
+    if shutil.which("chromium") is None:
+        return "Debian's chromium is not installed (make system-packages installs it)"
+    try:
+        import playwright.sync_api  # noqa: F401
+    except ImportError:
+        return "Python Playwright is not installed (pip install -e '.[test]')"
+    if not (THREE / "build" / "three.module.js").is_file():
+        return "three.js is not installed in tools/node (make node-tools)"
+    return None
+
+
+@pytest.fixture(scope="module")
+def browser():
+    missing = _missing()
+    if missing:
+        if os.environ.get("CI") == "true":
+            pytest.fail(f"the browser test cannot run in CI: {missing}")
+        pytest.skip(missing)
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as pw:
+        chromium = pw.chromium.launch(executable_path=shutil.which("chromium"), args=CHROMIUM_ARGS)
+        try:
+            yield chromium
+        finally:
+            chromium.close()
+
+
+def _serve(files: dict):
+    """A Playwright route handler answering from ``files`` (URL path → file) and
+    three.js's folder; anything else is refused."""
+
+    def handle(route):
+        url = urlparse(route.request.url)
+        path = url.path
+        local = files.get(path)
+        if local is None and path.startswith("/three/"):
+            candidate = (THREE / path[len("/three/"):]).resolve()
+            if THREE.resolve() in candidate.parents and candidate.is_file():
+                local = candidate
+        if f"{url.scheme}://{url.netloc}" != ORIGIN or local is None:
+            route.abort()
+            return
+        route.fulfill(status=200, body=Path(local).read_bytes(),
+                      headers={"content-type": TYPES.get(Path(local).suffix, "application/octet-stream")})
+
+    return handle
+
+
+def _png(data_url: str) -> np.ndarray:
+    raw = base64.b64decode(data_url.split(",", 1)[1])
+    return np.asarray(Image.open(io.BytesIO(raw)).convert("RGBA"), dtype=np.float64)
+
+
+def _side_by_side(path: Path, ours: np.ndarray, theirs: np.ndarray):
+    """kinegraph | three.js | 4 × |difference|, on white."""
+    def on_white(rgba):
+        a = rgba[..., 3:4] / 255.0
+        return rgba[..., :3] * a + 255.0 * (1 - a)
+
+    diff = np.clip(4 * np.abs(on_white(ours) - on_white(theirs)), 0, 255)
+    picture = np.concatenate([on_white(ours), on_white(theirs), 255 - diff], axis=1)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    Image.fromarray(picture.astype(np.uint8)).save(path)
+
+
+def compare(ours: np.ndarray, theirs: np.ndarray) -> tuple[float, float]:
+    """(share of pixels whose coverage agrees, mean colour difference in levels of
+    255 over the pixels inside both silhouettes, two pixels in from the edges)."""
+    mask_ours, mask_theirs = ours[..., 3] >= 128, theirs[..., 3] >= 128
+    agree = float((mask_ours == mask_theirs).mean())
+    inside = binary_erosion(mask_ours & mask_theirs, iterations=2)
+    mean = float(np.abs(ours[..., :3] - theirs[..., :3])[inside].mean()) if inside.any() else 255.0
+    return agree, mean
+
+
+@pytest.mark.parametrize("example", ["luxo", "vase", "arm"])
+def test_three_js_shows_the_export_as_kinegraph_draws_it(browser, example, tmp_path):
+    _, animation = load_namespace_and_animation(str(ROOT / "examples" / f"{example}.py"), None)
+    glb = save_gltf(animation, tmp_path / f"{example}.glb")
+    w, h = SIZE
+    page = browser.new_page(viewport={"width": w, "height": h})
+    errors: list[str] = []
+    page.on("pageerror", lambda exc: errors.append(str(exc)))
+    page.route("**/*", _serve({"/view.html": PAGE / "view.html", "/view.js": PAGE / "view.js",
+                               "/model.glb": glb}))
+    try:
+        page.goto(f"{ORIGIN}/view.html?model=/model.glb&w={w}&h={h}")
+        clips = page.evaluate("window.viewer.then(v => v.clips)")
+        assert "film" in clips, (clips, errors)
+        failures = []
+        for fraction in FRACTIONS:
+            t = fraction * animation.duration
+            theirs = _png(page.evaluate("t => window.viewer.then(v => v.renderAt(t))", t))
+            ours = render(animation.evaluate(t), size=SIZE, aa=4, backend="cpu", alpha=True)
+            ours = np.asarray(ours, dtype=np.float64)
+            agree, mean = compare(ours, theirs)
+            if agree < MIN_SILHOUETTE or mean > MAX_MEAN_ERROR:
+                picture = ARTIFACTS / f"{example}_{t:.2f}s.png"
+                _side_by_side(picture, ours, theirs)
+                failures.append(f"t = {t:.2f} s: silhouettes agree on {agree:.2%} (≥ {MIN_SILHOUETTE:.0%}), "
+                                f"mean colour difference {mean:.2f}/255 (≤ {MAX_MEAN_ERROR}); see {picture}")
+        assert not errors, errors
+        assert not failures, "\n".join(failures)
+    finally:
+        page.close()
