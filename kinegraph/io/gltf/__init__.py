@@ -13,16 +13,18 @@ Conventions
 * **Hierarchy**: one glTF node per instance path. A kinegraph node under several
   parents becomes several glTF nodes sharing one glTF mesh (glTF nodes may have only
   one parent, so instancing shares the mesh, never copies it).
-* **Materials** (Phong → metallic-roughness): ``baseColorFactor`` = colour and
-  opacity; ``metallicFactor`` = 0 (kinegraph materials are dielectric);
-  ``roughnessFactor`` = (2 / (shininess + 2))^¼ — the Blinn–Phong exponent n matches a
-  microfacet width α² = 2/(n + 2), and glTF's roughness is √α; ``emissiveFactor`` =
-  emissive clipped to [0, 1]; ``alphaMode`` BLEND when opacity < 1. Flat shading is kept
-  by giving every triangle its own three vertices with the face normal. The Phong
-  terms ride along in ``extras.kinegraph`` for the importer.
-* **Lights**: ``KHR_lights_punctual`` (directional, point, spot; intensity copied as is,
-  spot inner cone = angle·(1 − blend)); ambient light has no glTF form and is kept only
-  in ``scene.extras.kinegraph.ambient``.
+* **Look** (:mod:`~kinegraph.io.gltf.look`): kinegraph shades display values, glTF
+  viewers linear light, so colours are decoded from sRGB, a material's diffuse weight
+  is folded into ``baseColorFactor``, ``roughnessFactor`` = (2 / (shininess + 2))^¼,
+  ``metallicFactor`` = 0, ``alphaMode`` BLEND when opacity < 1, ``doubleSided`` on
+  open surfaces (kinegraph draws both sides). Flat shading is kept by giving every
+  triangle its own three vertices with the face normal. Lights are
+  ``KHR_lights_punctual`` (directional, point, spot; spot inner cone =
+  angle·(1 − blend)) with photometric intensities fitted so that a viewer's shading
+  matches kinegraph's over the surfaces the camera sees; the ambient light, which glTF
+  lacks, is ``scene.extras.kinegraph.ambient_light`` for players that add one.
+  kinegraph's own material, light and ambient values ride along in the extras for the
+  importer. docs/formats.md gives the whole mapping.
 * **Animation**: a node's translation/rotation/scale keyframe channel is written with
   its own keys (LINEAR or STEP); a cubic Hermite / Catmull–Rom / TCB curve on
   translation or scale as CUBICSPLINE; everything else (curves, increments, paths,
@@ -31,7 +33,9 @@ Conventions
   when the topology stays the same, otherwise a flipbook: one child node per distinct
   mesh, switched by STEP scale keys (1 shown, 0 hidden). One glTF animation ``film``
   covers the whole animation; one more per storyboard segment/actor label holds the
-  keys inside that segment, its times counted from the segment's start.
+  keys inside that segment, its times counted from the segment's start (every clip
+  starts at 0; ``scene.extras.kinegraph.segments`` gives each segment's start and end
+  in the film, for a player that schedules the clips).
 """
 
 from kinegraph.io.gltf.common import UP_NODE

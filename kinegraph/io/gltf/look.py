@@ -13,12 +13,11 @@ for a point light). So:
 * a material's diffuse weight is folded into its base colour relative to kinegraph's
   default weights (``colour·diffuse/0.75``), so that the lights can be shared;
 * the light intensities are *fitted*: kinegraph shades in display space, a viewer in
-  linear space, and the sRGB curve between them is not linear, so no single scale
-  turns one into the other. The intensities (and the ambient light's) chosen are
-  those whose Lambert shading, encoded to sRGB, is nearest on average to kinegraph's
-  shading of a default material over all orientations of the surface (and a spread
-  of base colours). A surface lit straight on, or only by the ambient light, comes
-  out within a few levels of 255; in between the two curves differ a little.
+  linear space, and the sRGB curve between them is not a scale, so no factor per
+  light turns one into the other at every angle. The levels chosen (ambient and one
+  per light) are those whose Lambert shading, encoded to sRGB, is nearest on average
+  to kinegraph's shading over the surfaces the camera sees (:func:`seen_surfaces`:
+  triangles drawn by projected area, with their own colours and weights).
 
 glTF has no ambient light. Its fitted irradiance is written in the scene's extras
 (``ambient_light``: linear colour and an intensity for a three.js ``AmbientLight`` or
