@@ -295,3 +295,158 @@ def test_damaged_files_are_format_errors_naming_the_file(tmp_path):
         (tmp_path / name).write_bytes(data)
         with pytest.raises(FormatError, match=re.escape(name)):
             load_gltf(tmp_path / name)
+
+
+def test_materials_and_lights_are_written_in_gltf_terms(tmp_path):
+    """Linear base colours with the diffuse weight folded in, doubleSided exactly on
+    open surfaces, photometric lights, the ambient light for players in the scene
+    extras — and kinegraph's own values back on import."""
+    from kinegraph.animation import Animation
+    from kinegraph.geometry import cuboid
+    from kinegraph.geometry.mesh import Mesh
+    from kinegraph.io.gltf.look import srgb_to_linear
+    from kinegraph.scene import (AmbientLight, DirectionalLight, Material, Node, PerspectiveCamera,
+                                 PointLight)
+
+    sheet = Mesh([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], [[0, 1, 2], [0, 2, 3]], name="sheet")
+    paint = Material(color=(0.8, 0.4, 0.2), diffuse=0.6, name="paint")
+    root = Node("r", children=[Node("box", mesh=cuboid(0.5, name="box_mesh"), material=paint),
+                               Node("sheet", mesh=sheet, material=paint)])
+    lights = [AmbientLight(intensity=0.3), DirectionalLight(direction=(-0.3, -0.4, -0.85), intensity=0.9, name="sun"),
+              PointLight(position=(2, -3, 4), intensity=2.0, attenuation=(1.0, 0.1, 0.0), name="bulb")]
+    cam = PerspectiveCamera(position=(3, -4, 2), target=(0.5, 0.5, 0))
+    anim = Animation(root, duration=1.0, camera=cam, lights=lights)
+    path = save_gltf(anim, tmp_path / "look.glb")
+    issues = validate(path)["issues"]
+    assert issues["numErrors"] == 0 and issues["numWarnings"] == 0, issues["messages"]
+    doc, _ = read_gltf(path)
+    by_mesh = {m["name"]: doc["materials"][m["primitives"][0]["material"]] for m in doc["meshes"]}
+    assert by_mesh["sheet"]["doubleSided"] is True               # open: its back is seen
+    assert "doubleSided" not in by_mesh["box_mesh"]               # closed: its inside is not
+    base = by_mesh["sheet"]["pbrMetallicRoughness"]["baseColorFactor"]
+    assert np.allclose(base[:3], srgb_to_linear(np.array([0.8, 0.4, 0.2]) * 0.6 / 0.75))
+    specs = {s["name"]: s for s in doc["extensions"]["KHR_lights_punctual"]["lights"]}
+    # photometric: lux and candela, several times kinegraph's unit-free levels
+    assert specs["sun"]["intensity"] > 1.0 and specs["bulb"]["intensity"] > 2.0
+    extras = doc["scenes"][0]["extras"]["kinegraph"]
+    assert extras["ambient_light"][0]["intensity"] > 0
+    assert extras["ambient"] == [{"color": [1.0, 1.0, 1.0], "intensity": 0.3}]
+    back = load_gltf(path)
+    got = {type(light).__name__: light for light in back.lights}
+    assert got["DirectionalLight"].intensity == pytest.approx(0.9)
+    assert got["PointLight"].intensity == pytest.approx(2.0)
+    assert got["PointLight"].attenuation == pytest.approx((1.0, 0.1, 0.0))
+    assert got["AmbientLight"].intensity == pytest.approx(0.3)
+    assert back.evaluate(0.0).materials[0].diffuse == pytest.approx(0.6)
+
+
+def test_fitted_light_levels_bring_a_viewer_near_kinegraph():
+    """A viewer's linear-space Lambert shading with the fitted levels, encoded to
+    sRGB, lies within a few levels of kinegraph's display-space shading on the
+    surfaces fitted for — much nearer than converting each term on its own."""
+    from kinegraph.io.gltf.look import fit_light_levels, linear_to_srgb, srgb_to_linear
+
+    rng = np.random.default_rng(5)
+    towards = np.array([[0.3, 0.4, 0.87], [-0.8, -0.45, 0.35]])
+    towards /= np.linalg.norm(towards, axis=1, keepdims=True)
+    levels = np.array([0.85, 0.3])
+    normals = rng.normal(size=(800, 3)) + [0, 0, 1.5]              # mostly facing up, to the key
+    normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+    colors = rng.uniform(0.1, 1.0, size=(800, 3))
+    ka, kd = np.full(800, 0.25), np.full(800, 0.75)
+    g0, g = fit_light_levels(0.35, towards, levels, (normals, colors, ka, kd))
+    cos = np.clip(normals @ towards.T, 0, None)
+    kinegraph = colors * (0.25 * 0.35 + 0.75 * cos @ levels)[:, None]
+
+    def viewer(a, k):
+        return linear_to_srgb(srgb_to_linear(colors) * (a + cos @ np.asarray(k))[:, None])
+
+    fitted = np.abs(viewer(g0, g) - kinegraph).mean() * 255
+    termwise = np.abs(viewer(srgb_to_linear(0.25 * 0.35), srgb_to_linear(0.75 * levels)) - kinegraph).mean() * 255
+    assert fitted < 6.0 and fitted < termwise / 2, (fitted, termwise)
+    assert np.allclose(srgb_to_linear(linear_to_srgb(np.linspace(0, 1, 11))), np.linspace(0, 1, 11))
+
+
+def _foreign_triangle() -> dict:
+    import base64
+
+    blob = np.array([[0, 0, 0], [1, 0, 0], [0, 0, -1]], dtype=np.float32).tobytes()
+    return {"asset": {"version": "2.0"}, "scenes": [{"nodes": [0]}],
+            "nodes": [{"name": "tri", "mesh": 0}],
+            "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}],
+            "buffers": [{"byteLength": len(blob),
+                         "uri": "data:application/octet-stream;base64," + base64.b64encode(blob).decode()}],
+            "bufferViews": [{"buffer": 0, "byteLength": len(blob)}],
+            "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3"}]}
+
+
+@pytest.mark.parametrize("damage, message", [
+    (lambda d: d["accessors"][0].update(bufferView=9), "accessor 0: bufferView 9 does not exist (1 buffer views)"),
+    (lambda d: d["accessors"][0].update(count=4), "accessor 0: 4 × VEC3 of float32 need 48 bytes; buffer view 0 has 36"),
+    (lambda d: d["nodes"][0].update(mesh=2), "node 0: mesh 2 does not exist (1 meshes)"),
+    (lambda d: d["nodes"][0].update(translation=[0, "up", 0]), "node 0: translation is [0, 'up', 0]; expected 3"),
+    (lambda d: d["meshes"][0]["primitives"][0].update(indices=0), "expected SCALAR unsigned integers"),
+    (lambda d: d["nodes"][0].update(children=[0]), "node 0 is reached twice"),
+    (lambda d: d.update(accessors={"0": 1}), "accessors is a dict; expected a list"),
+])
+def test_damaged_items_are_named(tmp_path, damage, message):
+    doc = _foreign_triangle()
+    damage(doc)
+    path = tmp_path / "damaged.gltf"
+    path.write_text(json.dumps(doc))
+    with pytest.raises(FormatError, match=re.escape("'" + str(path) + "'")) as err:
+        load_gltf(path)
+    assert message in str(err.value)
+
+
+def test_a_bug_in_the_reader_is_not_reported_as_a_damaged_file(tmp_path, monkeypatch):
+    """Only the file's faults become FormatErrors: a TypeError from kinegraph's own
+    code comes out as it is, not as "the file is damaged"."""
+    from kinegraph.io.gltf import read
+
+    path = tmp_path / "fine.gltf"
+    path.write_text(json.dumps(_foreign_triangle()))
+    load_gltf(path)
+
+    def broken(*args, **kwargs):
+        raise TypeError("a bug in the mesh builder")
+
+    monkeypatch.setattr(read, "_primitive_mesh", broken)
+    with pytest.raises(TypeError, match="a bug in the mesh builder"):
+        load_gltf(path)
+
+
+def test_randomly_damaged_documents_are_read_or_refused_as_format_errors(tmp_path):
+    """Fields of a real export deleted or replaced by values of the wrong kind: each
+    document is read, or refused with a FormatError — never another exception."""
+    import copy
+    import random
+
+    source = json.loads(save_gltf(S.arm_animation(), tmp_path / "arm.gltf").read_text())
+
+    def places(value, at=()):
+        if at:
+            yield at
+        items = value.items() if isinstance(value, dict) else enumerate(value[:2]) if isinstance(value, list) else ()
+        for key, child in items:
+            yield from places(child, at + (key,))
+
+    every = list(places(source))
+    rng = random.Random(11)
+    junk = [None, "x", 99, -1, 1.5, True, {"a": 1}, [1, 2]]
+    for trial in range(150):
+        doc = copy.deepcopy(source)
+        at = rng.choice(every)
+        parent = doc
+        for key in at[:-1]:
+            parent = parent[key]
+        if rng.random() < 0.3:
+            parent.pop(at[-1])
+        else:
+            parent[at[-1]] = rng.choice(junk)
+        path = tmp_path / "t.gltf"
+        path.write_text(json.dumps(doc))
+        try:
+            load_gltf(path)
+        except FormatError:
+            pass

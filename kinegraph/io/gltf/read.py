@@ -200,8 +200,13 @@ def _primitive_mesh(d: Document, mesh_index: int, p_index: int, prim: dict, name
     if pos.shape[1] != 3:
         raise d.error(f"{owner}: POSITION holds {pos.shape[1]}-vectors; expected VEC3")
     if "indices" in prim:
+        _, acc = d.ref("accessors", prim["indices"], owner, "indices")
+        if acc.get("type") != "SCALAR" or acc.get("componentType") not in (5121, 5123, 5125):
+            raise d.error(f"{owner}: indices are accessor {prim['indices']} of {acc.get('type')} "
+                          f"{acc.get('componentType')}; expected SCALAR unsigned integers "
+                          "(componentType 5121, 5123 or 5125)")
         idx = d.accessor(prim["indices"], owner, "indices").reshape(-1)
-        if len(idx) and (idx.min() < 0 or idx.max() >= len(pos) or np.any(idx != np.round(idx))):
+        if len(idx) and idx.max() >= len(pos):
             raise d.error(f"{owner}: indices reach {int(idx.max())}; there are {len(pos)} vertices")
         idx = idx.astype(np.int64)
     else:

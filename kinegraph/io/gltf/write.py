@@ -338,6 +338,7 @@ class _Writer:
         light for the scene extras, their levels fitted to kinegraph's shading (see
         :mod:`~kinegraph.io.gltf.look`). Each light node keeps kinegraph's own light
         in its extras for the importer."""
+        from kinegraph.scene.lights import AmbientLight
         from kinegraph.scene.transform import look_at_matrix
 
         s = self.s
@@ -365,7 +366,11 @@ class _Writer:
         surfaces = seen_surfaces(s.animation.evaluate(float(s.times[0])))
         g_ambient, g = fit_light_levels(ambient, np.reshape(towards, (-1, 3)), levels, surfaces)
         if ambient > 0:
-            self.ambient_light = {"color": [1.0, 1.0, 1.0], "intensity": float(np.pi * g_ambient)}
+            glow = sum(np.asarray(light.color, dtype=np.float64) * light.intensity
+                       for light in s.lights[0] if type(light).__name__ == "AmbientLight")
+            color = light_color(AmbientLight(color=tuple(glow / max(float(glow.max()), 1e-12))))
+            lum = 0.2126 * color[0] + 0.7152 * color[1] + 0.0722 * color[2]
+            self.ambient_light = {"color": color, "intensity": float(np.pi * g_ambient / max(lum, 1e-9))}
         specs = []
         for light, level, d in zip(punctual, g, reach):
             kind = type(light).__name__
