@@ -5,7 +5,8 @@ renderer at the same size, camera and times.
 The page (tests/browser/), three.js (tools/node/node_modules/three) and the .glb are
 served by Playwright's request routing on a made-up origin; every other request is
 refused, so nothing leaves the machine. Chromium is Debian's package (the Makefile
-installs it); the test skips without it, except in CI (CI=true), where it fails.
+installs it); the test skips without it, except in CI (CI=true), where it fails;
+without Playwright or three.js (installed wherever chromium is) it fails.
 A failing comparison leaves kinegraph | three.js | difference pictures in
 out/gltf_browser/ for a person to look at.
 """
@@ -45,26 +46,20 @@ CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-backg
 TYPES = {".html": "text/html", ".js": "text/javascript", ".glb": "model/gltf-binary"}
 
 
-def _missing() -> str | None:
-    if shutil.which("chromium") is None:
-        return "Debian's chromium is not installed (make system-packages installs it)"
-    try:
-        import playwright.sync_api  # noqa: F401
-    except ImportError:
-        return "Python Playwright is not installed (pip install -e '.[test]')"
-    if not (THREE / "build" / "three.module.js").is_file():
-        return "three.js is not installed in tools/node (make node-tools)"
-    return None
-
-
 @pytest.fixture(scope="module")
 def browser():
-    missing = _missing()
-    if missing:
+    if shutil.which("chromium") is None:
+        reason = "Debian's chromium is not installed (make system-packages installs it)"
         if os.environ.get("CI") == "true":
-            pytest.fail(f"the browser test cannot run in CI: {missing}")
-        pytest.skip(missing)
-    from playwright.sync_api import sync_playwright
+            pytest.fail(f"the browser test must run in CI: {reason}")
+        pytest.skip(reason)
+    # the rest is installed by `make test` wherever chromium is: missing, it is an error
+    assert (THREE / "build" / "three.module.js").is_file(), \
+        "three.js is not installed in tools/node: run `npm ci --prefix tools/node` (make node-tools)"
+    try:
+        from playwright.sync_api import sync_playwright
+    except ImportError:
+        pytest.fail("Python Playwright is not installed: pip install -e '.[test]'")
 
     with sync_playwright() as pw:
         chromium = pw.chromium.launch(executable_path=shutil.which("chromium"), args=CHROMIUM_ARGS)
