@@ -110,11 +110,13 @@ def fit_light_levels(ambient: float, directions, levels, surfaces=None) -> tuple
     ``surfaces``, to kinegraph's ``base·(ka·ambient + kd·Σ levelᵢ·max(N·Lᵢ, 0))``.
 
     ``ambient`` and ``levels`` are kinegraph light levels (luminance of colour ×
-    intensity), ``directions`` unit vectors towards each light, ``surfaces`` what
+    intensity, a point light's attenuated to the middle of the picture),
+    ``directions`` unit vectors towards each light, ``surfaces`` what
     :func:`seen_surfaces` returns (None: every orientation of grey default
     materials). ``base_lin`` is the material's glTF base colour (diffuse weight
-    folded in, see :func:`material_factors`). Returns levels of irradiance in units
-    of π lux (a viewer's Lambert term divides by π).
+    folded in, see :func:`material_factors`). Returns the levels g: a viewer's
+    irradiance is π·g lux (its Lambert term divides by π, so g is the share of the
+    linear base colour shown).
     """
     from scipy.optimize import minimize
 

@@ -172,8 +172,8 @@ def _material(d: Document, index: int, entry: dict):
         try:
             return Material(**{k: (tuple(v) if isinstance(v, list) else v) for k, v in extra.items()
                                if k != "type"})
-        except KinegraphError:  # values kinegraph would not make: fall back to the PBR terms
-            pass
+        except KinegraphError:
+            extra = None  # values kinegraph would not make: the PBR terms below instead
     pbr = d.field(entry, "pbrMetallicRoughness", owner, dict, {})
     base = d.numbers(pbr, "baseColorFactor", owner, 4, [1, 1, 1, 1])
     rough = float(d.field(pbr, "roughnessFactor", owner, "number", 1.0))
