@@ -17,6 +17,7 @@ import base64
 import io
 import os
 import shutil
+from contextlib import contextmanager
 from pathlib import Path
 from urllib.parse import urlparse
 
@@ -117,10 +118,9 @@ def compare(ours: np.ndarray, theirs: np.ndarray) -> tuple[float, float]:
     return agree, mean
 
 
-@pytest.mark.parametrize("example", ["luxo", "vase", "arm"])
-def test_three_js_shows_the_export_as_kinegraph_draws_it(browser, example, tmp_path):
-    _, animation = load_namespace_and_animation(str(ROOT / "examples" / f"{example}.py"), None)
-    glb = save_gltf(animation, tmp_path / f"{example}.glb")
+@contextmanager
+def viewer(browser, glb: Path):
+    """A page showing ``glb``; yields a function (seconds, mode) → RGBA float array."""
     w, h = SIZE
     page = browser.new_page(viewport={"width": w, "height": h})
     errors: list[str] = []
@@ -131,10 +131,30 @@ def test_three_js_shows_the_export_as_kinegraph_draws_it(browser, example, tmp_p
         page.goto(f"{ORIGIN}/view.html?model=/model.glb&w={w}&h={h}")
         clips = page.evaluate("window.viewer.then(v => v.clips)")
         assert "film" in clips, (clips, errors)
-        failures = []
+
+        def shot(seconds: float, mode: str = "film") -> np.ndarray:
+            return _png(page.evaluate("([t, m]) => window.viewer.then(v => v.renderAt(t, m))",
+                                      [seconds, mode]))
+
+        yield shot
+        assert not errors, errors
+    finally:
+        page.close()
+
+
+def _example(name: str):
+    return load_namespace_and_animation(str(ROOT / "examples" / f"{name}.py"), None)[1]
+
+
+@pytest.mark.parametrize("example", ["luxo", "vase", "arm"])
+def test_three_js_shows_the_export_as_kinegraph_draws_it(browser, example, tmp_path):
+    animation = _example(example)
+    glb = save_gltf(animation, tmp_path / f"{example}.glb")
+    failures = []
+    with viewer(browser, glb) as shot:
         for fraction in FRACTIONS:
             t = fraction * animation.duration
-            theirs = _png(page.evaluate("t => window.viewer.then(v => v.renderAt(t))", t))
+            theirs = shot(t)
             ours = render(animation.evaluate(t), size=SIZE, aa=4, backend="cpu", alpha=True)
             ours = np.asarray(ours, dtype=np.float64)
             agree, mean = compare(ours, theirs)
@@ -143,7 +163,22 @@ def test_three_js_shows_the_export_as_kinegraph_draws_it(browser, example, tmp_p
                 _side_by_side(picture, ours, theirs)
                 failures.append(f"t = {t:.2f} s: silhouettes agree on {agree:.2%} (≥ {MIN_SILHOUETTE:.0%}), "
                                 f"mean colour difference {mean:.2f}/255 (≤ {MAX_MEAN_ERROR}); see {picture}")
-        assert not errors, errors
-        assert not failures, "\n".join(failures)
-    finally:
-        page.close()
+    assert not failures, "\n".join(failures)
+
+
+def test_segment_clips_scheduled_by_their_start_times_replay_the_film(browser, tmp_path):
+    """The Luxo storyboard's segment clips, each started at its segment's start (from
+    the scene extras) and holding its last pose until the next segment of the same
+    nodes, show what the clip ``film`` shows — during segments, across a boundary and
+    after an actor's last segment has ended."""
+    animation = _example("luxo")
+    glb = save_gltf(animation, tmp_path / "luxo.glb")
+    with viewer(browser, glb) as shot:
+        for t in (1.5, 8.9, 15.0, 19.2, 22.0):
+            film, scheduled = shot(t, "film"), shot(t, "segments")
+            agree, mean = compare(film, scheduled)
+            if agree < 0.999 or mean > 0.5:
+                picture = ARTIFACTS / f"luxo_segments_{t:.2f}s.png"
+                _side_by_side(picture, film, scheduled)
+                pytest.fail(f"t = {t} s: scheduled segments differ from film (silhouettes agree on "
+                            f"{agree:.2%}, mean difference {mean:.2f}/255); see {picture}")
