@@ -14,9 +14,10 @@ NODE_STAMP := tools/node/node_modules/.installed
 
 # Debian packages: EGL/Mesa for the GL backend (llvmpipe without a GPU); assimp,
 # view3dscene, Open Inventor clients and a virtual X server for the format tests;
-# Graphviz to draw storyboards.
+# Graphviz to draw storyboards; Chromium for the browser test of glTF exports (driven
+# by Playwright with software WebGL).
 DEBIAN_PACKAGES := libegl1 libegl-mesa0 libgl1-mesa-dri assimp-utils view3dscene \
-                   inventor-clients xvfb xauth graphviz
+                   inventor-clients xvfb xauth graphviz chromium
 
 .PHONY: demo test install system-packages node-tools bench clean
 
@@ -30,7 +31,7 @@ $(STAMP): pyproject.toml
 
 system-packages: $(SYSTEM_STAMP)
 
-$(SYSTEM_STAMP): | $(STAMP)
+$(SYSTEM_STAMP): Makefile | $(STAMP)
 	@if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null; then \
 	  missing=""; for p in $(DEBIAN_PACKAGES); do \
 	    dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q 'install ok installed' || missing="$$missing $$p"; \
