@@ -17,6 +17,7 @@ import numpy as np
 from kinegraph.conjugate.envelope import EnvelopeResult
 from kinegraph.errors import ConjugateError
 from kinegraph.geometry.mesh import Mesh, merge
+from kinegraph.geometry.surface_grid import grid_triangles
 
 SURFACE_COLOR = (0.9, 0.55, 0.2)
 CUTTER_COLOR = (0.55, 0.6, 0.68)
@@ -186,8 +187,6 @@ def render_generation(problem, result: EnvelopeResult, path, size=(480, 360),
 
 def _surface_mesh(result: EnvelopeResult) -> Mesh:
     """A general cutter surface as a mesh in its own frame (for the film)."""
-    from kinegraph.conjugate.meshing import grid_triangles
-
     parts = []
     for p in result.patches:
         s = p.surface
@@ -195,7 +194,7 @@ def _surface_mesh(result: EnvelopeResult) -> Mesh:
                              indexing="ij")
         pts = np.moveaxis(p.derivation.surface(uu, vv, ("r1",))["r1"], 0, -1)
         ids = np.arange(24 * 24).reshape(24, 24)
-        tris = grid_triangles(ids)
+        tris = grid_triangles(ids, paired=False)
         parts.append(Mesh(pts.reshape(-1, 3), np.concatenate([tris, tris[:, ::-1]]),
                           name=s.name))
     return merge(parts, name="cutter")

@@ -31,6 +31,7 @@ from kinegraph.conjugate.envelope import EnvelopeResult, solve_envelope
 from kinegraph.conjugate.symbolic import Motion, Surface, parse_expression, t
 from kinegraph.errors import ConjugateError
 from kinegraph.geometry.mesh import Mesh, merge
+from kinegraph.geometry.surface_grid import grid_triangles
 
 _x = sp.Symbol("x", real=True)
 LAWS = {
@@ -300,7 +301,7 @@ def eccentric_cam(radius: float, offset: float, thickness: float = 10.0,
     ok = np.isfinite(pts).all(axis=2) & ~singular & (np.take_along_axis(
         dist, choice[..., None], 2)[..., 0] < r)
     ids[ok] = np.arange(int(ok.sum()))
-    tris = meshing.grid_triangles(ids)
+    tris = grid_triangles(ids, paired=False)
     (p2, t2), _ = meshing.compact(pts[ok], tris)
     surface = Mesh(p2, t2, name="generated follower face") if len(t2) else \
         Mesh(np.zeros((0, 3)), np.zeros((0, 3), np.int64), name="generated follower face")

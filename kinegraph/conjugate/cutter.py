@@ -272,10 +272,6 @@ class GenericCutter:
 
     # ------------------------------------------------------------- surfaces
     @property
-    def total_length(self) -> float:
-        return self.segments[-1].u1
-
-    @property
     def height(self) -> float:
         """Overall height h + h1."""
         return self.h + self.h1

@@ -36,6 +36,7 @@ from kinegraph.conjugate.folds import (find_folds, recover_close_roots, regula_f
 from kinegraph.conjugate.symbolic import Derivation, Motion, Surface, derive
 from kinegraph.errors import ConjugateError
 from kinegraph.geometry.mesh import Mesh
+from kinegraph.geometry.surface_grid import grid_triangles
 
 ENVELOPE_COLOR = (0.86, 0.56, 0.26)
 TRIM_COLOR = (0.55, 0.68, 0.86)
@@ -843,7 +844,7 @@ def assemble(patches: list[PatchSolution], last: int, trim: bool, connected: boo
         for i in members:
             for ids in sheet_ids[i]:
                 if last >= 1:
-                    bld.add_tris(meshing.grid_triangles(ids), 0)
+                    bld.add_tris(grid_triangles(ids, paired=False), 0)
         if comb is not None and fold_ids is not None and last >= 1:
             # the two sheets end on the fold curve, where they meet each other
             for k in range(2):
@@ -1025,7 +1026,7 @@ def _add_trim(bld, group: _Group, comb, col, at_end, samples, fold_ids=None):
         r2, n2 = group.cutter_points(np.concatenate(new_rows), np.concatenate(new_g),
                                      np.concatenate(new_v), col)
         ids[np.concatenate(where_r), np.concatenate(where_c)] = bld.add_points(r2, n2)
-    bld.add_tris(meshing.grid_triangles(ids), 1)
+    bld.add_tris(grid_triangles(ids, paired=False), 1)
     bld.candidates.append(ids)
 
 
@@ -1118,7 +1119,7 @@ def _add_seams(bld, p: PatchSolution, q: PatchSolution, ip, iq, last, samples: i
         ids[need] = bld.add_points(r2, n2)
         ids[:, 0] = np.where(row_ok & use_end[:, 0], first, ids[:, 0])
         ids[:, -1] = np.where(row_ok & use_end[:, 1], last_id, ids[:, -1])
-        bld.add_tris(meshing.grid_triangles(ids), 0)
+        bld.add_tris(grid_triangles(ids, paired=False), 0)
         bld.candidates.append(ids)
         strips.append(ids)
     # Where the kind of row changes, the gap between the half-strips (which the

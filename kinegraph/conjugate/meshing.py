@@ -1,30 +1,14 @@
-"""Small mesh builders the conjugate package needs: grids of points to triangles,
-welding coincident boundary vertices, orienting triangles by known normals; the
-boxes, cylinders and revolved profiles of the cam parts are delegated to
-:mod:`kinegraph.geometry`. Lengths in scene units."""
+"""Small mesh builders the conjugate package needs: welding coincident boundary
+vertices, dropping degenerate triangles, orienting triangles by known normals; the
+boxes and cylinders of the cam parts are delegated to :mod:`kinegraph.geometry`,
+and grids of vertex ids are triangulated by
+:func:`kinegraph.geometry.surface_grid.grid_triangles`. Lengths in scene units."""
 
 from __future__ import annotations
 
 import numpy as np
 
 from kinegraph.geometry.mesh import Mesh
-
-
-def grid_triangles(index: np.ndarray, wrap: bool = False) -> np.ndarray:
-    """Triangles of a grid of vertex ids (n0, n1), −1 where a point is missing.
-
-    Each quad whose four corners exist becomes two triangles (winding follows
-    ∂/∂axis0 × ∂/∂axis1); ``wrap`` closes the second axis."""
-    idx = np.asarray(index)
-    if wrap:
-        idx = np.concatenate([idx, idx[:, :1]], axis=1)
-    if idx.shape[0] < 2 or idx.shape[1] < 2:
-        return np.zeros((0, 3), np.int64)
-    a, b = idx[:-1, :-1], idx[1:, :-1]
-    c, d = idx[1:, 1:], idx[:-1, 1:]
-    ok = (a >= 0) & (b >= 0) & (c >= 0) & (d >= 0)
-    tri = np.concatenate([np.stack([a[ok], b[ok], c[ok]], 1), np.stack([a[ok], c[ok], d[ok]], 1)])
-    return tri.astype(np.int64)
 
 
 def weld_subset(points: np.ndarray, candidates: np.ndarray, tol: float) -> np.ndarray:
@@ -93,16 +77,6 @@ def orient_block(points: np.ndarray, triangles: np.ndarray, normals: np.ndarray,
     ref = normals[pick[:, 0]] + normals[pick[:, 1]] + normals[pick[:, 2]]
     votes = np.einsum("ij,ij->i", face, ref)
     return triangles[:, ::-1] if np.sum(np.sign(votes)) < 0 else triangles
-
-
-def revolve_profile(profile: np.ndarray, segments: int, name: str = "revolved") -> Mesh:
-    """A closed mesh from a profile (K, 2) of (radius, height) points revolved
-    about z in ``segments`` steps, running from the axis outwards and up back to
-    the axis; built by :func:`kinegraph.geometry.revolve.revolve` (one source of
-    truth for geometry)."""
-    from kinegraph.geometry.revolve import revolve
-
-    return revolve(np.asarray(profile, np.float64), segments, name=name)
 
 
 def box(size, center=(0.0, 0.0, 0.0), name: str = "box") -> Mesh:

@@ -18,11 +18,13 @@ from kinegraph.geometry.polyhedron import polygon_of_triangle, polyhedron
 from kinegraph.geometry.primitives import (cone, cuboid, cylinder, disc, grid, sphere, torus,
                                            truncated_cone)
 from kinegraph.geometry.revolve import revolve
+from kinegraph.geometry.surface_grid import grid_triangles
 from kinegraph.geometry.triangulate import triangulate_polygon
 
 __all__ = [
     "Mesh", "merge",
     "cuboid", "cylinder", "cone", "truncated_cone", "sphere", "torus", "disc", "grid",
+    "grid_triangles",
     "revolve", "polyhedron", "polygon_of_triangle", "extrude", "sweep",
     "rotation_minimizing_frames", "parametric_surface", "triangulate_polygon",
     "union", "difference", "intersection", "load_mesh", "save_mesh",

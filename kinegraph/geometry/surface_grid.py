@@ -30,6 +30,35 @@ def rows_coincide(a: np.ndarray, b: np.ndarray, tol: float) -> bool:
     return bool(np.all(np.linalg.norm(a - b, axis=-1) <= tol))
 
 
+def grid_triangles(index, closed_u: bool = False, closed_v: bool = False,
+                   paired: bool = True) -> np.ndarray:
+    """Triangles (M, 3) of a grid of vertex ids ``index`` (nu, nv); an id below 0
+    marks a missing point, and a quad with a missing corner is left out.
+
+    Quad (i, j) becomes (a, b, c) and (a, c, d) with a = [i, j], b = [i+1, j],
+    c = [i+1, j+1], d = [i, j+1], so both triangles have the normal
+    ∂P/∂u × ∂P/∂v. ``closed_u``/``closed_v`` add the quads that wrap from the last
+    row/column to the first. Quads are taken row by row; ``paired`` keeps each
+    quad's two triangles together, otherwise all first triangles come before all
+    second ones (the order the envelope mesher's orientation vote was tuned on).
+    Triangles a repeated id made degenerate are kept: callers drop them."""
+    idx = np.asarray(index)
+    nu, nv = idx.shape
+    iu = np.arange(nu if closed_u else nu - 1)
+    jv = np.arange(nv if closed_v else nv - 1)
+    i0, j0 = np.meshgrid(iu, jv, indexing="ij")
+    i1, j1 = (i0 + 1) % max(nu, 1), (j0 + 1) % max(nv, 1)
+    a, b = idx[i0, j0].ravel(), idx[i1, j0].ravel()
+    c, d = idx[i1, j1].ravel(), idx[i0, j1].ravel()
+    ok = (a >= 0) & (b >= 0) & (c >= 0) & (d >= 0)
+    # (a, b, c) has normal (P_u) × (P_u + P_v) ∝ P_u × P_v; so does (a, c, d).
+    first = np.stack([a[ok], b[ok], c[ok]], 1)
+    second = np.stack([a[ok], c[ok], d[ok]], 1)
+    tris = np.stack([first, second], 1).reshape(-1, 3) if paired else \
+        np.concatenate([first, second])
+    return tris.astype(np.int64)
+
+
 def grid_index(points: np.ndarray, closed_u: bool, closed_v: bool,
                tol: float | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Vertex index of every grid point, and the triangles of the grid.
@@ -50,17 +79,7 @@ def grid_index(points: np.ndarray, closed_u: bool, closed_v: bool,
         if nu > 1 and np.all(np.linalg.norm(points[:, j] - points[:1, j], axis=-1) <= tol):
             index[:, j] = index[0, j]
 
-    iu = np.arange(nu if closed_u else nu - 1)
-    jv = np.arange(nv if closed_v else nv - 1)
-    i0, j0 = np.meshgrid(iu, jv, indexing="ij")
-    i1, j1 = (i0 + 1) % nu, (j0 + 1) % nv
-    a, b = index[i0, j0].ravel(), index[i1, j0].ravel()
-    c, d = index[i1, j1].ravel(), index[i0, j1].ravel()
-    # (a, b, c) has normal (P_u) × (P_u + P_v) ∝ P_u × P_v; so does (a, c, d).
-    tris = np.concatenate([np.stack([a, b, c], 1), np.stack([a, c, d], 1)])
-    # keep each quad's two triangles together (quad-major order) for readability
-    order = np.stack([np.arange(len(a)), np.arange(len(a)) + len(a)], 1).ravel()
-    tris = tris[order]
+    tris = grid_triangles(index, closed_u, closed_v)
     good = (tris[:, 0] != tris[:, 1]) & (tris[:, 1] != tris[:, 2]) & (tris[:, 2] != tris[:, 0])
     return index, tris[good]
 
