@@ -29,6 +29,8 @@ from kinegraph.conjugate.symbolic import Surface, u, v
 from kinegraph.errors import ConjugateError
 
 _EPS = 1e-9  # relative tolerance on lengths when checking tangency and order
+# the profile segments, from the tip outwards and up (see the module docstring)
+SEGMENT_KINDS = ("bottom", "corner", "side", "shank", "top")
 
 
 @dataclass(frozen=True)
