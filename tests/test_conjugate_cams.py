@@ -1,4 +1,4 @@
-"""The thesis's cam case studies against their closed forms (REFERENCE.md §1.6)."""
+"""The thesis's cam case studies against their closed forms."""
 
 import math
 

@@ -1,8 +1,10 @@
-"""Conjugate surfaces: the surface a moving cutter generates (REFERENCE.md §1).
+"""Conjugate surfaces: the surface a moving cutter generates.
 
 ``symbolic`` derives the condition of contact with SymPy and compiles it;
-``cutter`` holds the nine-parameter generic cutter; ``envelope`` solves and meshes
-the envelope on whole (u, t) grids; ``cams`` the thesis's cam case studies;
+``cutter`` holds the nine-parameter generic cutter; ``envelope`` (a package) solves
+and meshes the envelope on whole (u, t) grids, with ``roots`` (bracket refinement
+and closed forms on circles) and ``folds`` (where two contact points merge);
+``meshing`` welds and orients; ``cams`` the thesis's cam case studies;
 ``curves`` turns kinegraph motion curves into piecewise motions; ``animate``
 films the generation; ``problem`` reads TOML problem files. Names are imported on
 first use.
@@ -15,7 +17,7 @@ import importlib
 _EXPORTS = {
     "Motion": "symbolic", "Surface": "symbolic", "derive": "symbolic",
     "GenericCutter": "cutter",
-    "solve_envelope": "envelope", "EnvelopeResult": "envelope",
+    "solve_envelope": "envelope", "EnvelopeResult": "envelope", "EnvelopeOptions": "envelope",
     "LiftLaw": "cams", "LiftSegment": "cams", "disc_cam": "cams", "eccentric_cam": "cams",
     "barrel_cam": "cams", "disc_cam_closed_form": "cams",
     "Problem": "problem", "load_problem": "problem",

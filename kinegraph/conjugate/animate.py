@@ -14,7 +14,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from kinegraph.conjugate.cutter import GenericCutter
 from kinegraph.conjugate.envelope import EnvelopeResult
+from kinegraph.conjugate.meshing import box
 from kinegraph.errors import ConjugateError
 from kinegraph.geometry.mesh import Mesh, merge
 from kinegraph.geometry.surface_grid import grid_triangles
@@ -79,8 +81,6 @@ def _speck() -> Mesh:
 
 
 def _block_around(mesh: Mesh, margin: float) -> Mesh:
-    from kinegraph.conjugate.meshing import box
-
     lo, hi = mesh.bounds
     lo, hi = lo - margin, hi + margin
     return box(hi - lo, (lo + hi) / 2, name="blank")
@@ -169,8 +169,6 @@ def render_generation(problem, result: EnvelopeResult, path, size=(480, 360),
     """Render a problem's generation film to a video file (``--video``)."""
     from kinegraph.io.video import write_video
     from kinegraph.render import Renderer
-
-    from kinegraph.conjugate.cutter import GenericCutter
 
     cutter = problem.cutter
     if isinstance(cutter, GenericCutter):

@@ -1,4 +1,4 @@
-"""The thesis's case studies (REFERENCE.md §1.6): cams generated as envelopes.
+"""The thesis's case studies: cams generated as envelopes.
 
 * :func:`disc_cam` — a disc cam turning about z with a centred, translating,
   flat-faced follower; the profile is generated in the cam frame and has the

@@ -21,10 +21,12 @@ import sympy as sp
 
 from kinegraph.conjugate.symbolic import MOTION_PARAMETERS, Motion, t
 from kinegraph.errors import ConjugateError
+from kinegraph.motion.curves import Curve
 
 
 def _is_curve(value) -> bool:
-    return hasattr(value, "domain") and hasattr(value, "breakpoints") and callable(value)
+    """True for a kinegraph motion curve (a :class:`~kinegraph.motion.curves.Curve`)."""
+    return isinstance(value, Curve)
 
 
 def _source(value, what: str):

@@ -1,4 +1,4 @@
-"""The generic cutter of nine parameters (REFERENCE.md §1.5, APT ``CUTTER/``).
+"""The generic cutter of nine parameters (the APT ``CUTTER/`` statement).
 
 The profile lies in the (x, z) half-plane of the cutter frame — x the radius, z the
 height, the tool tip at the origin — and is revolved about z. Going from the tip
@@ -27,6 +27,7 @@ import sympy as sp
 
 from kinegraph.conjugate.symbolic import Surface, u, v
 from kinegraph.errors import ConjugateError
+from kinegraph.geometry.revolve import revolve
 
 _EPS = 1e-9  # relative tolerance on lengths when checking tangency and order
 # the profile segments, from the tip outwards and up (see the module docstring)
@@ -296,8 +297,6 @@ class GenericCutter:
         """A closed, outward-oriented triangle mesh of the tool: the profile
         revolved in ``segments`` steps (arcs sampled with ``per_arc`` points per
         quarter turn)."""
-        from kinegraph.geometry.revolve import revolve
-
         return revolve(self.profile(per_arc), segments, name=self.name).with_color(color)
 
     def describe(self) -> dict:

@@ -9,6 +9,8 @@ from __future__ import annotations
 import numpy as np
 
 from kinegraph.geometry.mesh import Mesh
+from kinegraph.geometry.primitives import cuboid
+from kinegraph.geometry.primitives import cylinder as closed_cylinder
 
 
 def weld_subset(points: np.ndarray, candidates: np.ndarray, tol: float) -> np.ndarray:
@@ -81,14 +83,10 @@ def orient_block(points: np.ndarray, triangles: np.ndarray, normals: np.ndarray,
 
 def box(size, center=(0.0, 0.0, 0.0), name: str = "box") -> Mesh:
     """An axis-aligned box of the given (sx, sy, sz) size about ``center``, outward-facing."""
-    from kinegraph.geometry.primitives import cuboid
-
     return cuboid(tuple(float(x) for x in size), center=True, name=name).translated(
         tuple(float(x) for x in center))
 
 
 def cylinder(radius: float, length: float, segments: int = 48, name: str = "cylinder") -> Mesh:
     """A closed cylinder along z from z = 0 to z = length."""
-    from kinegraph.geometry.primitives import cylinder as closed_cylinder
-
     return closed_cylinder(radius, length, segments, name=name)
