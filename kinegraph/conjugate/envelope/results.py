@@ -192,7 +192,6 @@ class CompositeEnvelopeResult(EnvelopeResult):
 
 def _join_meshes(meshes: list[Mesh]) -> Mesh:
     """Meshes that meet along open rims, merged and welded there."""
-
     meshes = [m for m in meshes if m.triangle_count]
     if not meshes:
         return Mesh(np.zeros((0, 3)), np.zeros((0, 3), np.int64), name="generated surface")
@@ -203,13 +202,7 @@ def _join_meshes(meshes: list[Mesh]) -> Mesh:
     rim = np.unique(edges[counts == 1])
     size = float(np.linalg.norm(joined.extents)) or 1.0
     mapping = meshing.weld_subset(np.asarray(joined.vertices), rim, 1e-8 * size)
-    (pts, tris, fc), _ = meshing.compact(np.asarray(joined.vertices), mapping[joined.triangles],
-                                         np.zeros((joined.vertex_count, 3)))
-    keep = _kept_faces(joined.triangles, mapping)
+    (pts, tris), keep = meshing.compact(np.asarray(joined.vertices), mapping[joined.triangles])
     colors = None if joined.face_colors is None else np.asarray(joined.face_colors)[keep]
     return Mesh(pts, tris, face_colors=colors, name="generated surface")
 
-
-def _kept_faces(triangles: np.ndarray, mapping: np.ndarray) -> np.ndarray:
-    t = mapping[triangles]
-    return (t[:, 0] != t[:, 1]) & (t[:, 1] != t[:, 2]) & (t[:, 2] != t[:, 0])
