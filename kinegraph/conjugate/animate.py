@@ -14,12 +14,16 @@ from __future__ import annotations
 
 import numpy as np
 
+from kinegraph.animation import Animation
 from kinegraph.conjugate.cutter import GenericCutter
 from kinegraph.conjugate.envelope import EnvelopeResult
 from kinegraph.conjugate.meshing import box
 from kinegraph.errors import ConjugateError
 from kinegraph.geometry.mesh import Mesh, merge
 from kinegraph.geometry.surface_grid import grid_triangles
+from kinegraph.io.video import write_video
+from kinegraph.render import Renderer
+from kinegraph.scene import Material, Node
 
 SURFACE_COLOR = (0.9, 0.55, 0.2)
 CUTTER_COLOR = (0.55, 0.6, 0.68)
@@ -93,8 +97,6 @@ def animate_generation(result: EnvelopeResult, cutter_mesh: Mesh, duration: floa
     ``cutter_mesh`` is the tool in its own frame (e.g. ``GenericCutter.to_mesh()``);
     it is placed by M21(t) of the solution's derivation. ``blank`` adds a
     translucent block around the cut."""
-    from kinegraph.animation import Animation
-    from kinegraph.scene import Material, Node
 
     if not result.patches:
         raise ConjugateError("animate_generation: the result has no patches to animate")
@@ -134,8 +136,6 @@ def animate_cam(cam, duration: float = 4.0, fps: float = 24.0, name: str | None 
     frame: the cam turns carrying its growing generated surface; the follower or
     roller moves with the lift. For the eccentric cam the roles swap: the
     generated flat face rides on the follower."""
-    from kinegraph.animation import Animation
-    from kinegraph.scene import Material, Node
 
     _check_duration(duration, "animate_cam")
     frames = cam.params["frames"]
@@ -167,9 +167,6 @@ def animate_cam(cam, duration: float = 4.0, fps: float = 24.0, name: str | None 
 def render_generation(problem, result: EnvelopeResult, path, size=(480, 360),
                       duration: float = 4.0, fps: float = 24.0) -> None:
     """Render a problem's generation film to a video file (``--video``)."""
-    from kinegraph.io.video import write_video
-    from kinegraph.render import Renderer
-
     cutter = problem.cutter
     if isinstance(cutter, GenericCutter):
         tool = cutter.to_mesh(48, 12)

@@ -43,20 +43,21 @@ def grid_triangles(index, closed_u: bool = False, closed_v: bool = False,
     second ones (the order the envelope mesher's orientation vote was tuned on).
     Triangles a repeated id made degenerate are kept: callers drop them."""
     idx = np.asarray(index)
-    nu, nv = idx.shape
-    iu = np.arange(nu if closed_u else nu - 1)
-    jv = np.arange(nv if closed_v else nv - 1)
-    i0, j0 = np.meshgrid(iu, jv, indexing="ij")
-    i1, j1 = (i0 + 1) % max(nu, 1), (j0 + 1) % max(nv, 1)
-    a, b = idx[i0, j0].ravel(), idx[i1, j0].ravel()
-    c, d = idx[i1, j1].ravel(), idx[i0, j1].ravel()
+    # a closed direction repeats its first row/column at the end (slices stay views
+    # of contiguous blocks: faster than gathering each quad's corners)
+    if closed_v:
+        idx = np.concatenate([idx, idx[:, :1]], axis=1)
+    if closed_u:
+        idx = np.concatenate([idx, idx[:1]], axis=0)
+    a, b = idx[:-1, :-1], idx[1:, :-1]
+    c, d = idx[1:, 1:], idx[:-1, 1:]
     ok = (a >= 0) & (b >= 0) & (c >= 0) & (d >= 0)
     # (a, b, c) has normal (P_u) × (P_u + P_v) ∝ P_u × P_v; so does (a, c, d).
     first = np.stack([a[ok], b[ok], c[ok]], 1)
     second = np.stack([a[ok], c[ok], d[ok]], 1)
     tris = np.stack([first, second], 1).reshape(-1, 3) if paired else \
         np.concatenate([first, second])
-    return tris.astype(np.int64)
+    return tris.astype(np.int64, copy=False)
 
 
 def grid_index(points: np.ndarray, closed_u: bool, closed_v: bool,

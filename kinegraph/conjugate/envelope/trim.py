@@ -1,8 +1,6 @@
 """The trimming surfaces: the part of the cutter between the two contact curves
-at the first and the last instant, which closes the cut.
-
-Read whole: one algorithm, from the choice of each circle's arc to the rows of
-the trim grid. Angles in radians, lengths in scene units.
+at the first and the last instant, which closes the cut. Angles in radians,
+lengths in scene units.
 """
 
 from __future__ import annotations
