@@ -40,6 +40,8 @@ def _shown(value) -> str:
     """``value`` as a message shows it: plain ``nan``/``inf`` rather than numpy reprs."""
     if isinstance(value, Real) and not isinstance(value, bool):
         return repr(float(value)) if isinstance(value, np.floating) else repr(value)
+    if isinstance(value, np.ndarray):
+        return repr(value.tolist())
     return repr(value)
 
 
@@ -78,8 +80,10 @@ def number(value, what: str, error: type[KinegraphError] = KinegraphError, *,
           and (low is None or (v > low if low_open else v >= low))
           and (high is None or (v < high if high_open else v <= high)))
     if not ok:
-        raise error(f"{what} = {_shown(value)}: expected a finite {kind}"
-                    f"{_interval(low, high, low_open, high_open)}")
+        expected = f"a finite {kind}{_interval(low, high, low_open, high_open)}"
+        if v is None:
+            raise error(f"{what} = {_shown(value)} is not a number; expected {expected}")
+        raise error(f"{what} = {_shown(value)}: expected {expected}")
     return v
 
 

@@ -78,7 +78,7 @@ def test_fade_rejects_bad_input():
         fade(np.zeros((4, 4, 3), np.float32), 0.5)
     with pytest.raises(RenderError, match=r"\(height, width, 3\)"):
         fade(np.zeros((4, 4), np.uint8), 0.5)
-    with pytest.raises(RenderError, match="0–1"):
+    with pytest.raises(RenderError, match=r"in \[0, 1\]"):
         fade(solid(10), 0.5, color=(255, 0, 0))
     with pytest.raises(RenderError, match="whole number"):
         list(fade_in([solid(1)], -2))

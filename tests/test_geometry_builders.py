@@ -232,10 +232,19 @@ def test_polyhedron_needs_faces_and_xyz_vertices():
 
 
 def test_polyhedron_bad_colours():
-    with pytest.raises(GeometryError, match="face 1: colour"):
+    with pytest.raises(GeometryError, match="face 1 colour"):
         polyhedron(CUBE_V, CUBE_F[:2], colors=[(0, 0, 0), (2, 0, 0)])
     with pytest.raises(GeometryError, match="one per face"):
         polyhedron(CUBE_V, CUBE_F[:2], colors=[(0, 0, 0)] * 3)
+    with pytest.raises(GeometryError, match="face 0 colour = 'rouge' is not a colour name"):
+        polyhedron(CUBE_V, CUBE_F[:2], colors=["rouge", "red"])
+
+
+def test_polyhedron_takes_colour_names_as_material_does():
+    named = polyhedron(CUBE_V, CUBE_F[:2], colors=["red", (0, 0, 1)])
+    assert named.face_colors is not None
+    np.testing.assert_array_equal(named.face_colors[0], (1, 0, 0))
+    np.testing.assert_array_equal(named.face_colors[-1], (0, 0, 1))
 
 
 # ------------------------------------------------------------------------ extrude
@@ -255,7 +264,7 @@ def test_extrude_non_convex_any_winding(outline):
 
 @pytest.mark.parametrize("outline, height, fragment", [
     ([(0, 0), (1, 1), (1, 0), (0, 1)], 1.0, "crosses edge"),
-    (ELL, 0.0, "height=0.0"),
+    (ELL, 0.0, "height = 0.0"),
     ([(0, 0), (1, 0)], 1.0, "at least 3"),
     ([(0, 0), (1, 0), (2, 0)], 1.0, "no area"),
     ([(0, 0), (1, float("inf")), (2, 0)], 1.0, "point 1"),

@@ -228,7 +228,7 @@ def test_booleans_on_solids():
     (lambda: MAP([S1, lambda p: np.log(p[0] - 1)])(QUOTE([1])), ["MAP", "not finite"]),
     (lambda: PROD([QUOTE([1])]), ["PROD", "at least two"]),
     (lambda: MKPOL([[[0, 0], [1, 0]], [[1, 3]], []]), ["MKPOL", "cell 1", "outside 1..2"]),
-    (lambda: CIRCLE(-1), ["CIRCLE", "radius", "positive"]),
+    (lambda: CIRCLE(-1), ["CIRCLE", "radius", "> 0"]),
     (lambda: SIZE(4)(CUBOID([1])), ["SIZE", "axis 4"]),
     (lambda: BEZIER(S1)([]), ["BEZIER", "control points"]),
     (lambda: EMBED(2)(CUBOID([1, 1])), ["EMBED", "exceed"]),

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import re
 
+from kinegraph import validate
 from kinegraph.errors import KinegraphError, RenderError
 from kinegraph.render import BACKENDS
 from kinegraph.render import SHADING_MODES as SHADINGS
@@ -33,10 +34,7 @@ def parse_size(text: str) -> tuple[int, int]:
     m = re.fullmatch(r"\s*(-?\d+)\s*[xX×]\s*(-?\d+)\s*", str(text))
     if not m:
         raise RenderError(f"--size {text!r}: expected WIDTHxHEIGHT in pixels, e.g. 640x480")
-    w, h = int(m.group(1)), int(m.group(2))
-    if w <= 0 or h <= 0:
-        raise RenderError(f"--size {text!r}: width and height must be positive pixels, e.g. 640x480")
-    return w, h
+    return validate.size((int(m.group(1)), int(m.group(2))), f"--size {text!r}", RenderError)
 
 
 def parse_shading(text: str) -> str:
@@ -79,12 +77,7 @@ def parse_frames(text: str | None, frame_count: int) -> tuple[int, int]:
 
 
 def parse_fps(value) -> float | None:
+    """``--fps`` as frames per second (None when not given)."""
     if value is None:
         return None
-    try:
-        fps = float(value)
-    except ValueError:
-        fps = -1
-    if not fps > 0:
-        raise KinegraphError(f"--fps {value!r}: expected a positive number of frames per second")
-    return fps
+    return validate.fps(value, "--fps", KinegraphError)

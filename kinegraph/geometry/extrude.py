@@ -12,6 +12,7 @@ import math
 
 import numpy as np
 
+from kinegraph import validate
 from kinegraph.errors import GeometryError
 from kinegraph.geometry.mesh import Mesh
 from kinegraph.geometry.surface_grid import compact, grid_index
@@ -62,13 +63,7 @@ def extrude(polygon, height: float = 1.0, name: str = "extrusion") -> Mesh:
     The outline may be non-convex and given in either winding (it is turned
     counter-clockwise); the caps are ear-clipped. ``height`` > 0, scene units.
     """
-    try:
-        h = float(height)
-    except (TypeError, ValueError):
-        raise GeometryError(f"extrude: height={height!r} is not a number") from None
-    if not (math.isfinite(h) and h > 0):
-        raise GeometryError(f"extrude: height={height!r} is not valid; it must be a finite "
-                            "length > 0")
+    h = validate.positive(height, "extrude: height", GeometryError, kind="length in scene units")
     p = _outline(polygon, "extrude polygon")
     n = len(p)
     bottom = np.column_stack([p, np.zeros(n)])

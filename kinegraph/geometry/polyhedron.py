@@ -12,6 +12,7 @@ from typing import Sequence
 
 import numpy as np
 
+from kinegraph import validate
 from kinegraph.errors import GeometryError
 from kinegraph.geometry.mesh import Mesh
 from kinegraph.geometry.triangulate import triangulate_polygon
@@ -92,18 +93,7 @@ def _split_ngon(k: int, face: list[int], pts: np.ndarray) -> np.ndarray:
 def _colors(colors, n_faces: int) -> np.ndarray | None:
     if colors is None:
         return None
-    c = np.asarray(colors, dtype=np.float64)
-    if c.shape == (3,):
-        c = np.broadcast_to(c, (n_faces, 3))
-    if c.shape != (n_faces, 3):
-        raise GeometryError(f"polyhedron: colors have shape {c.shape}; give one RGB triple "
-                            f"or one per face, shape ({n_faces}, 3)")
-    bad = np.flatnonzero(~(np.isfinite(c) & (c >= 0) & (c <= 1)).all(axis=1))
-    if len(bad):
-        k = int(bad[0])
-        raise GeometryError(f"face {k}: colour {c[k].tolist()} is not valid; RGB components "
-                            "are numbers from 0 to 1")
-    return c
+    return validate.colors(colors, "polyhedron colors", n_faces, GeometryError, item="face")
 
 
 def polyhedron(vertices, faces: Sequence[Sequence[int]], colors=None,

@@ -12,6 +12,7 @@ import math
 
 import numpy as np
 
+from kinegraph import validate
 from kinegraph.errors import GeometryError
 from kinegraph.geometry.mesh import Mesh
 from kinegraph.geometry.revolve import revolve
@@ -19,16 +20,8 @@ from kinegraph.geometry.surface_grid import grid_mesh
 
 
 def _length(value, what: str, func: str, allow_zero: bool = False) -> float:
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise GeometryError(f"{func}: {what}={value!r} is not a number; give a length in "
-                            "scene units") from None
-    if not math.isfinite(x) or x < 0 or (x == 0 and not allow_zero):
-        need = "≥ 0" if allow_zero else "> 0"
-        raise GeometryError(f"{func}: {what}={value!r} is not valid; it must be a finite "
-                            f"length {need}")
-    return x
+    return validate.number(value, f"{func}: {what}", GeometryError, low=0.0, low_open=not allow_zero,
+                           kind="length in scene units")
 
 
 def _count(value, what: str, func: str, minimum: int) -> int:

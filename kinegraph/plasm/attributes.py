@@ -24,6 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
+from kinegraph import validate
 from kinegraph.errors import KinegraphError, PlasmError
 from kinegraph.plasm.fl import operator
 
@@ -41,22 +42,12 @@ class Attribute:
 @operator
 def COLOR(color) -> Attribute:
     """A colour for what follows in an XSTRUCT: a name or RGB in [0, 1]."""
-    from kinegraph.scene.material import COLORS, Material
+    from kinegraph.scene.material import Material
 
     if isinstance(color, str):
-        key = color.strip().lower()
-        if key not in COLORS:
-            raise PlasmError(f"COLOR: unknown colour {color!r}; known colours are "
-                             f"{', '.join(sorted(COLORS))}, or give RGB as [r, g, b] in 0–1")
-        rgb, label = COLORS[key], key
+        rgb, label = validate.color(color, "COLOR", PlasmError), color.strip().lower()
     else:
-        try:
-            rgb = np.asarray(color, dtype=np.float64).reshape(-1)
-        except (TypeError, ValueError):
-            raise PlasmError(f"COLOR: {color!r:.60} is neither a colour name nor [r, g, b]") from None
-        if rgb.shape != (3,) or not np.all(np.isfinite(rgb)) or rgb.min() < 0 or rgb.max() > 1:
-            raise PlasmError(f"COLOR: {color!r:.60} must be three numbers in 0–1 (red, green, blue)")
-        rgb, label = tuple(rgb), "rgb"
+        rgb, label = validate.color(color, "COLOR", PlasmError), "rgb"
     return Attribute("material", f"color_{label}", material=Material(color=rgb, name=label))
 
 

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from kinegraph import validate
 from kinegraph.errors import KinegraphError, PlasmError
 from kinegraph.plasm.fl import CONS, Fun, operator
 from kinegraph.plasm.hpc import SIMPLEX, CellGroup, Hpc
@@ -117,13 +118,7 @@ def _divisions(value, op: str, count: int) -> list[int]:
 
 
 def _positive(value, op: str, what: str) -> float:
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise PlasmError(f"{op}: the {what} {value!r} is not a number") from None
-    if not np.isfinite(x) or x <= 0:
-        raise PlasmError(f"{op}: the {what} is {value!r}; it must be a positive length")
-    return x
+    return validate.positive(value, f"{op}: the {what}", PlasmError, kind="length")
 
 
 @operator

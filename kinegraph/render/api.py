@@ -17,6 +17,7 @@ import threading
 
 import numpy as np
 
+from kinegraph import validate
 from kinegraph.errors import RenderError
 from kinegraph.render.image import AA_FACTORS
 
@@ -24,22 +25,13 @@ SHADING_MODES = ("flat", "gouraud", "phong", "wireframe", "hidden-line")
 BACKENDS = ("auto", "cpu", "gl")
 
 
+# The most pixels one image may have: a 8000 × 8000 render already takes gigabytes of
+# float buffers; more is far likelier a typo than intent.
+MAX_PIXELS = 64_000_000
+
+
 def _check_size(size) -> tuple[int, int]:
-    try:
-        w, h = size
-        if int(w) != w or int(h) != h:
-            raise ValueError
-        w, h = int(w), int(h)
-    except (TypeError, ValueError):
-        raise RenderError(f"size = {size!r}: expected (width, height) in whole pixels, "
-                          "e.g. (640, 480)") from None
-    if w <= 0 or h <= 0:
-        raise RenderError(f"size = {size!r}: width and height must be positive pixels, "
-                          "e.g. (640, 480)")
-    if w * h > 64_000_000:
-        raise RenderError(f"size = {size!r}: {w * h} pixels is more than the 64 million "
-                          "the renderer accepts")
-    return w, h
+    return validate.size(size, "size", RenderError, max_pixels=MAX_PIXELS)
 
 
 def _check_options(shading, aa, backend, line_color):
@@ -52,11 +44,7 @@ def _check_options(shading, aa, backend, line_color):
     if backend not in BACKENDS:
         raise RenderError(f"backend {backend!r} is not a renderer; valid: {', '.join(BACKENDS)}")
     if line_color is not None:
-        c = np.asarray(line_color, dtype=np.float64).reshape(-1) if np.size(line_color) == 3 else None
-        if c is None or not np.all(np.isfinite(c)) or c.min() < 0 or c.max() > 1:
-            raise RenderError(f"line_color = {line_color!r}: expected an RGB colour, three "
-                              "numbers 0–1")
-        return tuple(float(x) for x in c)
+        return validate.color(line_color, "line_color", RenderError)
     return None
 
 

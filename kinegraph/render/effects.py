@@ -22,6 +22,7 @@ from typing import Iterable, Iterator
 
 import numpy as np
 
+from kinegraph import validate
 from kinegraph.errors import RenderError
 
 DIRECTIONS = ("left", "right", "up", "down")
@@ -56,23 +57,11 @@ def _to_uint8(x: np.ndarray) -> np.ndarray:
 
 
 def _color255(color, what: str = "color") -> np.ndarray:
-    try:
-        c = np.asarray(color, dtype=np.float64).reshape(-1)
-    except (TypeError, ValueError):
-        c = np.full(1, np.nan)
-    if c.shape != (3,) or not np.all(np.isfinite(c)) or c.min() < 0 or c.max() > 1:
-        raise RenderError(f"{what} = {color!r}: expected three numbers in 0–1 (RGB)")
-    return c * 255.0
+    return np.asarray(validate.color(color, what, RenderError)) * 255.0
 
 
 def _amount(value, what: str) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        v = float("nan")
-    if not (np.isfinite(v) and 0.0 <= v <= 1.0):
-        raise RenderError(f"{what} = {value!r}: expected a number from 0 to 1")
-    return v
+    return validate.fraction(value, what, RenderError)
 
 
 def _count(n, what: str) -> int:

@@ -21,19 +21,15 @@ from typing import Iterable, Sequence
 
 import numpy as np
 
+from kinegraph import validate
 from kinegraph.animation import Frame
 from kinegraph.errors import RenderError
 
 
 def _check_fade(fade) -> float:
-    try:
-        f = float(fade)
-    except (TypeError, ValueError):
-        f = float("nan")
-    if not (np.isfinite(f) and 0.0 < f <= 1.0):
-        raise RenderError(f"onion-skin fade = {fade!r}: expected a factor in (0, 1] — each older "
-                          "pose is that many times as opaque as the next (1: no fading)")
-    return f
+    # each older pose is `fade` times as opaque as the next; 1 is no fading
+    return validate.number(fade, "onion-skin fade", RenderError, low=0.0, high=1.0, low_open=True,
+                           kind="opacity factor from one pose to the older one")
 
 
 def opacities(count: int, fade: float, min_opacity: float = 0.0) -> np.ndarray:
