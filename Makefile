@@ -1,6 +1,6 @@
 # kinegraph — set-up, demo and tests on a fresh machine.
 #   make demo   renders the example films into out/ and prints their paths
-#   make test   runs the whole test suite
+#   make test   runs the linter (ruff), then the whole test suite
 # Both create .venv, install kinegraph with what the tests need, and (as root on
 # Debian) the system packages the GL backend and the format checkers use.
 
@@ -18,7 +18,7 @@ NODE_STAMP := tools/node/node_modules/.installed
 DEBIAN_PACKAGES := libegl1 libegl-mesa0 libgl1-mesa-dri assimp-utils view3dscene \
                    inventor-clients xvfb xauth graphviz
 
-.PHONY: demo test install system-packages node-tools bench clean
+.PHONY: demo test lint install system-packages node-tools bench clean
 
 install: $(STAMP)
 
@@ -53,7 +53,13 @@ $(NODE_STAMP): tools/node/package.json tools/node/package-lock.json
 demo: install system-packages
 	$(PY) -m kinegraph.demo
 
-test: install system-packages node-tools
+# ruff (configured in pyproject.toml) runs first: a lint finding fails the tests.
+LINT_PATHS := kinegraph tests benchmarks examples docs tools
+
+lint: install
+	$(VENV)/bin/ruff check $(LINT_PATHS)
+
+test: install system-packages node-tools lint
 	$(VENV)/bin/pytest -p no:cacheprovider
 
 bench: install system-packages

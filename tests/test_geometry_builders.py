@@ -8,10 +8,22 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from kinegraph.errors import GeometryError
-from kinegraph.geometry import (cuboid, cylinder, difference, extrude, intersection,
-                                parametric_surface, polygon_of_triangle, polyhedron,
-                                revolve, rotation_minimizing_frames, sphere, sweep,
-                                triangulate_polygon, union)
+from kinegraph.geometry import (
+    cuboid,
+    cylinder,
+    difference,
+    extrude,
+    intersection,
+    parametric_surface,
+    polygon_of_triangle,
+    polyhedron,
+    revolve,
+    rotation_minimizing_frames,
+    sphere,
+    sweep,
+    triangulate_polygon,
+    union,
+)
 from kinegraph.geometry.revolve import pappus_moment
 
 
@@ -289,8 +301,9 @@ def test_sweep_straight_path_is_a_prism():
 
 
 def test_sweep_closed_path_is_a_watertight_ring():
-    ring = lambda u: np.column_stack([2 * np.cos(2 * np.pi * u), 2 * np.sin(2 * np.pi * u),
-                                      np.zeros_like(u)])
+    def ring(u):
+        return np.column_stack([2 * np.cos(2 * np.pi * u), 2 * np.sin(2 * np.pi * u), np.zeros_like(u)])
+
     m = sweep(_circle(0.25, 32), ring, samples=129)
     assert m.is_watertight
     assert m.volume == pytest.approx(2 * math.pi ** 2 * 2 * 0.25 ** 2, rel=1e-2)

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from kinegraph.errors import FormatError
-from kinegraph.geometry import (cuboid, load_mesh, polyhedron, revolve, save_mesh, sphere)
+from kinegraph.geometry import cuboid, load_mesh, polyhedron, revolve, save_mesh, sphere
 
 PYRAMID_V = [(0, 0, 0), (1, 0, 0), (1, 1, 0), (0, 1, 0), (0.5, 0.5, 1.0)]
 PYRAMID_F = [[0, 3, 2, 1], [0, 1, 4], [1, 2, 4], [2, 3, 4], [3, 0, 4]]

@@ -6,8 +6,7 @@ import numpy as np
 import pytest
 
 from kinegraph.errors import GeometryError
-from kinegraph.geometry import (cone, cuboid, cylinder, disc, grid, sphere, torus,
-                                truncated_cone)
+from kinegraph.geometry import cone, cuboid, cylinder, disc, grid, sphere, torus, truncated_cone
 
 
 def _face_centres(mesh):

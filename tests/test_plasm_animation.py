@@ -8,8 +8,22 @@ import pytest
 
 from kinegraph.animation import Animation
 from kinegraph.errors import PlasmError
-from kinegraph.plasm import (AA, ANIMATION, BEZIER, CUBOID, DEF, MOVE, PI, STRUCT, Behaviour, R,
-                             Sampling, T, behaviour, keyframe_times)
+from kinegraph.plasm import (
+    AA,
+    ANIMATION,
+    BEZIER,
+    CUBOID,
+    DEF,
+    MOVE,
+    PI,
+    STRUCT,
+    Behaviour,
+    R,
+    Sampling,
+    T,
+    behaviour,
+    keyframe_times,
+)
 from kinegraph.scene import Model, Node
 from kinegraph.storyboard import Storyboard
 
@@ -20,7 +34,9 @@ rod = T([1, 2])([-1, -18])(CUBOID([2, 18, 1]))
 
 @DEF(a1=(-180, 180), a2=(-180, 180), a3=(-180, 180))
 def arm(a1, a2, a3):
-    dof = lambda a: T(2)(-18) @ R([1, 2])(PI / 180 * a)  # noqa: E731
+    def dof(a):
+        return T(2)(-18) @ R([1, 2])(PI / 180 * a)
+
     return STRUCT([rod, dof(a1), rod, dof(a2), rod, dof(a3), rod])
 
 

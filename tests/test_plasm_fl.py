@@ -4,14 +4,52 @@ import numpy as np
 import pytest
 
 from kinegraph.errors import PlasmError
-from kinegraph.plasm import (AA, AL, AR, CAT, COMP, CONS, COS, DISTL, DISTR, DIV, FIRST, FROMTO,
-                             ID, IF, INSL, INSR, INTSTO, LAST, LEN, LIST, REPEAT, REVERSE, S1, S2,
-                             S3, S10, SEL, SIN, SUB, TAIL, TRANS, TREE, XCAT, K, Sampling)
+from kinegraph.plasm import (
+    AA,
+    AL,
+    AR,
+    CAT,
+    COMP,
+    CONS,
+    COS,
+    DISTL,
+    DISTR,
+    DIV,
+    FIRST,
+    FROMTO,
+    ID,
+    IF,
+    INSL,
+    INSR,
+    INTSTO,
+    LAST,
+    LEN,
+    LIST,
+    REPEAT,
+    REVERSE,
+    S1,
+    S2,
+    S3,
+    S10,
+    SEL,
+    SIN,
+    SUB,
+    TAIL,
+    TRANS,
+    TREE,
+    XCAT,
+    K,
+    Sampling,
+)
 
 
 def test_comp_applies_right_to_left_and_at_operator_matches():
-    inc = lambda x: x + 1  # noqa: E731
-    dbl = lambda x: 2 * x  # noqa: E731
+    def inc(x):
+        return x + 1
+
+    def dbl(x):
+        return 2 * x
+
     assert COMP([inc, dbl])(5) == 11
     assert (AA(inc) @ AA(dbl))([1, 2]) == [3, 5]
     assert (REVERSE @ TAIL @ REVERSE)([1, 2, 3, 4]) == [1, 2, 3]  # the paper's ButLast
@@ -34,7 +72,9 @@ def test_distl_distr_trans_cat_xcat():
 
 
 def test_insr_insl_tree_fold_in_their_own_order():
-    pair = lambda p: f"({p[0]}{p[1]})"  # noqa: E731
+    def pair(p):
+        return f"({p[0]}{p[1]})"
+
     assert INSR(pair)(["a", "b", "c"]) == "(a(bc))"
     assert INSL(pair)(["a", "b", "c"]) == "((ab)c)"
     assert TREE(pair)(["a", "b", "c", "d"]) == "((ab)(cd))"

@@ -3,13 +3,51 @@ against their formulas, curves, booleans, and the error messages."""
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from kinegraph.errors import PlasmError
-from kinegraph.plasm import (BEZIER, BOTTOM, BSPLINE, CIRCLE, COS, CUBOID, CYLINDER,
-                             DIFFERENCE, EMBED, INTERSECTION, INTERVALS, JOIN, K, LEFT, MAP, MAX,
-                             MED, MIN, MKPOL, PI, PROD, QUOTE, RIGHT, ROTATIONALSURFACE, S1, S2,
-                             SIMPLEX, SIN, SIZE, SPHERE, TOP, TORUS, TRUNCONE, UKPOL, UNION, UP,
-                             Hpc, Q, T)
+from kinegraph.plasm import (
+    BEZIER,
+    BOTTOM,
+    BSPLINE,
+    CIRCLE,
+    COS,
+    CUBOID,
+    CYLINDER,
+    DIFFERENCE,
+    EMBED,
+    INTERSECTION,
+    INTERVALS,
+    JOIN,
+    LEFT,
+    MAP,
+    MAX,
+    MED,
+    MIN,
+    MKPOL,
+    PI,
+    PROD,
+    QUOTE,
+    RIGHT,
+    ROTATIONALSURFACE,
+    S1,
+    S2,
+    SIMPLEX,
+    SIN,
+    SIZE,
+    SPHERE,
+    TOP,
+    TORUS,
+    TRUNCONE,
+    UKPOL,
+    UNION,
+    UP,
+    Hpc,
+    K,
+    Q,
+    T,
+)
 
 
 # ---------------------------------------------------------------- cells and products
@@ -242,7 +280,6 @@ def test_errors_name_the_operator_and_the_argument(call, words):
 
 
 # ---------------------------------------------------------------- properties
-from hypothesis import given, settings, strategies as st  # noqa: E402
 
 lengths = st.lists(st.floats(0.1, 5).map(lambda x: round(x, 3)) |
                    st.floats(-5, -0.1).map(lambda x: round(x, 3)), min_size=1, max_size=5)

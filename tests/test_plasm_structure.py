@@ -5,8 +5,25 @@ import pytest
 
 from kinegraph.errors import PlasmError
 from kinegraph.geometry.mesh import Mesh
-from kinegraph.plasm import (COLOR, CUBOID, LIGHT, MATERIAL, MAX, MED, MIN, PI, QUOTE, SIZE,
-                             STRUCT, TEXTURE, XSTRUCT, R, S, T, lights_of)
+from kinegraph.plasm import (
+    COLOR,
+    CUBOID,
+    LIGHT,
+    MATERIAL,
+    MAX,
+    MED,
+    MIN,
+    PI,
+    QUOTE,
+    SIZE,
+    STRUCT,
+    TEXTURE,
+    XSTRUCT,
+    R,
+    S,
+    T,
+    lights_of,
+)
 from kinegraph.scene import Node, flatten
 
 
@@ -82,7 +99,7 @@ def test_struct_takes_meshes_and_nodes():
 def test_xstruct_colours_apply_to_what_follows():
     rod = CUBOID([1, 1, 1])
     x = XSTRUCT([COLOR("red"), rod, T(1)(2), rod, COLOR([0, 0, 1]), rod])
-    colours = [tuple(mat.color) for _, _, mat in sorted(leaves(x), key=lambda l: l[0][0, 3])]
+    colours = [tuple(mat.color) for _, _, mat in sorted(leaves(x), key=lambda leaf: leaf[0][0, 3])]
     assert colours == [(1, 0, 0), (1, 0, 0), (0, 0, 1)]
 
 
@@ -93,7 +110,7 @@ def test_material_texture_and_light(tmp_path):
     Image.new("RGB", (4, 4), (255, 128, 0)).save(image)
     x = XSTRUCT([MATERIAL({"color": (0.2, 0.3, 0.4), "shininess": 80}), CUBOID([1, 1, 1]),
                  T(1)(3), LIGHT("point", position=(0, 0, 5)), TEXTURE(str(image)), CUBOID([1, 1, 1])])
-    mats = [mat for _, _, mat in sorted(leaves(x), key=lambda l: l[0][0, 3])]
+    mats = [mat for _, _, mat in sorted(leaves(x), key=lambda leaf: leaf[0][0, 3])]
     assert mats[0].shininess == 80 and mats[0].color == pytest.approx((0.2, 0.3, 0.4))
     assert mats[1].name == "texture:wood.png"
     assert mats[1].color == pytest.approx((1.0, 128 / 255, 0.0))

@@ -9,8 +9,15 @@ from render_scenes import box, make_frame, quad, uv_sphere
 from kinegraph.geometry.mesh import Mesh
 from kinegraph.render import render
 from kinegraph.render.shading import lambert_value
-from kinegraph.scene import (AmbientLight, DirectionalLight, Material, OrthographicCamera,
-                             PerspectiveCamera, PointLight, SpotLight)
+from kinegraph.scene import (
+    AmbientLight,
+    DirectionalLight,
+    Material,
+    OrthographicCamera,
+    PerspectiveCamera,
+    PointLight,
+    SpotLight,
+)
 
 BLACK = (0.0, 0.0, 0.0)
 

@@ -8,8 +8,8 @@ import os
 
 import numpy as np
 import pytest
-from PIL import Image
 from make_golden import golden_path
+from PIL import Image
 from render_scenes import GOLDEN, GOLDEN_SIZE
 
 from kinegraph.render import Renderer, render

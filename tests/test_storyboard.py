@@ -113,7 +113,7 @@ def test_array_solver_rejects_bad_arrays():
 
 
 def test_string_event_ids_give_the_same_schedule():
-    names = "start landed turned looked end rolled arrived circled bounced".split()
+    names = ["start", "landed", "turned", "looked", "end", "rolled", "arrived", "circled", "bounced"]
     board = Storyboard()
     for i, j, d in LUXO_ARCS:
         board.segment(names[i], names[j], d)

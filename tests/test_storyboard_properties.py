@@ -88,7 +88,7 @@ def test_t_never_exceeds_T_and_matches_a_plain_implementation(board_arcs):
     for event, times in timeline.events.items():
         assert times.t <= times.T
         assert times.t == pytest.approx(t[event], abs=TOL * scale)
-        assert times.T == pytest.approx(T[event], abs=TOL * scale)
+        assert pytest.approx(T[event], abs=TOL * scale) == times.T
         assert times.tm == pytest.approx(0.5 * (times.t + times.T))
     assert all(s.slack >= 0 for s in timeline.segments)
 

@@ -123,11 +123,10 @@ finite = st.floats(allow_nan=False, allow_infinity=False)
 
 @given(st.one_of(st.floats(), st.integers(-10**6, 10**6), st.text(max_size=5), st.none()))
 def test_fps_accepts_exactly_the_finite_rates_in_the_bound(value):
-    v = None
     try:
         v = float(value)
     except (TypeError, ValueError):
-        pass
+        v = None
     inside = v is not None and math.isfinite(v) and 0 < v <= validate.FPS_MAX
     if inside:
         assert validate.fps(value) == v

@@ -15,8 +15,7 @@ from kinegraph.geometry.mesh import Mesh, merge
 from kinegraph.geometry.meshio import load_mesh, save_mesh
 from kinegraph.geometry.parametric import parametric_surface
 from kinegraph.geometry.polyhedron import polygon_of_triangle, polyhedron
-from kinegraph.geometry.primitives import (cone, cuboid, cylinder, disc, grid, sphere, torus,
-                                           truncated_cone)
+from kinegraph.geometry.primitives import cone, cuboid, cylinder, disc, grid, sphere, torus, truncated_cone
 from kinegraph.geometry.revolve import revolve
 from kinegraph.geometry.triangulate import triangulate_polygon
 

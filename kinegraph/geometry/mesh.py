@@ -9,8 +9,8 @@ every operation returns a new mesh; derived properties are computed once and cac
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from functools import cached_property
-from typing import Iterable
 
 import numpy as np
 
@@ -96,7 +96,7 @@ class Mesh:
     def triangle_count(self) -> int:
         return len(self.triangles)
 
-    def replace(self, **changes) -> "Mesh":
+    def replace(self, **changes) -> Mesh:
         """A copy with some fields replaced (vertices, triangles, normals, colours, name)."""
         fields = dict(vertices=self.vertices, triangles=self.triangles,
                       normals=self._normals, face_colors=self.face_colors,
@@ -209,7 +209,7 @@ class Mesh:
         return not bool(np.any(keys[1:] == keys[:-1]))
 
     # ------------------------------------------------------------- operations
-    def transformed(self, matrix) -> "Mesh":
+    def transformed(self, matrix) -> Mesh:
         """The mesh under a 4×4 affine matrix (column vectors, p' = M @ p).
 
         Normals are transformed by the inverse transpose; a mirroring matrix
@@ -238,30 +238,30 @@ class Mesh:
         face_colors = self.face_colors
         return Mesh(vertices, triangles, normals, face_colors, self.vertex_colors, self.name)
 
-    def translated(self, offset) -> "Mesh":
+    def translated(self, offset) -> Mesh:
         """The mesh moved by an (x, y, z) offset."""
         m = np.eye(4)
         m[:3, 3] = offset
         return self.transformed(m)
 
-    def scaled(self, factor) -> "Mesh":
+    def scaled(self, factor) -> Mesh:
         """The mesh scaled about the origin by a number or an (sx, sy, sz) triple."""
         m = np.eye(4)
         m[[0, 1, 2], [0, 1, 2]] = np.broadcast_to(np.asarray(factor, float), (3,))
         return self.transformed(m)
 
-    def with_color(self, color) -> "Mesh":
+    def with_color(self, color) -> Mesh:
         """The mesh with one RGB colour (0–1) on every face."""
         rgb = np.asarray(color, dtype=np.float64)
         return self.replace(face_colors=np.broadcast_to(rgb, (len(self.triangles), 3)),
                             vertex_colors=None)
 
-    def flipped(self) -> "Mesh":
+    def flipped(self) -> Mesh:
         """The mesh with every triangle's winding (and so its normal) reversed."""
         normals = None if self._normals is None else -self._normals
         return self.replace(triangles=self.triangles[:, ::-1], normals=normals)
 
-    def merged(self, *others: "Mesh") -> "Mesh":
+    def merged(self, *others: Mesh) -> Mesh:
         """One mesh holding this and the others (no vertices are welded).
 
         Colours survive when every part has them of the same kind; explicit normals
@@ -269,7 +269,7 @@ class Mesh:
         """
         return merge([self, *others], name=self.name)
 
-    def welded(self, tolerance: float = 1e-9) -> "Mesh":
+    def welded(self, tolerance: float = 1e-9) -> Mesh:
         """Vertices closer than ``tolerance`` merged; triangles left degenerate by
         the merge are dropped. Face colours are kept, vertex normals re-derived."""
         if len(self.vertices) == 0:
@@ -297,7 +297,7 @@ class Mesh:
                                process=False, **kwargs)
 
     @classmethod
-    def from_trimesh(cls, tm, name: str = "mesh") -> "Mesh":
+    def from_trimesh(cls, tm, name: str = "mesh") -> Mesh:
         """A Mesh from a ``trimesh.Trimesh``, keeping face or vertex colours."""
         face_colors = vertex_colors = None
         visual = getattr(tm, "visual", None)

@@ -8,7 +8,7 @@ polygons' order: polygon k becomes ``len(face_k) − 2`` consecutive triangles, 
 
 from __future__ import annotations
 
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 

@@ -25,17 +25,65 @@ from kinegraph.plasm.attributes import COLOR, LIGHT, MATERIAL, TEXTURE, Attribut
 from kinegraph.plasm.behaviours import Behaviour, Sampling, behaviour
 from kinegraph.plasm.booleans import DIFFERENCE, INTERSECTION, UNION
 from kinegraph.plasm.curves import BEZIER, BSPLINE, ROTATIONALSURFACE
-from kinegraph.plasm.fl import (AA, ABS, ACOS, ADD, AL, AR, ASIN, ATAN, CAT, COMP, CONS, COS, DISTL,
-                                DISTR, DIV, EXP, FIRST, FROMTO, ID, IF, INSL, INSR, INTSTO, LAST,
-                                LEN, LIST, LN, MUL, PI, REPEAT, REVERSE, S1, S2, S3, S4, S5, S6, S7,
-                                S8, S9, S10, SEL, SIN, SQRT, SUB, TAIL, TAN, TRANS, TREE, XCAT, Fun, K)
+from kinegraph.plasm.fl import (
+                                AA,
+                                ABS,
+                                ACOS,
+                                ADD,
+                                AL,
+                                AR,
+                                ASIN,
+                                ATAN,
+                                CAT,
+                                COMP,
+                                CONS,
+                                COS,
+                                DISTL,
+                                DISTR,
+                                DIV,
+                                EXP,
+                                FIRST,
+                                FROMTO,
+                                ID,
+                                IF,
+                                INSL,
+                                INSR,
+                                INTSTO,
+                                LAST,
+                                LEN,
+                                LIST,
+                                LN,
+                                MUL,
+                                PI,
+                                REPEAT,
+                                REVERSE,
+                                S1,
+                                S2,
+                                S3,
+                                S4,
+                                S5,
+                                S6,
+                                S7,
+                                S8,
+                                S9,
+                                S10,
+                                SEL,
+                                SIN,
+                                SQRT,
+                                SUB,
+                                TAIL,
+                                TAN,
+                                TRANS,
+                                TREE,
+                                XCAT,
+                                Fun,
+                                K,
+)
 from kinegraph.plasm.hpc import Hpc
 from kinegraph.plasm.mapping import CIRCLE, CYLINDER, MAP, SPHERE, TORUS, TRUNCONE
-from kinegraph.plasm.measure import (ALIGN, BOTTOM, DOWN, LEFT, MAX, MED, MIN, RIGHT, SIZE, TOP,
-                                     UP)
+from kinegraph.plasm.measure import ALIGN, BOTTOM, DOWN, LEFT, MAX, MED, MIN, RIGHT, SIZE, TOP, UP
 from kinegraph.plasm.models import DEF, PlasmModel
-from kinegraph.plasm.primitives import (CUBOID, EMBED, INTERVALS, JOIN, MKPOL, PROD, QUOTE,
-                                        SIMPLEX, UKPOL, Q)
+from kinegraph.plasm.primitives import CUBOID, EMBED, INTERVALS, JOIN, MKPOL, PROD, QUOTE, SIMPLEX, UKPOL, Q
 from kinegraph.plasm.structure import STRUCT, XSTRUCT
 from kinegraph.plasm.transforms import R, S, T, Transform
 

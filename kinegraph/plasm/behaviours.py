@@ -57,7 +57,7 @@ class Behaviour:
         self.samples = a
 
     @classmethod
-    def from_curve(cls, curve, samples, name: str = "behaviour") -> "Behaviour":
+    def from_curve(cls, curve, samples, name: str = "behaviour") -> Behaviour:
         """Sample a curve ``u ↦ [t, q1, …, qd]`` (e.g. a BEZIER over XCS points) at the
         parameters ``samples`` (a list such as ``Sampling(18)``, or a count n for
         ``Sampling(n)``)."""

@@ -12,8 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from kinegraph.errors import PlasmError
-from kinegraph.plasm.hpc import (BOX, BOX_FACES_3D, BOX_TRIANGLES_2D, SIMPLEX,
-                                 TET_FACES, Hpc, affine_frame)
+from kinegraph.plasm.hpc import BOX, BOX_FACES_3D, BOX_TRIANGLES_2D, SIMPLEX, TET_FACES, Hpc, affine_frame
 
 
 def complex_mesh(hpc: Hpc):
@@ -137,7 +136,7 @@ def _convex_faces(v3: np.ndarray, cell: np.ndarray) -> list[np.ndarray]:
     points = v3[cell]
     try:
         hull = ConvexHull(points)
-    except Exception as exc:  # noqa: BLE001
+    except Exception as exc:  # noqa: BLE001 - qhull raises its own errors for flat input: one message
         raise PlasmError(f"a 3D cell with vertices {points.tolist()} is flat or degenerate "
                          f"({type(exc).__name__}); a solid cell needs 4 points not in one plane") from None
     scale = max(float(np.ptp(points, axis=0).max()), 1e-300)

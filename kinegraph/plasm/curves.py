@@ -17,7 +17,7 @@ from __future__ import annotations
 import numpy as np
 
 from kinegraph.errors import KinegraphError, PlasmError
-from kinegraph.plasm.fl import Fun, S1, operator
+from kinegraph.plasm.fl import S1, Fun, operator
 
 
 def _parameter(point, selector):

@@ -20,8 +20,8 @@ evaluates them on every vertex at once.
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
 from functools import reduce
-from typing import Callable, Sequence
 
 import numpy as np
 

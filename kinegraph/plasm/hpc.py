@@ -122,7 +122,7 @@ class Hpc:
         """Every cell as a list of 0-based vertex indices."""
         return [list(map(int, c)) for g in self.groups for c in g.cells]
 
-    def renamed(self, name: str) -> "Hpc":
+    def renamed(self, name: str) -> Hpc:
         return Hpc(self.vertices, self.groups, self.dim, name)
 
     @cached_property
@@ -145,7 +145,7 @@ class Hpc:
             return NotImplemented
         return self.product(other)
 
-    def product(self, other: "Hpc") -> "Hpc":
+    def product(self, other: Hpc) -> Hpc:
         """The Cartesian product: cells are all pairs of cells, coordinates concatenated
         (dimension and embedding dimension add up)."""
         na, nb = len(self.vertices), len(other.vertices)
@@ -162,7 +162,7 @@ class Hpc:
         name = f"{self.name}*{other.name}"
         return Hpc(vertices, groups, self.dim + other.dim, name).compacted()
 
-    def transformed(self, matrix, max_axis: int) -> "Hpc":
+    def transformed(self, matrix, max_axis: int) -> Hpc:
         """Apply a 4×4 affine matrix that moves the first ``max_axis`` coordinates;
         the complex is embedded in ``max_axis`` coordinates first when it has fewer."""
         rn = max(self.rn, int(max_axis))
@@ -179,7 +179,7 @@ class Hpc:
             out = out._reoriented()
         return out
 
-    def _reoriented(self) -> "Hpc":
+    def _reoriented(self) -> Hpc:
         groups = []
         for g in self.groups:
             c = g.cells
@@ -190,13 +190,13 @@ class Hpc:
             groups.append(CellGroup(g.kind, c))
         return Hpc(self.vertices, groups, self.dim, self.name)
 
-    def embedded(self, extra: int) -> "Hpc":
+    def embedded(self, extra: int) -> Hpc:
         """The same cells with ``extra`` zero coordinates appended (PLaSM's EMBED)."""
         v = np.hstack([self.vertices, np.zeros((len(self.vertices), int(extra)))])
         return Hpc(v, self.groups, self.dim, self.name)
 
     @classmethod
-    def concatenate(cls, parts, name: str = "pol") -> "Hpc":
+    def concatenate(cls, parts, name: str = "pol") -> Hpc:
         """One complex holding the cells of all ``parts`` (same ``dim``), in the
         largest embedding of them."""
         parts = list(parts)
@@ -221,7 +221,7 @@ class Hpc:
         return cls(np.concatenate(vertices), groups, dims.pop(), name).welded()
 
     # ------------------------------------------------------------ cleaning
-    def compacted(self) -> "Hpc":
+    def compacted(self) -> Hpc:
         """Drop vertices no cell uses (products and MKPOL may leave some)."""
         if not self.groups:
             return Hpc(self.vertices[:0], (), self.dim, self.name)
@@ -233,7 +233,7 @@ class Hpc:
         groups = [CellGroup(g.kind, remap[g.cells]) for g in self.groups]
         return Hpc(self.vertices[used], groups, self.dim, self.name)
 
-    def welded(self, tolerance: float | None = None) -> "Hpc":
+    def welded(self, tolerance: float | None = None) -> Hpc:
         """Merge vertices closer than ``tolerance`` (default: 1e-9 of the size), so that
         cells meeting at a face share its vertices (needed to find the boundary)."""
         if not len(self.vertices):
@@ -246,7 +246,7 @@ class Hpc:
         groups = [CellGroup(g.kind, inverse[g.cells]) for g in self.groups]
         return Hpc(self.vertices[first], groups, self.dim, self.name).compacted()
 
-    def without_degenerate(self) -> "Hpc":
+    def without_degenerate(self) -> Hpc:
         """Drop simplices and boxes of zero measure (MAP collapses some, e.g. at the
         centre of a disc or the poles of a sphere)."""
         groups = []
@@ -279,7 +279,7 @@ class Hpc:
         return float(self.cell_measures().sum())
 
     # ------------------------------------------------------------ simplices
-    def simplicial(self) -> "Hpc":
+    def simplicial(self) -> Hpc:
         """The same complex split into simplices (what MAP deforms)."""
         groups = []
         for g in self.groups:

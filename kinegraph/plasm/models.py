@@ -10,7 +10,7 @@ structure for that configuration.
 from __future__ import annotations
 
 import inspect
-from typing import Callable
+from collections.abc import Callable
 
 import numpy as np
 

@@ -12,7 +12,8 @@ import numpy as np
 
 from kinegraph.errors import PlasmError
 from kinegraph.plasm.fl import Fun, operator
-from kinegraph.plasm.hpc import BOX, CONVEX, SIMPLEX as SIMPLEX_KIND, CellGroup, Hpc
+from kinegraph.plasm.hpc import BOX, CONVEX, CellGroup, Hpc
+from kinegraph.plasm.hpc import SIMPLEX as SIMPLEX_KIND
 from kinegraph.plasm.values import as_hpc, describe, points_of
 
 

@@ -242,7 +242,7 @@ def _emit(pts, width, height, r, k, t, x, y, z, inv_w, source, cut, bary):
         else:
             bary[k, j, from_] = 1.0 - s
             bary[k, j, to] = s
-        j += 1
+        j += 1  # noqa: SIM113 — numba kernel: the loop over a tuple of tuples is unrolled; a plain counter keeps it simple to compile
     source[r] = t
     cut[r] = k
 

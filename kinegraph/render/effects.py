@@ -18,7 +18,7 @@ Blending does not linearize sRGB: it is the classic video-mixer cross-fade.
 from __future__ import annotations
 
 from collections import deque
-from typing import Iterable, Iterator
+from collections.abc import Iterable, Iterator
 
 import numpy as np
 
@@ -87,7 +87,9 @@ def _match_channels(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarra
     """Give an RGB image an opaque alpha channel when the other one has alpha."""
     if a.shape[2] == b.shape[2]:
         return a, b
-    opaque = lambda x: np.concatenate([x, np.full(x.shape[:2] + (1,), 255, np.uint8)], axis=2)  # noqa: E731
+    def opaque(x):
+        return np.concatenate([x, np.full(x.shape[:2] + (1,), 255, np.uint8)], axis=2)
+
     return (opaque(a), b) if a.shape[2] == 3 else (a, opaque(b))
 
 

@@ -24,7 +24,7 @@ from kinegraph.render.shading import specular_cutoff
 MAX_LIGHTS = 16
 
 _UNIFORMS = """
-uniform vec4 lights[4 * %(max_lights)d];
+uniform vec4 lights[4 * MAX_LIGHTS_VALUE];
 uniform vec3 eye;
 uniform vec3 view_dir;
 const bool ortho = ORTHO;
@@ -42,7 +42,7 @@ vec3 towards_eye(vec3 p) {
     float n = length(e);
     return n > 0.0 ? e / n : -view_dir;
 }
-""" % {"max_lights": MAX_LIGHTS}
+""".replace("MAX_LIGHTS_VALUE", str(MAX_LIGHTS))
 
 # One block per light, written for its kind: llvmpipe runs a fragment shader on 8
 # pixels at once and would otherwise execute every kind's branch for every light.
@@ -253,7 +253,7 @@ def _source(mode: str, stage: str, kinds, ortho: bool, color_source: int) -> str
 def gl_unavailable_reason() -> str | None:
     """Why GL surely cannot start here (None when it may: try it)."""
     try:
-        import moderngl  # noqa: F401
+        import moderngl  # noqa: F401 — imported only to learn whether it is installed
     except ImportError:
         return "moderngl is not installed (pip install moderngl)"
     if ctypes.util.find_library("EGL") is None:

@@ -22,16 +22,16 @@ from __future__ import annotations
 
 import functools
 from collections import defaultdict, deque
+from collections.abc import Hashable
 from dataclasses import dataclass
 from math import isfinite
 from numbers import Integral, Real
-from typing import Any, Hashable
+from typing import Any
 
 import numpy as np
 
 from kinegraph.errors import StoryboardError
-from kinegraph.storyboard.cpm import (MODES, check_mode, critical_path_method, intervals,
-                                      structure)
+from kinegraph.storyboard.cpm import MODES, check_mode, critical_path_method, intervals, structure
 from kinegraph.storyboard.subtiming import check_subtiming
 from kinegraph.storyboard.timeline import EventTimes, ScheduledSegment, Timeline
 
@@ -65,7 +65,7 @@ class Segment:
     actor: str | None = None
     subtiming: Any = None
     behaviour: Any = None
-    storyboard: "Storyboard | None" = None
+    storyboard: Storyboard | None = None
     payload: Any = None
     named: bool = False  # True when the user chose the name
 
@@ -114,7 +114,7 @@ class Storyboard:
     # -- building ------------------------------------------------------------------
     def segment(self, source, target, duration=None, *, name: str | None = None,
                 actor: str | None = None, subtiming=None, behaviour=None,
-                storyboard: "Storyboard | None" = None, payload=None) -> Segment:
+                storyboard: Storyboard | None = None, payload=None) -> Segment:
         """Add the segment ``source → target`` lasting ``duration`` seconds.
 
         ``duration`` 0 makes a dummy (a pure ordering constraint). ``subtiming``:
@@ -149,7 +149,7 @@ class Storyboard:
         self._names.add(name)
         return seg
 
-    def actor(self, name: str, model=None) -> "Storyboard":
+    def actor(self, name: str, model=None) -> Storyboard:
         """Register the geometric model an actor's segments share (returns self)."""
         if not isinstance(name, str):
             raise StoryboardError(f"actor name {name!r} is not a string")
@@ -186,7 +186,7 @@ class Storyboard:
                 f"{len(self._segments)} segments>")
 
     # -- checking ------------------------------------------------------------------
-    def validate(self) -> "Storyboard":
+    def validate(self) -> Storyboard:
         """Raise :class:`StoryboardError` naming every violation; return self if valid."""
         self._prepare()
         return self
@@ -298,7 +298,7 @@ class Storyboard:
         by_text: dict[str, list] = defaultdict(list)
         for e in events:
             by_text[str(e)].append(e)
-        for text, same in by_text.items():
+        for same in by_text.values():
             if len(same) > 1:
                 problems.append(
                     "event ids " + " and ".join(repr(e) for e in same) + " read the "
@@ -400,7 +400,7 @@ class Storyboard:
 
     # -- files ---------------------------------------------------------------------
     @classmethod
-    def from_toml(cls, path_or_text) -> "Storyboard":
+    def from_toml(cls, path_or_text) -> Storyboard:
         """Load a storyboard from a TOML file path or TOML text (see toml_io)."""
         from kinegraph.storyboard.toml_io import load_toml
 

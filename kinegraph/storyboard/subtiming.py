@@ -18,6 +18,7 @@ from __future__ import annotations
 from kinegraph.errors import MotionError, StoryboardError
 from kinegraph.motion import BezierTimeMap
 
+
 def check_subtiming(values, where: str) -> BezierTimeMap:
     """The :class:`BezierTimeMap` of a segment's sub-timing control values.
 

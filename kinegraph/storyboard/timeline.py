@@ -9,8 +9,9 @@ the segment's behaviour parameter.
 
 from __future__ import annotations
 
+from collections.abc import Hashable
 from dataclasses import dataclass, field, replace
-from typing import Any, Hashable, NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -48,7 +49,7 @@ class ScheduledSegment:
     actor: str | None = None
     behaviour: Any = None
     payload: Any = None
-    inner: "Timeline | None" = field(default=None, repr=False)
+    inner: Timeline | None = field(default=None, repr=False)
 
     def local_time(self, t) -> np.ndarray:
         """The behaviour parameter u ∈ [0, 1] at global times ``t`` (seconds, array).
