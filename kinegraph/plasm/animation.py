@@ -20,9 +20,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from kinegraph.animation import Animation
 from kinegraph.errors import PlasmError
+from kinegraph.motion.channel import Channel
+from kinegraph.plasm.attributes import lights_of
 from kinegraph.plasm.behaviours import Behaviour
+from kinegraph.plasm.structure import STRUCT, XSTRUCT
 from kinegraph.scene.model import Model
+from kinegraph.scene.node import Node
+from kinegraph.storyboard.subtiming import check_subtiming
 
 
 @dataclass(frozen=True, eq=False)
@@ -49,8 +55,6 @@ class Move:
 
     def superimposition(self):
         """All key-frames in one structure (the paper's static animation, Figure 5b)."""
-        from kinegraph.plasm.structure import STRUCT
-
         return STRUCT(self.nodes(), name=f"{self.model.name}_samples")
 
 
@@ -128,8 +132,6 @@ def _time_fraction(time_map, u: np.ndarray) -> np.ndarray:
     if time_map is None:
         return u
     if not callable(time_map):
-        from kinegraph.storyboard.subtiming import check_subtiming
-
         time_map = check_subtiming(time_map, "ANIMATION: the segment's")
     s = np.linspace(0.0, 1.0, 4097)
     b = np.maximum.accumulate(np.asarray(time_map(s), dtype=np.float64))
@@ -161,10 +163,6 @@ def ANIMATION(moves, timeline=None, *, fps: float = 24.0, static=(), camera=None
     are used when ``lights`` is not given. Every binding is labelled with the
     segment's name (or the MOVE's, or ``"<model> <k>"``) for exporters.
     """
-    from kinegraph.animation import Animation
-    from kinegraph.motion.channel import Channel
-    from kinegraph.scene.node import Node
-
     moves = list(moves) if isinstance(moves, (list, tuple)) else [moves]
     if not moves:
         raise PlasmError("ANIMATION: the list of MOVEs is empty; give at least one MOVE(model, behaviour)")
@@ -177,13 +175,9 @@ def ANIMATION(moves, timeline=None, *, fps: float = 24.0, static=(), camera=None
         models.setdefault(id(m.model), m.model)
     root = Node(name)
     if static:
-        from kinegraph.plasm.structure import XSTRUCT
-
         root.add(XSTRUCT(list(static), name="background"))
     root.add(*models.values())
     if lights is None:
-        from kinegraph.plasm.attributes import lights_of
-
         lights = lights_of(root) or None
     anim = Animation(root, fps=fps, camera=camera, lights=lights, background=background, name=name)
     counts: dict[str, int] = {}

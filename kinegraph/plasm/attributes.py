@@ -27,6 +27,10 @@ import numpy as np
 from kinegraph import validate
 from kinegraph.errors import KinegraphError, PlasmError
 from kinegraph.plasm.fl import operator
+from kinegraph.scene import lights
+from kinegraph.scene.material import Material
+from kinegraph.scene.model import Model
+from kinegraph.scene.node import Node
 
 
 @dataclass(frozen=True)
@@ -42,8 +46,6 @@ class Attribute:
 @operator
 def COLOR(color) -> Attribute:
     """A colour for what follows in an XSTRUCT: a name or RGB in [0, 1]."""
-    from kinegraph.scene.material import Material
-
     if isinstance(color, str):
         rgb, label = validate.color(color, "COLOR", PlasmError), color.strip().lower()
     else:
@@ -54,8 +56,6 @@ def COLOR(color) -> Attribute:
 @operator
 def MATERIAL(spec) -> Attribute:
     """A material for what follows in an XSTRUCT (see the module docstring)."""
-    from kinegraph.scene.material import Material
-
     if isinstance(spec, Material):
         material = spec
     elif isinstance(spec, dict):
@@ -82,8 +82,6 @@ def MATERIAL(spec) -> Attribute:
 @operator
 def LIGHT(kind="point", **fields) -> Attribute:
     """A light source placed where it stands in the XSTRUCT (see the module docstring)."""
-    from kinegraph.scene import lights
-
     types = {"ambient": lights.AmbientLight, "directional": lights.DirectionalLight,
              "point": lights.PointLight, "spot": lights.SpotLight}
     if isinstance(kind, tuple(types.values())):
@@ -104,14 +102,12 @@ def LIGHT(kind="point", **fields) -> Attribute:
 @operator
 def TEXTURE(path) -> Attribute:
     """A texture image for what follows: kept as its file name and mean colour."""
-    from kinegraph.scene.material import Material
-
     file = Path(str(path))
     if not file.is_file():
         raise PlasmError(f"TEXTURE: no image file {str(path)!r}; give the path of an existing "
                          "PNG or JPEG image")
     try:
-        from PIL import Image
+        from PIL import Image  # imported on first use: start-up speed
 
         with Image.open(file) as image:
             rgb = np.asarray(image.convert("RGB"), dtype=np.float64).reshape(-1, 3).mean(axis=0) / 255
@@ -124,9 +120,6 @@ def TEXTURE(path) -> Attribute:
 
 def lights_of(root) -> tuple:
     """The lights an XSTRUCT placed in a scene, moved to world coordinates."""
-    from kinegraph.scene.model import Model
-    from kinegraph.scene.node import Node
-
     if isinstance(root, Model):
         root = Node("root", children=[root])
     found = []

@@ -13,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from kinegraph.errors import PlasmError
+from kinegraph.plasm.curves import BEZIER
 
 
 def Sampling(n: int) -> list[float]:
@@ -103,8 +104,6 @@ def behaviour(constraints, cspath, samples) -> Behaviour:
     """The paper's ``behaviour:Constraints:CSpath:nSamples``: times from a real Bézier
     map of the ``constraints`` (two values for linear timing, more for sub-timing),
     configurations from ``cspath``, both at ``Sampling(n)`` (or the given parameters)."""
-    from kinegraph.plasm.curves import BEZIER
-
     try:
         values = [[float(c)] for c in constraints]
     except (TypeError, ValueError):

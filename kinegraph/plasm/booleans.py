@@ -10,6 +10,7 @@ MAP need cells and refuse it).
 from __future__ import annotations
 
 from kinegraph.errors import GeometryError, PlasmError
+from kinegraph.geometry.booleans import difference, intersection, union
 from kinegraph.plasm.fl import operator
 from kinegraph.plasm.hpc import Hpc
 from kinegraph.plasm.values import world_mesh
@@ -38,22 +39,16 @@ def _run(op: str, fn, meshes):
 @operator
 def UNION(args):
     """``UNION([a, b, …])``: the solid inside any of them."""
-    from kinegraph.geometry.booleans import union
-
     return _run("UNION", union, _solids(args, "UNION", 1))
 
 
 @operator
 def DIFFERENCE(args):
     """``DIFFERENCE([a, b, …])``: ``a`` with ``b``, … cut away."""
-    from kinegraph.geometry.booleans import difference
-
     return _run("DIFFERENCE", difference, _solids(args, "DIFFERENCE", 2))
 
 
 @operator
 def INTERSECTION(args):
     """``INTERSECTION([a, b, …])``: the solid inside all of them."""
-    from kinegraph.geometry.booleans import intersection
-
     return _run("INTERSECTION", intersection, _solids(args, "INTERSECTION", 2))

@@ -9,16 +9,20 @@ a planar one is turned to face +z. Curves and points have no triangles.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from kinegraph.errors import PlasmError
-from kinegraph.plasm.hpc import BOX, BOX_FACES_3D, BOX_TRIANGLES_2D, SIMPLEX, TET_FACES, Hpc, affine_frame
+from kinegraph.geometry.mesh import Mesh
+from kinegraph.plasm.cells import BOX, BOX_FACES_3D, BOX_TRIANGLES_2D, SIMPLEX, TET_FACES, affine_frame
+
+if TYPE_CHECKING:  # an Hpc is only read here; hpc.py imports this module for Hpc.mesh
+    from kinegraph.plasm.hpc import Hpc
 
 
 def complex_mesh(hpc: Hpc):
     """The :class:`~kinegraph.geometry.mesh.Mesh` of a complex (see module docstring)."""
-    from kinegraph.geometry.mesh import Mesh
-
     if hpc.rn > 3:
         raise PlasmError(f"{hpc.name!r} lies in {hpc.rn} dimensions; only complexes in 1–3 "
                          "dimensions can become meshes (MAP or project it first)")
@@ -69,7 +73,7 @@ def _ordered_polygon(v3: np.ndarray, cell: np.ndarray, normal) -> np.ndarray:
     if normal is not None and np.dot(np.cross(basis[0], basis[1]), normal) < 0:
         basis = basis[::-1]
     local = (points - origin) @ basis.T
-    from scipy.spatial import ConvexHull
+    from scipy.spatial import ConvexHull  # imported on first use: start-up speed
 
     try:
         hull = ConvexHull(local)
@@ -131,7 +135,7 @@ def _unshared(faces: np.ndarray) -> np.ndarray:
 
 def _convex_faces(v3: np.ndarray, cell: np.ndarray) -> list[np.ndarray]:
     """Outward polygons of one convex 3D cell: qhull's triangles merged by plane."""
-    from scipy.spatial import ConvexHull
+    from scipy.spatial import ConvexHull  # imported on first use: start-up speed
 
     points = v3[cell]
     try:

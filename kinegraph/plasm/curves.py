@@ -17,6 +17,8 @@ from __future__ import annotations
 import numpy as np
 
 from kinegraph.errors import KinegraphError, PlasmError
+from kinegraph.motion.bspline import BSpline
+from kinegraph.motion.curves import Bezier
 from kinegraph.plasm.fl import S1, Fun, operator
 
 
@@ -69,8 +71,6 @@ def _combine(basis: np.ndarray, controls, point, u) -> list:
 
 
 def _bezier_map(selector, points, op: str = "BEZIER") -> Fun:
-    from kinegraph.motion.curves import Bezier
-
     controls = _controls(points, op)
     # the Bernstein basis of the motion package's Bézier (de Casteljau, stable)
     bernstein = Bezier(np.eye(len(controls)))
@@ -108,8 +108,6 @@ def BSPLINE(degree: int) -> Fun:
             raise PlasmError(f"BSPLINE({degree}): the knots {knots!r:.60} are not numbers") from None
 
         def with_controls(points):
-            from kinegraph.motion.bspline import BSpline
-
             controls = _controls(points, f"BSPLINE({degree})")
             if len(k) != len(controls) + degree + 1:
                 raise PlasmError(f"BSPLINE({degree}): {len(k)} knots for {len(controls)} control "

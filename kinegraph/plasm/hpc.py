@@ -21,56 +21,14 @@ Lengths, areas and volumes are in scene units (metres by convention).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from functools import cached_property
-from itertools import permutations
 from math import factorial
 
 import numpy as np
 
 from kinegraph.errors import PlasmError
-
-BOX, SIMPLEX, CONVEX = "box", "simplex", "convex"
-
-
-@dataclass(frozen=True)
-class CellGroup:
-    """Cells with the same layout: ``cells`` is (C, k) vertex indices."""
-
-    kind: str
-    cells: np.ndarray
-
-    def __post_init__(self):
-        cells = np.asarray(self.cells, dtype=np.int64)
-        if cells.ndim != 2:
-            cells = cells.reshape(len(cells), -1)
-        cells.setflags(write=False)
-        object.__setattr__(self, "cells", cells)
-
-
-def _kuhn_tetrahedra() -> np.ndarray:
-    """The six tetrahedra of the Kuhn (Freudenthal) split of a binary-ordered cube.
-
-    Each walks from vertex 0 to vertex 7 flipping one coordinate bit at a time; the
-    split is the same on both sides of every face, so neighbouring cubes match.
-    """
-    tets = []
-    for order in permutations((4, 2, 1)):
-        path, v = [0], 0
-        for bit in order:
-            v |= bit
-            path.append(v)
-        tets.append(path)
-    return np.array(tets, dtype=np.int64)
-
-
-KUHN = _kuhn_tetrahedra()
-# Box faces as cycles of binary-ordered vertices (orientation fixed later).
-BOX_FACES_3D = np.array([[0, 1, 3, 2], [4, 5, 7, 6], [0, 1, 5, 4],
-                         [2, 3, 7, 6], [0, 2, 6, 4], [1, 3, 7, 5]], dtype=np.int64)
-TET_FACES = np.array([[0, 1, 2], [0, 1, 3], [0, 2, 3], [1, 2, 3]], dtype=np.int64)
-# A binary-ordered square (u is the high bit) split counter-clockwise in (u, v).
-BOX_TRIANGLES_2D = np.array([[0, 2, 3], [0, 3, 1]], dtype=np.int64)
+from kinegraph.plasm.boundary import complex_mesh
+from kinegraph.plasm.cells import BOX, BOX_TRIANGLES_2D, CONVEX, KUHN, SIMPLEX, CellGroup, affine_frame
 
 
 class Hpc:
@@ -305,8 +263,6 @@ class Hpc:
         (cached): boundary triangles of a solid, the triangles of a surface (a 2D
         complex in the plane lies at z = 0); curves and points keep their vertices
         and have no triangles."""
-        from kinegraph.plasm.boundary import complex_mesh
-
         return complex_mesh(self)
 
     def to_mesh(self):
@@ -341,13 +297,6 @@ def _uniform_measures(vertices: np.ndarray, group: CellGroup, dim: int) -> np.nd
     return measure * scale
 
 
-def affine_frame(points: np.ndarray, dim: int) -> tuple[np.ndarray, np.ndarray]:
-    """(origin, basis (dim, rn)) of the affine subspace the points span."""
-    origin = points.mean(axis=0)
-    _, _, vt = np.linalg.svd(points - origin, full_matrices=False)
-    return origin, vt[:dim]
-
-
 def _convex_measure(points: np.ndarray, dim: int) -> float:
     if dim == 0 or len(points) <= dim:
         return 0.0
@@ -355,7 +304,7 @@ def _convex_measure(points: np.ndarray, dim: int) -> float:
     local = (points - origin) @ basis.T
     if dim == 1:
         return float(np.ptp(local[:, 0]))
-    from scipy.spatial import ConvexHull
+    from scipy.spatial import ConvexHull  # imported on first use: start-up speed
 
     try:
         return float(ConvexHull(local).volume)
@@ -375,7 +324,7 @@ def _split_convex(vertices: np.ndarray, cell: np.ndarray, dim: int) -> np.ndarra
         return cell[[order[0], order[-1]]][None, :]
     if len(cell) == dim + 1:
         return cell[None, :]
-    from scipy.spatial import Delaunay
+    from scipy.spatial import Delaunay  # imported on first use: start-up speed
 
     simplices = Delaunay(local).simplices
     if dim == 2:  # counter-clockwise in the cell's own frame

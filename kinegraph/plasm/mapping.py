@@ -18,8 +18,9 @@ import numpy as np
 
 from kinegraph import validate
 from kinegraph.errors import KinegraphError, PlasmError
+from kinegraph.plasm.cells import SIMPLEX, CellGroup
 from kinegraph.plasm.fl import CONS, Fun, operator
-from kinegraph.plasm.hpc import SIMPLEX, CellGroup, Hpc
+from kinegraph.plasm.hpc import Hpc
 from kinegraph.plasm.primitives import INTERVALS, QUOTE
 from kinegraph.plasm.values import as_hpc
 

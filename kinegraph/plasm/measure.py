@@ -27,6 +27,8 @@ import numpy as np
 from kinegraph.errors import PlasmError
 from kinegraph.plasm.fl import Fun, operator
 from kinegraph.plasm.hpc import Hpc
+from kinegraph.plasm.structure import STRUCT
+from kinegraph.plasm.transforms import T
 from kinegraph.plasm.values import bounds3
 
 
@@ -81,8 +83,6 @@ def ALIGN(spec) -> Fun:
         rules.append((ax[0], rule[1], rule[2]))
 
     def align_pair(a, b):
-        from kinegraph.plasm.transforms import T
-
         shift = [0.0, 0.0, 0.0]
         for axis, f, g in rules:
             shift[axis - 1] = f(axis)(a) - g(axis)(b)
@@ -90,8 +90,6 @@ def ALIGN(spec) -> Fun:
         moved = T(axes)([shift[k - 1] for k in axes])(b)
         if isinstance(a, Hpc) and isinstance(moved, Hpc) and a.dim == moved.dim:
             return Hpc.concatenate([a, moved], name=f"{a.name}+{b.name}")
-        from kinegraph.plasm.structure import STRUCT
-
         return STRUCT([a, moved])
 
     def align(values):

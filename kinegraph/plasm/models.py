@@ -15,7 +15,9 @@ from collections.abc import Callable
 import numpy as np
 
 from kinegraph.errors import KinegraphError, PlasmError
+from kinegraph.plasm.structure import leaf_node
 from kinegraph.scene.model import DOF, Model
+from kinegraph.scene.node import Node
 
 
 class PlasmModel(Model):
@@ -27,8 +29,6 @@ class PlasmModel(Model):
         self.function = build
 
         def generate(**config):
-            from kinegraph.plasm.structure import leaf_node
-
             value = build(**config)
             return leaf_node(value, 0, f"model {name!r}") if not _is_node(value) else value
 
@@ -49,8 +49,6 @@ class PlasmModel(Model):
 
 
 def _is_node(value) -> bool:
-    from kinegraph.scene.node import Node
-
     return isinstance(value, Node)
 
 

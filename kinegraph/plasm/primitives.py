@@ -11,9 +11,10 @@ from functools import reduce
 import numpy as np
 
 from kinegraph.errors import PlasmError
+from kinegraph.plasm.cells import BOX, CONVEX, CellGroup, affine_frame
+from kinegraph.plasm.cells import SIMPLEX as SIMPLEX_KIND
 from kinegraph.plasm.fl import Fun, operator
-from kinegraph.plasm.hpc import BOX, CONVEX, CellGroup, Hpc
-from kinegraph.plasm.hpc import SIMPLEX as SIMPLEX_KIND
+from kinegraph.plasm.hpc import Hpc
 from kinegraph.plasm.values import as_hpc, describe, points_of
 
 
@@ -183,14 +184,13 @@ def JOIN(args) -> Hpc:
     dim = _rank(points)
     if dim == 0:
         return Hpc(points[:1], [CellGroup(CONVEX, np.zeros((1, 1), dtype=np.int64))], 0, "join")
-    from kinegraph.plasm.hpc import affine_frame
 
     origin, basis = affine_frame(points, dim)
     local = (points - origin) @ basis.T
     if dim == 1:
         keep = np.array([np.argmin(local[:, 0]), np.argmax(local[:, 0])])
     else:
-        from scipy.spatial import ConvexHull
+        from scipy.spatial import ConvexHull  # imported on first use: start-up speed
 
         keep = np.sort(ConvexHull(local).vertices)
     kind = SIMPLEX_KIND if len(keep) == dim + 1 else CONVEX

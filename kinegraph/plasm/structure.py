@@ -13,23 +13,62 @@ can animate. ``XSTRUCT`` also takes the non-geometric nodes of
 :mod:`kinegraph.plasm.attributes` (COLOR, MATERIAL, LIGHT, TEXTURE), which apply to
 what follows them in the same way. Items may be polyhedral complexes, meshes, Nodes,
 Models, transforms or nested lists (sub-structures).
+
+:class:`Transform` lives here rather than with the T, S, R operators that make it
+(:mod:`kinegraph.plasm.transforms`): a transform applied to a list builds a STRUCT,
+and a STRUCT nests its nodes on transforms, so the two are one piece.
 """
 
 from __future__ import annotations
 
+import numpy as np
+
 from kinegraph.errors import PlasmError
+from kinegraph.geometry.mesh import Mesh
 from kinegraph.plasm.attributes import Attribute
 from kinegraph.plasm.fl import Fun, operator
 from kinegraph.plasm.hpc import Hpc
-from kinegraph.plasm.transforms import Transform
+from kinegraph.scene.model import Model
+from kinegraph.scene.node import Node
+
+
+class Transform(Fun):
+    """A 4×4 affine matrix (column vectors, p' = M p) that moves the first
+    ``max_axis`` coordinates; ``label`` names it in scene graphs ("T1,2", "R1,2")."""
+
+    __slots__ = ("matrix", "max_axis", "label")
+
+    def __init__(self, matrix, max_axis: int, label: str):
+        self.matrix = np.asarray(matrix, dtype=np.float64)
+        self.matrix.setflags(write=False)
+        self.max_axis = int(max_axis)
+        self.label = label
+        super().__init__(self._apply, label)
+
+    def __repr__(self) -> str:
+        return f"Transform({self.label})"
+
+    def __matmul__(self, other):
+        if isinstance(other, Transform):
+            return Transform(self.matrix @ other.matrix, max(self.max_axis, other.max_axis),
+                             f"{self.label}~{other.label}")
+        return super().__matmul__(other)
+
+    def _apply(self, value):
+        if isinstance(value, Hpc):
+            return value.transformed(self.matrix, self.max_axis)
+        if isinstance(value, Mesh):
+            return value.transformed(self.matrix)
+        if isinstance(value, Node):
+            return Node(self.label, matrix=self.matrix, children=[value])
+        if isinstance(value, (list, tuple)):
+            return self._apply(STRUCT(list(value)))
+        raise PlasmError(f"{self.label}: cannot transform {value!r:.60}, a {type(value).__name__}; "
+                         "expected a polyhedral complex, a Mesh or a STRUCT")
 
 
 def leaf_node(item, index: int, op: str):
     """A geometric value as a Node (complexes remember their cells in ``node.hpc``)."""
-    from kinegraph.geometry.mesh import Mesh
-    from kinegraph.scene.model import Model
-    from kinegraph.scene.node import Node
-
     if isinstance(item, Hpc):
         node = Node(f"{index}_{_clean(item.name)}", mesh=item.mesh)
         node.hpc = item
@@ -50,8 +89,6 @@ def _clean(name: str) -> str:
 
 
 def _build(items, op: str, extended: bool, name: str):
-    from kinegraph.scene.node import Node
-
     if isinstance(items, (Hpc, Fun)) or not isinstance(items, (list, tuple)):
         raise PlasmError(f"{op}: expected a sequence (list) of items, got {items!r:.60}")
     items = list(items)

@@ -5,9 +5,11 @@
 axis 1 towards axis 2 (about z, counter-clockwise seen from +z). A single axis may be
 given without brackets: ``T(3)(-5)``.
 
-A :class:`Transform` applied to a value transforms it (a complex, a Mesh, or a Node,
-which it wraps in a transform node); inside ``STRUCT`` it applies to everything after
-it. ``T(2)(-18) @ R([1, 2])(a)`` composes (rotate first, then translate) into one
+The operators make a :class:`~kinegraph.plasm.structure.Transform` (defined with
+``STRUCT``, since a transform applied to a list builds a structure and a structure
+nests its nodes on transforms): applied to a value it transforms it (a complex, a
+Mesh, or a Node, which it wraps in a transform node); inside ``STRUCT`` it applies to
+everything after it. ``T(2)(-18) @ R([1, 2])(a)`` composes (rotate first, then translate) into one
 transform, as the paper's ``DEF DOF (alpha) = T:2:-18 ~ R:<1,2>:alpha``.
 """
 
@@ -17,47 +19,9 @@ import numpy as np
 
 from kinegraph.errors import PlasmError
 from kinegraph.plasm.fl import Fun, operator
-from kinegraph.plasm.hpc import Hpc
+from kinegraph.plasm.structure import Transform
 
-
-class Transform(Fun):
-    """A 4×4 affine matrix (column vectors, p' = M p) that moves the first
-    ``max_axis`` coordinates; ``label`` names it in scene graphs ("T1,2", "R1,2")."""
-
-    __slots__ = ("matrix", "max_axis", "label")
-
-    def __init__(self, matrix, max_axis: int, label: str):
-        self.matrix = np.asarray(matrix, dtype=np.float64)
-        self.matrix.setflags(write=False)
-        self.max_axis = int(max_axis)
-        self.label = label
-        super().__init__(self._apply, label)
-
-    def __repr__(self) -> str:
-        return f"Transform({self.label})"
-
-    def __matmul__(self, other):
-        if isinstance(other, Transform):
-            return Transform(self.matrix @ other.matrix, max(self.max_axis, other.max_axis),
-                             f"{self.label}~{other.label}")
-        return super().__matmul__(other)
-
-    def _apply(self, value):
-        from kinegraph.geometry.mesh import Mesh
-        from kinegraph.scene.node import Node
-
-        if isinstance(value, Hpc):
-            return value.transformed(self.matrix, self.max_axis)
-        if isinstance(value, Mesh):
-            return value.transformed(self.matrix)
-        if isinstance(value, Node):
-            return Node(self.label, matrix=self.matrix, children=[value])
-        if isinstance(value, (list, tuple)):
-            from kinegraph.plasm.structure import STRUCT
-
-            return self._apply(STRUCT(list(value)))
-        raise PlasmError(f"{self.label}: cannot transform {value!r:.60}, a {type(value).__name__}; "
-                         "expected a polyhedral complex, a Mesh or a STRUCT")
+__all__ = ["R", "S", "T", "Transform"]
 
 
 def _axes(axes, op: str, count: int | None = None) -> list[int]:

@@ -15,23 +15,9 @@ from __future__ import annotations
 import numpy as np
 
 from kinegraph.errors import PlasmError
+from kinegraph.geometry.mesh import Mesh, merge
 from kinegraph.plasm.hpc import Hpc
-
-
-def _mesh_class():
-    from kinegraph.geometry.mesh import Mesh
-
-    return Mesh
-
-
-def _node_class():
-    from kinegraph.scene.node import Node
-
-    return Node
-
-
-def is_geometry(value) -> bool:
-    return isinstance(value, (Hpc, _mesh_class(), _node_class()))
+from kinegraph.scene.node import Node
 
 
 def describe(value) -> str:
@@ -50,7 +36,7 @@ def as_hpc(value, op: str, what: str = "argument") -> Hpc:
     """``value`` as one polyhedral complex, or a PlasmError naming ``op``."""
     if isinstance(value, Hpc):
         return value
-    if isinstance(value, _node_class()):
+    if isinstance(value, Node):
         parts = []
         for world, leaf in _placed_leaves(value):
             hpc = getattr(leaf, "hpc", None)
@@ -62,7 +48,7 @@ def as_hpc(value, op: str, what: str = "argument") -> Hpc:
         if not parts:
             raise PlasmError(f"{op}: the {what} {describe(value)} holds no geometry")
         return Hpc.concatenate(parts, name=value.name)
-    if isinstance(value, _mesh_class()):
+    if isinstance(value, Mesh):
         raise PlasmError(f"{op}: the {what} is the mesh {value.name!r} (a boundary, e.g. from a "
                          "boolean); it has no cells — give a polyhedral complex")
     raise PlasmError(f"{op}: the {what} is {value!r:.60}, a {type(value).__name__}; expected a "
@@ -73,9 +59,9 @@ def points_of(value, op: str, what: str = "argument") -> np.ndarray:
     """(V, n) vertex positions of any geometric value (structures in world coordinates)."""
     if isinstance(value, Hpc):
         return value.used_vertices()
-    if isinstance(value, _mesh_class()):
+    if isinstance(value, Mesh):
         return np.asarray(value.vertices)
-    if isinstance(value, _node_class()):
+    if isinstance(value, Node):
         chunks = []
         for world, leaf in _placed_leaves(value):
             if leaf.mesh is not None and leaf.mesh.vertex_count:
@@ -103,14 +89,11 @@ def bounds3(value, op: str) -> np.ndarray:
 
 def world_mesh(value, op: str, what: str = "argument"):
     """One Mesh of a geometric value in world coordinates (structures merged)."""
-    Mesh = _mesh_class()
     if isinstance(value, Hpc):
         return value.mesh
     if isinstance(value, Mesh):
         return value
-    if isinstance(value, _node_class()):
-        from kinegraph.geometry.mesh import merge
-
+    if isinstance(value, Node):
         parts = [leaf.mesh.transformed(world) for world, leaf in _placed_leaves(value)
                  if leaf.mesh is not None and leaf.mesh.triangle_count]
         if not parts:

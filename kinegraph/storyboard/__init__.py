@@ -8,9 +8,9 @@ returns a ``Timeline`` of ``ScheduledSegment``s for ``Animation`` to play.
 
 from kinegraph.storyboard.cpm import MODES, CriticalPath, critical_path_method, intervals
 from kinegraph.storyboard.dot import timeline_to_dot
-from kinegraph.storyboard.graph import Segment, Storyboard
+from kinegraph.storyboard.graph import Segment, Storyboard, load_toml
 from kinegraph.storyboard.timeline import EventTimes, ScheduledSegment, Timeline
-from kinegraph.storyboard.toml_io import dumps_toml, load_toml, save_toml
+from kinegraph.storyboard.toml_io import dumps_toml, save_toml
 
 __all__ = [
     "MODES", "CriticalPath", "EventTimes", "ScheduledSegment", "Segment", "Storyboard",

@@ -115,7 +115,7 @@ def as_graph_arrays(source, target, duration, n_events: int):
 
 def structure(source, target, n_events: int) -> Structure:
     """Sources, sinks and a topological order (Kahn's algorithm) of a segment graph."""
-    from kinegraph.storyboard import _kernels
+    from kinegraph.storyboard import _kernels  # numba, compiled on first use: start-up speed
 
     indegree = np.bincount(target, minlength=n_events)
     outdegree = np.bincount(source, minlength=n_events)
@@ -135,7 +135,7 @@ def critical_path_method(source, target, duration, n_events: int,
     :class:`~kinegraph.storyboard.Storyboard` reports such errors with event names).
     ``shape`` reuses a :func:`structure` already computed for these arrays.
     """
-    from kinegraph.storyboard import _kernels
+    from kinegraph.storyboard import _kernels  # numba, compiled on first use: start-up speed
 
     source, target, duration, n_events = as_graph_arrays(source, target, duration, n_events)
     if shape is None:

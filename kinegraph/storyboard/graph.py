@@ -31,6 +31,7 @@ from typing import Any
 import numpy as np
 
 from kinegraph.errors import StoryboardError
+from kinegraph.storyboard import toml_io
 from kinegraph.storyboard.cpm import MODES, check_mode, critical_path_method, intervals, structure
 from kinegraph.storyboard.subtiming import check_subtiming
 from kinegraph.storyboard.timeline import EventTimes, ScheduledSegment, Timeline
@@ -402,27 +403,21 @@ class Storyboard:
     @classmethod
     def from_toml(cls, path_or_text) -> Storyboard:
         """Load a storyboard from a TOML file path or TOML text (see toml_io)."""
-        from kinegraph.storyboard.toml_io import load_toml
-
-        return load_toml(path_or_text)
+        return toml_io.read_toml(path_or_text, cls)
 
     def to_toml(self) -> str:
         """This storyboard as TOML text (behaviours are not written)."""
-        from kinegraph.storyboard.toml_io import dumps_toml
-
-        return dumps_toml(self)
+        return toml_io.dumps_toml(self)
 
     def save_toml(self, path) -> None:
         """Write :meth:`to_toml` to ``path``."""
-        from kinegraph.storyboard.toml_io import save_toml
+        toml_io.save_toml(self, path)
 
-        save_toml(self, path)
 
-    def to_dot(self, mode: str | None = None) -> str:
-        """Graphviz DOT text of the scheduled storyboard, critical path in bold."""
-        from kinegraph.storyboard.dot import timeline_to_dot
-
-        return timeline_to_dot(self.schedule(mode), name=self.name or "storyboard")
+def load_toml(path_or_text) -> Storyboard:
+    """A :class:`Storyboard` from a TOML file (``Path`` or path string) or TOML text
+    (the format is described in :mod:`kinegraph.storyboard.toml_io`)."""
+    return Storyboard.from_toml(path_or_text)
 
 
 def _frozen(subtiming):

@@ -15,6 +15,8 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from kinegraph.errors import StoryboardError
+
 
 class EventTimes(NamedTuple):
     """Times of one event, seconds: earliest ``t``, latest ``T``, average ``tm``."""
@@ -138,7 +140,5 @@ class Timeline:
         for s in self.segments:
             if s.name == name:
                 return s
-        from kinegraph.errors import StoryboardError
-
         raise StoryboardError(f"no segment named {name!r}; segments are "
                               + ", ".join(repr(s.name) for s in self.segments))

@@ -27,6 +27,8 @@ import math
 import tomllib
 from pathlib import Path
 
+import numpy as np
+
 from kinegraph.errors import FormatError, StoryboardError
 from kinegraph.storyboard.cpm import MODES
 
@@ -35,8 +37,10 @@ SEGMENT_KEYS = ("from", "to", "duration", "name", "actor", "subtiming", "storybo
                 "payload")
 
 
-def load_toml(path_or_text):
-    """A :class:`Storyboard` from a TOML file (``Path`` or path string) or TOML text.
+def read_toml(path_or_text, board_type):
+    """A storyboard of class ``board_type`` (:class:`~kinegraph.storyboard.Storyboard`,
+    which passes itself: this module builds boards but does not import their module)
+    from a TOML file (``Path`` or path string) or TOML text.
 
     A string holding a newline, or an ``=`` while naming no existing file, is read
     as TOML text, any other string as a path. Structural problems (missing
@@ -49,7 +53,7 @@ def load_toml(path_or_text):
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise FormatError(f"{where} is not valid TOML: {exc}") from None
-    return _storyboard_from_table(data, where, folder, seen=())
+    return _storyboard_from_table(data, where, folder, (), board_type)
 
 
 def _read(path_or_text):
@@ -68,9 +72,7 @@ def _read(path_or_text):
         raise FormatError(f"cannot read storyboard file {str(path)!r}: {exc}") from None
 
 
-def _storyboard_from_table(data: dict, where: str, folder: Path, seen: tuple):
-    from kinegraph.storyboard.graph import Storyboard
-
+def _storyboard_from_table(data: dict, where: str, folder: Path, seen: tuple, board_type):
     unknown = sorted(set(data) - set(TOP_KEYS))
     if unknown:
         raise FormatError(f"{where}: unknown key {unknown[0]!r}; valid top-level keys "
@@ -89,7 +91,7 @@ def _storyboard_from_table(data: dict, where: str, folder: Path, seen: tuple):
     if not isinstance(segments, list) or not all(isinstance(s, dict) for s in segments):
         raise FormatError(f"{where}: 'segment' must be an array of tables, written "
                           "[[segment]]")
-    board = Storyboard(mode=mode, name=name)
+    board = board_type(mode=mode, name=name)
     for k, table in enumerate(segments, 1):
         label = f"{where}: segment {k}"
         unknown = sorted(set(table) - set(SEGMENT_KEYS))
@@ -102,7 +104,7 @@ def _storyboard_from_table(data: dict, where: str, folder: Path, seen: tuple):
                                   f"goes {key} (an integer or a string)")
         nested = table.get("storyboard")
         if nested is not None:
-            nested = _nested(nested, label, folder, seen)
+            nested = _nested(nested, label, folder, seen, board_type)
         subtiming = table.get("subtiming")
         if subtiming is not None and not isinstance(subtiming, list):
             raise FormatError(f"{label}: subtiming = {subtiming!r} is not a list such as "
@@ -120,9 +122,9 @@ def _storyboard_from_table(data: dict, where: str, folder: Path, seen: tuple):
     return board
 
 
-def _nested(value, label: str, folder: Path, seen: tuple):
+def _nested(value, label: str, folder: Path, seen: tuple, board_type):
     if isinstance(value, dict):
-        return _storyboard_from_table(value, f"{label}'s storyboard", folder, seen)
+        return _storyboard_from_table(value, f"{label}'s storyboard", folder, seen, board_type)
     if isinstance(value, str):
         path = (folder / value).resolve()
         if path in seen:
@@ -132,7 +134,7 @@ def _nested(value, label: str, folder: Path, seen: tuple):
             data = tomllib.loads(text)
         except tomllib.TOMLDecodeError as exc:
             raise FormatError(f"{where} is not valid TOML: {exc}") from None
-        return _storyboard_from_table(data, where, sub_folder, seen + (path,))
+        return _storyboard_from_table(data, where, sub_folder, seen + (path,), board_type)
     raise FormatError(f"{label}: storyboard must be a table or a file name, got "
                       f"{value!r}")
 
@@ -195,15 +197,10 @@ def _value(v) -> str:
         return "[" + ", ".join(_value(x) for x in v) + "]"
     if isinstance(v, dict):
         return "{ " + ", ".join(f"{_key(k)} = {_value(x)}" for k, x in v.items()) + " }"
-    try:  # numpy scalars
-        import numpy as np
-
-        if isinstance(v, np.integer):
-            return str(int(v))
-        if isinstance(v, np.floating):
-            return _value(float(v))
-    except ImportError:  # pragma: no cover - numpy is a dependency
-        pass
+    if isinstance(v, np.integer):
+        return str(int(v))
+    if isinstance(v, np.floating):
+        return _value(float(v))
     raise FormatError(f"cannot write {v!r} ({type(v).__name__}) to TOML; only strings, "
                       "numbers, booleans, lists and tables can be stored")
 
