@@ -16,7 +16,7 @@ from kinegraph.render import SHADING_MODES as SHADINGS
 AA_LEVELS = (1, 4, 16)
 
 
-def add_script(parser, what: str = "render"):
+def add_script(parser):
     parser.add_argument("script", metavar="SCRIPT",
                         help="a Python file that defines `animation` (a kinegraph Animation)")
     parser.add_argument("--name", default=None,

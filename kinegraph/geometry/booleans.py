@@ -36,7 +36,7 @@ def _check_inputs(meshes, op: str, minimum: int) -> list[Mesh]:
 
 
 def _to_manifold(mesh: Mesh, first_face: int, op: str, k: int):
-    import manifold3d
+    import manifold3d  # imported on first use: start-up speed
 
     m = mesh if mesh.volume >= 0 else mesh.flipped()  # inside-out input: turn it out
     data = manifold3d.Mesh64(
@@ -53,7 +53,7 @@ def _to_manifold(mesh: Mesh, first_face: int, op: str, k: int):
 
 
 def _boolean(meshes: list[Mesh], op: str, kind: str, name: str) -> Mesh:
-    import manifold3d
+    import manifold3d  # imported on first use: start-up speed
 
     offsets = np.cumsum([0] + [m.triangle_count for m in meshes])
     solids = [_to_manifold(m, int(o), op, k) for k, (m, o) in enumerate(zip(meshes, offsets))]

@@ -10,7 +10,6 @@ every operation returns a new mesh; derived properties are computed once and cac
 from __future__ import annotations
 
 from collections.abc import Iterable
-from functools import cached_property
 
 import numpy as np
 
@@ -21,6 +20,31 @@ def _frozen(array: np.ndarray) -> np.ndarray:
     array = np.ascontiguousarray(array)
     array.setflags(write=False)
     return array
+
+
+class _cached:
+    """A property computed on first use and kept in the mesh's ``_cache`` dict.
+
+    ``functools.cached_property`` stores into the instance ``__dict__``; a Mesh has
+    none (only its slots), so no attribute can be added or rebound by mistake, and
+    the cache lives in one slot instead.
+    """
+
+    def __init__(self, compute):
+        self.compute = compute
+        self.name = compute.__name__
+        self.__doc__ = compute.__doc__
+
+    def __set_name__(self, owner, name: str) -> None:
+        self.name = name
+
+    def __get__(self, mesh, owner=None):
+        if mesh is None:
+            return self
+        cache = mesh._cache
+        if self.name not in cache:
+            cache[self.name] = self.compute(mesh)
+        return cache[self.name]
 
 
 class Mesh:
@@ -37,8 +61,10 @@ class Mesh:
     name : optional label, used in error messages and exported files.
     """
 
+    # No __dict__: the fields below are all a mesh has (derived values go in _cache,
+    # see _cached), and __setattr__ refuses to rebind them.
     __slots__ = ("vertices", "triangles", "_normals", "face_colors", "vertex_colors",
-                 "name", "__dict__")
+                 "name", "_cache")
 
     def __init__(self, vertices, triangles, normals=None, face_colors=None,
                  vertex_colors=None, name: str = "mesh"):
@@ -62,14 +88,27 @@ class Mesh:
             bad = int(np.flatnonzero((t < 0).any(axis=1) | (t >= len(v)).any(axis=1))[0])
             raise GeometryError(f"mesh {name!r}: triangle {bad} {t[bad].tolist()} "
                                 f"indexes outside the {len(v)} vertices (valid: 0..{len(v) - 1})")
-        self.vertices = _frozen(v)
-        self.triangles = _frozen(t)
-        self.name = name
-        self._normals = None if normals is None else self._check(normals, len(v), "normals", name)
-        self.face_colors = (None if face_colors is None
-                            else self._check(face_colors, len(t), "face_colors", name))
-        self.vertex_colors = (None if vertex_colors is None
-                              else self._check(vertex_colors, len(v), "vertex_colors", name))
+        self._set_fields(
+            vertices=_frozen(v), triangles=_frozen(t), name=name,
+            _normals=None if normals is None else self._check(normals, len(v), "normals", name),
+            face_colors=(None if face_colors is None
+                         else self._check(face_colors, len(t), "face_colors", name)),
+            vertex_colors=(None if vertex_colors is None
+                           else self._check(vertex_colors, len(v), "vertex_colors", name)))
+
+    def _set_fields(self, **fields) -> None:
+        for key, value in fields.items():
+            object.__setattr__(self, key, value)
+        object.__setattr__(self, "_cache", {})
+
+    def __setattr__(self, key, value):
+        raise GeometryError(f"mesh {self.name!r} is immutable: cannot set {key!r}; use "
+                            f"mesh.replace({key.lstrip('_')}=...) for a changed copy")
+
+    def __reduce__(self):
+        # copies and pickles are built anew: arrays read-only again, an empty cache
+        return (Mesh, (self.vertices, self.triangles, self._normals, self.face_colors,
+                       self.vertex_colors, self.name))
 
     @staticmethod
     def _check(array, rows: int, what: str, name: str) -> np.ndarray:
@@ -105,23 +144,23 @@ class Mesh:
         return Mesh(**fields)
 
     # --------------------------------------------------------- derived, cached
-    @cached_property
+    @_cached
     def _corners(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         v, t = self.vertices, self.triangles
-        return v[t[:, 0]], v[t[:, 1]], v[t[:, 2]]
+        return _frozen(v[t[:, 0]]), _frozen(v[t[:, 1]]), _frozen(v[t[:, 2]])
 
-    @cached_property
+    @_cached
     def face_cross(self) -> np.ndarray:
         """(M, 3) cross products (b − a) × (c − a): twice the area, along the normal."""
         a, b, c = self._corners
         return _frozen(np.cross(b - a, c - a))
 
-    @cached_property
+    @_cached
     def face_areas(self) -> np.ndarray:
         """(M,) triangle areas (square units)."""
         return _frozen(0.5 * np.linalg.norm(self.face_cross, axis=1))
 
-    @cached_property
+    @_cached
     def face_normals(self) -> np.ndarray:
         """(M, 3) unit face normals (zero for degenerate triangles)."""
         cross = self.face_cross
@@ -139,7 +178,7 @@ class Mesh:
     def has_explicit_normals(self) -> bool:
         return self._normals is not None
 
-    @cached_property
+    @_cached
     def vertex_normals(self) -> np.ndarray:
         """(N, 3) area-weighted average of the adjacent face normals, unit length."""
         acc = np.zeros_like(self.vertices)
@@ -149,7 +188,7 @@ class Mesh:
         length = np.linalg.norm(acc, axis=1, keepdims=True)
         return _frozen(np.divide(acc, length, out=np.zeros_like(acc), where=length > 0))
 
-    @cached_property
+    @_cached
     def bounds(self) -> np.ndarray:
         """(2, 3) array: minimum and maximum corner of the bounding box."""
         if len(self.vertices) == 0:
@@ -159,19 +198,19 @@ class Mesh:
     @property
     def extents(self) -> np.ndarray:
         """(3,) size of the bounding box along x, y, z."""
-        return self.bounds[1] - self.bounds[0]
+        return _frozen(self.bounds[1] - self.bounds[0])
 
     @property
     def centroid(self) -> np.ndarray:
         """(3,) centre of the bounding box."""
-        return self.bounds.mean(axis=0)
+        return _frozen(self.bounds.mean(axis=0))
 
-    @cached_property
+    @_cached
     def area(self) -> float:
         """Total surface area (square units)."""
         return float(self.face_areas.sum())
 
-    @cached_property
+    @_cached
     def volume(self) -> float:
         """Signed enclosed volume (cubic units) by the divergence theorem.
 
@@ -181,7 +220,7 @@ class Mesh:
         a, b, c = self._corners
         return float(np.einsum("ij,ij->i", a, np.cross(b, c)).sum() / 6.0)
 
-    @cached_property
+    @_cached
     def edges_unique_counts(self) -> tuple[np.ndarray, np.ndarray]:
         """Undirected edges (K, 2) and how many triangles use each."""
         t = self.triangles
@@ -192,9 +231,9 @@ class Mesh:
         n = max(len(self.vertices), 1)
         keys, counts = np.unique(e[:, 0] * n + e[:, 1], return_counts=True)
         edges = np.stack([keys // n, keys % n], axis=1)
-        return edges, counts
+        return _frozen(edges), _frozen(counts)
 
-    @cached_property
+    @_cached
     def is_watertight(self) -> bool:
         """True when every edge is shared by exactly two triangles, used once in
         each direction (closed and consistently oriented)."""
@@ -286,7 +325,7 @@ class Mesh:
 
     def to_trimesh(self):
         """This mesh as a ``trimesh.Trimesh`` (no processing, same vertex order)."""
-        import trimesh
+        import trimesh  # imported on first use: start-up speed
 
         kwargs = {}
         if self.face_colors is not None:

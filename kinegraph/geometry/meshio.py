@@ -20,6 +20,7 @@ import numpy as np
 
 from kinegraph.errors import FormatError, GeometryError
 from kinegraph.geometry.mesh import Mesh
+from kinegraph.geometry.polyhedron import polyhedron
 
 FORMATS = (".obj", ".stl", ".ply")
 
@@ -47,7 +48,7 @@ def save_mesh(mesh: Mesh, path, ascii: bool = False) -> Path:
         if ext == ".obj":
             _write_obj(mesh, path)
         else:
-            import trimesh.exchange.ply
+            import trimesh.exchange.ply  # imported on first use: start-up speed
             import trimesh.exchange.stl
 
             tm = mesh.to_trimesh()
@@ -147,8 +148,6 @@ def _read_mtl(path: Path) -> dict[str, tuple[float, float, float]]:
 
 
 def _read_obj(path: Path, name: str) -> Mesh:
-    from kinegraph.geometry.polyhedron import polyhedron
-
     verts, vcols, faces, face_mtl = [], [], [], []
     vnormals, corner_normals = [], []     # vn lines; per face, each corner's vn or None
     materials: dict[str, tuple[float, float, float]] = {}
@@ -239,7 +238,7 @@ def _vertex_normals(vnormals, faces, corner_normals, count: int):
 
 # ----------------------------------------------------------------- STL and PLY
 def _read_with_trimesh(path: Path, ext: str, name: str) -> Mesh:
-    import trimesh
+    import trimesh  # imported on first use: start-up speed
 
     # STL stores each triangle with its own corners: weld them back (process=True).
     loaded = trimesh.load(str(path), file_type=ext[1:], process=(ext == ".stl"),

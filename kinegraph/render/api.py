@@ -61,10 +61,13 @@ def _check_frame(frame):
 
 def _open_backend(backend: str):
     if backend == "cpu":
-        from kinegraph.render.cpu import CpuBackend
+        from kinegraph.render.cpu import CpuBackend  # numba kernels, compiled on first use: start-up speed
 
         return CpuBackend()
-    from kinegraph.render.gl_backend import GlBackend, gl_unavailable_reason
+    from kinegraph.render.gl_backend import (  # numba kernels, compiled on first use: start-up speed
+        GlBackend,
+        gl_unavailable_reason,
+    )
 
     if backend == "gl":
         return GlBackend()        # raises RenderError saying why GL cannot start
@@ -76,7 +79,7 @@ def _open_backend(backend: str):
             reason = exc.one_line()
     print(f"kinegraph: GL renderer unavailable ({reason}); using the CPU renderer",
           file=sys.stderr)
-    from kinegraph.render.cpu import CpuBackend
+    from kinegraph.render.cpu import CpuBackend  # numba kernels, compiled on first use: start-up speed
 
     return CpuBackend()
 

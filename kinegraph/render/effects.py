@@ -287,7 +287,7 @@ def over_video(frames_rgba: Iterable, background_video_path, loop: bool = True) 
     GIF, PNG sequence) is decoded frame by frame alongside the shot. When it is shorter
     than the shot it starts again (``loop=True``) or holds its last frame.
     """
-    from kinegraph.io.video import read_video
+    from kinegraph.io.video import read_video  # PyAV, imported on first use: start-up speed
 
     video = read_video(background_video_path)
     source = video.frames

@@ -334,7 +334,7 @@ class GlBackend:
         reason = gl_unavailable_reason()
         if reason is not None:
             raise RenderError(f"the GL renderer cannot start: {reason}; use backend='cpu'")
-        import moderngl
+        import moderngl  # imported on first use: start-up speed, and it may be missing
 
         self._gl = moderngl
         try:

@@ -24,6 +24,7 @@ import numpy as np
 from kinegraph import validate
 from kinegraph.animation import Frame
 from kinegraph.errors import RenderError
+from kinegraph.render.api import render
 
 
 def _check_fade(fade) -> float:
@@ -139,6 +140,4 @@ def superimpose(animation, times=None, size=(640, 480), shading: str = "phong", 
     if renderer is not None:
         image = renderer.render(merged)
         return image[:, :, :3] if image.shape[2] == 4 else image
-    from kinegraph.render.api import render
-
     return render(merged, size=size, shading=shading, aa=aa, backend=backend)

@@ -18,6 +18,8 @@ import numpy as np
 
 from kinegraph.errors import RenderError
 from kinegraph.render.shading import pack_lights, specular_cutoff
+from kinegraph.scene.camera import OrthographicCamera
+from kinegraph.scene.material import DEFAULT_MATERIAL
 
 
 def apply_affine(points: np.ndarray, m: np.ndarray) -> np.ndarray:
@@ -243,7 +245,7 @@ def plan(frame, width: int, height: int, cache: MeshCache) -> Plan:
     vp = proj @ view  # 4×4 only; its tiny product is computed the same way everywhere
     eye = np.asarray(camera.position, dtype=np.float64)
     view_dir = normalized((np.asarray(camera.target, np.float64) - eye)[None])[0]
-    orthographic = type(camera).__name__ == "OrthographicCamera"
+    orthographic = isinstance(camera, OrthographicCamera)
 
     items = []
     for k, (matrix, mesh, material) in enumerate(zip(frame.matrices, frame.meshes, frame.materials)):
@@ -257,7 +259,6 @@ def plan(frame, width: int, height: int, cache: MeshCache) -> Plan:
             raise RenderError(f"draw item {k} ({mesh.name!r}) has a singular world matrix "
                               "(a zero scale); it cannot be drawn")
         if material is None:
-            from kinegraph.scene.material import DEFAULT_MATERIAL
             material = DEFAULT_MATERIAL
         if material.opacity <= 0.0:
             continue  # invisible: nothing to draw, nothing hidden behind it

@@ -28,6 +28,7 @@ import math
 import numpy as np
 
 from kinegraph.errors import RenderError
+from kinegraph.scene.lights import AmbientLight, DirectionalLight, PointLight, SpotLight
 
 # One light per row: type, radiance rgb, position xyz, direction xyz (the way the
 # light travels), attenuation c l q, cos(outer), cos(inner), padding.
@@ -39,24 +40,23 @@ def pack_lights(lights) -> np.ndarray:
     """Lights → an (L, 16) float64 array (rows as described above)."""
     rows = np.zeros((len(lights), LIGHT_COLUMNS), dtype=np.float64)
     for i, light in enumerate(lights):
-        kind = type(light).__name__
+        if not isinstance(light, (AmbientLight, DirectionalLight, PointLight, SpotLight)):
+            raise RenderError(f"light {i} is a {type(light).__name__}; the renderer knows "
+                              "AmbientLight, DirectionalLight, PointLight and SpotLight")
         rows[i, 1:4] = np.asarray(light.color, dtype=np.float64) * float(light.intensity)
-        if kind == "AmbientLight":
+        if isinstance(light, AmbientLight):
             rows[i, 0] = LIGHT_AMBIENT
-        elif kind == "DirectionalLight":
+        elif isinstance(light, DirectionalLight):
             rows[i, 0] = LIGHT_DIRECTIONAL
             rows[i, 7:10] = light.direction
-        elif kind in ("PointLight", "SpotLight"):
-            rows[i, 0] = LIGHT_POINT if kind == "PointLight" else LIGHT_SPOT
+        else:
+            rows[i, 0] = LIGHT_SPOT if isinstance(light, SpotLight) else LIGHT_POINT
             rows[i, 4:7] = light.position
             rows[i, 10:13] = light.attenuation
-            if kind == "SpotLight":
+            if isinstance(light, SpotLight):
                 rows[i, 7:10] = light.direction
                 rows[i, 13] = math.cos(light.angle)
                 rows[i, 14] = math.cos(light.angle * (1.0 - light.blend))
-        else:
-            raise RenderError(f"light {i} is a {kind}; the renderer knows AmbientLight, "
-                              "DirectionalLight, PointLight and SpotLight")
     return rows
 
 
