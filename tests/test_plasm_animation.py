@@ -1,10 +1,8 @@
 """DOF-bearing models, behaviours, MOVE, ANIMATION and the paper's two examples."""
 
-import runpy
-from pathlib import Path
-
 import numpy as np
 import pytest
+from conftest import load_example
 
 from kinegraph.animation import Animation
 from kinegraph.errors import PlasmError
@@ -26,8 +24,6 @@ from kinegraph.plasm import (
 )
 from kinegraph.scene import Model, Node
 from kinegraph.storyboard import Storyboard
-
-EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 
 rod = T([1, 2])([-1, -18])(CUBOID([2, 18, 1]))
 
@@ -166,7 +162,7 @@ def test_animation_on_a_storyboard_timeline_with_subtiming():
 
 # ---------------------------------------------------------------- the examples
 def test_arm_example():
-    ns = runpy.run_path(str(EXAMPLES / "arm_plasm.py"))
+    ns = load_example("arm_plasm")
     anim = ns["animation"]
     assert isinstance(anim, Animation) and anim.duration == pytest.approx(20.0)
     assert len(ns["superimposition"].children) == 19
@@ -177,7 +173,7 @@ def test_arm_example():
 
 
 def test_luxo_example_follows_the_average_timing_of_the_storyboard():
-    ns = runpy.run_path(str(EXAMPLES / "luxo.py"))
+    ns = load_example("luxo")
     anim = ns["animation"]
     spans = anim.segments
     # REFERENCE.md §2: tm = t for every event but 2 (tm2 = 15)

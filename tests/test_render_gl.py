@@ -4,37 +4,22 @@ Mesa — so a missing GL is a failure there, not a skip."""
 
 from __future__ import annotations
 
-import functools
-import os
-
+import conftest
 import numpy as np
 import pytest
+from conftest import IN_CI, assert_images_agree, gl_unavailable
 from render_scenes import GOLDEN, golden_frame
 
 from kinegraph.errors import RenderError
 from kinegraph.render import Renderer, render
-from kinegraph.render.compare import mean_difference, ssim
 from kinegraph.render.gl_backend import gl_unavailable_reason
-
-IN_CI = os.environ.get("CI", "").lower() in ("1", "true", "yes")
-
-
-@functools.lru_cache(maxsize=1)
-def gl_works() -> bool:
-    try:
-        Renderer((8, 8), backend="gl").close()
-        return True
-    except RenderError:
-        if IN_CI:
-            raise
-        return False
 
 
 def test_gl_starts_under_ci_or_auto_falls_back(capfd):
     if IN_CI:
-        assert gl_works(), "GL (EGL) must start under CI"
+        assert gl_unavailable() is None, f"GL (EGL) must start under CI: {gl_unavailable()}"
     r = Renderer((8, 8), backend="auto")
-    if gl_works():
+    if gl_unavailable() is None:
         assert r.backend == "gl"
     else:
         assert r.backend == "cpu"
@@ -42,41 +27,30 @@ def test_gl_starts_under_ci_or_auto_falls_back(capfd):
 
 
 def test_forcing_gl_without_it_says_why():
-    if gl_works():
+    if gl_unavailable() is None:
         assert gl_unavailable_reason() is None
-        return
+        pytest.skip("GL starts here, so there is no reason to report; "
+                    "test_without_gl_auto_notes_the_fallback_and_gl_says_why covers the message")
     with pytest.raises(RenderError, match="GL renderer cannot start"):
         Renderer((8, 8), backend="gl")
 
 
 @pytest.mark.parametrize("name", list(GOLDEN))
-def test_backends_agree_at_320x240(name):
+def test_backends_agree_at_320x240(name, gl):
     build, kwargs = GOLDEN[name]
     frame = build()
     cpu = render(frame, size=(320, 240), backend="cpu", **kwargs)
-    if not gl_works():
-        assert cpu.shape == (240, 320, 3)
-        return
-    gl = render(frame, size=(320, 240), backend="gl", **kwargs)
-    assert mean_difference(cpu, gl) < 2.0
-    assert ssim(cpu, gl) > 0.98
+    assert_images_agree(cpu, render(frame, size=(320, 240), backend="gl", **kwargs))
 
 
 @pytest.mark.parametrize("kwargs", [dict(alpha=True), dict(cull=True), dict(aa=16, shading="gouraud")])
-def test_backends_agree_on_options(kwargs):
+def test_backends_agree_on_options(kwargs, gl):
     frame = golden_frame()
     cpu = render(frame, size=(120, 90), backend="cpu", **kwargs)
-    if not gl_works():
-        return
-    gl = render(frame, size=(120, 90), backend="gl", **kwargs)
-    assert cpu.shape == gl.shape
-    assert mean_difference(cpu, gl) < 2.0
-    assert ssim(cpu, gl) > 0.98
+    assert_images_agree(cpu, render(frame, size=(120, 90), backend="gl", **kwargs))
 
 
-def test_gl_renderer_keeps_uploaded_meshes():
-    if not gl_works():
-        return
+def test_gl_renderer_keeps_uploaded_meshes(gl):
     r = Renderer((64, 48), backend="gl")
     frame = golden_frame()
     a = r.render(frame)
@@ -118,6 +92,15 @@ def test_auto_draws_a_frame_with_more_lights_than_gl_takes_on_the_cpu():
     cpu = render(frame, size=(40, 30), backend="cpu")
     assert np.array_equal(render(frame, size=(40, 30), backend="auto"), cpu)
     assert np.array_equal(Renderer((40, 30), backend="auto").render(frame), cpu)
-    if gl_works():
+    if gl_unavailable() is None:  # the fallback above is tested either way
         with pytest.raises(RenderError, match=f"at most {MAX_LIGHTS}"):
             render(frame, size=(40, 30), backend="gl")
+
+
+@pytest.mark.parametrize("ci", [False, True])
+def test_a_missing_gl_skips_with_its_reason_and_fails_under_ci(monkeypatch, ci):
+    monkeypatch.setattr(conftest, "gl_unavailable", lambda: "libEGL is not installed")
+    monkeypatch.setattr(conftest, "IN_CI", ci)
+    outcome = pytest.fail.Exception if ci else pytest.skip.Exception
+    with pytest.raises(outcome, match="libEGL is not installed"):
+        conftest.require_gl()

@@ -3,17 +3,14 @@ within the agreement tolerance (mean difference < 2/255 levels, SSIM > 0.98)."""
 
 from __future__ import annotations
 
-import functools
-import os
-
 import numpy as np
 import pytest
+from conftest import assert_images_agree
 from make_golden import golden_path
 from PIL import Image
 from render_scenes import GOLDEN, GOLDEN_SIZE
 
-from kinegraph.render import Renderer, render
-from kinegraph.render.compare import mean_difference, ssim
+from kinegraph.render import Renderer, gl_backend, render
 
 
 def _golden(name):
@@ -36,31 +33,17 @@ def test_golden_images_are_not_blank():
         assert len(np.unique(g.reshape(-1, 3), axis=0)) > 20, name
 
 
-@functools.lru_cache(maxsize=1)
-def gl_renderer_or_none():
-    """A GL renderer, or None where GL cannot start. Under CI (CI=true) GL must
-    start: the Makefile installs EGL/Mesa, so failing to is a failure."""
-    from kinegraph.errors import RenderError
-
-    try:
-        return Renderer(GOLDEN_SIZE, backend="gl")
-    except RenderError:
-        if os.environ.get("CI", "").lower() in ("1", "true", "yes"):
-            raise
-        return None
-
-
 @pytest.mark.parametrize("name", list(GOLDEN))
-def test_gl_matches_golden_within_tolerance(name, capfd):
-    if gl_renderer_or_none() is None:
-        # no GL here (and not CI): "auto" must then fall back to the CPU, saying so
-        build, kwargs = GOLDEN[name]
-        image = render(build(), size=GOLDEN_SIZE, backend="auto", **kwargs)
-        assert np.array_equal(image, _golden(name))
-        return
+def test_gl_matches_golden_within_tolerance(name, gl):
     build, kwargs = GOLDEN[name]
     image = render(build(), size=GOLDEN_SIZE, backend="gl", **kwargs)
-    golden = _golden(name)
-    assert image.shape == golden.shape
-    assert mean_difference(image, golden) < 2.0
-    assert ssim(image, golden) > 0.98
+    assert_images_agree(image, _golden(name))
+
+
+@pytest.mark.parametrize("name", list(GOLDEN)[:2])
+def test_auto_without_gl_reproduces_golden_on_the_cpu(name, monkeypatch, capfd):
+    monkeypatch.setattr(gl_backend, "gl_unavailable_reason", lambda: "no GL in this test")
+    build, kwargs = GOLDEN[name]
+    renderer = Renderer(GOLDEN_SIZE, backend="auto", **kwargs)
+    assert renderer.backend == "cpu" and "no GL in this test" in capfd.readouterr().err
+    assert np.array_equal(renderer.render(build()), _golden(name))

@@ -9,13 +9,13 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import EXAMPLES
 
 from kinegraph.errors import FormatError, KinegraphError, StoryboardError
 from kinegraph.motion import BezierTimeMap
 from kinegraph.storyboard import MODES, Storyboard, critical_path_method, timeline_to_dot
 
-ROOT = Path(__file__).resolve().parents[1]
-EXAMPLE = ROOT / "examples" / "luxo_storyboard.toml"
+EXAMPLE = EXAMPLES / "luxo_storyboard.toml"
 KINEGRAPH = Path(sys.executable).parent / "kinegraph"
 
 LUXO_ARCS = [(0, 1, 3), (1, 2, 5), (2, 3, 3), (3, 4, 4), (1, 5, 0), (5, 6, 10), (6, 7, 5),
