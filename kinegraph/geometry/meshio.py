@@ -49,7 +49,7 @@ def save_mesh(mesh: Mesh, path, ascii: bool = False) -> Path:
             _write_obj(mesh, path)
         else:
             import trimesh.exchange.ply  # imported on first use: start-up speed
-            import trimesh.exchange.stl
+            import trimesh.exchange.stl  # imported on first use: start-up speed
 
             tm = mesh.to_trimesh()
             if ext == ".stl":

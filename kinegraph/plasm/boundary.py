@@ -9,20 +9,18 @@ a planar one is turned to face +z. Curves and points have no triangles.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
 import numpy as np
 
 from kinegraph.errors import PlasmError
 from kinegraph.geometry.mesh import Mesh
 from kinegraph.plasm.cells import BOX, BOX_FACES_3D, BOX_TRIANGLES_2D, SIMPLEX, TET_FACES, affine_frame
 
-if TYPE_CHECKING:  # an Hpc is only read here; hpc.py imports this module for Hpc.mesh
-    from kinegraph.plasm.hpc import Hpc
 
-
-def complex_mesh(hpc: Hpc):
-    """The :class:`~kinegraph.geometry.mesh.Mesh` of a complex (see module docstring)."""
+def complex_mesh(hpc) -> Mesh:
+    """The :class:`~kinegraph.geometry.mesh.Mesh` of a complex, an
+    :class:`~kinegraph.plasm.hpc.Hpc` (see module docstring). The complex is only read
+    here (its cells, :meth:`~kinegraph.plasm.hpc.Hpc.welded`): hpc.py imports this
+    module for ``Hpc.mesh``, so this one does not import it back."""
     if hpc.rn > 3:
         raise PlasmError(f"{hpc.name!r} lies in {hpc.rn} dimensions; only complexes in 1–3 "
                          "dimensions can become meshes (MAP or project it first)")
@@ -39,7 +37,7 @@ def complex_mesh(hpc: Hpc):
 
 
 # ---------------------------------------------------------------- surfaces
-def _surface_triangles(v3: np.ndarray, hpc: Hpc) -> np.ndarray:
+def _surface_triangles(v3: np.ndarray, hpc) -> np.ndarray:
     parts = []
     for g in hpc.groups:
         if g.kind == BOX:
@@ -83,7 +81,7 @@ def _ordered_polygon(v3: np.ndarray, cell: np.ndarray, normal) -> np.ndarray:
 
 
 # ---------------------------------------------------------------- solids
-def _solid_boundary(v3: np.ndarray, hpc: Hpc) -> np.ndarray:
+def _solid_boundary(v3: np.ndarray, hpc) -> np.ndarray:
     by_size: dict[int, list[np.ndarray]] = {}
     for g in hpc.groups:
         if g.kind == BOX:

@@ -253,7 +253,7 @@ def _source(mode: str, stage: str, kinds, ortho: bool, color_source: int) -> str
 def gl_unavailable_reason() -> str | None:
     """Why GL surely cannot start here (None when it may: try it)."""
     try:
-        import moderngl  # noqa: F401 — imported only to learn whether it is installed
+        import moderngl  # noqa: F401 — only to learn whether it is installed, on first use: start-up speed
     except ImportError:
         return "moderngl is not installed (pip install moderngl)"
     if ctypes.util.find_library("EGL") is None:
