@@ -20,17 +20,7 @@ from kinegraph.geometry.triangulate import check_simple, signed_area, triangulat
 
 
 def _points(values, dim: int, what: str, minimum: int) -> np.ndarray:
-    try:
-        p = np.asarray(values, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise GeometryError(f"{what}: cannot read it as {dim}D points ({exc})") from None
-    if p.ndim != 2 or p.shape[1] != dim:
-        raise GeometryError(f"{what}: has shape {p.shape}; expected (n, {dim}) points")
-    bad = np.flatnonzero(~np.isfinite(p).all(axis=1))
-    if len(bad):
-        i = int(bad[0])
-        raise GeometryError(f"{what}: point {i} {p[i].tolist()} is not finite; coordinates "
-                            "must be real numbers")
+    p = validate.points(values, what, GeometryError, dim=dim)
     # Repeated consecutive points (a double click) would only make degenerate faces.
     keep = np.ones(len(p), dtype=bool)
     if len(p) > 1:

@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from kinegraph import validate
 from kinegraph.errors import RenderError
 from kinegraph.render.shading import pack_lights, specular_cutoff
 from kinegraph.scene.camera import OrthographicCamera
@@ -195,19 +196,21 @@ class Prepared:
 
 
 def parse_background(background):
-    """RGB → (rgb, rgb); a (top, bottom) pair → itself; as float64 arrays."""
+    """A colour (RGB in [0, 1] or a name) → (rgb, rgb); a (top, bottom) pair of colours
+    → itself, for a vertical gradient; as float64 arrays."""
     if background is None:
         background = (1.0, 1.0, 1.0)
+    if not isinstance(background, str) and hasattr(background, "__len__") and len(background) == 2:
+        top, bottom = (validate.color(c, f"frame background {which}", RenderError)
+                       for c, which in zip(background, ("top", "bottom")))
+        return np.array(top), np.array(bottom)
     try:
-        b = np.asarray(background, dtype=np.float64)
-    except (TypeError, ValueError):
-        b = None
-    if b is not None and b.shape == (3,) and np.all(np.isfinite(b)):
-        return b.copy(), b.copy()
-    if b is not None and b.shape == (2, 3) and np.all(np.isfinite(b)):
-        return b[0].copy(), b[1].copy()
-    raise RenderError(f"frame background = {background!r}: expected an RGB colour (three numbers "
-                      "0–1) or a (top, bottom) pair of them for a vertical gradient")
+        rgb = validate.color(background, "frame background", RenderError)
+    except RenderError:
+        raise RenderError(f"frame background = {background!r}: expected an RGB colour (three numbers "
+                          "0–1, or a colour name) or a (top, bottom) pair of them for a vertical "
+                          "gradient") from None
+    return np.array(rgb), np.array(rgb)
 
 
 def camera_of(frame):
