@@ -99,6 +99,20 @@ def fraction(value, what: str, error: type[KinegraphError] = KinegraphError, *,
     return number(value, what, error, low=0.0, high=1.0, kind=kind)
 
 
+def count(value, what: str, error: type[KinegraphError] = KinegraphError, *, low: int = 0,
+          kind: str = "whole number") -> int:
+    """``value`` as an int ≥ ``low`` (segments, divisions, frames). Integers of any
+    kind are accepted, and floats that are whole (``24.0``, from arithmetic on frame
+    rates); booleans and text are not."""
+    ok = (not isinstance(value, (bool, np.bool_))
+          and (isinstance(value, (int, np.integer))
+               or (isinstance(value, (float, np.floating)) and math.isfinite(value) and value == int(value)))
+          and value >= low)
+    if not ok:
+        raise error(f"{what} = {_shown(value)}: expected a {kind} ≥ {low}")
+    return int(value)
+
+
 def fps(value, what: str = "fps", error: type[KinegraphError] = KinegraphError) -> float:
     """A frame rate in frames per second: finite, in (0, :data:`FPS_MAX`]."""
     return number(value, what, error, low=0.0, high=FPS_MAX, low_open=True,

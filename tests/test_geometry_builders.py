@@ -171,7 +171,7 @@ def test_revolve_caps_close_a_tube_and_closed_loop_is_a_torus():
     (dict(profile=[(0, 0), (1, 0), (-0.5, 1)]), "point 2 (-0.5, 1) has negative radius"),
     (dict(profile=[(1, 0)]), "at least 2"),
     (dict(profile=[(0, 0), (float("nan"), 1)]), "point 1 (nan, 1) is not finite"),
-    (dict(profile=[(0, 0), (1, 0)], segments=0), "segments=0"),
+    (dict(profile=[(0, 0), (1, 0)], segments=0), "segments for a full turn = 0"),
     (dict(profile=[(0, 0), (1, 0)], segments=2), "≥ 3"),
     (dict(profile=[(0, 0), (1, 0)], angle=0.0), "angle=0"),
     (dict(profile=[(0, 0), (1, 0)], angle=7.0), "outside (0, 2π]"),

@@ -127,16 +127,16 @@ def test_disc_annulus_and_grid_face_up():
     (lambda: cuboid((1, 2)), "three"),
     (lambda: cylinder(-1.0, 1.0), "radius = -1.0"),
     (lambda: cylinder(1.0, 0.0), "height = 0.0"),
-    (lambda: cylinder(1.0, 1.0, segments=2), "segments=2"),
-    (lambda: cylinder(1.0, 1.0, segments=True), "segments=True"),
+    (lambda: cylinder(1.0, 1.0, segments=2), "segments = 2"),
+    (lambda: cylinder(1.0, 1.0, segments=True), "segments = True"),
     (lambda: cone(0.0, 1.0, top_radius=0.0), "both 0"),
     (lambda: cone(1.0, 1.0, top_radius=float("nan")), "top_radius = nan"),
-    (lambda: sphere(1.0, rings=1), "rings=1"),
+    (lambda: sphere(1.0, rings=1), "rings = 1"),
     (lambda: sphere("big"), "not a number"),
     (lambda: torus(1.0, 1.0), "smaller than major"),
-    (lambda: torus(1.0, 0.2, tube_segments=0), "tube_segments=0"),
+    (lambda: torus(1.0, 0.2, tube_segments=0), "tube_segments = 0"),
     (lambda: disc(1.0, inner_radius=1.0), "inner_radius=1.0"),
-    (lambda: grid(1.0, 1.0, nx=0), "nx=0"),
+    (lambda: grid(1.0, 1.0, nx=0), "nx = 0"),
 ])
 def test_bad_parameters_raise_geometry_error_naming_them(build, fragment):
     with pytest.raises(GeometryError, match=None) as info:

@@ -108,6 +108,14 @@ def test_polyhedron_and_material_share_the_colour_rule():
         polyhedron(tri, [[0, 1, 2]], colors=[(2, 0, 0)])
 
 
+def test_counts_take_whole_numbers_only():
+    assert validate.count(np.int32(3), "segments", low=3) == 3
+    assert validate.count(24.0, "frames") == 24
+    for bad in [2, 3.5, True, "4", float("nan"), None]:
+        with pytest.raises(GeometryError, match=r"cylinder: segments = .*: expected a whole number ≥ 3"):
+            validate.count(bad, "cylinder: segments", GeometryError, low=3)
+
+
 def test_sizes():
     assert validate.size((640, 480)) == (640, 480)
     assert validate.size((640.0, np.int64(480))) == (640, 480)

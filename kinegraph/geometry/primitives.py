@@ -25,10 +25,7 @@ def _length(value, what: str, func: str, allow_zero: bool = False) -> float:
 
 
 def _count(value, what: str, func: str, minimum: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
-        raise GeometryError(f"{func}: {what}={value!r} is not valid; give an integer "
-                            f"≥ {minimum}")
-    return int(value)
+    return validate.count(value, f"{func}: {what}", GeometryError, low=minimum)
 
 
 # Cuboid corners: index bit 0 → x, bit 1 → y, bit 2 → z. Each face is a quad listed

@@ -11,6 +11,7 @@ import math
 
 import numpy as np
 
+from kinegraph import validate
 from kinegraph.errors import GeometryError
 from kinegraph.geometry.mesh import Mesh
 from kinegraph.geometry.surface_grid import compact, grid_index
@@ -137,11 +138,8 @@ def revolve(profile, segments: int = 24, angle: float = TAU, caps: bool = False,
         raise GeometryError(f"revolve: angle={angle:g} rad is outside (0, 2π]; give the "
                             "swept angle in radians, e.g. math.pi for half a turn")
     full = angle >= TAU * (1 - 1e-12)
-    if (isinstance(segments, bool) or not isinstance(segments, (int, np.integer))
-            or segments < (3 if full else 1)):
-        raise GeometryError(f"revolve: segments={segments!r} is not valid; give an integer "
-                            f"≥ {3 if full else 1} for {'a full' if full else 'a partial'} turn")
-    segments = int(segments)
+    segments = validate.count(segments, f"revolve: segments for {'a full' if full else 'a partial'} turn",
+                              GeometryError, low=3 if full else 1)
 
     p = p.copy()
     p[p[:, 0] <= tol, 0] = 0.0      # snap near-axis points onto the axis exactly

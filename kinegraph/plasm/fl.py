@@ -25,6 +25,7 @@ from functools import reduce
 
 import numpy as np
 
+from kinegraph import validate
 from kinegraph.errors import PlasmError
 
 
@@ -322,9 +323,7 @@ def IF(triple) -> Fun:
 
 
 def _count(n, op: str) -> int:
-    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 0:
-        raise PlasmError(f"{op}: {n!r} is not a whole number ≥ 0")
-    return int(n)
+    return validate.count(n, op, PlasmError)
 
 
 def INTSTO(n: int) -> list:

@@ -112,10 +112,7 @@ def _divisions(value, op: str, count: int) -> list[int]:
     if not isinstance(items, (list, tuple)) or not 1 <= len(items) <= count:
         raise PlasmError(f"{op}: the divisions {value!r} must be a whole number or a list of "
                          f"up to {count}")
-    for n in items:
-        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
-            raise PlasmError(f"{op}: division {n!r} must be a whole number ≥ 1")
-    return [int(n) for n in items]
+    return [validate.count(n, f"{op}: division", PlasmError, low=1) for n in items]
 
 
 def _positive(value, op: str, what: str) -> float:

@@ -65,10 +65,7 @@ def _amount(value, what: str) -> float:
 
 
 def _count(n, what: str) -> int:
-    if (isinstance(n, bool) or not isinstance(n, (int, np.integer, float))
-            or not np.isfinite(n) or int(n) != n or n < 0):
-        raise RenderError(f"{what} = {n!r}: expected a whole number of frames ≥ 0")
-    return int(n)
+    return validate.count(n, what, RenderError, kind="whole number of frames")
 
 
 def _mix(a: np.ndarray, b: np.ndarray, w) -> np.ndarray:
