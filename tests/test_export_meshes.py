@@ -205,10 +205,10 @@ def test_a_failed_export_leaves_the_old_files(arm, tmp_path, ext, monkeypatch):
     def broken(*args, **kwargs):
         raise OSError(28, "No space left on device")
 
-    import kinegraph.io.gltf
+    import kinegraph.io.gltf.write
 
-    monkeypatch.setattr(kinegraph.io.gltf, "_write_glb", broken)
-    monkeypatch.setattr(kinegraph.io.gltf.json, "dumps", broken)  # .gltf: after the .bin
+    monkeypatch.setattr(kinegraph.io.gltf.write, "_write_glb", broken)
+    monkeypatch.setattr(kinegraph.io.gltf.write.json, "dumps", broken)  # .gltf: after the .bin
     monkeypatch.setattr(trimesh.exchange.stl, "export_stl", lambda mesh: b"half a file")
     monkeypatch.setattr(Path, "write_bytes", _then_fail(Path.write_bytes))
     from kinegraph.geometry import meshio

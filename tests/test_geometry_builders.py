@@ -8,10 +8,22 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from kinegraph.errors import GeometryError
-from kinegraph.geometry import (cuboid, cylinder, difference, extrude, intersection,
-                                parametric_surface, polygon_of_triangle, polyhedron,
-                                revolve, rotation_minimizing_frames, sphere, sweep,
-                                triangulate_polygon, union)
+from kinegraph.geometry import (
+    cuboid,
+    cylinder,
+    difference,
+    extrude,
+    intersection,
+    parametric_surface,
+    polygon_of_triangle,
+    polyhedron,
+    revolve,
+    rotation_minimizing_frames,
+    sphere,
+    sweep,
+    triangulate_polygon,
+    union,
+)
 from kinegraph.geometry.revolve import pappus_moment
 
 
@@ -159,7 +171,7 @@ def test_revolve_caps_close_a_tube_and_closed_loop_is_a_torus():
     (dict(profile=[(0, 0), (1, 0), (-0.5, 1)]), "point 2 (-0.5, 1) has negative radius"),
     (dict(profile=[(1, 0)]), "at least 2"),
     (dict(profile=[(0, 0), (float("nan"), 1)]), "point 1 (nan, 1) is not finite"),
-    (dict(profile=[(0, 0), (1, 0)], segments=0), "segments=0"),
+    (dict(profile=[(0, 0), (1, 0)], segments=0), "segments for a full turn = 0"),
     (dict(profile=[(0, 0), (1, 0)], segments=2), "≥ 3"),
     (dict(profile=[(0, 0), (1, 0)], angle=0.0), "angle=0"),
     (dict(profile=[(0, 0), (1, 0)], angle=7.0), "outside (0, 2π]"),
@@ -232,10 +244,19 @@ def test_polyhedron_needs_faces_and_xyz_vertices():
 
 
 def test_polyhedron_bad_colours():
-    with pytest.raises(GeometryError, match="face 1: colour"):
+    with pytest.raises(GeometryError, match="face 1 colour"):
         polyhedron(CUBE_V, CUBE_F[:2], colors=[(0, 0, 0), (2, 0, 0)])
     with pytest.raises(GeometryError, match="one per face"):
         polyhedron(CUBE_V, CUBE_F[:2], colors=[(0, 0, 0)] * 3)
+    with pytest.raises(GeometryError, match="face 0 colour = 'rouge' is not a colour name"):
+        polyhedron(CUBE_V, CUBE_F[:2], colors=["rouge", "red"])
+
+
+def test_polyhedron_takes_colour_names_as_material_does():
+    named = polyhedron(CUBE_V, CUBE_F[:2], colors=["red", (0, 0, 1)])
+    assert named.face_colors is not None
+    np.testing.assert_array_equal(named.face_colors[0], (1, 0, 0))
+    np.testing.assert_array_equal(named.face_colors[-1], (0, 0, 1))
 
 
 # ------------------------------------------------------------------------ extrude
@@ -255,7 +276,7 @@ def test_extrude_non_convex_any_winding(outline):
 
 @pytest.mark.parametrize("outline, height, fragment", [
     ([(0, 0), (1, 1), (1, 0), (0, 1)], 1.0, "crosses edge"),
-    (ELL, 0.0, "height=0.0"),
+    (ELL, 0.0, "height = 0.0"),
     ([(0, 0), (1, 0)], 1.0, "at least 3"),
     ([(0, 0), (1, 0), (2, 0)], 1.0, "no area"),
     ([(0, 0), (1, float("inf")), (2, 0)], 1.0, "point 1"),
@@ -280,8 +301,9 @@ def test_sweep_straight_path_is_a_prism():
 
 
 def test_sweep_closed_path_is_a_watertight_ring():
-    ring = lambda u: np.column_stack([2 * np.cos(2 * np.pi * u), 2 * np.sin(2 * np.pi * u),
-                                      np.zeros_like(u)])
+    def ring(u):
+        return np.column_stack([2 * np.cos(2 * np.pi * u), 2 * np.sin(2 * np.pi * u), np.zeros_like(u)])
+
     m = sweep(_circle(0.25, 32), ring, samples=129)
     assert m.is_watertight
     assert m.volume == pytest.approx(2 * math.pi ** 2 * 2 * 0.25 ** 2, rel=1e-2)

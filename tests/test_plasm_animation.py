@@ -1,26 +1,38 @@
 """DOF-bearing models, behaviours, MOVE, ANIMATION and the paper's two examples."""
 
-import runpy
-from pathlib import Path
-
 import numpy as np
 import pytest
+from conftest import load_example
 
 from kinegraph.animation import Animation
 from kinegraph.errors import PlasmError
-from kinegraph.plasm import (AA, ANIMATION, BEZIER, CUBOID, DEF, MOVE, PI, STRUCT, Behaviour, R,
-                             Sampling, T, behaviour, keyframe_times)
+from kinegraph.plasm import (
+    AA,
+    ANIMATION,
+    BEZIER,
+    CUBOID,
+    DEF,
+    MOVE,
+    PI,
+    STRUCT,
+    Behaviour,
+    R,
+    Sampling,
+    T,
+    behaviour,
+    keyframe_times,
+)
 from kinegraph.scene import Model, Node
 from kinegraph.storyboard import Storyboard
-
-EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 
 rod = T([1, 2])([-1, -18])(CUBOID([2, 18, 1]))
 
 
 @DEF(a1=(-180, 180), a2=(-180, 180), a3=(-180, 180))
 def arm(a1, a2, a3):
-    dof = lambda a: T(2)(-18) @ R([1, 2])(PI / 180 * a)  # noqa: E731
+    def dof(a):
+        return T(2)(-18) @ R([1, 2])(PI / 180 * a)
+
     return STRUCT([rod, dof(a1), rod, dof(a2), rod, dof(a3), rod])
 
 
@@ -150,7 +162,7 @@ def test_animation_on_a_storyboard_timeline_with_subtiming():
 
 # ---------------------------------------------------------------- the examples
 def test_arm_example():
-    ns = runpy.run_path(str(EXAMPLES / "arm_plasm.py"))
+    ns = load_example("arm_plasm")
     anim = ns["animation"]
     assert isinstance(anim, Animation) and anim.duration == pytest.approx(20.0)
     assert len(ns["superimposition"].children) == 19
@@ -161,7 +173,7 @@ def test_arm_example():
 
 
 def test_luxo_example_follows_the_average_timing_of_the_storyboard():
-    ns = runpy.run_path(str(EXAMPLES / "luxo.py"))
+    ns = load_example("luxo")
     anim = ns["animation"]
     spans = anim.segments
     # REFERENCE.md §2: tm = t for every event but 2 (tm2 = 15)

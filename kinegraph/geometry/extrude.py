@@ -12,6 +12,7 @@ import math
 
 import numpy as np
 
+from kinegraph import validate
 from kinegraph.errors import GeometryError
 from kinegraph.geometry.mesh import Mesh
 from kinegraph.geometry.surface_grid import compact, grid_index
@@ -19,17 +20,7 @@ from kinegraph.geometry.triangulate import check_simple, signed_area, triangulat
 
 
 def _points(values, dim: int, what: str, minimum: int) -> np.ndarray:
-    try:
-        p = np.asarray(values, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise GeometryError(f"{what}: cannot read it as {dim}D points ({exc})") from None
-    if p.ndim != 2 or p.shape[1] != dim:
-        raise GeometryError(f"{what}: has shape {p.shape}; expected (n, {dim}) points")
-    bad = np.flatnonzero(~np.isfinite(p).all(axis=1))
-    if len(bad):
-        i = int(bad[0])
-        raise GeometryError(f"{what}: point {i} {p[i].tolist()} is not finite; coordinates "
-                            "must be real numbers")
+    p = validate.points(values, what, GeometryError, dim=dim)
     # Repeated consecutive points (a double click) would only make degenerate faces.
     keep = np.ones(len(p), dtype=bool)
     if len(p) > 1:
@@ -62,13 +53,7 @@ def extrude(polygon, height: float = 1.0, name: str = "extrusion") -> Mesh:
     The outline may be non-convex and given in either winding (it is turned
     counter-clockwise); the caps are ear-clipped. ``height`` > 0, scene units.
     """
-    try:
-        h = float(height)
-    except (TypeError, ValueError):
-        raise GeometryError(f"extrude: height={height!r} is not a number") from None
-    if not (math.isfinite(h) and h > 0):
-        raise GeometryError(f"extrude: height={height!r} is not valid; it must be a finite "
-                            "length > 0")
+    h = validate.positive(height, "extrude: height", GeometryError, kind="length in scene units")
     p = _outline(polygon, "extrude polygon")
     n = len(p)
     bottom = np.column_stack([p, np.zeros(n)])

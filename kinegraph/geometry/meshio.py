@@ -24,6 +24,8 @@ import numpy as np
 
 from kinegraph.errors import FormatError, GeometryError
 from kinegraph.geometry.mesh import Mesh
+from kinegraph.geometry.polyhedron import polyhedron
+from kinegraph.io.atomic import AtomicFile, AtomicFiles
 
 #: extension → what is written (the one table of mesh formats; order is the order shown)
 FORMATS = {".obj": "Wavefront OBJ + MTL", ".stl": "STL", ".ply": "PLY"}
@@ -50,8 +52,6 @@ def save_mesh(mesh: Mesh, path, ascii: bool = False) -> Path:
     """
     if not isinstance(mesh, Mesh):
         raise FormatError(f"save_mesh: got a {type(mesh).__name__}, not a Mesh")
-    from kinegraph.io.atomic import AtomicFile, AtomicFiles
-
     path = Path(path)
     ext = mesh_format(path, "write")
     # OBJ writes its MTL beside it: both are staged under their final names
@@ -69,8 +69,8 @@ def _write(mesh: Mesh, path: Path, ext: str, ascii: bool) -> None:
     if ext == ".obj":
         _write_obj(mesh, path)
     else:
-        import trimesh.exchange.ply
-        import trimesh.exchange.stl
+        import trimesh.exchange.ply  # imported on first use: start-up speed
+        import trimesh.exchange.stl  # imported on first use: start-up speed
 
         tm = mesh.to_trimesh()
         if ext == ".stl":
@@ -166,8 +166,6 @@ def _read_mtl(path: Path) -> dict[str, tuple[float, float, float]]:
 
 
 def _read_obj(path: Path, name: str) -> Mesh:
-    from kinegraph.geometry.polyhedron import polyhedron
-
     verts, vcols, faces, face_mtl = [], [], [], []
     vnormals, corner_normals = [], []     # vn lines; per face, each corner's vn or None
     materials: dict[str, tuple[float, float, float]] = {}
@@ -258,7 +256,7 @@ def _vertex_normals(vnormals, faces, corner_normals, count: int):
 
 # ----------------------------------------------------------------- STL and PLY
 def _read_with_trimesh(path: Path, ext: str, name: str) -> Mesh:
-    import trimesh
+    import trimesh  # imported on first use: start-up speed
 
     # STL stores each triangle with its own corners: weld them back (process=True).
     loaded = trimesh.load(str(path), file_type=ext[1:], process=(ext == ".stl"),

@@ -24,8 +24,13 @@ from pathlib import Path
 
 import numpy as np
 
+from kinegraph import validate
 from kinegraph.errors import KinegraphError, PlasmError
 from kinegraph.plasm.fl import operator
+from kinegraph.scene import lights
+from kinegraph.scene.material import Material
+from kinegraph.scene.model import Model
+from kinegraph.scene.node import Node
 
 
 @dataclass(frozen=True)
@@ -41,30 +46,16 @@ class Attribute:
 @operator
 def COLOR(color) -> Attribute:
     """A colour for what follows in an XSTRUCT: a name or RGB in [0, 1]."""
-    from kinegraph.scene.material import COLORS, Material
-
     if isinstance(color, str):
-        key = color.strip().lower()
-        if key not in COLORS:
-            raise PlasmError(f"COLOR: unknown colour {color!r}; known colours are "
-                             f"{', '.join(sorted(COLORS))}, or give RGB as [r, g, b] in 0–1")
-        rgb, label = COLORS[key], key
+        rgb, label = validate.color(color, "COLOR", PlasmError), color.strip().lower()
     else:
-        try:
-            rgb = np.asarray(color, dtype=np.float64).reshape(-1)
-        except (TypeError, ValueError):
-            raise PlasmError(f"COLOR: {color!r:.60} is neither a colour name nor [r, g, b]") from None
-        if rgb.shape != (3,) or not np.all(np.isfinite(rgb)) or rgb.min() < 0 or rgb.max() > 1:
-            raise PlasmError(f"COLOR: {color!r:.60} must be three numbers in 0–1 (red, green, blue)")
-        rgb, label = tuple(rgb), "rgb"
+        rgb, label = validate.color(color, "COLOR", PlasmError), "rgb"
     return Attribute("material", f"color_{label}", material=Material(color=rgb, name=label))
 
 
 @operator
 def MATERIAL(spec) -> Attribute:
     """A material for what follows in an XSTRUCT (see the module docstring)."""
-    from kinegraph.scene.material import Material
-
     if isinstance(spec, Material):
         material = spec
     elif isinstance(spec, dict):
@@ -91,8 +82,6 @@ def MATERIAL(spec) -> Attribute:
 @operator
 def LIGHT(kind="point", **fields) -> Attribute:
     """A light source placed where it stands in the XSTRUCT (see the module docstring)."""
-    from kinegraph.scene import lights
-
     types = {"ambient": lights.AmbientLight, "directional": lights.DirectionalLight,
              "point": lights.PointLight, "spot": lights.SpotLight}
     if isinstance(kind, tuple(types.values())):
@@ -113,14 +102,12 @@ def LIGHT(kind="point", **fields) -> Attribute:
 @operator
 def TEXTURE(path) -> Attribute:
     """A texture image for what follows: kept as its file name and mean colour."""
-    from kinegraph.scene.material import Material
-
     file = Path(str(path))
     if not file.is_file():
         raise PlasmError(f"TEXTURE: no image file {str(path)!r}; give the path of an existing "
                          "PNG or JPEG image")
     try:
-        from PIL import Image
+        from PIL import Image  # imported on first use: start-up speed
 
         with Image.open(file) as image:
             rgb = np.asarray(image.convert("RGB"), dtype=np.float64).reshape(-1, 3).mean(axis=0) / 255
@@ -133,9 +120,6 @@ def TEXTURE(path) -> Attribute:
 
 def lights_of(root) -> tuple:
     """The lights an XSTRUCT placed in a scene, moved to world coordinates."""
-    from kinegraph.scene.model import Model
-    from kinegraph.scene.node import Node
-
     if isinstance(root, Model):
         root = Node("root", children=[root])
     found = []

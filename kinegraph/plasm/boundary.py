@@ -12,14 +12,15 @@ from __future__ import annotations
 import numpy as np
 
 from kinegraph.errors import PlasmError
-from kinegraph.plasm.hpc import (BOX, BOX_FACES_3D, BOX_TRIANGLES_2D, SIMPLEX,
-                                 TET_FACES, Hpc, affine_frame)
+from kinegraph.geometry.mesh import Mesh
+from kinegraph.plasm.cells import BOX, BOX_FACES_3D, BOX_TRIANGLES_2D, SIMPLEX, TET_FACES, affine_frame
 
 
-def complex_mesh(hpc: Hpc):
-    """The :class:`~kinegraph.geometry.mesh.Mesh` of a complex (see module docstring)."""
-    from kinegraph.geometry.mesh import Mesh
-
+def complex_mesh(hpc) -> Mesh:
+    """The :class:`~kinegraph.geometry.mesh.Mesh` of a complex, an
+    :class:`~kinegraph.plasm.hpc.Hpc` (see module docstring). The complex is only read
+    here (its cells, :meth:`~kinegraph.plasm.hpc.Hpc.welded`): hpc.py imports this
+    module for ``Hpc.mesh``, so this one does not import it back."""
     if hpc.rn > 3:
         raise PlasmError(f"{hpc.name!r} lies in {hpc.rn} dimensions; only complexes in 1–3 "
                          "dimensions can become meshes (MAP or project it first)")
@@ -36,7 +37,7 @@ def complex_mesh(hpc: Hpc):
 
 
 # ---------------------------------------------------------------- surfaces
-def _surface_triangles(v3: np.ndarray, hpc: Hpc) -> np.ndarray:
+def _surface_triangles(v3: np.ndarray, hpc) -> np.ndarray:
     parts = []
     for g in hpc.groups:
         if g.kind == BOX:
@@ -70,7 +71,7 @@ def _ordered_polygon(v3: np.ndarray, cell: np.ndarray, normal) -> np.ndarray:
     if normal is not None and np.dot(np.cross(basis[0], basis[1]), normal) < 0:
         basis = basis[::-1]
     local = (points - origin) @ basis.T
-    from scipy.spatial import ConvexHull
+    from scipy.spatial import ConvexHull  # imported on first use: start-up speed
 
     try:
         hull = ConvexHull(local)
@@ -80,7 +81,7 @@ def _ordered_polygon(v3: np.ndarray, cell: np.ndarray, normal) -> np.ndarray:
 
 
 # ---------------------------------------------------------------- solids
-def _solid_boundary(v3: np.ndarray, hpc: Hpc) -> np.ndarray:
+def _solid_boundary(v3: np.ndarray, hpc) -> np.ndarray:
     by_size: dict[int, list[np.ndarray]] = {}
     for g in hpc.groups:
         if g.kind == BOX:
@@ -132,12 +133,12 @@ def _unshared(faces: np.ndarray) -> np.ndarray:
 
 def _convex_faces(v3: np.ndarray, cell: np.ndarray) -> list[np.ndarray]:
     """Outward polygons of one convex 3D cell: qhull's triangles merged by plane."""
-    from scipy.spatial import ConvexHull
+    from scipy.spatial import ConvexHull  # imported on first use: start-up speed
 
     points = v3[cell]
     try:
         hull = ConvexHull(points)
-    except Exception as exc:  # noqa: BLE001
+    except Exception as exc:  # noqa: BLE001 - qhull raises its own errors for flat input: one message
         raise PlasmError(f"a 3D cell with vertices {points.tolist()} is flat or degenerate "
                          f"({type(exc).__name__}); a solid cell needs 4 points not in one plane") from None
     scale = max(float(np.ptp(points, axis=0).max()), 1e-300)

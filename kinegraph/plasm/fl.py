@@ -20,11 +20,12 @@ evaluates them on every vertex at once.
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
 from functools import reduce
-from typing import Callable, Sequence
 
 import numpy as np
 
+from kinegraph import validate
 from kinegraph.errors import PlasmError
 
 
@@ -322,9 +323,7 @@ def IF(triple) -> Fun:
 
 
 def _count(n, op: str) -> int:
-    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 0:
-        raise PlasmError(f"{op}: {n!r} is not a whole number ≥ 0")
-    return int(n)
+    return validate.count(n, op, PlasmError)
 
 
 def INTSTO(n: int) -> list:

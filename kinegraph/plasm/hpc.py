@@ -21,56 +21,14 @@ Lengths, areas and volumes are in scene units (metres by convention).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from functools import cached_property
-from itertools import permutations
 from math import factorial
 
 import numpy as np
 
 from kinegraph.errors import PlasmError
-
-BOX, SIMPLEX, CONVEX = "box", "simplex", "convex"
-
-
-@dataclass(frozen=True)
-class CellGroup:
-    """Cells with the same layout: ``cells`` is (C, k) vertex indices."""
-
-    kind: str
-    cells: np.ndarray
-
-    def __post_init__(self):
-        cells = np.asarray(self.cells, dtype=np.int64)
-        if cells.ndim != 2:
-            cells = cells.reshape(len(cells), -1)
-        cells.setflags(write=False)
-        object.__setattr__(self, "cells", cells)
-
-
-def _kuhn_tetrahedra() -> np.ndarray:
-    """The six tetrahedra of the Kuhn (Freudenthal) split of a binary-ordered cube.
-
-    Each walks from vertex 0 to vertex 7 flipping one coordinate bit at a time; the
-    split is the same on both sides of every face, so neighbouring cubes match.
-    """
-    tets = []
-    for order in permutations((4, 2, 1)):
-        path, v = [0], 0
-        for bit in order:
-            v |= bit
-            path.append(v)
-        tets.append(path)
-    return np.array(tets, dtype=np.int64)
-
-
-KUHN = _kuhn_tetrahedra()
-# Box faces as cycles of binary-ordered vertices (orientation fixed later).
-BOX_FACES_3D = np.array([[0, 1, 3, 2], [4, 5, 7, 6], [0, 1, 5, 4],
-                         [2, 3, 7, 6], [0, 2, 6, 4], [1, 3, 7, 5]], dtype=np.int64)
-TET_FACES = np.array([[0, 1, 2], [0, 1, 3], [0, 2, 3], [1, 2, 3]], dtype=np.int64)
-# A binary-ordered square (u is the high bit) split counter-clockwise in (u, v).
-BOX_TRIANGLES_2D = np.array([[0, 2, 3], [0, 3, 1]], dtype=np.int64)
+from kinegraph.plasm.boundary import complex_mesh
+from kinegraph.plasm.cells import BOX, BOX_TRIANGLES_2D, CONVEX, KUHN, SIMPLEX, CellGroup, affine_frame
 
 
 class Hpc:
@@ -122,7 +80,7 @@ class Hpc:
         """Every cell as a list of 0-based vertex indices."""
         return [list(map(int, c)) for g in self.groups for c in g.cells]
 
-    def renamed(self, name: str) -> "Hpc":
+    def renamed(self, name: str) -> Hpc:
         return Hpc(self.vertices, self.groups, self.dim, name)
 
     @cached_property
@@ -145,7 +103,7 @@ class Hpc:
             return NotImplemented
         return self.product(other)
 
-    def product(self, other: "Hpc") -> "Hpc":
+    def product(self, other: Hpc) -> Hpc:
         """The Cartesian product: cells are all pairs of cells, coordinates concatenated
         (dimension and embedding dimension add up)."""
         na, nb = len(self.vertices), len(other.vertices)
@@ -162,7 +120,7 @@ class Hpc:
         name = f"{self.name}*{other.name}"
         return Hpc(vertices, groups, self.dim + other.dim, name).compacted()
 
-    def transformed(self, matrix, max_axis: int) -> "Hpc":
+    def transformed(self, matrix, max_axis: int) -> Hpc:
         """Apply a 4×4 affine matrix that moves the first ``max_axis`` coordinates;
         the complex is embedded in ``max_axis`` coordinates first when it has fewer."""
         rn = max(self.rn, int(max_axis))
@@ -179,7 +137,7 @@ class Hpc:
             out = out._reoriented()
         return out
 
-    def _reoriented(self) -> "Hpc":
+    def _reoriented(self) -> Hpc:
         groups = []
         for g in self.groups:
             c = g.cells
@@ -190,13 +148,13 @@ class Hpc:
             groups.append(CellGroup(g.kind, c))
         return Hpc(self.vertices, groups, self.dim, self.name)
 
-    def embedded(self, extra: int) -> "Hpc":
+    def embedded(self, extra: int) -> Hpc:
         """The same cells with ``extra`` zero coordinates appended (PLaSM's EMBED)."""
         v = np.hstack([self.vertices, np.zeros((len(self.vertices), int(extra)))])
         return Hpc(v, self.groups, self.dim, self.name)
 
     @classmethod
-    def concatenate(cls, parts, name: str = "pol") -> "Hpc":
+    def concatenate(cls, parts, name: str = "pol") -> Hpc:
         """One complex holding the cells of all ``parts`` (same ``dim``), in the
         largest embedding of them."""
         parts = list(parts)
@@ -221,7 +179,7 @@ class Hpc:
         return cls(np.concatenate(vertices), groups, dims.pop(), name).welded()
 
     # ------------------------------------------------------------ cleaning
-    def compacted(self) -> "Hpc":
+    def compacted(self) -> Hpc:
         """Drop vertices no cell uses (products and MKPOL may leave some)."""
         if not self.groups:
             return Hpc(self.vertices[:0], (), self.dim, self.name)
@@ -233,7 +191,7 @@ class Hpc:
         groups = [CellGroup(g.kind, remap[g.cells]) for g in self.groups]
         return Hpc(self.vertices[used], groups, self.dim, self.name)
 
-    def welded(self, tolerance: float | None = None) -> "Hpc":
+    def welded(self, tolerance: float | None = None) -> Hpc:
         """Merge vertices closer than ``tolerance`` (default: 1e-9 of the size), so that
         cells meeting at a face share its vertices (needed to find the boundary)."""
         if not len(self.vertices):
@@ -246,7 +204,7 @@ class Hpc:
         groups = [CellGroup(g.kind, inverse[g.cells]) for g in self.groups]
         return Hpc(self.vertices[first], groups, self.dim, self.name).compacted()
 
-    def without_degenerate(self) -> "Hpc":
+    def without_degenerate(self) -> Hpc:
         """Drop simplices and boxes of zero measure (MAP collapses some, e.g. at the
         centre of a disc or the poles of a sphere)."""
         groups = []
@@ -279,7 +237,7 @@ class Hpc:
         return float(self.cell_measures().sum())
 
     # ------------------------------------------------------------ simplices
-    def simplicial(self) -> "Hpc":
+    def simplicial(self) -> Hpc:
         """The same complex split into simplices (what MAP deforms)."""
         groups = []
         for g in self.groups:
@@ -305,8 +263,6 @@ class Hpc:
         (cached): boundary triangles of a solid, the triangles of a surface (a 2D
         complex in the plane lies at z = 0); curves and points keep their vertices
         and have no triangles."""
-        from kinegraph.plasm.boundary import complex_mesh
-
         return complex_mesh(self)
 
     def to_mesh(self):
@@ -341,13 +297,6 @@ def _uniform_measures(vertices: np.ndarray, group: CellGroup, dim: int) -> np.nd
     return measure * scale
 
 
-def affine_frame(points: np.ndarray, dim: int) -> tuple[np.ndarray, np.ndarray]:
-    """(origin, basis (dim, rn)) of the affine subspace the points span."""
-    origin = points.mean(axis=0)
-    _, _, vt = np.linalg.svd(points - origin, full_matrices=False)
-    return origin, vt[:dim]
-
-
 def _convex_measure(points: np.ndarray, dim: int) -> float:
     if dim == 0 or len(points) <= dim:
         return 0.0
@@ -355,7 +304,7 @@ def _convex_measure(points: np.ndarray, dim: int) -> float:
     local = (points - origin) @ basis.T
     if dim == 1:
         return float(np.ptp(local[:, 0]))
-    from scipy.spatial import ConvexHull
+    from scipy.spatial import ConvexHull  # imported on first use: start-up speed
 
     try:
         return float(ConvexHull(local).volume)
@@ -375,7 +324,7 @@ def _split_convex(vertices: np.ndarray, cell: np.ndarray, dim: int) -> np.ndarra
         return cell[[order[0], order[-1]]][None, :]
     if len(cell) == dim + 1:
         return cell[None, :]
-    from scipy.spatial import Delaunay
+    from scipy.spatial import Delaunay  # imported on first use: start-up speed
 
     simplices = Delaunay(local).simplices
     if dim == 2:  # counter-clockwise in the cell's own frame

@@ -16,9 +16,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from kinegraph import validate
 from kinegraph.errors import KinegraphError, PlasmError
+from kinegraph.plasm.cells import SIMPLEX, CellGroup
 from kinegraph.plasm.fl import CONS, Fun, operator
-from kinegraph.plasm.hpc import SIMPLEX, CellGroup, Hpc
+from kinegraph.plasm.hpc import Hpc
 from kinegraph.plasm.primitives import INTERVALS, QUOTE
 from kinegraph.plasm.values import as_hpc
 
@@ -110,20 +112,11 @@ def _divisions(value, op: str, count: int) -> list[int]:
     if not isinstance(items, (list, tuple)) or not 1 <= len(items) <= count:
         raise PlasmError(f"{op}: the divisions {value!r} must be a whole number or a list of "
                          f"up to {count}")
-    for n in items:
-        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
-            raise PlasmError(f"{op}: division {n!r} must be a whole number ≥ 1")
-    return [int(n) for n in items]
+    return [validate.count(n, f"{op}: division", PlasmError, low=1) for n in items]
 
 
 def _positive(value, op: str, what: str) -> float:
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise PlasmError(f"{op}: the {what} {value!r} is not a number") from None
-    if not np.isfinite(x) or x <= 0:
-        raise PlasmError(f"{op}: the {what} is {value!r}; it must be a positive length")
-    return x
+    return validate.positive(value, f"{op}: the {what}", PlasmError, kind="length")
 
 
 @operator

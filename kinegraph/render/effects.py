@@ -18,10 +18,11 @@ Blending does not linearize sRGB: it is the classic video-mixer cross-fade.
 from __future__ import annotations
 
 from collections import deque
-from typing import Iterable, Iterator
+from collections.abc import Iterable, Iterator
 
 import numpy as np
 
+from kinegraph import validate
 from kinegraph.errors import RenderError
 
 DIRECTIONS = ("left", "right", "up", "down")
@@ -56,30 +57,15 @@ def _to_uint8(x: np.ndarray) -> np.ndarray:
 
 
 def _color255(color, what: str = "color") -> np.ndarray:
-    try:
-        c = np.asarray(color, dtype=np.float64).reshape(-1)
-    except (TypeError, ValueError):
-        c = np.full(1, np.nan)
-    if c.shape != (3,) or not np.all(np.isfinite(c)) or c.min() < 0 or c.max() > 1:
-        raise RenderError(f"{what} = {color!r}: expected three numbers in 0–1 (RGB)")
-    return c * 255.0
+    return np.asarray(validate.color(color, what, RenderError)) * 255.0
 
 
 def _amount(value, what: str) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        v = float("nan")
-    if not (np.isfinite(v) and 0.0 <= v <= 1.0):
-        raise RenderError(f"{what} = {value!r}: expected a number from 0 to 1")
-    return v
+    return validate.fraction(value, what, RenderError)
 
 
 def _count(n, what: str) -> int:
-    if (isinstance(n, bool) or not isinstance(n, (int, np.integer, float))
-            or not np.isfinite(n) or int(n) != n or n < 0):
-        raise RenderError(f"{what} = {n!r}: expected a whole number of frames ≥ 0")
-    return int(n)
+    return validate.count(n, what, RenderError, kind="whole number of frames")
 
 
 def _mix(a: np.ndarray, b: np.ndarray, w) -> np.ndarray:
@@ -98,7 +84,9 @@ def _match_channels(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarra
     """Give an RGB image an opaque alpha channel when the other one has alpha."""
     if a.shape[2] == b.shape[2]:
         return a, b
-    opaque = lambda x: np.concatenate([x, np.full(x.shape[:2] + (1,), 255, np.uint8)], axis=2)  # noqa: E731
+    def opaque(x):
+        return np.concatenate([x, np.full(x.shape[:2] + (1,), 255, np.uint8)], axis=2)
+
     return (opaque(a), b) if a.shape[2] == 3 else (a, opaque(b))
 
 
@@ -296,7 +284,7 @@ def over_video(frames_rgba: Iterable, background_video_path, loop: bool = True) 
     GIF, PNG sequence) is decoded frame by frame alongside the shot. When it is shorter
     than the shot it starts again (``loop=True``) or holds its last frame.
     """
-    from kinegraph.io.video import read_video
+    from kinegraph.io.video import read_video  # PyAV, imported on first use: start-up speed
 
     video = read_video(background_video_path)
     source = video.frames

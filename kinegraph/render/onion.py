@@ -17,23 +17,20 @@ one opaque.
 
 from __future__ import annotations
 
-from typing import Iterable, Sequence
+from collections.abc import Iterable, Sequence
 
 import numpy as np
 
+from kinegraph import validate
 from kinegraph.animation import Frame
 from kinegraph.errors import RenderError
+from kinegraph.render.api import render
 
 
 def _check_fade(fade) -> float:
-    try:
-        f = float(fade)
-    except (TypeError, ValueError):
-        f = float("nan")
-    if not (np.isfinite(f) and 0.0 < f <= 1.0):
-        raise RenderError(f"onion-skin fade = {fade!r}: expected a factor in (0, 1] — each older "
-                          "pose is that many times as opaque as the next (1: no fading)")
-    return f
+    # each older pose is `fade` times as opaque as the next; 1 is no fading
+    return validate.number(fade, "onion-skin fade", RenderError, low=0.0, high=1.0, low_open=True,
+                           kind="opacity factor from one pose to the older one")
 
 
 def opacities(count: int, fade: float, min_opacity: float = 0.0) -> np.ndarray:
@@ -143,6 +140,4 @@ def superimpose(animation, times=None, size=(640, 480), shading: str = "phong", 
     if renderer is not None:
         image = renderer.render(merged)
         return image[:, :, :3] if image.shape[2] == 4 else image
-    from kinegraph.render.api import render
-
     return render(merged, size=size, shading=shading, aa=aa, backend=backend)

@@ -16,8 +16,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from kinegraph import validate
 from kinegraph.errors import RenderError
 from kinegraph.render.shading import pack_lights, specular_cutoff
+from kinegraph.scene.camera import OrthographicCamera
+from kinegraph.scene.material import DEFAULT_MATERIAL
 
 
 def apply_affine(points: np.ndarray, m: np.ndarray) -> np.ndarray:
@@ -193,19 +196,21 @@ class Prepared:
 
 
 def parse_background(background):
-    """RGB → (rgb, rgb); a (top, bottom) pair → itself; as float64 arrays."""
+    """A colour (RGB in [0, 1] or a name) → (rgb, rgb); a (top, bottom) pair of colours
+    → itself, for a vertical gradient; as float64 arrays."""
     if background is None:
         background = (1.0, 1.0, 1.0)
+    if not isinstance(background, str) and hasattr(background, "__len__") and len(background) == 2:
+        top, bottom = (validate.color(c, f"frame background {which}", RenderError)
+                       for c, which in zip(background, ("top", "bottom")))
+        return np.array(top), np.array(bottom)
     try:
-        b = np.asarray(background, dtype=np.float64)
-    except (TypeError, ValueError):
-        b = None
-    if b is not None and b.shape == (3,) and np.all(np.isfinite(b)):
-        return b.copy(), b.copy()
-    if b is not None and b.shape == (2, 3) and np.all(np.isfinite(b)):
-        return b[0].copy(), b[1].copy()
-    raise RenderError(f"frame background = {background!r}: expected an RGB colour (three numbers "
-                      "0–1) or a (top, bottom) pair of them for a vertical gradient")
+        rgb = validate.color(background, "frame background", RenderError)
+    except RenderError:
+        raise RenderError(f"frame background = {background!r}: expected an RGB colour (three numbers "
+                          "0–1, or a colour name) or a (top, bottom) pair of them for a vertical "
+                          "gradient") from None
+    return np.array(rgb), np.array(rgb)
 
 
 def camera_of(frame):
@@ -243,7 +248,7 @@ def plan(frame, width: int, height: int, cache: MeshCache) -> Plan:
     vp = proj @ view  # 4×4 only; its tiny product is computed the same way everywhere
     eye = np.asarray(camera.position, dtype=np.float64)
     view_dir = normalized((np.asarray(camera.target, np.float64) - eye)[None])[0]
-    orthographic = type(camera).__name__ == "OrthographicCamera"
+    orthographic = isinstance(camera, OrthographicCamera)
 
     items = []
     for k, (matrix, mesh, material) in enumerate(zip(frame.matrices, frame.meshes, frame.materials)):
@@ -257,7 +262,6 @@ def plan(frame, width: int, height: int, cache: MeshCache) -> Plan:
             raise RenderError(f"draw item {k} ({mesh.name!r}) has a singular world matrix "
                               "(a zero scale); it cannot be drawn")
         if material is None:
-            from kinegraph.scene.material import DEFAULT_MATERIAL
             material = DEFAULT_MATERIAL
         if material.opacity <= 0.0:
             continue  # invisible: nothing to draw, nothing hidden behind it

@@ -10,8 +10,12 @@ text or the drawing.
 
 from __future__ import annotations
 
+import shutil
+import subprocess
 from pathlib import Path
 
+from kinegraph.errors import FormatError
+from kinegraph.io.atomic import AtomicFile
 from kinegraph.storyboard.timeline import Timeline
 
 
@@ -64,12 +68,6 @@ def save_picture(dot_text: str, path) -> Path:
     ``.svg``/``.png``/``.pdf``. Written atomically (an existing file is replaced only
     by a complete one; see :mod:`kinegraph.io.atomic`); the folder is created when
     missing. Returns the path."""
-    import shutil
-    import subprocess
-
-    from kinegraph.errors import FormatError
-    from kinegraph.io.atomic import AtomicFile
-
     path = Path(path)
     suffix = path.suffix.lower()
     if suffix not in TEXT_FORMATS + PICTURE_FORMATS:

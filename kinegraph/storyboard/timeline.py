@@ -9,10 +9,13 @@ the segment's behaviour parameter.
 
 from __future__ import annotations
 
+from collections.abc import Hashable
 from dataclasses import dataclass, field, replace
-from typing import Any, Hashable, NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
+
+from kinegraph.errors import StoryboardError
 
 
 class EventTimes(NamedTuple):
@@ -48,7 +51,7 @@ class ScheduledSegment:
     actor: str | None = None
     behaviour: Any = None
     payload: Any = None
-    inner: "Timeline | None" = field(default=None, repr=False)
+    inner: Timeline | None = field(default=None, repr=False)
 
     def local_time(self, t) -> np.ndarray:
         """The behaviour parameter u ∈ [0, 1] at global times ``t`` (seconds, array).
@@ -137,7 +140,5 @@ class Timeline:
         for s in self.segments:
             if s.name == name:
                 return s
-        from kinegraph.errors import StoryboardError
-
         raise StoryboardError(f"no segment named {name!r}; segments are "
                               + ", ".join(repr(s.name) for s in self.segments))
