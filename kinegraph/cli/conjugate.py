@@ -35,8 +35,6 @@ def run(args: argparse.Namespace) -> int:
                           "valid: .stl, .obj, .ply")
     if out is not None:
         _prepare_folder(out)   # before the solve: a bad path fails at once, not after it
-    if args.video:
-        _check_video_support()
     bar = _progress()
     try:
         result = problem.solve(grid=tuple(args.grid) if args.grid else None,
@@ -62,19 +60,6 @@ def run(args: argparse.Namespace) -> int:
     else:
         _print(diag)
     return 0
-
-
-def _check_video_support() -> None:
-    import importlib.util
-
-    from kinegraph.errors import ConjugateError
-
-    missing = [m for m in ("kinegraph.animation", "kinegraph.render", "kinegraph.io.video",
-                           "kinegraph.conjugate.animate") if importlib.util.find_spec(m) is None]
-    if missing:
-        raise ConjugateError("--video needs the renderer, which this installation lacks "
-                             f"({', '.join(missing)}); write the surface with -o and render it "
-                             "with `kinegraph render` once the renderer is available")
 
 
 def _prepare_folder(path: Path) -> None:

@@ -1,4 +1,4 @@
-"""Conjugate-surface problems read from TOML files (issue 5 §6).
+"""Conjugate-surface problems read from TOML files.
 
 A problem names a cutter (``[cutter]``: a generic cutter, one of its named
 variants, or any parametric ``surface``), a motion (``[motion.cutter]`` and
@@ -8,6 +8,10 @@ curve tables such as ``a = { bspline = [0.0, 8.0, 16.0], degree = 2 }``),
 a time range (``[time]``), a grid (``[grid]``) and solver options (``[solver]``).
 Angles in files are degrees for cutter parameters; motion rotations are radians
 (they are expressions of t). Lengths in scene units.
+
+Expressions are read by the restricted grammar of :mod:`kinegraph.expressions`
+(numbers, the symbols allowed at that key, + - * / ^, sin, cos, sqrt, ..., pi, e):
+a problem file never runs code.
 """
 
 from __future__ import annotations
@@ -20,7 +24,8 @@ from typing import TYPE_CHECKING, Callable
 
 from kinegraph.conjugate.cutter import GenericCutter
 from kinegraph.conjugate.envelope import EnvelopeResult, solve_envelope
-from kinegraph.conjugate.symbolic import MOTION_PARAMETERS, Motion, Surface
+from kinegraph.conjugate.symbolic import (MOTION_PARAMETERS, Motion, Surface,
+                                          check_differentiable, parse_expression)
 from kinegraph.errors import ConjugateError
 
 if TYPE_CHECKING:  # named in an annotation only
@@ -157,8 +162,11 @@ def _cutter(t: dict, source: str):
         solve_for = str(t.get("solve", "v"))
         if solve_for not in ("u", "v"):
             raise ConjugateError(f"{where}: solve = {solve_for!r}; valid: 'u' or 'v'")
+        # Parsed here, so that an error names the file and the key.
+        xyz = [parse_expression(_expr(t[k], f"{where} {k}"), f"{where} {k}", ("u", "v"))
+               for k in ("x", "y", "z")]
         surface = Surface.from_expressions(
-            str(t["x"]), str(t["y"]), str(t["z"]), t["u"], t["v"],
+            *xyz, t["u"], t["v"],
             periodic_v=_bool(t.get("periodic_v", False), f"{where} periodic_v"),
             flip_normal=_bool(t.get("flip_normal", False), f"{where} flip_normal"),
             name=str(t.get("name", "surface")))
@@ -238,7 +246,7 @@ def _value(value, where: str):
     degree = 3 }`` or ``{ bezier = [...] }`` (values of the parameter, its curve's
     domain stretched over the time range)."""
     if not isinstance(value, dict):
-        return _expr(value, where)
+        return _motion_value(value, where)
     kinds = [k for k in ("bspline", "bezier") if k in value]
     extra = sorted(set(value) - {"bspline", "bezier", "degree"})
     if len(kinds) != 1 or extra:
@@ -260,6 +268,14 @@ def _value(value, where: str):
 
 
 def _expr(value, where: str = "motion value"):
-    if isinstance(value, bool):
+    if isinstance(value, bool) or not isinstance(value, (int, float, str)):
         raise ConjugateError(f"{where} = {value!r} must be a number or an expression string")
     return value
+
+
+def _motion_value(value, where: str):
+    """A number or expression string of t, read by the restricted grammar (nothing
+    in the file is evaluated), with errors naming the file and the key."""
+    expr = parse_expression(_expr(value, where), where, ("t",))
+    check_differentiable(expr, where)
+    return expr

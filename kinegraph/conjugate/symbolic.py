@@ -1,4 +1,4 @@
-"""The symbolic model of a conjugate-surface problem (REFERENCE.md §1.1–§1.2).
+"""The symbolic model of a conjugate-surface problem.
 
 A cutter surface r1(u, v) (in the cutter frame S1) moves relative to a blank (frame
 S2). Each frame i has six motion parameters, SymPy expressions of the time t:
@@ -36,6 +36,8 @@ import numpy as np
 import sympy as sp
 
 from kinegraph.errors import ConjugateError
+from kinegraph.expressions import parse_expression as read_expression
+from kinegraph.srepr import read_srepr
 
 # The only free symbols an expression may use. Real, so that SymPy simplifies
 # conjugates and absolute values away.
@@ -53,7 +55,9 @@ _NON_DIFFERENTIABLE = (sp.Abs, sp.sign, sp.Piecewise, sp.floor, sp.ceiling, sp.f
 
 def parse_expression(value, what: str, allowed: tuple[str, ...] = ("u", "v", "t")) -> sp.Expr:
     """``value`` (a number, a string such as ``"20*t"`` or a SymPy expression) as a
-    SymPy expression of the symbols ``allowed``.
+    SymPy expression of the symbols ``allowed``. Strings are read by the restricted
+    grammar of :mod:`kinegraph.expressions` (numbers, the allowed symbols, + - * / ^,
+    sin, cos, sqrt, ... and pi, e), which never runs any of their text.
 
     Raises ConjugateError naming ``what`` and the unknown symbols when the
     expression uses any other name.
@@ -71,21 +75,9 @@ def parse_expression(value, what: str, allowed: tuple[str, ...] = ("u", "v", "t"
             raise ConjugateError(f"{what}: {value!r} is not a finite number")
         expr = sp.nsimplify(value) if float(value).is_integer() else sp.Float(value)
     elif isinstance(value, str):
-        from sympy.parsing.sympy_parser import (implicit_multiplication_application,
-                                                parse_expr, standard_transformations)
-
-        if not value.strip():
-            raise ConjugateError(f"{what}: the expression is empty; give a number or an "
-                                 f"expression of {', '.join(allowed)}")
-        local = dict(SYMBOLS)
-        local.update(pi=sp.pi, E=sp.E, e=sp.E)
-        try:
-            expr = parse_expr(value, local_dict=local, transformations=(
-                standard_transformations + (implicit_multiplication_application,)))
-        except Exception as exc:  # SymPy raises many kinds on a syntax error
-            raise ConjugateError(f"{what}: cannot read the expression {value!r} "
-                                 f"({type(exc).__name__}); write it like '20*t' or "
-                                 f"'10*sin(t)'") from None
+        # The restricted grammar: a file's text is never evaluated.
+        expr = read_expression(value, {n: SYMBOLS[n] for n in allowed if n in SYMBOLS},
+                               what, ConjugateError)
     else:
         raise ConjugateError(f"{what}: {value!r} is a {type(value).__name__}; expected a "
                              "number, a string expression or a SymPy expression")
@@ -264,7 +256,7 @@ class Motion:
     def linear(cls, cutter_start: Mapping | None = None, cutter_end: Mapping | None = None,
                blank_start: Mapping | None = None, blank_end: Mapping | None = None,
                start: float = 0.0, end: float = 1.0) -> "Motion":
-        """The thesis's in-betweening (§1.3): each of the twelve parameters goes
+        """The thesis's in-betweening: each of the twelve parameters goes
         linearly from its start value (at t = start) to its end value (at t = end).
         Values are numbers (lengths, radians); a missing one is 0."""
         if not end > start:
@@ -430,16 +422,24 @@ class Derivation:
                 "exprs": {k: [sp.srepr(e) for e in vals] for k, vals in self.exprs.items()}}
 
     @classmethod
-    def from_json(cls, data: dict, from_cache: str) -> "Derivation":
-        env = {**{n: getattr(sp, n) for n in dir(sp) if not n.startswith("_")},
-               "Symbol": sp.Symbol}
-        exprs = {k: [sp.sympify(eval(s, {"__builtins__": {}}, env)) for s in vals]
-                 for k, vals in data["exprs"].items()}
+    def from_json(cls, data, from_cache: str) -> "Derivation":
+        """The derivation stored by :meth:`to_json`. Raises ConjugateError when the
+        data is not one: each expression is read back by :func:`read_srepr`, which
+        builds it from a whitelist of SymPy classes and never evaluates the text."""
+        keys = (*cls.TIME_KEYS, *cls.SURFACE_KEYS, *cls.FULL_KEYS)
+        if not (isinstance(data, dict) and data.get("version") == _CACHE_VERSION
+                and isinstance(data.get("key"), str) and isinstance(data.get("exprs"), dict)
+                and set(data["exprs"]) == set(keys)
+                and all(isinstance(v, list) for v in data["exprs"].values())):
+            raise ConjugateError("cached derivation: not a derivation of this version")
         # srepr keeps the assumptions, so u, v, t come back as our real symbols.
+        exprs = {k: [read_srepr(s, SYMBOLS, f"cached derivation {k}", ConjugateError)
+                     for s in vals] for k, vals in data["exprs"].items()}
         return cls(exprs, data["key"], 0.0, from_cache)
 
 
 _MEMORY: dict[str, Derivation] = {}
+_MAX_CACHE_BYTES = 64 * 2**20   # a larger file is not ours
 
 
 def cache_dir() -> Path:
@@ -468,11 +468,14 @@ def derive(surface: Surface, motion: Motion, use_disk: bool = True) -> Derivatio
     path = cache_dir() / f"{key}.json"
     if use_disk and path.is_file():
         try:
-            d = Derivation.from_json(json.loads(path.read_text()), "disk")
-            if d.key == key:
-                _MEMORY[key] = d
-                return d
-        except Exception:  # a damaged or foreign cache file: derive again
+            if path.stat().st_size <= _MAX_CACHE_BYTES:
+                d = Derivation.from_json(json.loads(path.read_text(encoding="utf-8")), "disk")
+                if d.key == key:
+                    _MEMORY[key] = d
+                    return d
+        # A damaged, foreign or hostile cache file (bad bytes, bad JSON, a name outside
+        # the whitelist): derive again, and overwrite it below.
+        except (OSError, ValueError, ConjugateError):
             pass
     start = time.perf_counter()
     exprs = _derive_exprs(surface, motion)
