@@ -26,6 +26,7 @@ no meaning for real numbers); ``-t^2`` is ``-(t^2)`` and ``2^3^2`` is ``2^9``.
 from __future__ import annotations
 
 import ast
+import warnings
 from typing import Callable, Iterable, Mapping
 
 import sympy as sp
@@ -163,7 +164,9 @@ class _Builder:
         self._check_depth()
         source = self._power_as_python()
         try:
-            tree = ast.parse(source, mode="eval")
+            with warnings.catch_warnings():   # "invalid decimal literal" and the like
+                warnings.simplefilter("ignore", SyntaxWarning)
+                tree = ast.parse(source, mode="eval")
         except SyntaxError as exc:
             raise self.fail(f"a syntax error near {self._near(exc)!r} ({exc.msg})") from None
         except (RecursionError, MemoryError, ValueError):
@@ -270,6 +273,8 @@ class _Builder:
                 return f"{text!r} is not a number (write decimal numbers such as 2, 0.5 or 1e-3)"
             return None
         if isinstance(n, ast.Name):
+            if not isinstance(n.ctx, ast.Load):
+                return None   # the target of := or of a comprehension: refused there
             if n.id in self.symbols or n.id in CONSTANTS:
                 return None
             if n.id in FUNCTIONS:

@@ -1,5 +1,7 @@
 """Symbolic model of the conjugate-surface problem: parsing, errors, derivation, cache."""
 
+import json
+
 import numpy as np
 import pytest
 import sympy as sp
@@ -25,9 +27,11 @@ def test_surface_must_depend_on_u_and_v():
         Surface.from_expressions("u + v", "0", "0", name="degenerate")
 
 
+# Piecewise is outside the expression grammar of files, so it is given as SymPy.
 @pytest.mark.parametrize("expr,fn", [("abs(t - 0.5)", "Abs"), ("sign(t)", "sign"),
-                                     ("floor(3*t)", "floor"), ("Piecewise((t, t < 1), (1, True))",
-                                                               "Piecewise")])
+                                     ("floor(3*t)", "floor"),
+                                     (sp.Piecewise((symbolic.t, symbolic.t < 1), (1, True)),
+                                      "Piecewise")])
 def test_non_differentiable_motion_names_the_parameter(expr, fn):
     with pytest.raises(ConjugateError) as err:
         Motion.of(cutter={"phi": expr})
@@ -81,3 +85,62 @@ def test_derivations_are_cached_in_memory_and_on_disk(tmp_path, monkeypatch):
     assert again.from_cache == "disk" and again.seconds == 0.0
     pts = (np.array([0.3]), np.array([-0.2]), np.array([0.6]))
     assert np.allclose(again.con(*pts), first.con(*pts))
+
+
+def _cached_file(tmp_path, monkeypatch, motion):
+    monkeypatch.setenv("KINEGRAPH_CACHE_DIR", str(tmp_path))
+    first = derive(PLANE, motion)
+    symbolic._MEMORY.pop(first.key)
+    (path,) = tmp_path.rglob(f"{first.key}.json")
+    return first, path
+
+
+def test_a_cache_file_of_garbage_bytes_is_ignored_and_rebuilt(tmp_path, monkeypatch):
+    first, path = _cached_file(tmp_path, monkeypatch, Motion.of(cutter={"a": "7*t"}))
+    path.write_bytes(b"\x00\xff\xfe garbage {[" * 50)
+    again = derive(PLANE, Motion.of(cutter={"a": "7*t"}))
+    assert again.from_cache == "no" and again.exprs == first.exprs
+    symbolic._MEMORY.pop(first.key)
+    assert derive(PLANE, Motion.of(cutter={"a": "7*t"})).from_cache == "disk"  # rewritten
+
+
+def test_a_hostile_cache_entry_runs_nothing_and_is_rebuilt(tmp_path, monkeypatch):
+    first, path = _cached_file(tmp_path, monkeypatch, Motion.of(cutter={"b": "3*t"}))
+    marker = tmp_path / "marker"
+    data = json.loads(path.read_text())
+    data["exprs"]["con"] = [f"__import__('os').system('touch {marker}')"]
+    data["exprs"]["r2"][0] = f"Add(Symbol('t', real=True), sin(\"__import__('os').system('touch {marker}')\"))"
+    path.write_text(json.dumps(data))
+    again = derive(PLANE, Motion.of(cutter={"b": "3*t"}))
+    assert again.from_cache == "no" and again.exprs == first.exprs
+    assert not marker.exists()
+    assert "__import__" not in path.read_text()
+
+
+@pytest.mark.parametrize("text", [
+    "__import__('os')", "Symbol('t', real=True).__class__", "Function('f')(Symbol('t', real=True))",
+    "sin('t')", "Float('1' * 3)", "Symbol('x', real=True)", "Symbol('t')", "Integer(2.5)",
+    "Add(" * 400 + ")" * 400, "lambda: 1", "[Integer(1)]"])
+def test_stored_expressions_outside_the_whitelist_are_refused(text):
+    from kinegraph.srepr import read_srepr
+
+    with pytest.raises(ConjugateError):
+        read_srepr(text, symbolic.SYMBOLS, "cache", ConjugateError)
+
+
+def test_every_example_derivation_round_trips_through_the_cache_format():
+    from pathlib import Path
+
+    from kinegraph.conjugate.problem import load_problem
+    from kinegraph.conjugate.symbolic import Derivation
+
+    for path in sorted(Path(__file__).resolve().parents[1].glob("examples/conjugate/*.toml")):
+        problem = load_problem(path)
+        if not isinstance(problem.motion, Motion):
+            continue   # piecewise motions derive per piece, tested through the solver
+        surfaces = [problem.cutter] if isinstance(problem.cutter, Surface) else \
+            problem.cutter.patches()[:2]
+        for surface in surfaces:
+            d = derive(surface, problem.motion, use_disk=False)
+            back = Derivation.from_json(json.loads(json.dumps(d.to_json())), "disk")
+            assert back.exprs == d.exprs, path.name
