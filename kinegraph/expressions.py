@@ -233,7 +233,8 @@ class _Builder:
     def _check_grammar(self, tree: ast.Expression) -> None:
         """Refuse the tree if any node is outside the grammar, naming the first one
         in reading order (the innermost where several start at one column, so that
-        ``__import__('os').system(...)`` is refused for ``__import__``)."""
+        ``__import__('os').system(...)`` is refused for ``__import__``), and unknown
+        symbols only when nothing else is wrong."""
         found = []
         stack = [(tree.body, None, 0)]
         while stack:
@@ -248,7 +249,9 @@ class _Builder:
             stack.extend((c, node, depth + 1) for c in children)
         if not found:
             return
-        first = min(found, key=lambda f: f[:2])
+        # What breaks the grammar is named before a merely unknown symbol (in
+        # "t.__class__" at a place without t, the attribute is the offence).
+        first = min(found, key=lambda f: (f[2] is _UNKNOWN, f[0], f[1]))
         if first[2] is _UNKNOWN:   # name every unknown symbol at once, with the valid ones
             names = sorted({f[3] for f in found if f[2] is _UNKNOWN})
             raise self.fail(f"unknown symbol(s) {', '.join(names)}",
