@@ -109,7 +109,9 @@ def test_a_hostile_cache_entry_runs_nothing_and_is_rebuilt(tmp_path, monkeypatch
     marker = tmp_path / "marker"
     data = json.loads(path.read_text())
     data["exprs"]["con"] = [f"__import__('os').system('touch {marker}')"]
-    data["exprs"]["r2"][0] = f"Add(Symbol('t', real=True), sin(\"__import__('os').system('touch {marker}')\"))"
+    # SymPy's functions sympify a string argument, which used to reach eval
+    hostile = f"__import__('os').system('touch {marker}')"
+    data["exprs"]["r2"][0] = f"Add(Symbol('t', real=True), sin({hostile!r}))"
     path.write_text(json.dumps(data))
     again = derive(PLANE, Motion.of(cutter={"b": "3*t"}))
     assert again.from_cache == "no" and again.exprs == first.exprs

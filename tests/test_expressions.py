@@ -57,7 +57,8 @@ def test_every_function_of_the_list_is_read():
 
 def test_variables_are_those_of_the_place():
     assert parse("t", ["t"]) == sp.Symbol("t")
-    with pytest.raises(ExpressionError, match=r"unknown symbol\(s\) u in .*; the allowed symbols are t$"):
+    with pytest.raises(ExpressionError,
+                       match=r"unknown symbol\(s\) u in .*; the allowed symbols are t$"):
         parse("u + t", {"t": t})
 
 
