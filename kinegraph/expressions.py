@@ -90,6 +90,30 @@ def parse_expression(text: str, variables: Mapping[str, sp.Symbol] | Iterable[st
     return _Builder(text, symbols, where, error).build()
 
 
+def number_too_large(x: sp.Number) -> bool:
+    """Whether a SymPy number is beyond the bounds: an exact rational with more than
+    MAX_BITS bits above or below the line, a finite float beyond MAX_MAGNITUDE."""
+    if x.is_Rational:
+        return max(int(x.p).bit_length(), int(x.q).bit_length()) > MAX_BITS
+    return bool(x.is_Float and x.is_finite and abs(x) > MAX_MAGNITUDE)
+
+
+def constant_too_large(value: sp.Expr) -> bool:
+    """Whether a constant expression (no free symbols) is larger than MAX_MAGNITUDE.
+
+    Cheap when its parts were checked already (the evaluation stays small); compared
+    as SymPy numbers, since Python floats overflow to inf and would hide the size.
+    Infinities and nan (1/0 is SymPy's zoo) pass: singletons cannot grow further."""
+    try:
+        approx = value if value.is_Number else value.evalf(15)
+        if approx.has(sp.nan, sp.zoo, sp.oo):
+            return False
+        parts = approx.as_real_imag()
+    except (OverflowError, ArithmeticError, ValueError, TypeError):
+        return True
+    return any(not part.is_Number or abs(part) > MAX_MAGNITUDE for part in parts)
+
+
 def describe_grammar(variables: Iterable[str]) -> str:
     """One line saying what an expression may hold (for error messages)."""
     names = ", ".join(variables) or "none"
@@ -147,15 +171,15 @@ class _Builder:
         if not isinstance(self.raw, str):
             raise self.error(f"{self.where}: {self.raw!r} is a {type(self.raw).__name__}, "
                              "not an expression string")
+        if len(self.raw) > MAX_LENGTH:
+            raise self.error(f"{self.where}: the expression {_short(self.raw)!r} is "
+                             f"{len(self.raw)} characters long; at most {MAX_LENGTH} are read")
         # Whitespace (tabs, newlines of a multi-line TOML string) separates tokens and
         # means nothing else; one line keeps the parser's columns simple.
         self.text_in = " ".join(self.raw.split())
         if not self.text_in:
             raise self.error(f"{self.where}: the expression is empty; write a number or an "
                              f"expression of {', '.join(self.symbols) or 'numbers'}")
-        if len(self.raw) > MAX_LENGTH:
-            raise self.error(f"{self.where}: the expression {_short(self.raw)!r} is "
-                             f"{len(self.raw)} characters long; at most {MAX_LENGTH} are read")
         for ch in self.text_in:
             # Non-ASCII would be folded by Python's parser (a math-italic t reads as t);
             # '#' starts a comment and '\' joins lines: neither belongs in arithmetic.
@@ -360,30 +384,14 @@ class _Builder:
         return value
 
     def check_size(self, n: ast.AST, value) -> None:
-        """Keep every number small enough that SymPy's automatic simplification (which
-        evaluates constant subexpressions numerically) stays cheap: each exact rational
-        within MAX_BITS, each float and each constant within MAX_MAGNITUDE."""
+        """Refuse a value whose numbers would make SymPy's automatic simplification
+        (which evaluates constant subexpressions numerically) expensive."""
         if not isinstance(value, sp.Basic):
             return
-        for atom in value.atoms(sp.Number):
-            if atom.is_Rational:
-                if max(int(atom.p).bit_length(), int(atom.q).bit_length()) > MAX_BITS:
-                    raise self._too_large(n)
-            elif atom.is_Float and atom.is_finite and abs(atom) > MAX_MAGNITUDE:
-                raise self._too_large(n)
-        if isinstance(value, sp.Expr) and not value.free_symbols:
-            # Children were checked already, so this evaluation is cheap. Compare as
-            # SymPy numbers: Python floats overflow to inf and would hide the size.
-            try:
-                approx = value if value.is_Number else value.evalf(15)
-                if approx.has(sp.nan, sp.zoo, sp.oo):
-                    return   # singletons (1/0 is zoo): they cannot grow further
-                parts = approx.as_real_imag()
-            except (OverflowError, ArithmeticError, ValueError, TypeError):
-                raise self._too_large(n) from None
-            for part in parts:
-                if not part.is_Number or abs(part) > MAX_MAGNITUDE:
-                    raise self._too_large(n)
+        if any(number_too_large(x) for x in value.atoms(sp.Number)) or (
+                isinstance(value, sp.Expr) and not value.free_symbols
+                and constant_too_large(value)):
+            raise self._too_large(n)
 
     def _too_large(self, n: ast.AST):
         return self.fail(f"{self.token(n)!r} is larger than {MAX_MAGNITUDE:g}", hint=False)

@@ -19,7 +19,8 @@ import sympy as sp
 from sympy.functions.elementary.piecewise import ExprCondPair
 
 from kinegraph.errors import KinegraphError
-from kinegraph.expressions import ExpressionError
+from kinegraph.expressions import (MAX_EXPONENT, ExpressionError, constant_too_large,
+                                   number_too_large)
 
 # The classes a stored expression may call. Each takes SymPy expressions only
 # (Integer, Rational, Float and Symbol, which take literals, are handled apart).
@@ -68,30 +69,48 @@ class _Reader:
         return self.error(f"{self.where}: {what} (at column {getattr(node, 'col_offset', 0)})")
 
     def node(self, n: ast.AST) -> sp.Basic:
+        return self.checked(n)[0]
+
+    def checked(self, n: ast.AST) -> tuple[sp.Basic, bool]:
+        """(expression, whether it is constant), its numbers within the bounds of
+        :mod:`kinegraph.expressions`: a hostile text could otherwise make SymPy
+        compute for ever (``Pow(Integer(2), Integer(10**12))``)."""
+        value, constant = self.build(n)
+        if any(x.is_Number and number_too_large(x) for x in (value, *value.args)) or (
+                constant and isinstance(value, sp.Expr) and not value.is_Number
+                and constant_too_large(value)):
+            raise self.fail(n, "a number beyond the bounds of an expression")
+        return value, constant
+
+    def build(self, n: ast.AST) -> tuple[sp.Basic, bool]:
         if isinstance(n, ast.Name):
             if n.id in SINGLETONS:
-                return SINGLETONS[n.id]
+                return SINGLETONS[n.id], True
             raise self.fail(n, f"unknown name {n.id[:40]!r}")
         if not isinstance(n, ast.Call) or not isinstance(n.func, ast.Name):
             raise self.fail(n, f"{type(n).__name__} is not a SymPy constructor call")
         name = n.func.id
         if name == "Symbol":
-            return self.symbol(n)
+            return self.symbol(n), False
         if name in ("Integer", "Rational"):
             if n.keywords or len(n.args) != (1 if name == "Integer" else 2):
                 raise self.fail(n, f"{name} takes {'one' if name == 'Integer' else 'two'} "
                                 "integer literal(s)")
-            return getattr(sp, name)(*(self.integer(a) for a in n.args))
+            return getattr(sp, name)(*(self.integer(a) for a in n.args)), True
         if name == "Float":
-            return self.float(n)
+            return self.float(n), True
         if name not in CLASSES:
             raise self.fail(n, f"{name[:40]!r} is not one of the SymPy classes a stored "
                                "expression may use")
         if n.keywords:
             raise self.fail(n, f"{name} is called with keyword arguments")
-        args = [self.node(a) for a in n.args]
+        built = [self.checked(a) for a in n.args]
+        args = [a for a, _ in built]
+        if name == "Pow" and len(args) == 2 and args[1].is_Number and args[1].is_finite \
+                and abs(args[1]) > MAX_EXPONENT:
+            raise self.fail(n, f"an exponent beyond {MAX_EXPONENT}")
         try:
-            return CLASSES[name](*args)
+            return CLASSES[name](*args), all(c for _, c in built)
         except RecursionError:
             raise
         except Exception as exc:  # SymPy refusing the arguments: a damaged text
@@ -101,8 +120,9 @@ class _Reader:
         sign = 1
         if isinstance(n, ast.UnaryOp) and isinstance(n.op, ast.USub):
             sign, n = -1, n.operand
-        if not (isinstance(n, ast.Constant) and type(n.value) is int):
-            raise self.fail(n, "expected an integer literal")
+        if not (isinstance(n, ast.Constant) and type(n.value) is int
+                and n.value.bit_length() <= 4096):
+            raise self.fail(n, "expected an integer literal of at most 4096 bits")
         return sign * n.value
 
     def symbol(self, n: ast.Call) -> sp.Symbol:

@@ -146,3 +146,15 @@ def test_every_example_derivation_round_trips_through_the_cache_format():
             d = derive(surface, problem.motion, use_disk=False)
             back = Derivation.from_json(json.loads(json.dumps(d.to_json())), "disk")
             assert back.exprs == d.exprs, path.name
+
+
+@pytest.mark.parametrize("text", [
+    "Pow(Integer(2), Integer(1000000000000))",
+    "floor(exp(exp(exp(Integer(100)))))",
+    "Mul(Integer(" + "9" * 1300 + "), Symbol('t', real=True))",
+])
+def test_stored_expressions_too_large_to_build_are_refused(text):
+    from kinegraph.srepr import read_srepr
+
+    with pytest.raises(ConjugateError, match="beyond|at most 4096 bits"):
+        read_srepr(text, symbolic.SYMBOLS, "cache", ConjugateError)

@@ -226,7 +226,13 @@ POINTS = [(0.3, -0.7, 0.45), (1.7, 0.2, 2.5), (-0.4, 1.3, 0.9)]
 @settings(max_examples=150, deadline=None)
 @given(VALID)
 def test_valid_expressions_evaluate_as_the_sympy_reference(text):
-    ours, ref = parse(text), reference(text)
+    try:
+        ref = reference(text)
+    except Exception:   # SymPy itself has no value for it, e.g. min(t, acos(pi))
+        with pytest.raises(ExpressionError, match="has no value"):
+            parse(text)
+        return
+    ours = parse(text)
     assert ours == ref
     f = sp.lambdify((u, v, t), ours, modules="math")
     g = sp.lambdify((u, v, t), ref, modules="math")
