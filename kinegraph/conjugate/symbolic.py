@@ -20,7 +20,10 @@ also derived and compiled for pointwise use.
 
 Derivations are cached in memory and on disk (``$KINEGRAPH_CACHE_DIR`` or
 ``~/.cache/kinegraph/conjugate``) as ``srepr`` text, keyed by the problem: lambdified
-functions cannot be pickled, but re-lambdifying simplified expressions is fast.
+functions cannot be pickled, but re-lambdifying simplified expressions is fast. The
+text is read back by :func:`kinegraph.srepr.read_srepr`, which builds it from a
+whitelist of SymPy classes and never evaluates it: a damaged or hostile cache file is
+ignored and derived again.
 """
 
 from __future__ import annotations
