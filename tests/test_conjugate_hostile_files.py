@@ -84,3 +84,20 @@ def test_a_valid_file_with_power_written_caret_solves(tmp_path):
     path.write_text(_file(motion='a = "20*t"\nb = "2*t^2"'), encoding="utf-8")
     problem = load_problem(path)
     assert str(problem.motion.cutter.b) == "2*t**2"
+
+
+@pytest.mark.parametrize("name", ["import", "lambda", "comprehension", "keyword", "subscript"])
+def test_hostile_strings_are_refused_by_the_python_api(tmp_path, name):
+    from kinegraph.conjugate.cams import LiftLaw
+    from kinegraph.conjugate.symbolic import Motion, Surface
+
+    marker = tmp_path / "marker"
+    text = HOSTILE[name][0].format(m=marker)
+    calls = {"motion.blank.psi": lambda: Motion.of(blank={"psi": text}),
+             "surface 'hostile' x": lambda: Surface.from_expressions(text, "v", "0",
+                                                                    name="hostile"),
+             "lift law": lambda: LiftLaw.smooth(text)}
+    for where, call in calls.items():
+        with pytest.raises(ConjugateError, match=f"^{where}: "):
+            call()
+    assert not marker.exists()
