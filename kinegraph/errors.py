@@ -46,6 +46,11 @@ class ConjugateError(KinegraphError):
     """Bad conjugate-surface problem: an inconsistent cutter, unknown symbols."""
 
 
+class ExpressionError(KinegraphError):
+    """An expression (from a file or a client) outside the restricted grammar, too
+    large, or without a value."""
+
+
 class FormatError(KinegraphError):
     """A file that cannot be written or read in the requested format."""
 

@@ -27,11 +27,11 @@ from __future__ import annotations
 
 import ast
 import warnings
-from typing import Callable, Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 
 import sympy as sp
 
-from kinegraph.errors import KinegraphError
+from kinegraph.errors import ExpressionError, KinegraphError
 
 MAX_LENGTH = 1000        # characters of one expression
 MAX_DEPTH = 32           # levels of nested parentheses
@@ -70,10 +70,6 @@ _NODE_WORDS = {ast.Attribute: "attribute access", ast.Subscript: "subscripts",
                ast.YieldFrom: "yield"}
 _NUMBER_CHARS = set("0123456789.eE+-")
 _UNKNOWN = "unknown symbol"   # the problem of a name that is neither variable nor constant
-
-
-class ExpressionError(KinegraphError):
-    """An expression that is not in the grammar, too large, or has no value."""
 
 
 def parse_expression(text: str, variables: Mapping[str, sp.Symbol] | Iterable[str],

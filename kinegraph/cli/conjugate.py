@@ -25,16 +25,23 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from kinegraph.cli.common import prepare_output
     from kinegraph.conjugate.problem import load_problem
-    from kinegraph.errors import ConjugateError, FormatError
+    from kinegraph.errors import ConjugateError
+    from kinegraph.geometry.meshio import mesh_format
+    from kinegraph.io.atomic import AtomicFile
+    from kinegraph.io.video import output_kind
 
     problem = load_problem(args.problem)
     out = Path(args.output) if args.output else None
-    if out is not None and out.suffix.lower() not in (".stl", ".obj", ".ply"):
-        raise FormatError(f"output {str(out)!r}: unknown format {out.suffix or '(none)'!r}; "
-                          "valid: .stl, .obj, .ply")
+    # every output is checked before the solve, so a bad path fails at once, not after it
     if out is not None:
-        _prepare_folder(out)   # before the solve: a bad path fails at once, not after it
+        mesh_format(out)
+        prepare_output(out)
+        AtomicFile(out).discard()   # a probe: the folder takes new files
+    if args.video:
+        output_kind(args.video)
+        prepare_output(args.video)
     bar = _progress()
     try:
         result = problem.solve(grid=tuple(args.grid) if args.grid else None,
@@ -62,32 +69,10 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _prepare_folder(path: Path) -> None:
-    """Create the folder ``path`` goes into; a FormatError naming it when it cannot be
-    made or written, or when ``path`` itself is a folder."""
-    import os
-
-    from kinegraph.errors import FormatError
-
-    folder = path.parent
-    blocker = next((f for f in (folder, *folder.parents) if f.exists() and not f.is_dir()), None)
-    if blocker is not None:
-        raise FormatError(f"output {str(path)!r}: {str(blocker)!r} is a file, not a folder")
-    try:
-        folder.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise FormatError(f"output {str(path)!r}: its folder {str(folder)!r} cannot be created "
-                          f"({exc.strerror or exc})") from None
-    if not os.access(folder, os.W_OK) or path.is_dir():
-        raise FormatError(f"output {str(path)!r}: cannot write there (no permission, or it is "
-                          "a folder)")
-
-
 def _save(mesh, path: Path) -> None:
     from kinegraph.geometry import save_mesh
 
-    _prepare_folder(path)
-    save_mesh(mesh, path)   # its own errors are FormatErrors naming the path
+    save_mesh(mesh, path)   # atomic; its own errors are FormatErrors naming the path
 
 
 class _progress:
