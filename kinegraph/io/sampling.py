@@ -316,29 +316,25 @@ class Track:
 
 def direct_tracks(animation) -> dict:
     """(id(Node), prop) → Track for translation/rotation/scale bindings whose source's
-    own keys can be exported unchanged: a keyframe channel whose keys are all linear
-    or all step, or a piecewise cubic Hermite curve (Hermite, Catmull–Rom, TCB) on
-    translation or scale with no time map. Anything else is sampled."""
-    from kinegraph.scene.node import Node
+    own keys can be exported unchanged: the bindings :func:`kinegraph.animation.packable`
+    lets play on their own, whose source is a keyframe channel with all-linear or
+    all-step keys (or Bézier/TCB keys that are cubic Hermite in time), or a piecewise
+    cubic Hermite curve (Hermite, Catmull–Rom, TCB) on translation or scale. Anything
+    else is sampled."""
+    from kinegraph.animation.binding import ChannelMotion, CurveMotion
+    from kinegraph.animation.plan import node_properties, packable
 
     groups: dict = {}
     for b in animation.bindings:
         groups.setdefault((id(b.target), b.prop), []).append(b)
-    by_node: dict = {}
-    for b in animation.bindings:
-        if isinstance(b.target, Node):
-            by_node.setdefault(id(b.target), set()).add(b.prop)
+    props = node_properties(animation.bindings)
     out = {}
     for (nid, prop), group in groups.items():
+        if not packable(group, props):
+            continue
         b = group[0]
-        if len(group) != 1 or not isinstance(b.target, Node) or prop not in _TRS:
-            continue
-        if b.target.matrix is not None or by_node[nid] & {"matrix", "increments", "path"}:
-            continue
-        if b.time_map is not None:
-            continue
-        track = _channel_track(b, prop, animation.duration) if b.kind == "channel" else \
-            _cubic_track(b, prop, animation.duration) if b.kind == "curve" else None
+        track = _channel_track(b, prop, animation.duration) if isinstance(b.motion, ChannelMotion) else \
+            _cubic_track(b, prop, animation.duration) if isinstance(b.motion, CurveMotion) else None
         if track is not None:
             track.segment = b.segment
             out[(nid, prop)] = track

@@ -309,15 +309,12 @@ def _flat_value(value) -> list[tuple[str, float]] | None:
 
 
 def _binding_values(bind, times: np.ndarray, duration: float) -> list:
-    """A binding's source values at many times: curves, channels, increments and paths
-    are evaluated on the whole array at once; functions and constants one by one."""
-    if bind.kind in ("channel", "curve"):
-        values = np.asarray(bind.source(bind.local(times, duration)), dtype=np.float64)
+    """A binding's source values at many times, one entry per time (numeric sources
+    are evaluated on the whole array at once)."""
+    values = bind.values_at(times, duration)
+    if isinstance(values, np.ndarray):
         return list(values.reshape(len(times), -1))
-    if bind.kind in ("increments", "path"):
-        out = bind.source.evaluate(bind.local(times, duration))
-        return [{k: np.asarray(v)[i] for k, v in out.items()} for i in range(len(times))]
-    return [bind.value_at(float(t), duration) for t in times]
+    return list(values)
 
 
 def motion_tables(animation, samples: float | None = None) -> dict[str, tuple[list[str], np.ndarray]]:

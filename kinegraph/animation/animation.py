@@ -46,223 +46,27 @@ is in force — so consecutive segments (MOVE chains, storyboards) hand over cle
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import fields
 from typing import Any, Callable, Iterator
 
 import numpy as np
 
+from kinegraph.animation import pose
+from kinegraph.animation.binding import Binding, label
+from kinegraph.animation.frame import Frame
+from kinegraph.animation.plan import PackedChannels
 from kinegraph.errors import AnimationError
-from kinegraph.motion.channel import Channel, ChannelBatch
-from kinegraph.motion.quaternion import quat_multiply
+from kinegraph.scene.camera import PerspectiveCamera, framing_camera
 from kinegraph.scene.flatten import Instances, expand, flatten
 from kinegraph.scene.lights import default_lights
 from kinegraph.scene.material import DEFAULT_MATERIAL, Material
 from kinegraph.scene.model import Model
 from kinegraph.scene.node import Node
-from kinegraph.scene.transform import compose
 
 NODE_PROPERTIES = ("translation", "rotation", "scale", "matrix", "increments", "path",
                    "visible", "mesh", "material")
-_TRS = ("translation", "rotation", "scale")
 
 
-# ------------------------------------------------------------------ sources
-def _kind(source) -> str:
-    """Classify a motion source by what it offers (duck typing keeps the motion
-    module free to grow new curve classes)."""
-    if hasattr(source, "frame_count") and hasattr(source, "evaluate"):
-        return "increments"
-    if hasattr(source, "curve") and hasattr(source, "evaluate"):
-        return "path"
-    if hasattr(source, "times") and hasattr(source, "values") and callable(source):
-        return "channel"
-    if hasattr(source, "domain") and callable(source):
-        return "curve"
-    if callable(source) and not isinstance(source, (Node, Material)):
-        return "function"
-    return "constant"
-
-
-@dataclass
-class Binding:
-    """One motion source driving one property of one target from ``start`` to
-    ``end`` (seconds). ``segment`` labels the storyboard segment or actor it
-    belongs to (exporters make one clip per label)."""
-
-    target: Any
-    prop: str
-    source: Any
-    start: float = 0.0
-    end: float | None = None
-    time_map: Callable | None = None
-    segment: str | None = None
-    fps: float = 24.0
-    kind: str = field(init=False)
-    paths: tuple = field(init=False, default=())  # instance paths of a Node target
-
-    def __post_init__(self):
-        self.kind = _kind(self.source)
-        self.start = float(self.start)
-        if self.end is None:
-            self.end = self._natural_end()
-        if self.end is not None:
-            self.end = float(self.end)
-            if self.end < self.start:
-                raise AnimationError(f"binding of {_label(self.target)}.{self.prop}: end {self.end} "
-                                     f"is before start {self.start}; expected end ≥ start")
-
-    def _natural_end(self) -> float | None:
-        if self.kind == "channel":
-            return self.start + float(np.max(self.source.times))
-        if self.kind == "increments":
-            return self.start + self.source.frame_count / self.fps
-        return None
-
-    def local(self, t: np.ndarray, duration: float) -> np.ndarray:
-        """The source's own parameter at absolute times ``t`` (array)."""
-        t = np.asarray(t, dtype=np.float64)
-        end = self.end if self.end is not None else max(duration, self.start)
-        span = end - self.start
-        if self.kind == "channel" or self.kind == "function":
-            # seconds since start, held at both ends; a time map reshapes them in between
-            local = np.clip(t - self.start, 0.0, span)
-            if self.time_map is not None and span > 0:
-                local = span * np.asarray(self.time_map(local / span), dtype=np.float64)
-            return local
-        u = np.clip((t - self.start) / span, 0.0, 1.0) if span > 0 else (t >= self.start).astype(float)
-        if self.time_map is not None:
-            u = np.asarray(self.time_map(u), dtype=np.float64)
-        if self.kind == "curve":
-            u0, u1 = self.source.domain
-            return u0 + (u1 - u0) * u
-        if self.kind == "increments":
-            return u * self.source.frame_count
-        return u  # path
-
-    def value_at(self, t: float, duration: float):
-        """The source's value at absolute time ``t`` (seconds)."""
-        if self.kind == "constant":
-            return self.source
-        x = self.local(np.array([t]), duration)
-        if self.kind in ("increments", "path"):
-            out = self.source.evaluate(x)
-            return {k: np.asarray(v)[0] for k, v in out.items()}
-        if self.kind == "function":
-            return self.source(float(x[0]))
-        return np.asarray(self.source(x))[0]
-
-
-def _label(target) -> str:
-    name = getattr(target, "name", None)
-    return repr(name) if name is not None else type(target).__name__
-
-
-# -------------------------------------------------------------------- frame
-@dataclass(frozen=True)
-class DrawItem:
-    """One thing to draw: a mesh placed by a world matrix, with its material."""
-
-    path: str
-    matrix: np.ndarray
-    mesh: Any
-    material: Material
-    node: Node
-
-
-class Frame:
-    """The scene at one time, flattened for renderers and exporters.
-
-    Attributes: ``time`` (s), ``index`` (frame number or None), ``camera``,
-    ``lights`` (tuple), ``background`` (RGB, or a (top, bottom) pair for a vertical
-    gradient), and for the draw list parallel sequences ``paths``, ``matrices``
-    (K×4×4), ``meshes``, ``materials``; ``items`` gives them as :class:`DrawItem` s.
-    ``instance_paths`` and ``world_matrices`` cover every instance, drawn or not.
-    """
-
-    def __init__(self, time, index, paths, matrices, meshes, materials, nodes, camera, lights,
-                 background, instance_paths=None, world_matrices=None):
-        self.time = float(time)
-        self.index = index
-        self.paths = paths
-        self.matrices = matrices
-        self.meshes = meshes
-        self.materials = materials
-        self.nodes = nodes
-        self.camera = camera
-        self.lights = tuple(lights)
-        self.background = background
-        # every instance of the scene DAG, drawn or not (empty groups, hidden nodes)
-        self.instance_paths = list(paths) if instance_paths is None else instance_paths
-        self.world_matrices = matrices if world_matrices is None else world_matrices
-        self._index = None
-
-    def __len__(self) -> int:
-        return len(self.paths)
-
-    def __repr__(self) -> str:
-        return f"Frame(t={self.time:g}, {len(self.paths)} items, {self.triangle_count} triangles)"
-
-    @property
-    def items(self) -> tuple[DrawItem, ...]:
-        return tuple(DrawItem(p, m, mesh, mat, n) for p, m, mesh, mat, n in
-                     zip(self.paths, self.matrices, self.meshes, self.materials, self.nodes))
-
-    @property
-    def triangle_count(self) -> int:
-        return int(sum(m.triangle_count for m in self.meshes))
-
-    def world(self, path: str) -> np.ndarray:
-        """World matrix of any instance (drawn or not) by its path, or by a bare node
-        name when only one instance has it."""
-        if self._index is None:
-            self._index = {p: i for i, p in enumerate(self.instance_paths)}
-            names: dict[str, list[int]] = {}
-            for p, i in self._index.items():
-                names.setdefault(p.rsplit("/", 1)[-1], []).append(i)
-            self._names = names
-        i = self._index.get(path)
-        if i is None:
-            hits = self._names.get(path, [])
-            if len(hits) != 1 and "/" in path:  # a path relative to the root
-                hits = [k for p, k in self._index.items() if p.endswith("/" + path)]
-            if len(hits) != 1:
-                shown = [self.instance_paths[k] for k in hits] or self.instance_paths
-                raise AnimationError(f"frame has no single instance {path!r} ({len(hits)} match); "
-                                     f"paths: {', '.join(shown[:10])}")
-            i = hits[0]
-        return self.world_matrices[i]
-
-    def position(self, path: str) -> np.ndarray:
-        """World position (x, y, z) of an instance's origin."""
-        return self.world(path)[:3, 3].copy()
-
-    def sample_points(self, per_mesh: int = 2000) -> np.ndarray:
-        """Up to ``per_mesh`` vertices of every drawn mesh, in world space (N×3):
-        enough to frame the picture tightly without touching every vertex."""
-        out = []
-        for m, mesh in zip(self.matrices, self.meshes):
-            v = mesh.vertices
-            if len(v) > per_mesh:
-                v = v[:: int(np.ceil(len(v) / per_mesh))]
-            if len(v):
-                out.append(v @ m[:3, :3].T + m[:3, 3])
-        return np.concatenate(out) if out else np.zeros((0, 3))
-
-    def bounds(self) -> np.ndarray:
-        """(2, 3) world-space bounding box of everything drawn."""
-        lo, hi = np.full(3, np.inf), np.full(3, -np.inf)
-        for m, mesh in zip(self.matrices, self.meshes):
-            if mesh.vertex_count == 0:
-                continue
-            corners = np.array(np.meshgrid(*mesh.bounds.T)).reshape(3, -1).T
-            world = corners @ m[:3, :3].T + m[:3, 3]
-            lo, hi = np.minimum(lo, world.min(0)), np.maximum(hi, world.max(0))
-        if not np.all(np.isfinite(lo)):
-            return np.zeros((2, 3))
-        return np.stack([lo, hi])
-
-
-# ---------------------------------------------------------------- animation
 class Animation:
     """Motion bound to a scene over time.
 
@@ -350,8 +154,6 @@ class Animation:
         return node, paths
 
     def _check_property(self, target, prop):
-        from dataclasses import fields
-
         def check_fields(obj_type, key, what):
             known = {f.name for f in fields(obj_type)} - {"name"}
             if key not in known:
@@ -371,13 +173,11 @@ class Animation:
                 target.dof(name)  # raises naming the valid DOFs
             return
         if isinstance(target, str) and target == "camera":
-            from kinegraph.scene.camera import PerspectiveCamera
-
             check_fields(type(self._camera) if self._camera is not None else PerspectiveCamera,
                          prop, "the camera")
             return
         if hasattr(target, "with_") and hasattr(target, "__dataclass_fields__"):
-            check_fields(type(target), prop, f"{type(target).__name__} {_label(target)}")
+            check_fields(type(target), prop, f"{type(target).__name__} {label(target)}")
             return
         raise AnimationError(f"cannot animate a {type(target).__name__}; expected a Node, a Model, "
                              "a Material, a light or the camera")
@@ -399,9 +199,6 @@ class Animation:
     def frame_count(self) -> int:
         """Frames in the film: duration × fps, rounded (frame i is at t = i / fps)."""
         return max(1, int(round(self.duration * self.fps)))
-
-    def frame_time(self, index: int) -> float:
-        return index / self.fps
 
     def frames(self, start: int = 0, stop: int | None = None, step: int = 1) -> Iterator[Frame]:
         """Frames ``start`` ≤ i < ``stop`` (default: the whole film)."""
@@ -436,8 +233,7 @@ class Animation:
                 found.add(b.start)
                 if b.end is not None:
                     found.add(b.end)
-                if b.kind == "channel":
-                    found.update(b.start + float(t) for t in np.atleast_1d(b.source.times))
+                found.update(b.start + t for t in b.motion.key_times())
         times = sorted({round(float(t), 9) for t in found if 0.0 <= t <= duration})
         if len(times) < 3:
             times = np.linspace(0.0, duration, 9).tolist()
@@ -450,8 +246,6 @@ class Animation:
         if self._camera is not None:
             return self._camera
         if self._auto_camera is None:
-            from kinegraph.scene.camera import framing_camera
-
             clouds = [self._evaluate(t, None, camera=False).sample_points()
                       for t in np.linspace(0, self.duration, 9)]
             points = np.concatenate(clouds) if clouds else np.zeros((0, 3))
@@ -506,7 +300,7 @@ class Animation:
                     raise AnimationError(f"node {b.target.name!r} is animated but is not in the "
                                          f"scene under {self.scene.name!r}; add it to the scene, "
                                          "or bind a node inside a Model by its name or path")
-            packed = _PackedChannels.build(self, groups)
+            packed = PackedChannels.build(groups, self._rows(self._static))
             self._plan = (groups, packed, [k for k in groups if k not in packed.keys])
         return self._plan[0]
 
@@ -534,11 +328,11 @@ class Animation:
                 entry = node_values.setdefault(id(target), {"_binding_paths": b.paths})
                 entry[prop] = b.value_at(t, duration)
             elif isinstance(target, Material):
-                material_changes.setdefault(id(target), {})[prop] = _plain(b.value_at(t, duration))
+                material_changes.setdefault(id(target), {})[prop] = pose.plain(b.value_at(t, duration))
             elif isinstance(target, str):
-                camera_changes[prop] = _plain(b.value_at(t, duration))
+                camera_changes[prop] = pose.plain(b.value_at(t, duration))
             else:
-                light_changes.setdefault(id(target), {})[prop] = _plain(b.value_at(t, duration))
+                light_changes.setdefault(id(target), {})[prop] = pose.plain(b.value_at(t, duration))
 
         inst = self._instances(dof_values)
         local = self._rest_locals(inst).copy()
@@ -559,7 +353,7 @@ class Animation:
                 node_rows = [r for p in values["_binding_paths"] for r in rows.get(("path", p), ())]
             for r in node_rows:
                 node = inst.nodes[r]
-                m = _node_matrix(node, values)
+                m = pose.node_matrix(node, values)
                 if m is not None:
                     local[r] = m
                 if "visible" in values:
@@ -571,7 +365,7 @@ class Animation:
                                              f"{type(mesh).__name__}; expected a kinegraph Mesh "
                                              "(or None to hide it)")
                     meshes_override[r] = mesh
-                fields_ = {k[9:]: _plain(v) for k, v in values.items()
+                fields_ = {k[9:]: pose.plain(v) for k, v in values.items()
                            if isinstance(k, str) and k.startswith("material.")}
                 if "material" in values or fields_:
                     base = values.get("material") or inst.materials[r] or DEFAULT_MATERIAL
@@ -582,9 +376,9 @@ class Animation:
         if inst is self._static and not (visibility or meshes_override or material_override or changed):
             paths, meshes, materials, nodes, keep = self._static_draw_list()
         else:
-            visible = _visibility(inst, visibility) if visibility else inst.visible
-            row_materials = _row_materials(inst, material_override, changed)
-            paths, meshes, materials, nodes, keep = _draw_list(inst, visible, meshes_override,
+            visible = pose.visibility(inst, visibility) if visibility else inst.visible
+            row_materials = pose.row_materials(inst, material_override, changed)
+            paths, meshes, materials, nodes, keep = pose.draw_list(inst, visible, meshes_override,
                                                                row_materials)
         matrices = world[keep] if len(keep) else np.zeros((0, 4, 4))
 
@@ -601,8 +395,8 @@ class Animation:
     # ------------------------------------------------ cached structure
     def _static_draw_list(self):
         if self._static_draw is None:
-            p, me, ma, no, keep = _draw_list(self._static, self._static.visible, {},
-                                             _row_materials(self._static, {}, {}))
+            p, me, ma, no, keep = pose.draw_list(self._static, self._static.visible, {},
+                                             pose.row_materials(self._static, {}, {}))
             self._static_draw = (tuple(p), tuple(me), tuple(ma), tuple(no), np.asarray(keep, dtype=np.int64))
         return self._static_draw
 
@@ -655,8 +449,8 @@ class Animation:
             key = (id(target), prop)
             b = self._active(float(t), [key])[key] if key in self._groups() else None
             if b is None:
-                raise AnimationError(f"nothing drives {_label(target)}.{prop}")
-            out.append(_plain(b.value_at(float(t), self.duration)))
+                raise AnimationError(f"nothing drives {label(target)}.{prop}")
+            out.append(pose.plain(b.value_at(float(t), self.duration)))
         return np.asarray(out)
 
     def info(self) -> dict:
@@ -674,180 +468,3 @@ class Animation:
             "segments": self.segments,
         }
 
-
-def _visibility(inst: Instances, own: dict[int, bool]) -> list[bool]:
-    """Visibility of every row: its own flag (a binding's value, else the node's),
-    and its parent's — rows are depth first, so parents come before children."""
-    out = [False] * len(inst)
-    for i, node in enumerate(inst.nodes):
-        flag = own.get(i, node.visible)
-        parent = inst.parents[i]
-        out[i] = flag and (parent < 0 or out[parent])
-    return out
-
-
-def _row_materials(inst: Instances, override: dict[int, Material], changed: dict[int, dict]) -> list:
-    """The material of every row: an override (inherited by children without a
-    material of their own), else the node's own or inherited one; then the changes
-    animated on Material objects themselves."""
-    if not override:
-        out = [m or DEFAULT_MATERIAL for m in inst.materials]
-    else:
-        out = []
-        for i, node in enumerate(inst.nodes):
-            if i in override:
-                m = override[i]
-            elif node.material is not None or inst.parents[i] < 0:
-                m = inst.materials[i] or DEFAULT_MATERIAL
-            else:
-                m = out[inst.parents[i]]
-            out.append(m)
-    if changed:
-        cache: dict[int, Material] = {}
-        for i, m in enumerate(out):
-            if id(m) in changed:
-                if id(m) not in cache:
-                    cache[id(m)] = m.with_(**changed[id(m)])
-                out[i] = cache[id(m)]
-    return out
-
-
-def _draw_list(inst: Instances, visible, meshes_override: dict, row_materials: list):
-    """Paths, meshes, materials, nodes and instance rows of everything drawn."""
-    paths, meshes, materials, nodes, keep = [], [], [], [], []
-    for i, node in enumerate(inst.nodes):
-        if not visible[i]:
-            continue
-        mesh = meshes_override.get(i, node.mesh)
-        if mesh is None:  # no geometry (or a time-varying mesh absent at this time)
-            continue
-        keep.append(i)
-        paths.append(inst.paths[i])
-        meshes.append(mesh)
-        materials.append(row_materials[i])
-        nodes.append(node)
-    return paths, meshes, materials, nodes, keep
-
-
-def _plain(value):
-    if isinstance(value, np.ndarray):
-        flat = value.reshape(-1)
-        return float(flat[0]) if flat.size == 1 else tuple(float(x) for x in flat)
-    return value
-
-
-def _node_matrix(node: Node, values: dict):
-    """The local matrix of a node given its animated values, or None if unchanged."""
-    if "matrix" in values:
-        return _sized(values["matrix"], (4, 4), node, "matrix", "a 4×4 matrix")
-    if not any(k in values for k in (*_TRS, "increments", "path")):
-        return None
-    t, r, s = (np.array(x, dtype=np.float64) for x in node.trs())
-    if "translation" in values:
-        t = _sized(values["translation"], (3,), node, "translation", "(x, y, z)")
-    if "rotation" in values:
-        r = _sized(values["rotation"], (4,), node, "rotation",
-                   "a quaternion (w, x, y, z) — for angles use kinegraph.motion.euler_to_quaternion")
-    if "scale" in values:
-        v = np.asarray(values["scale"], dtype=np.float64).reshape(-1)
-        s = np.full(3, v[0]) if v.size == 1 else _sized(v, (3,), node, "scale",
-                                                         "(sx, sy, sz) or one number")
-    offset = np.zeros(3)
-    inc = values.get("increments")
-    if inc is not None:
-        offset = np.asarray(inc["translation"], dtype=np.float64)
-        r = quat_multiply(np.asarray(inc["rotation"], dtype=np.float64), r)
-        s = s * np.asarray(inc["scale"], dtype=np.float64)
-    path = values.get("path")
-    if path is not None:
-        t = np.asarray(path["translation"], dtype=np.float64)
-        if "rotation" in path:
-            r = quat_multiply(np.asarray(path["rotation"], dtype=np.float64), r)
-    return compose(t + offset, r, s)[0]
-
-
-def _sized(value, shape, node: Node, prop: str, valid: str) -> np.ndarray:
-    """An animated value as a float array of ``shape``, or an error naming the node,
-    the property and what it should be."""
-    try:
-        a = np.asarray(value, dtype=np.float64)
-    except (TypeError, ValueError):
-        a = None
-    if a is None or a.size != int(np.prod(shape)) or not np.all(np.isfinite(a)):
-        got = "no numbers" if a is None else f"{a.size} value(s)"
-        raise AnimationError(f"node {node.name!r} {prop}: its source gave {got} ({str(value)[:60]}); "
-                             f"expected {valid}")
-    return a.reshape(shape)
-
-
-class _PackedChannels:
-    """Many nodes' translation/rotation/scale keyed by Channels, evaluated together
-    (one :class:`~kinegraph.motion.channel.ChannelBatch` per property and value size)
-    instead of one Python call per channel; local matrices composed in one go."""
-
-    def __init__(self, bindings):
-        self.bindings = bindings
-        self.keys = {(id(b.target), b.prop) for b in bindings}
-        self.position: dict[int, int] = {}  # node id → its index among the packed nodes
-
-    @classmethod
-    def empty(cls):
-        return cls([])
-
-    @classmethod
-    def build(cls, animation: Animation, groups: dict) -> "_PackedChannels":
-        def packable(group):
-            b = group[0]
-            # a (node, prop) with several bindings switches between them: not packed
-            return (len(group) == 1 and isinstance(b.target, Node) and b.prop in _TRS
-                    and isinstance(b.source, Channel) and b.time_map is None
-                    and b.target.matrix is None and b.end == b._natural_end())
-
-        candidates = [g[0] for g in groups.values() if packable(g)]
-        # A node whose transform is also driven by something evaluated on its own
-        # (a path, increments, a curve…) is composed in one place, not packed.
-        loose_nodes = {id(g[0].target) for g in groups.values()
-                       if not packable(g) and isinstance(g[0].target, Node)
-                       and g[0].prop in (*_TRS, "matrix", "increments", "path")}
-        candidates = [b for b in candidates if id(b.target) not in loose_nodes]
-        # only nodes outside Models keep their rows from frame to frame
-        rows = animation._rows(animation._static)
-        candidates = [b for b in candidates if id(b.target) in rows]
-        plan = cls(candidates)
-        if not candidates:
-            return plan
-        uniq = {id(b.target): b.target for b in candidates}
-        plan.node_ids = list(uniq)
-        pos = plan.position = {nid: k for k, nid in enumerate(plan.node_ids)}
-        plan.rest = {p: np.array([np.asarray(uniq[nid].trs()[i], dtype=np.float64)
-                                  for nid in plan.node_ids]) for i, p in enumerate(_TRS)}
-        plan.row_of = np.concatenate([rows[nid] for nid in plan.node_ids]).astype(np.int64)
-        plan.node_of_row = np.concatenate([[pos[nid]] * len(rows[nid]) for nid in plan.node_ids])
-        plan.batches = []  # (prop, node positions, start times, ChannelBatch)
-        for p in _TRS:
-            want = 4 if p == "rotation" else 3
-            by_dim: dict[int, list] = {}
-            for b in candidates:
-                if b.prop == p:
-                    by_dim.setdefault(b.source.dim, []).append(b)
-            for dim, group in by_dim.items():
-                if dim != want and not (p == "scale" and dim == 1):
-                    raise AnimationError(f"node {group[0].target.name!r} {p} channel has values "
-                                         f"of size {dim}; expected {want}")
-                plan.batches.append((p, np.array([pos[id(b.target)] for b in group]),
-                                     np.array([b.start for b in group]),
-                                     ChannelBatch([b.source for b in group])))
-        return plan
-
-    def apply(self, t: float, local: np.ndarray) -> np.ndarray:
-        """Write the packed nodes' local matrices into their rows of ``local``; returns
-        the matrices, one per packed node (in ``node_ids`` order)."""
-        comps = {p: self.rest[p].copy() for p in _TRS}
-        for p, idx, starts, batch in self.batches:
-            # before its start a binding holds its value at local time 0 (keys at
-            # negative times are not played early), as Binding.local does
-            values = batch(np.maximum(t - starts, 0.0))
-            comps[p][idx] = np.repeat(values, 3, axis=1) if values.shape[1] == 1 else values
-        mats = compose(comps["translation"], comps["rotation"], comps["scale"])
-        local[self.row_of] = mats[self.node_of_row]
-        return mats
