@@ -56,12 +56,12 @@ from kinegraph.animation.binding import Binding, label
 from kinegraph.animation.frame import Frame
 from kinegraph.animation.plan import PackedChannels
 from kinegraph.errors import AnimationError
+from kinegraph.scene import revision
 from kinegraph.scene.camera import PerspectiveCamera, framing_camera
-from kinegraph.scene.flatten import Instances, expand, flatten
 from kinegraph.scene.lights import default_lights
 from kinegraph.scene.material import DEFAULT_MATERIAL, Material
 from kinegraph.scene.model import Model
-from kinegraph.scene.node import Node
+from kinegraph.scene.node import Instances, Node, expand, flatten
 
 NODE_PROPERTIES = ("translation", "rotation", "scale", "matrix", "increments", "path",
                    "visible", "mesh", "material")
@@ -84,25 +84,48 @@ class Animation:
     def __init__(self, scene, duration: float | None = None, fps: float = 24.0, camera=None,
                  lights=None, background=(1.0, 1.0, 1.0), name: str = "animation",
                  view=(1.0, -1.4, 0.9)):
-        if isinstance(scene, Model):
-            scene = Node(scene.name + "_root", children=[scene])
-        if not isinstance(scene, Node):
-            raise AnimationError(f"animation {name!r}: the scene is a {type(scene).__name__}; "
-                                 "expected a Node (or a Model)")
+        self.name = name
         if not (np.isfinite(fps) and fps > 0):
             raise AnimationError(f"animation {name!r}: fps = {fps}; expected a positive number")
         if duration is not None and not (np.isfinite(duration) and duration > 0):
             raise AnimationError(f"animation {name!r}: duration = {duration}; expected seconds > 0")
-        self.scene = scene
-        self.name = name
+        self._scene = self._checked_scene(scene)
         self.fps = float(fps)
         self._duration = None if duration is None else float(duration)
         self._camera = camera
         self.lights = tuple(default_lights() if lights is None else lights)
         self.background = background
-        self.view = view
+        self._view = view
         self.bindings: list[Binding] = []
         self.invalidate()
+
+    def _checked_scene(self, scene) -> Node:
+        if isinstance(scene, Model):
+            scene = Node(scene.name + "_root", children=[scene])
+        if not isinstance(scene, Node):
+            raise AnimationError(f"animation {self.name!r}: the scene is a {type(scene).__name__}; "
+                                 "expected a Node (or a Model)")
+        return scene
+
+    @property
+    def scene(self) -> Node:
+        """The root Node. Assigning a new one (or a Model) re-plans the animation."""
+        return self._scene
+
+    @scene.setter
+    def scene(self, value):
+        self._scene = self._checked_scene(value)
+        self.invalidate()
+
+    @property
+    def view(self):
+        """Direction from the scene towards the framing camera (when none is given)."""
+        return self._view
+
+    @view.setter
+    def view(self, value):
+        self._view = value
+        self._auto_camera = None
 
     def __repr__(self) -> str:
         return (f"Animation({self.name!r}, {self.duration:g} s at {self.fps:g} fps, "
@@ -127,8 +150,11 @@ class Animation:
         return binding
 
     def invalidate(self):
-        """Forget what was cached about the scene's structure. ``bind`` does this;
-        call it after adding or removing nodes once the animation has been evaluated."""
+        """Forget what was cached about the scene. There is no need to call it: every
+        change to a node or a Model bumps the scene revision
+        (:mod:`kinegraph.scene.revision`), which the next evaluation compares with the
+        one its caches were made at, and ``bind`` re-plans."""
+        self._revision = revision.current()
         self._plan = None
         self._static = None
         self._static_locals = self._static_rows = self._static_draw = None
@@ -194,6 +220,7 @@ class Animation:
     @duration.setter
     def duration(self, value: float):
         self._duration = float(value)
+        self._auto_camera = None  # it frames the motion over the duration
 
     @property
     def frame_count(self) -> int:
@@ -245,6 +272,7 @@ class Animation:
         """The camera given, or one framing the whole motion (sampled at 9 times)."""
         if self._camera is not None:
             return self._camera
+        self._fresh()
         if self._auto_camera is None:
             clouds = [self._evaluate(t, None, camera=False).sample_points()
                       for t in np.linspace(0, self.duration, 9)]
@@ -253,6 +281,7 @@ class Animation:
                 base = points[0] if len(points) else np.zeros(3)
                 points = np.stack([base - 0.5, base + 0.5])
             self._auto_camera = framing_camera(points, direction=self.view)
+            self._revision = revision.current()  # Models built on the way are not changes
         return self._auto_camera
 
     @camera.setter
@@ -265,7 +294,17 @@ class Animation:
         t = float(t)
         if not np.isfinite(t):
             raise AnimationError(f"animation {self.name!r}: time {t} is not a finite number of seconds")
-        return self._evaluate(t, index, camera=True)
+        self._fresh()
+        frame = self._evaluate(t, index, camera=True)
+        # Models' generating functions build (and may edit) new nodes during the
+        # evaluation: those are not changes to the scene the caches were made from
+        self._revision = revision.current()
+        return frame
+
+    def _fresh(self):
+        """Drop the caches when the scene changed since they were made."""
+        if revision.current() != self._revision:
+            self.invalidate()
 
     def _active(self, t: float, keys=None) -> dict:
         """(target id, prop) → the binding in force at t (for ``keys``, default all)."""
@@ -442,6 +481,7 @@ class Animation:
     # ------------------------------------------------------------ queries
     def sample(self, target, prop: str, times) -> np.ndarray:
         """Values of one property at an array of times (for exporters and tests)."""
+        self._fresh()
         target, _ = self._resolve(target)
         times = np.atleast_1d(np.asarray(times, dtype=np.float64))
         out = []
@@ -455,6 +495,7 @@ class Animation:
 
     def info(self) -> dict:
         """A summary for people: nodes, DOFs, duration, frames, triangles."""
+        self._fresh()
         inst = self._instances({})
         frame = self.evaluate(0.0)
         dofs = {}

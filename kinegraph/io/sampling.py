@@ -20,8 +20,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from kinegraph.animation.binding import ChannelMotion, CurveMotion
+from kinegraph.animation.plan import node_properties, packable
 from kinegraph.errors import FormatError
-from kinegraph.motion.quaternion import align_hemisphere, quat_from_matrix
+from kinegraph.motion.hermite import tcb_tangents
+from kinegraph.motion.quaternion import align_hemisphere
+from kinegraph.scene.model import Model
+from kinegraph.scene.node import Node, flatten
+from kinegraph.scene.transform import decompose
 
 _TRS = ("translation", "rotation", "scale")
 
@@ -90,8 +96,6 @@ class Sampled:
 
     def dofs(self) -> dict:
         """``"model.dof"`` → (S,) values for every Model DOF a binding drives."""
-        from kinegraph.scene.model import Model
-
         out = {}
         anim = self.animation
         for b in anim.bindings:
@@ -134,21 +138,9 @@ def sample_times(animation, samples: float | None = None, extra=()) -> np.ndarra
 
 def decompose_many(m: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(K, 4, 4) affine matrices without shear → translations (K, 3), quaternions
-    (K, 4, w first, w ≥ 0) and scales (K, 3); a mirror goes into a negative x scale."""
-    m = np.asarray(m, dtype=np.float64)
-    t = m[:, :3, 3].copy()
-    lin = m[:, :3, :3]
-    s = np.linalg.norm(lin, axis=1)               # column norms
-    neg = np.linalg.det(lin) < 0
-    s[neg, 0] *= -1.0
-    safe = np.where(np.abs(s) < 1e-300, 1.0, s)
-    rot = lin / safe[:, None, :]
-    # a zero scale leaves no rotation to read: use the identity there
-    zero = (np.abs(s) < 1e-300).any(axis=1)
-    rot[zero] = np.eye(3)
-    q = quat_from_matrix(rot)
-    q[q[:, 0] < 0] *= -1.0
-    return t, q, s
+    (K, 4, w first, w ≥ 0) and scales (K, 3): :func:`kinegraph.scene.transform.decompose`
+    on a stack (kept under this name for the exporters)."""
+    return decompose(np.asarray(m, dtype=np.float64).reshape(-1, 4, 4))
 
 
 def continuous_quaternions(q: np.ndarray) -> np.ndarray:
@@ -169,8 +161,6 @@ def sample(animation, samples: float | None = None, times=None) -> Sampled:
     seconds (overrides ``samples``). Instances that exist only at some times (a Model
     whose structure changes) are kept, hidden (scale 0, no mesh) where absent.
     """
-    from kinegraph.scene.flatten import flatten
-
     if times is None:
         times = sample_times(animation, samples)
     times = np.asarray(times, dtype=np.float64).reshape(-1)
@@ -273,10 +263,6 @@ def _tree_order(paths: list[str]) -> list[str]:
 def segment_paths(animation, sampled: "Sampled") -> dict[str, set]:
     """segment label → the instance paths its bindings move: every instance of a bound
     Node, everything built by a bound Model, and ``"camera"`` for camera bindings."""
-    from kinegraph.scene.flatten import flatten
-    from kinegraph.scene.model import Model
-    from kinegraph.scene.node import Node
-
     model_roots: dict[int, list[str]] = {}
     for path, model, _ in flatten(animation.scene).models:
         model_roots.setdefault(id(model), []).append(path)
@@ -321,9 +307,6 @@ def direct_tracks(animation) -> dict:
     all-step keys (or Bézier/TCB keys that are cubic Hermite in time), or a piecewise
     cubic Hermite curve (Hermite, Catmull–Rom, TCB) on translation or scale. Anything
     else is sampled."""
-    from kinegraph.animation.binding import ChannelMotion, CurveMotion
-    from kinegraph.animation.plan import node_properties, packable
-
     groups: dict = {}
     for b in animation.bindings:
         groups.setdefault((id(b.target), b.prop), []).append(b)
@@ -381,8 +364,6 @@ def _cubic_channel_keys(ch, times, values, kind):
     segments are all Kochanek–Bartels, or all Bézier with handles a third of their
     segment long (then the time axis is linear in the curve parameter and the Bézier
     is exactly a cubic Hermite in time); None when neither holds."""
-    from kinegraph.motion.hermite import tcb_tangents
-
     h = np.diff(times)
     keys = np.zeros((len(times), 3, values.shape[1]))
     keys[:, 1] = values

@@ -16,6 +16,8 @@ from typing import Callable
 import numpy as np
 
 from kinegraph.errors import SceneError
+from kinegraph.scene import revision
+from kinegraph.scene.node import Node, Parametric, flatten
 
 
 @dataclass(frozen=True)
@@ -53,7 +55,7 @@ class DOF:
         return v
 
 
-class Model:
+class Model(Parametric):
     """A parametric model: named DOFs plus a function that builds a Node tree.
 
     Parameters
@@ -63,24 +65,50 @@ class Model:
     dofs : DOF objects, or names (unbounded, default 0); when omitted they are read
         from the generating function's parameters and their defaults.
     build : function taking one keyword argument per DOF and returning a Node.
+
+    ``name`` and ``dofs`` can be set later; each change bumps the scene revision.
     """
 
     def __init__(self, name: str, build: Callable, dofs=None):
-        self.name = name
+        self._name = name
         self._build = build
         if dofs is None:
             dofs = []
             for p in inspect.signature(build).parameters.values():
                 default = 0.0 if p.default is inspect.Parameter.empty else p.default
                 dofs.append(DOF(p.name, default=default))
-        self.dofs = tuple(d if isinstance(d, DOF) else DOF(str(d)) for d in dofs)
-        self._by_name = {d.name: d for d in self.dofs}
-        if len(self._by_name) != len(self.dofs):
-            raise SceneError(f"model {name!r}: DOF names repeat: {[d.name for d in self.dofs]}")
-        self._dependencies = None
+        self._set_dofs(dofs)
 
     def __repr__(self) -> str:
         return f"Model({self.name!r}, dofs={[d.name for d in self.dofs]})"
+
+    def _set_dofs(self, dofs):
+        dofs = tuple(d if isinstance(d, DOF) else DOF(str(d)) for d in dofs)
+        by_name = {d.name: d for d in dofs}
+        if len(by_name) != len(dofs):
+            raise SceneError(f"model {self._name!r}: DOF names repeat: {[d.name for d in dofs]}")
+        self._dofs, self._by_name = dofs, by_name
+        self._dependencies = None
+
+    # Like a Node's, every setter bumps the scene revision (kinegraph.scene.revision).
+    @property
+    def name(self) -> str:
+        return self._name
+
+    @name.setter
+    def name(self, value: str):
+        self._name = value
+        revision.bump()
+
+    @property
+    def dofs(self) -> tuple:
+        """The DOF objects, in order (assign a new sequence to change them)."""
+        return self._dofs
+
+    @dofs.setter
+    def dofs(self, value):
+        self._set_dofs(value)
+        revision.bump()
 
     @property
     def dof_names(self) -> tuple[str, ...]:
@@ -108,8 +136,6 @@ class Model:
 
     def build(self, *args, **values):
         """The Node tree for a configuration."""
-        from kinegraph.scene.node import Node
-
         config = self.configuration(*args, **values)
         node = self._build(**config)
         if not isinstance(node, Node):
@@ -123,8 +149,6 @@ class Model:
         """For each DOF, the node paths whose local transform and whose mesh change
         with it: ``{dof: {"transform": [...], "geometry": [...]}}``."""
         if self._dependencies is None:
-            from kinegraph.scene.flatten import flatten
-
             base_config = self.configuration()
             base = flatten(self.build(**base_config))
             base_locals = base.local_matrices()

@@ -34,15 +34,24 @@ def trs_matrix(translation=(0, 0, 0), rotation=(1, 0, 0, 0), scale=(1, 1, 1)) ->
 
 
 def decompose(matrix) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """A 4×4 affine matrix without shear → (translation, quaternion wxyz, scale)."""
+    """Affine matrices without shear → (translation, quaternion wxyz with w ≥ 0, scale).
+
+    ``matrix`` is one 4×4 matrix (giving (3,), (4,), (3,)) or a (K, 4, 4) stack
+    (giving (K, 3), (K, 4), (K, 3)). A mirror goes into a negative x scale; a zero
+    scale leaves no rotation to read, so the identity is returned there.
+    """
     m = np.asarray(matrix, dtype=np.float64)
-    t = m[:3, 3].copy()
-    linear = m[:3, :3]
-    s = np.linalg.norm(linear, axis=0)
-    if np.linalg.det(linear) < 0:
-        s[0] = -s[0]
-    r = linear / np.where(s == 0, 1.0, s)
-    return t, quat_from_matrix(r), s
+    single = m.ndim == 2
+    m = m.reshape(-1, 4, 4)
+    t = m[:, :3, 3].copy()
+    lin = m[:, :3, :3]
+    s = np.linalg.norm(lin, axis=1)               # column norms
+    s[np.linalg.det(lin) < 0, 0] *= -1.0
+    zero = np.abs(s) < 1e-300
+    rot = lin / np.where(zero, 1.0, s)[:, None, :]
+    rot[zero.any(axis=1)] = np.eye(3)
+    q = quat_from_matrix(rot)                     # w ≥ 0
+    return (t[0], q[0], s[0]) if single else (t, q, s)
 
 
 def look_at_matrix(eye, target, up=(0, 0, 1)) -> np.ndarray:
