@@ -140,7 +140,7 @@ def lights_of(root) -> tuple:
         root = Node("root", children=[root])
     found = []
     for _, node, world in root.walk():
-        for light in getattr(node, "plasm_lights", ()):
+        for light in node.plasm_lights:
             changes = {}
             if hasattr(light, "position"):
                 changes["position"] = tuple(world[:3, :3] @ np.asarray(light.position) + world[:3, 3])

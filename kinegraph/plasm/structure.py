@@ -70,7 +70,7 @@ def _build(items, op: str, extended: bool, name: str):
                 raise PlasmError(f"STRUCT: item {k + 1} is {item.label}, a non-geometric node; "
                                  "use XSTRUCT for colours, materials, lights and textures")
             if item.kind == "light":
-                current.plasm_lights = getattr(current, "plasm_lights", ()) + (item.light,)
+                current.plasm_lights = current.plasm_lights + (item.light,)
             else:
                 child = Node(f"{k}_{item.label}", material=item.material)
                 current.add(child)

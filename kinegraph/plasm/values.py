@@ -53,7 +53,7 @@ def as_hpc(value, op: str, what: str = "argument") -> Hpc:
     if isinstance(value, _node_class()):
         parts = []
         for world, leaf in _placed_leaves(value):
-            hpc = getattr(leaf, "hpc", None)
+            hpc = leaf.hpc
             if hpc is not None:
                 parts.append(hpc.transformed(world, 3) if not np.allclose(world, np.eye(4)) else hpc)
             elif leaf.mesh is not None:

@@ -234,7 +234,8 @@ class Node:
                     del kept[i]
                     break
             else:
-                raise SceneError(f"node {self._name!r}: {child!r} is not one of its children "
+                raise SceneError(f"node {self._name!r}: {getattr(child, 'name', child)!r} is not one of "
+                                 "its children "
                                  f"({', '.join(repr(c.name) for c in kept) or 'none'})")
         self._children = tuple(kept)
         revision.bump()
