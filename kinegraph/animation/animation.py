@@ -224,14 +224,22 @@ class Animation:
 
     @property
     def frame_count(self) -> int:
-        """Frames in the film: duration × fps, rounded (frame i is at t = i / fps)."""
+        """Frames in the film: duration × fps, rounded (frame i is at t = i / fps).
+
+        The frames are half-open: the pose at t = duration is not one of them, so a
+        loop does not show its first pose twice. ``frames(include_end=True)`` (and
+        ``kinegraph render --include-end``) add it for films that must end on it."""
         return max(1, int(round(self.duration * self.fps)))
 
-    def frames(self, start: int = 0, stop: int | None = None, step: int = 1) -> Iterator[Frame]:
-        """Frames ``start`` ≤ i < ``stop`` (default: the whole film)."""
-        stop = self.frame_count if stop is None else stop
+    def frames(self, start: int = 0, stop: int | None = None, step: int = 1,
+               include_end: bool = False) -> Iterator[Frame]:
+        """Frames ``start`` ≤ i < ``stop`` (default: the whole film, ``frame_count``
+        frames; with ``include_end`` one more, frame ``frame_count``, at t = duration)."""
+        if stop is None:
+            stop = self.frame_count + (1 if include_end else 0)
         for i in range(start, stop, step):
-            yield self.evaluate(i / self.fps, index=i)
+            # the closing frame shows the duration itself, never a bit past it
+            yield self.evaluate(min(i / self.fps, self.duration), index=i)
 
     @property
     def segments(self) -> dict[str, tuple[float, float]]:

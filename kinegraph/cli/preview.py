@@ -14,6 +14,8 @@ def add_arguments(parser):
     parser.add_argument("-o", "--output", default=None, help="out.gif (default out/SCRIPT-preview.gif)")
     parser.add_argument("--frames", default=None, help="frame range A:B (default the first 24 frames)")
     parser.add_argument("--fps", default=None, help="playback rate (default: the animation's)")
+    parser.add_argument("--include-end", action="store_true",
+                        help="add a closing frame at the very end (default: frames stop one short, for loops)")
     parser.add_argument("--size", default="320x240", help="image size WxH (default 320x240)")
     parser.add_argument("--shading", default="wireframe", help="wireframe|flat (default wireframe)")
     parser.add_argument("--backend", default="auto", help="renderer auto|cpu|gl")
@@ -31,11 +33,11 @@ def run(args) -> int:
     animation = load_animation(args.script, args.name)
     from kinegraph.render.film import film_frame_count, render_film
 
-    count = film_frame_count(animation, fps)  # --fps resamples: frames at that rate
+    count = film_frame_count(animation, fps, args.include_end)  # --fps resamples: frames at that rate
     frames = common.parse_frames(args.frames or f"0:{min(24, count)}", count)
     output = Path(args.output or Path("out") / (Path(args.script).stem + "-preview.gif"))
 
     path = render_film(animation, output, frames=frames, fps=fps, size=size, shading=args.shading,
-                       aa=1, backend=backend, progress=not args.quiet)
+                       aa=1, backend=backend, progress=not args.quiet, include_end=args.include_end)
     print(path)
     return 0

@@ -13,6 +13,8 @@ def add_arguments(parser):
                         help="out.mp4 | out.gif | frames/ or frame_%%04d.png (default out/SCRIPT.mp4)")
     parser.add_argument("--frames", default=None, help="frame range A:B (default: the whole film)")
     parser.add_argument("--fps", default=None, help="frames per second (default: the animation's)")
+    parser.add_argument("--include-end", action="store_true",
+                        help="add a closing frame at the very end (default: frames stop one short, for loops)")
     common.add_look(parser)
     parser.add_argument("--fade-in", type=int, default=0, help="frames of fade-in from black")
     parser.add_argument("--fade-out", type=int, default=0, help="frames of fade-out to black")
@@ -30,12 +32,12 @@ def run(args) -> int:
     animation = load_animation(args.script, args.name)
     from kinegraph.render.film import film_frame_count, render_film
 
-    count = film_frame_count(animation, fps)  # --fps resamples: frames at that rate
+    count = film_frame_count(animation, fps, args.include_end)  # --fps resamples: frames at that rate
     frames = common.parse_frames(args.frames, count)
     output = Path(args.output or Path("out") / (Path(args.script).stem + ".mp4"))
 
     path = render_film(animation, output, frames=frames, fps=fps, size=size, shading=shading,
                        aa=aa, backend=backend, fade_in=args.fade_in, fade_out=args.fade_out,
-                       progress=not args.quiet)
+                       progress=not args.quiet, include_end=args.include_end)
     print(path)
     return 0

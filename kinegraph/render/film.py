@@ -40,26 +40,30 @@ def frame_range(frames, count: int) -> tuple[int, int]:
     return a, b
 
 
-def film_frame_count(animation, fps=None) -> int:
+def film_frame_count(animation, fps=None, include_end: bool = False) -> int:
     """Frames in the film of ``animation`` at ``fps`` frames per second (default: the
     animation's): round(duration × fps), at least one — the count :func:`render_film`
-    renders, which differs from ``animation.frame_count`` when the rate does."""
+    renders, which differs from ``animation.frame_count`` when the rate does. With
+    ``include_end`` one more: the closing pose at t = duration."""
     from kinegraph.io.video import _fps
 
     rate = _fps(animation.fps if fps is None else fps)
-    return max(1, int(round(float(animation.duration) * float(rate))))
+    return max(1, int(round(float(animation.duration) * float(rate)))) + (1 if include_end else 0)
 
 
 def render_film(animation, path, frames=None, fps=None, size=(640, 480), shading: str = "phong",
                 aa: int = 1, backend: str = "auto", fade_in: int = 0, fade_out: int = 0,
                 fade_color=(0.0, 0.0, 0.0), progress: bool | None = True, renderer=None,
-                **writer_options) -> Path:
+                include_end: bool = False, **writer_options) -> Path:
     """Render ``animation`` to ``path`` and return the path.
 
     frames : None for the whole film, ``(a, b)`` or ``"A:B"`` — frames a ≤ i < b.
     fps : output frame rate (default: the animation's). Frame i shows time i / fps, so
         a different rate resamples the motion; the film keeps its duration and has
         round(duration × fps) frames.
+    include_end : False (the default, right for loops): the frames are half-open, the
+        pose at t = duration is not drawn. True adds that closing frame (number
+        round(duration × fps), at t = duration) for films that must end on it.
     size, shading, aa, backend : passed to the renderer (``renderer`` may be given
         ready instead).
     fade_in, fade_out : lengths in frames of a fade from / to ``fade_color`` (RGB 0–1)
@@ -74,7 +78,8 @@ def render_film(animation, path, frames=None, fps=None, size=(640, 480), shading
     from kinegraph.render import effects
 
     rate = _fps(animation.fps if fps is None else fps)
-    first, stop = frame_range(frames, film_frame_count(animation, rate))
+    first, stop = frame_range(frames, film_frame_count(animation, rate, include_end))
+    duration = float(animation.duration)
     # Open the output first: a bad path fails before minutes of rendering, not after.
     writer = VideoWriter(path, fps=rate, **writer_options)
     own_renderer = renderer is None
@@ -88,7 +93,8 @@ def render_film(animation, path, frames=None, fps=None, size=(640, 480), shading
         shown = progress_bar(indices, total=len(indices), label=writer.path.name,
                              force=None if progress else False)
         for i in shown:
-            yield renderer.render(animation.evaluate(float(i / rate), index=i))
+            # the closing frame of include_end shows the duration itself, not a bit past it
+            yield renderer.render(animation.evaluate(min(float(i / rate), duration), index=i))
 
     images = pictures()
     if fade_in:
