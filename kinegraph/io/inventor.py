@@ -32,10 +32,21 @@ from pathlib import Path
 import numpy as np
 
 from kinegraph.errors import FormatError
+from kinegraph.io._text import (
+    Names,
+    continuous_axis_angle,
+    num,
+    output_path,
+    quoted,
+    rows,
+    unit_normals,
+    vec,
+    write_text,
+)
 from kinegraph.io.sampling import Sampled, decompose_many, mesh_key, sample
-from kinegraph.io._text import (Names, continuous_axis_angle, num, output_path, quoted, rows,
-                                unit_normals, vec, write_text)
 from kinegraph.io.vrml import save_motion_files
+from kinegraph.scene.camera import OrthographicCamera
+from kinegraph.scene.lights import AmbientLight, DirectionalLight, PointLight, SpotLight
 
 CLOCK = "KINEGRAPH_SAMPLE"
 
@@ -165,7 +176,7 @@ class _Writer:
         cam = cams[0]
         t, q, _ = decompose_many(np.array([c.world_matrix for c in cams]))
         rot = continuous_axis_angle(q)
-        kind = "OrthographicCamera" if type(cam).__name__ == "OrthographicCamera" else "PerspectiveCamera"
+        kind = "OrthographicCamera" if isinstance(cam, OrthographicCamera) else "PerspectiveCamera"
         size = f"height {num(cam.height)}" if kind == "OrthographicCamera" else f"heightAngle {num(cam.fov)}"
         self.count += 1
         return [f"{kind} {{\n {self.animated_field('position', 'MFVec3f', t)}\n "
@@ -176,17 +187,16 @@ class _Writer:
         out = []
         ambient = 0.0
         for light in (self.s.lights[0] if self.s.lights else ()):
-            kind = type(light).__name__
             color = vec(np.clip(light.color, 0, 1))
             level = num(min(light.intensity, 1.0))
-            if kind == "AmbientLight":
+            if isinstance(light, AmbientLight):
                 ambient += light.intensity
                 continue
-            if kind == "DirectionalLight":
+            if isinstance(light, DirectionalLight):
                 out.append(f"DirectionalLight {{ direction {vec(light.direction)} intensity {level} color {color} }}")
-            elif kind == "PointLight":
+            elif isinstance(light, PointLight):
                 out.append(f"PointLight {{ location {vec(light.position)} intensity {level} color {color} }}")
-            elif kind == "SpotLight":
+            elif isinstance(light, SpotLight):
                 out.append(f"SpotLight {{ location {vec(light.position)} direction {vec(light.direction)} "
                            f"intensity {level} color {color} cutOffAngle {num(light.angle)} "
                            f"dropOffRate {num(min(light.blend, 1.0))} }}")

@@ -52,10 +52,20 @@ from pathlib import Path
 import numpy as np
 
 from kinegraph.errors import FormatError
-from kinegraph.io._text import (Names, axis_angle, continuous_axis_angle, num, output_path, quoted,
-                                rows, unit_normals, vec, write_text)
+from kinegraph.io._text import (
+    Names,
+    axis_angle,
+    continuous_axis_angle,
+    num,
+    output_path,
+    quoted,
+    rows,
+    unit_normals,
+    vec,
+    write_text,
+)
 from kinegraph.io.sampling import Sampled, decompose_many, direct_tracks, mesh_key, sample, sample_times
-
+from kinegraph.scene.lights import AmbientLight, DirectionalLight, PointLight, SpotLight
 
 # names this writer DEFs itself, and VRML97's keywords: no scene node may take them
 _RESERVED = ("CLOCK", "CAMERA", "kinegraph_z_up", "DEF", "USE", "ROUTE", "TO", "IS", "PROTO",
@@ -203,17 +213,16 @@ class _Writer:
     def lights(self) -> list[str]:
         out = []
         for light in (self.s.lights[0] if self.s.lights else ()):
-            kind = type(light).__name__
             color = vec(np.clip(light.color, 0, 1))
             level = num(min(light.intensity, 1.0))
-            if kind == "AmbientLight":
+            if isinstance(light, AmbientLight):
                 out.append(f"DirectionalLight {{ intensity 0 ambientIntensity {level} color {color} }}")
-            elif kind == "DirectionalLight":
+            elif isinstance(light, DirectionalLight):
                 out.append(f"DirectionalLight {{ direction {vec(light.direction)} intensity {level} color {color} }}")
-            elif kind == "PointLight":
+            elif isinstance(light, PointLight):
                 out.append(f"PointLight {{ location {vec(light.position)} intensity {level} color {color} "
                            f"attenuation {vec(light.attenuation)} radius 1000 }}")
-            elif kind == "SpotLight":
+            elif isinstance(light, SpotLight):
                 out.append(f"SpotLight {{ location {vec(light.position)} direction {vec(light.direction)} "
                            f"intensity {level} color {color} attenuation {vec(light.attenuation)} radius 1000 "
                            f"cutOffAngle {num(light.angle)} beamWidth {num(light.angle * (1 - light.blend))} }}")

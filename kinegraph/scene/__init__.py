@@ -3,13 +3,7 @@ parametric models with degrees of freedom."""
 
 from kinegraph.scene.camera import OrthographicCamera, PerspectiveCamera, framing_camera
 from kinegraph.scene.flatten import Instances, flatten
-from kinegraph.scene.lights import (
-    AmbientLight,
-    DirectionalLight,
-    PointLight,
-    SpotLight,
-    default_lights,
-)
+from kinegraph.scene.lights import AmbientLight, DirectionalLight, PointLight, SpotLight, default_lights
 from kinegraph.scene.material import COLORS, DEFAULT_MATERIAL, Material
 from kinegraph.scene.model import DOF, Model
 from kinegraph.scene.node import Node
