@@ -32,17 +32,8 @@ from pathlib import Path
 import numpy as np
 
 from kinegraph.errors import FormatError
-from kinegraph.io._text import (
-    Names,
-    continuous_axis_angle,
-    num,
-    output_path,
-    quoted,
-    rows,
-    unit_normals,
-    vec,
-    write_text,
-)
+from kinegraph.io._text import (Names, continuous_axis_angle, num, output_path, quoted, rows,
+                                unit_normals, vec, write_text)
 from kinegraph.io.sampling import Sampled, decompose_many, mesh_key, sample
 from kinegraph.io.vrml import save_motion_files
 from kinegraph.scene.camera import OrthographicCamera
