@@ -12,6 +12,10 @@ from __future__ import annotations
 from pathlib import Path
 
 from kinegraph.errors import RenderError
+from kinegraph.io.progress import progress as progress_bar
+from kinegraph.io.video import VideoWriter, _fps, write_image
+from kinegraph.render import effects
+from kinegraph.render.api import Renderer, render
 
 
 def frame_range(frames, count: int) -> tuple[int, int]:
@@ -45,8 +49,6 @@ def film_frame_count(animation, fps=None, include_end: bool = False) -> int:
     animation's): round(duration × fps), at least one — the count :func:`render_film`
     renders, which differs from ``animation.frame_count`` when the rate does. With
     ``include_end`` one more: the closing pose at t = duration."""
-    from kinegraph.io.video import _fps
-
     rate = _fps(animation.fps if fps is None else fps)
     return max(1, int(round(float(animation.duration) * float(rate)))) + (1 if include_end else 0)
 
@@ -73,10 +75,6 @@ def render_film(animation, path, frames=None, fps=None, size=(640, 480), shading
         tests and pipes stay quiet.
     writer_options : codec, quality, options, loop … for :class:`VideoWriter`.
     """
-    from kinegraph.io.progress import progress as progress_bar
-    from kinegraph.io.video import VideoWriter, _fps
-    from kinegraph.render import effects
-
     rate = _fps(animation.fps if fps is None else fps)
     first, stop = frame_range(frames, film_frame_count(animation, rate, include_end))
     duration = float(animation.duration)
@@ -84,8 +82,6 @@ def render_film(animation, path, frames=None, fps=None, size=(640, 480), shading
     writer = VideoWriter(path, fps=rate, **writer_options)
     own_renderer = renderer is None
     if own_renderer:
-        from kinegraph.render.api import Renderer
-
         renderer = Renderer(size=size, shading=shading, aa=aa, backend=backend)
 
     def pictures():
@@ -115,8 +111,6 @@ def render_still(animation, time: float, path=None, size=(640, 480), shading: st
                  aa: int = 1, backend: str = "auto", alpha: bool = False):
     """The animation at ``time`` seconds as an image; saved as a PNG when ``path`` is
     given (then the path is returned, else the H×W×3 (×4 with ``alpha``) array)."""
-    from kinegraph.render.api import render
-
     t = float(time)
     if not (0.0 <= t <= float(animation.duration)):
         raise RenderError(f"still time {time!r} s is outside the animation, which runs from 0 to "
@@ -124,6 +118,4 @@ def render_still(animation, time: float, path=None, size=(640, 480), shading: st
     image = render(animation.evaluate(t), size=size, shading=shading, aa=aa, backend=backend, alpha=alpha)
     if path is None:
         return image
-    from kinegraph.io.video import write_image
-
     return write_image(path, image)
