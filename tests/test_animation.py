@@ -270,3 +270,79 @@ def test_a_model_inside_a_model_is_bound_by_name():
     anim = Animation(Node("root", children=[arm]))
     anim.bind("hand", "g", Bezier([[0.0], [1.0]]), end=1)
     assert np.allclose(anim.evaluate(1.0).position("finger"), [1, 0, 0])
+
+
+def test_every_source_is_read_through_one_motion_protocol():
+    from kinegraph.animation.binding import (ChannelMotion, CurveMotion, FunctionMotion,
+                                             IncrementsMotion, Motion, PathMotion)
+
+    box = _box()
+    anim = Animation(Node("root", children=[box]), duration=2.0)
+    sources = {
+        ChannelMotion: ("translation", Channel([0, 1], [[0, 0, 0], [2, 0, 0]])),
+        CurveMotion: ("scale", Bezier([[1.0], [3.0]])),
+        IncrementsMotion: ("increments", Increments(rotation=(0, 0, 0.1), frames=12)),
+        PathMotion: ("path", FollowPath(Bezier([[0, 0, 0], [4, 0, 0]]))),
+        FunctionMotion: ("visible", lambda t: t < 1.5),
+        Motion: ("material", Material(color=(0, 0, 1))),
+    }
+    times = np.array([0.0, 0.3, 1.0, 1.7, 2.5])
+    for kind, (prop, source) in sources.items():
+        b = anim.bind(box, prop, source, start=0.2)
+        assert type(b.motion) is kind
+        many = b.values_at(times, anim.duration)
+        assert len(many) == len(times)
+        for t, v in zip(times, many):
+            one = b.value_at(t, anim.duration)
+            if isinstance(one, dict):
+                assert all(np.allclose(one[k], v[k]) for k in one)
+            elif isinstance(one, Material):
+                assert one is v
+            else:
+                assert np.allclose(one, v)
+    # natural ends: a channel's last key, increments' frames at the animation's rate
+    assert anim.bindings[0].end == pytest.approx(1.2)
+    assert anim.bindings[2].end == pytest.approx(0.2 + 12 / anim.fps)
+    assert anim.bindings[1].end is None and anim.bindings[4].end is None
+
+
+def test_the_packed_path_and_the_exporters_direct_keys_follow_one_rule():
+    from kinegraph.animation.plan import node_properties, packable
+    from kinegraph.io.sampling import direct_tracks
+
+    nodes = [_box(f"n{i}") for i in range(6)]
+    anim = Animation(Node("root", children=nodes), duration=2.0)
+    key = Channel([0, 1], [[0, 0, 0], [1, 0, 0]])
+    anim.bind(nodes[0], "translation", key)                                  # packed, direct
+    anim.bind(nodes[1], "translation", key, time_map=lambda u: u ** 2)       # a time map: neither
+    anim.bind(nodes[2], "translation", key)
+    anim.bind(nodes[2], "translation", key, start=1.0)                       # two bindings: neither
+    anim.bind(nodes[3], "translation", key)
+    anim.bind(nodes[3], "path", FollowPath(Bezier([[0, 0, 0], [0, 1, 0]])))  # composed: neither
+    anim.bind(nodes[4], "scale", kg.motion.CatmullRom([[1, 1, 1], [2, 2, 2], [1, 1, 1]]), end=1.0)
+    nodes[5].matrix = np.eye(4)
+    anim.bind(nodes[5], "rotation", Channel([0, 1], [[1, 0, 0, 0], [0, 0, 0, 1]]))  # a matrix: neither
+    anim.evaluate(0.5)
+    groups: dict = {}
+    for b in anim.bindings:
+        groups.setdefault((id(b.target), b.prop), []).append(b)
+    props = node_properties(anim.bindings)
+    allowed = {k for k, g in groups.items() if packable(g, props)}
+    assert allowed == {(id(nodes[0]), "translation"), (id(nodes[4]), "scale")}
+    assert anim._plan[1].keys == {(id(nodes[0]), "translation")}  # the curve is not a channel
+    assert set(direct_tracks(anim)) == allowed
+
+
+def test_frame_and_draw_item_are_dataclasses():
+    import dataclasses
+
+    from kinegraph.animation import DrawItem, Frame
+
+    names = [f.name for f in dataclasses.fields(Frame)]
+    assert names[:10] == ["time", "index", "paths", "matrices", "meshes", "materials", "nodes",
+                          "camera", "lights", "background"]
+    assert {"instance_paths", "world_matrices"} <= set(names)
+    frame = Animation(Node("root", children=[_box()])).evaluate(0.0)
+    item = frame.items[0]
+    assert isinstance(item, DrawItem) and item.path == "root/box" and item.node.name == "box"
+    assert dataclasses.replace(frame, time=2.0).position("box").tolist() == [0, 0, 0]

@@ -7,7 +7,7 @@ from kinegraph.errors import SceneError
 from kinegraph.geometry import cuboid
 from kinegraph.motion import quat_from_axis_angle
 from kinegraph.scene import (DOF, Material, Model, Node, OrthographicCamera, PerspectiveCamera,
-                             PointLight, SpotLight, decompose, flatten, framing_camera,
+                             PointLight, SpotLight, compose, decompose, flatten, framing_camera,
                              trs_matrix)
 
 
@@ -169,3 +169,38 @@ def test_a_model_that_builds_itself_is_an_error_not_a_recursion():
             make()
         messages.append(str(caught.value))
     assert messages[0] == messages[1] and "top → inner → top" in messages[0]
+
+
+def test_scene_modules_import_each_other_only_at_the_top():
+    """node ← model (and the instance table in node) form no cycle: no scene module
+    needs an import inside a function to dodge one."""
+    import ast
+    from pathlib import Path
+
+    import kinegraph.scene
+
+    for path in Path(kinegraph.scene.__file__).parent.glob("*.py"):
+        tree = ast.parse(path.read_text())
+        for node in ast.walk(tree):
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                inner = [n for n in ast.walk(node) if isinstance(n, (ast.Import, ast.ImportFrom))]
+                assert not inner, f"{path.name}: {node.name} imports inside the function"
+
+
+def test_one_decomposition_for_one_matrix_and_for_a_stack():
+    from kinegraph.io.sampling import decompose_many
+
+    rng = np.random.default_rng(3)
+    q = rng.normal(size=(5, 4))
+    q /= np.linalg.norm(q, axis=1, keepdims=True)
+    q[q[:, 0] < 0] *= -1
+    t, s = rng.normal(size=(5, 3)), rng.uniform(0.5, 2, size=(5, 3))
+    s[1, 0] *= -1  # a mirror comes back as a negative x scale
+    m = compose(t, q, s)
+    for got in (decompose(m), decompose_many(m)):
+        assert np.allclose(got[0], t) and np.allclose(got[2], s)
+        assert np.allclose(compose(*got), m)
+    one = decompose(m[2])
+    assert one[0].shape == (3,) and one[1].shape == (4,) and np.allclose(one[1], q[2])
+    flat = decompose(compose((1, 2, 3), (1, 0, 0, 0), (0, 1, 1)))  # a zero scale: no rotation to read
+    assert np.allclose(flat[1], [1, 0, 0, 0]) and np.allclose(flat[2], [0, 1, 1])

@@ -8,6 +8,15 @@ time: a flat list of draw items (world matrix, mesh, material), the camera and t
 lights. Evaluation is pure: the same time always gives the same frame, and nothing in
 the scene is modified, so frames can be computed in any order or in parallel.
 
+Editing the scene
+-----------------
+Nodes and Models are mutable and may be edited between evaluations: every setter
+bumps the scene revision (:mod:`kinegraph.scene.revision`), and the animation drops
+what it cached (instance table, rest matrices, packed plan, framing camera) when the
+revision moved since. Materials, lights and cameras are immutable values: give their
+holder a new one (``node.material = m.with_(…)``, ``animation.lights = …``). Edit the
+scene between evaluations, not from another thread during one.
+
 Targets and properties
 ----------------------
 =========================  ===================================================
@@ -79,6 +88,10 @@ class Animation:
         ``view``, a direction from the scene towards the camera).
     lights : light sources; by default a key, a fill and some ambient light.
     background : RGB (0–1), or ``(top, bottom)`` for a vertical gradient.
+
+    ``scene``, ``camera``, ``lights``, ``background``, ``view`` and ``duration`` may be
+    assigned later; edits to the nodes and Models of the scene are seen by the next
+    evaluation (see "Editing the scene" above).
     """
 
     def __init__(self, scene, duration: float | None = None, fps: float = 24.0, camera=None,
