@@ -9,8 +9,45 @@ The package keeps data apart from evaluation:
   snapshot renderers and exporters read;
 * :mod:`~kinegraph.animation.plan` — which bindings are played packed
   (:func:`packable`), and the packed evaluation;
+* :mod:`~kinegraph.animation.pose` — animated values turned into local matrices,
+  visibility, materials and the draw list;
 * :mod:`~kinegraph.animation.animation` — the :class:`Animation` document and its
-  :meth:`~Animation.evaluate` (targets, properties and clocks are described there).
+  :meth:`~Animation.evaluate` (and how edits to the scene are seen).
+
+Targets and properties
+----------------------
+=========================  ===================================================
+target                      properties
+=========================  ===================================================
+Node (or its name/path)     ``translation`` (3), ``rotation`` (quaternion wxyz),
+                            ``scale`` (3, or 1 for uniform), ``matrix`` (4×4),
+                            ``increments`` (an Increments sequence, applied on
+                            top of the rest transform), ``path`` (a FollowPath:
+                            sets the translation, and the heading when oriented),
+                            ``visible`` (bool), ``mesh`` (time-varying geometry),
+                            ``material`` (a Material) or ``material.<field>``
+Model (or its name)         any of its DOF names, or a tuple of names bound to
+                            one curve in configuration space (one coordinate each)
+Material                    any field (``color``, ``opacity``, ``emissive``, …)
+light, camera               any field (``intensity``, ``position``, ``fov``, …)
+=========================  ===================================================
+
+Sources and their clocks
+------------------------
+* a keyframe :class:`~kinegraph.motion.Channel`: its key times are seconds after
+  ``start``; it ends with its last key (or at ``end`` if given: it holds there);
+* a curve (``Bezier``, ``BSpline``, … anything with ``domain``): its domain is
+  stretched over [start, end];
+* ``Increments``: frame numbers (t − start)·fps; it ends after its frames;
+* ``FollowPath``: its parameter runs over [0, 1] on [start, end];
+* a plain function: called with the seconds since ``start`` (held within
+  [0, end − start]; ``end`` defaults to the animation's duration);
+* anything else: a constant.
+A ``time_map`` ([0, 1] → [0, 1], e.g. an easing function or a storyboard segment's
+sub-timing) reshapes the elapsed fraction of [start, end] for every kind of source.
+Before its start a binding holds its first value, after its end its last. When
+several bindings drive the same property, the one that started last (at or before t)
+is in force — so consecutive segments (MOVE chains, storyboards) hand over cleanly.
 """
 
 from kinegraph.animation.animation import NODE_PROPERTIES, Animation

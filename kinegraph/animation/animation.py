@@ -17,40 +17,8 @@ revision moved since. Materials, lights and cameras are immutable values: give t
 holder a new one (``node.material = m.with_(…)``, ``animation.lights = …``). Edit the
 scene between evaluations, not from another thread during one.
 
-Targets and properties
-----------------------
-=========================  ===================================================
-target                      properties
-=========================  ===================================================
-Node (or its name/path)     ``translation`` (3), ``rotation`` (quaternion wxyz),
-                            ``scale`` (3, or 1 for uniform), ``matrix`` (4×4),
-                            ``increments`` (an Increments sequence, applied on
-                            top of the rest transform), ``path`` (a FollowPath:
-                            sets the translation, and the heading when oriented),
-                            ``visible`` (bool), ``mesh`` (time-varying geometry),
-                            ``material`` (a Material) or ``material.<field>``
-Model (or its name)         any of its DOF names, or a tuple of names bound to
-                            one curve in configuration space (one coordinate each)
-Material                    any field (``color``, ``opacity``, ``emissive``, …)
-light, camera               any field (``intensity``, ``position``, ``fov``, …)
-=========================  ===================================================
-
-Sources and their clocks
-------------------------
-* a keyframe :class:`~kinegraph.motion.Channel`: its key times are seconds after
-  ``start``; it ends with its last key (or at ``end`` if given: it holds there);
-* a curve (``Bezier``, ``BSpline``, … anything with ``domain``): its domain is
-  stretched over [start, end];
-* ``Increments``: frame numbers (t − start)·fps; it ends after its frames;
-* ``FollowPath``: its parameter runs over [0, 1] on [start, end];
-* a plain function: called with the seconds since ``start`` (held within
-  [0, end − start]; ``end`` defaults to the animation's duration);
-* anything else: a constant.
-A ``time_map`` ([0, 1] → [0, 1], e.g. an easing function or a storyboard segment's
-sub-timing) reshapes the elapsed fraction of [start, end] for every kind of source.
-Before its start a binding holds its first value, after its end its last. When
-several bindings drive the same property, the one that started last (at or before t)
-is in force — so consecutive segments (MOVE chains, storyboards) hand over cleanly.
+Targets, properties, sources and their clocks are described in the package
+docstring (:mod:`kinegraph.animation`).
 """
 
 from __future__ import annotations
