@@ -273,8 +273,8 @@ def test_a_model_inside_a_model_is_bound_by_name():
 
 
 def test_every_source_is_read_through_one_motion_protocol():
-    from kinegraph.animation.binding import (ChannelMotion, CurveMotion, FunctionMotion,
-                                             IncrementsMotion, Motion, PathMotion)
+    from kinegraph.animation.binding import (ChannelMotion, ConstantMotion, CurveMotion, FunctionMotion,
+                                             IncrementsMotion, PathMotion)
 
     box = _box()
     anim = Animation(Node("root", children=[box]), duration=2.0)
@@ -284,7 +284,7 @@ def test_every_source_is_read_through_one_motion_protocol():
         IncrementsMotion: ("increments", Increments(rotation=(0, 0, 0.1), frames=12)),
         PathMotion: ("path", FollowPath(Bezier([[0, 0, 0], [4, 0, 0]]))),
         FunctionMotion: ("visible", lambda t: t < 1.5),
-        Motion: ("material", Material(color=(0, 0, 1))),
+        ConstantMotion: ("material", Material(color=(0, 0, 1))),
     }
     times = np.array([0.0, 0.3, 1.0, 1.7, 2.5])
     for kind, (prop, source) in sources.items():

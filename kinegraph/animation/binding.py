@@ -12,7 +12,7 @@ offers (duck typing keeps the motion module free to grow new curve classes):
 * ``Increments`` — fraction, turned into frame numbers; it ends after its frames;
 * ``FollowPath`` — fraction, its own [0, 1] parameter;
 * a plain function — seconds;
-* anything else — a constant.
+* anything else — a constant (:class:`ConstantMotion`).
 
 Exporters and samplers ask the binding (:meth:`Binding.value_at`,
 :meth:`Binding.values_at`) or test the adapter's class (``isinstance(b.motion,
@@ -34,7 +34,7 @@ SECONDS, FRACTION = "seconds", "fraction"
 
 
 class Motion:
-    """How a binding reads its source (the base class is a constant).
+    """How a binding reads its source: the protocol every adapter below follows.
 
     ``clock`` is :data:`SECONDS` (local time = seconds since the binding's start,
     held within [0, end − start]) or :data:`FRACTION` (the elapsed fraction of
@@ -58,16 +58,26 @@ class Motion:
 
     def value(self, x: float):
         """The value at one parameter."""
-        return self.source
+        raise NotImplementedError
 
     def values(self, x: np.ndarray):
         """The values at an array of parameters: an array (one row per parameter) or a
         list."""
-        return [self.source] * len(x)
+        raise NotImplementedError
 
     def key_times(self) -> tuple:
         """Seconds after the binding's start worth drawing (keys); none by default."""
         return ()
+
+
+class ConstantMotion(Motion):
+    """Anything that is not a function of time: the same value throughout."""
+
+    def value(self, x):
+        return self.source
+
+    def values(self, x):
+        return [self.source] * len(x)
 
 
 class ChannelMotion(Motion):
@@ -155,7 +165,7 @@ def motion_of(source) -> Motion:
     # scene objects are values, not functions of time (a Material given as a constant)
     if callable(source) and not isinstance(source, (Node, Material)):
         return FunctionMotion(source)
-    return Motion(source)
+    return ConstantMotion(source)
 
 
 @dataclass
@@ -210,7 +220,7 @@ class Binding:
 
     def value_at(self, t: float, duration: float):
         """The source's value at absolute time ``t`` (seconds)."""
-        if type(self.motion) is Motion:  # a constant: no clock to read
+        if isinstance(self.motion, ConstantMotion):  # no clock to read
             return self.source
         return self.motion.value(float(self.local(np.array([t]), duration)[0]))
 
@@ -218,7 +228,7 @@ class Binding:
         """The source's values at an array of absolute times (seconds): an array with
         one row per time for numeric sources, else a list."""
         times = np.atleast_1d(np.asarray(times, dtype=np.float64))
-        if type(self.motion) is Motion:
+        if isinstance(self.motion, ConstantMotion):
             return [self.source] * len(times)
         return self.motion.values(self.local(times, duration))
 
