@@ -13,8 +13,6 @@ HEAVY = ("numba", "sympy", "av", "trimesh", "moderngl", "manifold3d")
 # Packages whose imports are held to the stricter rules below: no cycles even through
 # imports inside functions, and a reason beside each such import.
 STRICT = ("geometry", "plasm", "render", "storyboard", "validate")
-# film.py imports PyAV and tqdm on first use; its reasons are still to be written
-NOT_YET_STRICT = {"kinegraph.render.film"}
 
 
 def _modules() -> dict[str, Path]:
@@ -91,7 +89,7 @@ def test_no_cycles_even_through_imports_inside_functions(package):
 def test_imports_inside_functions_say_why(package):
     unexplained = []
     for name, path in MODULES.items():
-        if not name.startswith(f"kinegraph.{package}") or name in NOT_YET_STRICT:
+        if not name.startswith(f"kinegraph.{package}"):
             continue
         lines = path.read_text(encoding="utf-8").splitlines()
         for node, _ in _imports(path, top_level_only=False):

@@ -55,7 +55,7 @@ from kinegraph.errors import FormatError
 from kinegraph.io._text import (Names, axis_angle, continuous_axis_angle, num, output_path, quoted,
                                 rows, unit_normals, vec, write_text)
 from kinegraph.io.sampling import Sampled, decompose_many, direct_tracks, mesh_key, sample, sample_times
-
+from kinegraph.scene.lights import AmbientLight, DirectionalLight, PointLight, SpotLight
 
 # names this writer DEFs itself, and VRML97's keywords: no scene node may take them
 _RESERVED = ("CLOCK", "CAMERA", "kinegraph_z_up", "DEF", "USE", "ROUTE", "TO", "IS", "PROTO",
@@ -203,17 +203,16 @@ class _Writer:
     def lights(self) -> list[str]:
         out = []
         for light in (self.s.lights[0] if self.s.lights else ()):
-            kind = type(light).__name__
             color = vec(np.clip(light.color, 0, 1))
             level = num(min(light.intensity, 1.0))
-            if kind == "AmbientLight":
+            if isinstance(light, AmbientLight):
                 out.append(f"DirectionalLight {{ intensity 0 ambientIntensity {level} color {color} }}")
-            elif kind == "DirectionalLight":
+            elif isinstance(light, DirectionalLight):
                 out.append(f"DirectionalLight {{ direction {vec(light.direction)} intensity {level} color {color} }}")
-            elif kind == "PointLight":
+            elif isinstance(light, PointLight):
                 out.append(f"PointLight {{ location {vec(light.position)} intensity {level} color {color} "
                            f"attenuation {vec(light.attenuation)} radius 1000 }}")
-            elif kind == "SpotLight":
+            elif isinstance(light, SpotLight):
                 out.append(f"SpotLight {{ location {vec(light.position)} direction {vec(light.direction)} "
                            f"intensity {level} color {color} attenuation {vec(light.attenuation)} radius 1000 "
                            f"cutOffAngle {num(light.angle)} beamWidth {num(light.angle * (1 - light.blend))} }}")
@@ -309,15 +308,12 @@ def _flat_value(value) -> list[tuple[str, float]] | None:
 
 
 def _binding_values(bind, times: np.ndarray, duration: float) -> list:
-    """A binding's source values at many times: curves, channels, increments and paths
-    are evaluated on the whole array at once; functions and constants one by one."""
-    if bind.kind in ("channel", "curve"):
-        values = np.asarray(bind.source(bind.local(times, duration)), dtype=np.float64)
+    """A binding's source values at many times, one entry per time (numeric sources
+    are evaluated on the whole array at once)."""
+    values = bind.values_at(times, duration)
+    if isinstance(values, np.ndarray):
         return list(values.reshape(len(times), -1))
-    if bind.kind in ("increments", "path"):
-        out = bind.source.evaluate(bind.local(times, duration))
-        return [{k: np.asarray(v)[i] for k, v in out.items()} for i in range(len(times))]
-    return [bind.value_at(float(t), duration) for t in times]
+    return list(values)
 
 
 def motion_tables(animation, samples: float | None = None) -> dict[str, tuple[list[str], np.ndarray]]:

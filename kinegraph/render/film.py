@@ -16,9 +16,16 @@ frame, the exception and the user's file and line (:func:`evaluate_at`).
 from __future__ import annotations
 
 import os
+import sysconfig
+import traceback
 from pathlib import Path
 
+import kinegraph
 from kinegraph.errors import KinegraphError, RenderError, ScriptError
+from kinegraph.io.progress import progress as progress_bar
+from kinegraph.io.video import VideoWriter, _fps, write_image
+from kinegraph.render import effects
+from kinegraph.render.api import Renderer, render
 
 
 def user_location(exc: BaseException) -> tuple[str, int] | None:
@@ -26,11 +33,6 @@ def user_location(exc: BaseException) -> tuple[str, int] | None:
     not in kinegraph, the standard library or an installed package — or None when
     there is none (the error is kinegraph's own). The file is relative to the current
     folder when it lies inside it."""
-    import sysconfig
-    import traceback
-
-    import kinegraph
-
     skip = {str(Path(kinegraph.__file__).resolve().parent)}
     for key in ("stdlib", "platstdlib", "purelib", "platlib"):
         folder = sysconfig.get_paths().get(key)
@@ -108,26 +110,28 @@ def frame_range(frames, count: int) -> tuple[int, int]:
     return a, b
 
 
-def film_frame_count(animation, fps=None) -> int:
+def film_frame_count(animation, fps=None, include_end: bool = False) -> int:
     """Frames in the film of ``animation`` at ``fps`` frames per second (default: the
     animation's): round(duration × fps), at least one — the count :func:`render_film`
-    renders, which differs from ``animation.frame_count`` when the rate does."""
-    from kinegraph.io.video import _fps
-
+    renders, which differs from ``animation.frame_count`` when the rate does. With
+    ``include_end`` one more: the closing pose at t = duration."""
     rate = _fps(animation.fps if fps is None else fps)
-    return max(1, int(round(float(animation.duration) * float(rate))))
+    return max(1, int(round(float(animation.duration) * float(rate)))) + (1 if include_end else 0)
 
 
 def render_film(animation, path, frames=None, fps=None, size=(640, 480), shading: str = "phong",
                 aa: int = 1, backend: str = "auto", fade_in: int = 0, fade_out: int = 0,
                 fade_color=(0.0, 0.0, 0.0), progress: bool | None = True, renderer=None,
-                **writer_options) -> Path:
+                include_end: bool = False, **writer_options) -> Path:
     """Render ``animation`` to ``path`` and return the path.
 
     frames : None for the whole film, ``(a, b)`` or ``"A:B"`` — frames a ≤ i < b.
     fps : output frame rate (default: the animation's). Frame i shows time i / fps, so
         a different rate resamples the motion; the film keeps its duration and has
         round(duration × fps) frames.
+    include_end : False (the default, right for loops): the frames are half-open, the
+        pose at t = duration is not drawn. True adds that closing frame (number
+        round(duration × fps), at t = duration) for films that must end on it.
     size, shading, aa, backend : passed to the renderer (``renderer`` may be given
         ready instead).
     fade_in, fade_out : lengths in frames of a fade from / to ``fade_color`` (RGB 0–1)
@@ -137,20 +141,15 @@ def render_film(animation, path, frames=None, fps=None, size=(640, 480), shading
         tests and pipes stay quiet.
     writer_options : codec, quality, options, loop … for :class:`VideoWriter`.
     """
-    from kinegraph.io.progress import progress as progress_bar
-    from kinegraph.io.video import VideoWriter, _fps
-    from kinegraph.render import effects
-
     rate = _fps(animation.fps if fps is None else fps)
-    first, stop = frame_range(frames, film_frame_count(animation, rate))
+    first, stop = frame_range(frames, film_frame_count(animation, rate, include_end))
+    duration = float(animation.duration)
     # Open the output first: a bad path fails before minutes of rendering, not after.
     # The writer puts the frames in a temporary beside ``path``; the film replaces
     # ``path`` only when the writer closes without an error.
     writer = VideoWriter(path, fps=rate, **writer_options)
     own_renderer = renderer is None
     if own_renderer:
-        from kinegraph.render.api import Renderer
-
         try:
             renderer = Renderer(size=size, shading=shading, aa=aa, backend=backend)
         except BaseException as exc:
@@ -162,7 +161,8 @@ def render_film(animation, path, frames=None, fps=None, size=(640, 480), shading
         shown = progress_bar(indices, total=len(indices), label=writer.path.name,
                              force=None if progress else False)
         for i in shown:
-            yield renderer.render(evaluate_at(animation, float(i / rate), index=i))
+            # the closing frame of include_end shows the duration itself, not a bit past it
+            yield renderer.render(evaluate_at(animation, min(float(i / rate), duration), index=i))
 
     images = pictures()
     if fade_in:
@@ -183,8 +183,6 @@ def render_still(animation, time: float, path=None, size=(640, 480), shading: st
                  aa: int = 1, backend: str = "auto", alpha: bool = False):
     """The animation at ``time`` seconds as an image; saved as a PNG when ``path`` is
     given (then the path is returned, else the H×W×3 (×4 with ``alpha``) array)."""
-    from kinegraph.render.api import render
-
     t = float(time)
     if not (0.0 <= t <= float(animation.duration)):
         raise RenderError(f"still time {time!r} s is outside the animation, which runs from 0 to "
@@ -192,6 +190,4 @@ def render_still(animation, time: float, path=None, size=(640, 480), shading: st
     image = render(evaluate_at(animation, t), size=size, shading=shading, aa=aa, backend=backend, alpha=alpha)
     if path is None:
         return image
-    from kinegraph.io.video import write_image
-
     return write_image(path, image)
