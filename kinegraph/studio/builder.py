@@ -1,0 +1,667 @@
+"""Studio document → kinegraph Scene + Animation, purely and without ever raising.
+
+:func:`build` reads a document's JSON form (a plain dict, the Yjs document's
+``to_py()``) and returns a :class:`BuildResult`: a fresh :class:`kinegraph.Animation`
+and ``errors``, a dict item id → one-line message. Every schema violation — a wrong
+type, a missing target, a cycle of parents, an absurd size — becomes an entry naming
+the item and the field and what would be valid; everything else still builds. An
+item with an error is left out (a node keeps its place, with default values for the
+fields that were wrong, or its last good mesh).
+
+A :class:`Builder` keeps a mesh cache keyed by the hash of each recipe across builds,
+so an edit to one node rebuilds one mesh. Only kinegraph's public API is used.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from kinegraph.errors import KinegraphError
+from kinegraph.studio import schema as S
+from kinegraph.studio.migrate import migrate
+from kinegraph.studio.recipes import build_recipe, recipe_key
+
+MAX_DEPTH = 256              # nesting of parents (and instances) below the root
+MAX_EXPANDED = 200_000       # node instances after expanding the instance DAG
+TRACK_PROPERTIES = ("translation", "rotation", "scale", "visible") + tuple(
+    f"material.{k}" for k in (*S.MATERIAL_COLOURS, *S.MATERIAL_NUMBERS))
+
+
+@dataclass
+class BuildResult:
+    """What :func:`build` returns; unpacks as ``animation, errors = build(doc)``.
+
+    ``animation`` is always an Animation (an empty scene for a hopeless document);
+    ``errors`` maps item ids (node, track, path, increments or segment ids, or
+    ``"meta"``, ``"storyboard"``, ``"document"``) to one-line messages; ``nodes``
+    maps node ids to their kinegraph Nodes; ``timeline`` is the scheduled storyboard
+    (or None); ``size`` the frame size (width, height) in pixels.
+    """
+
+    animation: object
+    errors: dict = field(default_factory=dict)
+    nodes: dict = field(default_factory=dict)
+    timeline: object = None
+    size: tuple = (640, 360)
+
+    def __iter__(self):
+        return iter((self.animation, self.errors))
+
+
+def _message(exc: BaseException) -> str:
+    if isinstance(exc, KinegraphError):
+        return exc.one_line()
+    return " ".join(f"{type(exc).__name__}: {exc}".split())[:500]
+
+
+class _Errors(dict):
+    def add(self, key: str, message: str) -> None:
+        self[key] = f"{self[key]}; {message}" if key in self else message
+
+
+class Builder:
+    """Builds documents, remembering meshes between builds.
+
+    ``meshes`` maps recipe hashes to meshes; ``last_good`` maps node ids to the last
+    mesh that built for them (kept when a later recipe fails); ``mesh_builds``
+    counts recipes actually built (cache misses).
+    """
+
+    def __init__(self, max_cached: int = 4096):
+        self.meshes: dict = {}
+        self.last_good: dict = {}
+        self.mesh_builds = 0
+        self.max_cached = int(max_cached)
+
+    # ------------------------------------------------------------------ entry point
+    def build(self, doc) -> BuildResult:
+        """A fresh Scene + Animation of ``doc`` and its errors (never raises)."""
+        errors = _Errors()
+        try:
+            return self._build(doc, errors)
+        except Exception as exc:  # a bug, not a document problem: still never raise
+            errors.add("document", f"the document could not be built: {_message(exc)}")
+            return BuildResult(_empty_animation(), dict(errors))
+
+    def _build(self, doc, errors: _Errors) -> BuildResult:
+        if not isinstance(doc, dict):
+            errors.add("document", f"the document is {type(doc).__name__}; expected an object "
+                       "with meta, nodes, tracks, paths, increments, storyboard")
+            return BuildResult(_empty_animation(), dict(errors))
+        try:
+            doc = migrate(doc)
+        except KinegraphError as exc:
+            errors.add("meta", _message(exc))
+            return BuildResult(_empty_animation(), dict(errors))
+        meta = self._meta(doc.get("meta"), errors)
+        scale_t = 1.0 / meta["fps"] if meta["timing"] == "frames" else 1.0
+        nodes, camera, lights = self._nodes(_section(doc, "nodes", errors), errors)
+        timeline, driven = self._storyboard(doc.get("storyboard"), errors, scale_t)
+        import kinegraph as kg
+
+        roots = [nodes[i] for i in self._roots]
+        root = kg.Node("scene", children=roots)
+        try:
+            animation = kg.Animation(root, duration=meta["duration"], fps=meta["fps"],
+                                     camera=camera, lights=lights or None,
+                                     background=meta["background"], name=meta["name"])
+        except KinegraphError as exc:
+            errors.add("meta", _message(exc))
+            animation = kg.Animation(root)
+        self._tracks(_section(doc, "tracks", errors), nodes, driven, animation, errors, scale_t)
+        self._paths(_section(doc, "paths", errors), nodes, driven, animation, errors, scale_t)
+        self._increments(_section(doc, "increments", errors), nodes, driven, animation, errors,
+                         scale_t)
+        return BuildResult(animation, dict(errors), nodes, timeline, meta["size"])
+
+    # ------------------------------------------------------------------ meta
+    def _meta(self, meta, errors: _Errors) -> dict:
+        out = {"name": "studio", "fps": 24.0, "duration": None, "size": (640, 360),
+               "background": (1.0, 1.0, 1.0), "timing": "seconds"}
+        if meta is None:
+            return out
+        if not isinstance(meta, dict):
+            errors.add("meta", f"meta = {meta!r:.40}: expected an object")
+            return out
+
+        def read(key, fn):
+            if meta.get(key) is None:
+                return
+            try:
+                out[key] = fn(meta[key])
+            except KinegraphError as exc:
+                errors.add("meta", _message(exc))
+
+        read("name", lambda v: S.text(v, "meta.name") or "studio")
+        read("fps", lambda v: S.number(v, "meta.fps", 1.0, 1000.0))
+        read("duration", lambda v: S.number(v, "meta.duration", 1e-3, S.MAX_DURATION))
+        read("timing", lambda v: S.choice(v, S.TIMING, "meta.timing"))
+        read("background", _background)
+        size = [640, 360]
+        for n, key in enumerate(("width", "height")):
+            if meta.get(key) is not None:
+                try:
+                    size[n] = S.integer(meta[key], f"meta.{key}", 16, 8192)
+                except KinegraphError as exc:
+                    errors.add("meta", _message(exc))
+        out["size"] = tuple(size)
+        if "/" in out["name"]:
+            out["name"] = out["name"].replace("/", "-")
+        return out
+
+    # ------------------------------------------------------------------ nodes
+    def _nodes(self, items: dict, errors: _Errors):
+        import kinegraph as kg
+
+        fields: dict[str, dict] = {}
+        for nid, item in items.items():
+            try:
+                S.check_id(nid, "node id")
+                fields[nid] = self._node_fields(nid, S.mapping(item, f"node {nid!r}"), errors)
+            except KinegraphError as exc:
+                errors.add(str(nid)[:64], _message(exc))
+        parents = self._parents(fields, errors)
+        instance_of = self._instance_links(fields, parents, errors)
+        nodes = {nid: kg.Node(nid, mesh=f["mesh"], material=f["material"],
+                              translation=f["translation"], rotation=f["rotation"],
+                              scale=f["scale"], visible=f["visible"])
+                 for nid, f in fields.items() if nid in parents}
+        children: dict[str, list] = {}
+        for nid, parent in parents.items():
+            children.setdefault(parent, []).append(nid)
+        order = lambda nid: (fields[nid]["order"], nid)  # noqa: E731
+        for parent, kids in children.items():
+            if parent is not None:
+                nodes[parent].add(*(nodes[k] for k in sorted(kids, key=order)))
+        for nid, target in instance_of.items():
+            nodes[nid].add(nodes[target])
+        self._roots = sorted(children.get(None, []), key=order)
+        camera = None
+        lights = []
+        for nid in sorted(parents, key=order):
+            f = fields[nid]
+            try:
+                if f["kind"] == "camera" and camera is None and f["visible"]:
+                    camera = _camera(nid, f)
+                elif f["kind"] == "light" and f["visible"]:
+                    lights.append(_light(nid, f))
+            except KinegraphError as exc:
+                errors.add(nid, _message(exc))
+        return nodes, camera, lights
+
+    def _node_fields(self, nid: str, item: dict, errors: _Errors) -> dict:
+        where = f"node {nid!r}"
+        out = {"name": nid, "parent": None, "order": 0.0, "kind": "group", "recipe": None,
+               "translation": (0.0, 0.0, 0.0), "rotation": (1.0, 0.0, 0.0, 0.0),
+               "scale": (1.0, 1.0, 1.0), "material": None, "visible": True, "mesh": None,
+               "instance_of": None, "camera": {}, "light": {}}
+        readers = {
+            "name": lambda v: S.text(v, f"{where} name"),
+            "parent": lambda v: S.check_id(v, f"{where} parent"),
+            "order": lambda v: S.number(v, f"{where} order", -1e12, 1e12),
+            "kind": lambda v: S.choice(v, S.NODE_KINDS, f"{where} kind"),
+            "translation": lambda v: S.vector(v, 3, f"{where} translation"),
+            "rotation": lambda v: S.quaternion(v, f"{where} rotation"),
+            "scale": lambda v: S.vector(v, 3, f"{where} scale"),
+            "visible": lambda v: S.boolean(v, f"{where} visible"),
+            "material": lambda v: _material(v, f"{where} material"),
+            "instance_of": lambda v: S.check_id(v, f"{where} instance_of"),
+            "camera": lambda v: S.mapping(v, f"{where} camera"),
+            "light": lambda v: S.mapping(v, f"{where} light"),
+        }
+        for key, read in readers.items():
+            if item.get(key) is not None:
+                try:
+                    out[key] = read(item[key])
+                except KinegraphError as exc:
+                    errors.add(nid, _message(exc))
+        out["recipe"] = item.get("recipe")
+        if out["kind"] == "mesh":
+            out["mesh"] = self._mesh(nid, out["recipe"], errors)
+        elif out["kind"] == "instance" and out["instance_of"] is None:
+            errors.add(nid, f"{where} instance_of: missing; an instance node names the node "
+                       "it shows")
+        return out
+
+    def _mesh(self, nid: str, recipe, errors: _Errors):
+        if recipe is None:
+            errors.add(nid, f"node {nid!r} recipe: missing; a mesh node needs a recipe such as "
+                       '{"type": "cuboid"}')
+            return self.last_good.get(nid)
+        key = recipe_key(recipe)
+        mesh = self.meshes.get(key)
+        if mesh is None:
+            try:
+                self.mesh_builds += 1
+                mesh = build_recipe(recipe, f"node {nid!r} recipe")
+            except Exception as exc:
+                errors.add(nid, _message(exc))
+                return self.last_good.get(nid)
+            if len(self.meshes) >= self.max_cached:
+                self.meshes.pop(next(iter(self.meshes)))
+            self.meshes[key] = mesh
+        self.last_good[nid] = mesh
+        return mesh
+
+    def _parents(self, fields: dict, errors: _Errors) -> dict:
+        """id → parent id (None at the root) for every node that has a place; nodes in
+        a cycle of parents, or below one, or nested too deep, get an error."""
+        parents: dict = {}
+        depth: dict = {None: 0}
+        for nid in sorted(fields):
+            chain, seen, cur, problem = [], set(), nid, None
+            while cur is not None and cur not in parents:
+                if cur in seen:
+                    loop = chain[chain.index(cur):] + [cur]
+                    problem = (f"node {nid!r} parent: the parents form a cycle "
+                               f"{' → '.join(loop)}; a node cannot be its own ancestor")
+                    break
+                seen.add(cur)
+                chain.append(cur)
+                parent = fields[cur]["parent"]
+                if parent is not None and parent not in fields:
+                    errors.add(cur, f"node {cur!r} parent {parent!r}: not a node of the "
+                               "document; the node is placed at the root")
+                    fields[cur]["parent"] = parent = None
+                cur = parent
+            if problem is None and depth[cur] + len(chain) > MAX_DEPTH:
+                problem = f"node {nid!r} parent: nested more than {MAX_DEPTH} levels deep"
+            if problem is not None:
+                errors.add(nid, problem)
+                continue
+            for k, c in enumerate(reversed(chain)):
+                parents[c] = fields[c]["parent"]
+                depth[c] = depth[cur] + k + 1
+        return parents
+
+    def _instance_links(self, fields: dict, parents: dict, errors: _Errors) -> dict:
+        """instance node id → shown node id, for links that exist, make no cycle and
+        keep the expanded scene under MAX_EXPANDED node instances."""
+        children: dict = {}
+        for nid, parent in parents.items():
+            children.setdefault(parent, []).append(nid)
+        links: dict = {}
+
+        def reaches(start, goal) -> bool:
+            stack, seen = [start], set()
+            while stack:
+                n = stack.pop()
+                if n == goal:
+                    return True
+                if n in seen:
+                    continue
+                seen.add(n)
+                stack.extend(children.get(n, ()))
+                if n in links:
+                    stack.append(links[n])
+            return False
+
+        def expanded() -> int:
+            memo: dict = {}
+            order = list(parents)
+            # iterative post-order over the DAG (no recursion: depth is bounded but large)
+            for start in order:
+                stack = [(start, False)]
+                while stack:
+                    n, done = stack.pop()
+                    if n in memo:
+                        continue
+                    below = list(children.get(n, ())) + ([links[n]] if n in links else [])
+                    if done:
+                        memo[n] = min(MAX_EXPANDED + 1, 1 + sum(memo[c] for c in below))
+                    else:
+                        stack.append((n, True))
+                        stack.extend((c, False) for c in below if c not in memo)
+            return sum(memo[r] for r in children.get(None, ()))
+
+        for nid in sorted(parents):
+            target = fields[nid]["instance_of"]
+            if fields[nid]["kind"] != "instance" or target is None:
+                continue
+            if target not in parents:
+                errors.add(nid, f"node {nid!r} instance_of {target!r}: not a node that builds "
+                           "(missing, or in error)")
+                continue
+            if reaches(target, nid):
+                errors.add(nid, f"node {nid!r} instance_of {target!r}: the instance would contain "
+                           "itself (a cycle); show a node that is not its ancestor")
+                continue
+            links[nid] = target
+            if expanded() > MAX_EXPANDED:
+                del links[nid]
+                errors.add(nid, f"node {nid!r} instance_of {target!r}: the scene would expand to "
+                           f"more than {MAX_EXPANDED} node instances")
+        return links
+
+    # ------------------------------------------------------------------ storyboard
+    def _storyboard(self, board, errors: _Errors, scale_t: float):
+        """The scheduled timeline and {driven item id: ScheduledSegment}."""
+        if board is None:
+            return None, {}
+        try:
+            board = S.mapping(board, "storyboard")
+            mode = S.choice(S.get(board, "mode", "average"), S.STORYBOARD_MODES,
+                            "storyboard mode")
+            segments = S.mapping(S.get(board, "segments", {}), "storyboard segments")
+        except KinegraphError as exc:
+            errors.add("storyboard", _message(exc))
+            return None, {}
+        if not segments:
+            return None, {}
+        from kinegraph.storyboard import Storyboard
+
+        sb = Storyboard(mode=mode)
+        drives: dict = {}
+        for sid, seg in sorted(segments.items()):
+            try:
+                S.check_id(sid, "segment id")
+                seg = S.mapping(seg, f"segment {sid!r}")
+                where = f"segment {sid!r}"
+                src, dst = _event(seg.get("from"), f"{where} from"), _event(seg.get("to"), f"{where} to")
+                duration = S.number(S.get(seg, "duration", 0.0), f"{where} duration", 0.0,
+                                    S.MAX_DURATION / scale_t) * scale_t
+                actor = seg.get("actor")
+                if actor is not None:
+                    actor = S.text(actor, f"{where} actor")
+                sub = seg.get("subtiming")
+                if sub is not None:
+                    if not isinstance(sub, list) or not 2 <= len(sub) <= 32:
+                        raise S.DocumentError(f"{where} subtiming: expected 2–32 numbers "
+                                              "(Bézier time-map control values, 0 … 1)")
+                    sub = [S.number(v, f"{where} subtiming[{i}]", -10, 10) for i, v in enumerate(sub)]
+                ids = S.get(seg, "tracks", [])
+                if not isinstance(ids, list) or len(ids) > S.MAX_ITEMS:
+                    raise S.DocumentError(f"{where} tracks: expected a list of track, path or "
+                                          "increments ids")
+                for i, item in enumerate(ids):
+                    S.check_id(item, f"{where} tracks[{i}]")
+                sb.segment(src, dst, duration, name=sid, actor=actor, subtiming=sub)
+                for item in ids:
+                    if item in drives:
+                        errors.add(sid, f"{where} tracks: {item!r} is already driven by segment "
+                                   f"{drives[item]!r}; an item follows one segment")
+                    else:
+                        drives[item] = sid
+            except KinegraphError as exc:
+                errors.add(str(sid)[:64], _message(exc))
+        try:
+            timeline = sb.schedule()
+        except KinegraphError as exc:
+            errors.add("storyboard", _message(exc))
+            return None, {}
+        placed = {s.name: s for s in timeline.segments}
+        return timeline, {item: placed[sid] for item, sid in drives.items() if sid in placed}
+
+    # ------------------------------------------------------------------ motion
+    def _each(self, items: dict, kind: str, errors: _Errors):
+        for iid, item in sorted(items.items()):
+            try:
+                S.check_id(iid, f"{kind} id")
+                yield iid, S.mapping(item, f"{kind} {iid!r}")
+            except KinegraphError as exc:
+                errors.add(str(iid)[:64], _message(exc))
+
+    @staticmethod
+    def _target(item: dict, where: str, nodes: dict):
+        target = item.get("target")
+        if not isinstance(target, str) or target not in nodes:
+            raise S.DocumentError(f"{where} target {target!r:.60}: not a node that builds; "
+                                  "give the id of a node of this document")
+        return nodes[target]
+
+    def _tracks(self, items, nodes, driven, animation, errors, scale_t):
+        from kinegraph.motion import Channel
+
+        for tid, item in self._each(items, "track", errors):
+            try:
+                where = f"track {tid!r}"
+                node = self._target(item, where, nodes)
+                prop = S.choice(item.get("property"), TRACK_PROPERTIES, f"{where} property")
+                seg = driven.get(tid)
+                span = (seg.end - seg.start) if seg is not None else None
+                # keys of a track a segment drives are fractions (0–1) of the segment
+                t_scale = (span if span else 1.0) if seg is not None else scale_t
+                hi = 1.0 if seg is not None else S.MAX_DURATION / scale_t
+                keys = item.get("keys")
+                if not isinstance(keys, list) or not 1 <= len(keys) <= S.MAX_KEYS:
+                    raise S.DocumentError(f"{where} keys: expected a list of 1–{S.MAX_KEYS} keys "
+                                          "{time, value, interpolation}")
+                parsed = [_key(k, n, prop, where, hi) for n, k in enumerate(keys)]
+                for n in range(1, len(parsed)):
+                    if parsed[n]["time"] <= parsed[n - 1]["time"]:
+                        raise S.DocumentError(f"{where} keys[{n}].time = {parsed[n]['time']:g}: "
+                                              "key times must increase strictly")
+                channel = Channel(
+                    [k["time"] * t_scale for k in parsed], [k["value"] for k in parsed],
+                    [k["interpolation"] for k in parsed], rotation=prop == "rotation",
+                    in_handles=[_scaled(k["in"], t_scale) for k in parsed],
+                    out_handles=[_scaled(k["out"], t_scale) for k in parsed],
+                    tension=[k["tension"] for k in parsed],
+                    continuity=[k["continuity"] for k in parsed],
+                    bias=[k["bias"] for k in parsed], name=tid)
+                if seg is not None:
+                    animation.bind(node, prop, channel, start=seg.start, end=seg.end,
+                                   time_map=seg.time_map, segment=seg.name)
+                else:
+                    start = S.number(S.get(item, "start", 0.0), f"{where} start", -S.MAX_DURATION / scale_t,
+                                     S.MAX_DURATION / scale_t) * scale_t
+                    animation.bind(node, prop, channel, start=start)
+            except Exception as exc:
+                errors.add(tid, _message(exc))
+
+    def _interval(self, item, where, seg, scale_t):
+        if seg is not None:
+            return seg.start, seg.end, seg.time_map, seg.name
+        lim = S.MAX_DURATION / scale_t
+        start = S.number(S.get(item, "start", 0.0), f"{where} start", -lim, lim) * scale_t
+        end = item.get("end")
+        if end is not None:
+            end = S.number(end, f"{where} end", -lim, lim) * scale_t
+            if end < start:
+                raise S.DocumentError(f"{where} end = {end:g}: expected end ≥ start ({start:g})")
+        return start, end, None, None
+
+    def _paths(self, items, nodes, driven, animation, errors, scale_t):
+        from kinegraph.motion import BSpline, FollowPath
+
+        for pid, item in self._each(items, "path", errors):
+            try:
+                where = f"path {pid!r}"
+                node = self._target(item, where, nodes)
+                degree = S.integer(S.get(item, "degree", 3), f"{where} degree", 1, 5)
+                control = S.points(item.get("control_points"), 3, f"{where} control_points",
+                                   degree + 1)
+                follow = FollowPath(
+                    BSpline(control, degree=degree),
+                    speed=S.choice(S.get(item, "speed", "parametric"), ("parametric", "arc_length"),
+                                   f"{where} speed"),
+                    orient=S.boolean(S.get(item, "orient", False), f"{where} orient"),
+                    up=S.vector(S.get(item, "up", [0.0, 0.0, 1.0]), 3, f"{where} up"),
+                    forward=S.vector(S.get(item, "forward", [1.0, 0.0, 0.0]), 3, f"{where} forward"))
+                start, end, time_map, label = self._interval(item, where, driven.get(pid), scale_t)
+                animation.bind(node, "path", follow, start=start, end=end, time_map=time_map,
+                               segment=label)
+            except Exception as exc:
+                errors.add(pid, _message(exc))
+
+    def _increments(self, items, nodes, driven, animation, errors, scale_t):
+        from kinegraph.motion import Increments
+
+        for iid, item in self._each(items, "increments", errors):
+            try:
+                where = f"increments {iid!r}"
+                node = self._target(item, where, nodes)
+                seqs = item.get("sequences")
+                if not isinstance(seqs, list) or not 1 <= len(seqs) <= 1000:
+                    raise S.DocumentError(f"{where} sequences: expected a list of 1–1000 "
+                                          "{frames, rotation, scale, translation}")
+                parts = []
+                for n, seq in enumerate(seqs):
+                    w = f"{where} sequences[{n}]"
+                    seq = S.mapping(seq, w)
+                    part = {"frames": S.integer(S.get(seq, "frames", 24), f"{w}.frames", 1,
+                                                S.MAX_FRAMES)}
+                    if seq.get("rotation") is not None:
+                        part["rotation"] = tuple(np.radians(S.vector(seq["rotation"], 3,
+                                                                     f"{w}.rotation", -360, 360)))
+                    if seq.get("scale") is not None:
+                        part["scale"] = S.vector(seq["scale"], 3, f"{w}.scale", 1e-3, 1e3)
+                    if seq.get("translation") is not None:
+                        part["translation"] = S.vector(seq["translation"], 3, f"{w}.translation")
+                    parts.append(part)
+                start, end, time_map, label = self._interval(item, where, driven.get(iid), scale_t)
+                animation.bind(node, "increments", Increments.sequence(parts), start=start,
+                               end=end, time_map=time_map, segment=label)
+            except Exception as exc:
+                errors.add(iid, _message(exc))
+
+
+def build(doc, builder: Builder | None = None) -> BuildResult:
+    """Build a studio document (its JSON form, a dict) into a Scene + Animation.
+
+    Never raises on a bad document: problems are in ``result.errors``. Pass a
+    :class:`Builder` to reuse its mesh cache between builds.
+    """
+    return (builder or Builder()).build(doc)
+
+
+# ---------------------------------------------------------------------- helpers
+def _empty_animation():
+    import kinegraph as kg
+
+    return kg.Animation(kg.Node("scene"))
+
+
+def _section(doc: dict, key: str, errors: _Errors) -> dict:
+    value = doc.get(key)
+    if value is None:
+        return {}
+    if not isinstance(value, dict):
+        errors.add(key, f"{key} = {value!r:.40}: expected an object id → item")
+        return {}
+    if len(value) > S.MAX_ITEMS:
+        errors.add(key, f"{key}: {len(value)} items; at most {S.MAX_ITEMS} are built")
+        return dict(list(value.items())[:S.MAX_ITEMS])
+    return value
+
+
+def _background(value):
+    if isinstance(value, list) and len(value) == 2 and all(isinstance(v, list) for v in value):
+        return (S.colour(value[0], "meta.background[0]"), S.colour(value[1], "meta.background[1]"))
+    return S.colour(value, "meta.background")
+
+
+_MATERIALS: dict = {}
+
+
+def _material(value, where: str):
+    import kinegraph as kg
+
+    value = S.mapping(value, where)
+    args = {}
+    for key in S.MATERIAL_COLOURS:
+        if value.get(key) is not None:
+            args[key] = S.colour(value[key], f"{where}.{key}")
+    for key, (lo, hi) in S.MATERIAL_NUMBERS.items():
+        if value.get(key) is not None:
+            args[key] = S.number(value[key], f"{where}.{key}", lo, hi)
+    if value.get("flat") is not None:
+        args["flat"] = S.boolean(value["flat"], f"{where}.flat")
+    key = json.dumps(args, sort_keys=True)
+    if key not in _MATERIALS:  # Materials are immutable: equal ones are shared
+        if len(_MATERIALS) > 4096:
+            _MATERIALS.clear()
+        _MATERIALS[key] = kg.Material(**args)
+    return _MATERIALS[key]
+
+
+def _camera(nid: str, f: dict):
+    import kinegraph as kg
+
+    c = f["camera"]
+    where = f"node {nid!r} camera"
+    return kg.PerspectiveCamera(
+        fov=float(np.radians(S.number(S.get(c, "fov", 40.0), f"{where}.fov", 1.0, 179.0))),
+        position=f["translation"],
+        target=S.vector(S.get(c, "target", [0.0, 0.0, 0.0]), 3, f"{where}.target"),
+        up=S.vector(S.get(c, "up", [0.0, 0.0, 1.0]), 3, f"{where}.up"),
+        near=S.number(S.get(c, "near", 0.05), f"{where}.near", 1e-6, 1e6),
+        far=S.number(S.get(c, "far", 1000.0), f"{where}.far", 1e-5, 1e9), name=nid)
+
+
+def _light(nid: str, f: dict):
+    import kinegraph as kg
+
+    li = f["light"]
+    where = f"node {nid!r} light"
+    kind = S.choice(S.get(li, "type", "directional"), S.LIGHT_TYPES, f"{where}.type")
+    common = {"color": S.colour(S.get(li, "color", [1.0, 1.0, 1.0]), f"{where}.color"),
+              "intensity": S.number(S.get(li, "intensity", 1.0), f"{where}.intensity", 0.0, 1e6),
+              "name": nid}
+    if kind == "ambient":
+        return kg.AmbientLight(**common)
+    direction = S.vector(S.get(li, "direction", [0.0, 0.0, -1.0]), 3, f"{where}.direction")
+    if kind == "directional":
+        return kg.DirectionalLight(direction=direction, **common)
+    if kind == "point":
+        return kg.PointLight(position=f["translation"], **common)
+    angle = S.number(S.get(li, "angle", 30.0), f"{where}.angle", 0.1, 90.0)
+    return kg.SpotLight(position=f["translation"], direction=direction,
+                        angle=float(np.radians(angle)), **common)
+
+
+def _event(value, where: str):
+    if isinstance(value, bool) or not isinstance(value, (int, float, str)):
+        raise S.DocumentError(f"{where} = {value!r:.40}: expected an event id (a whole number "
+                              "or a string)")
+    if isinstance(value, float):
+        return S.integer(value, where, -10**9, 10**9)
+    if isinstance(value, str):
+        return S.text(value, where, 64)
+    return value
+
+
+def _key(key, n: int, prop: str, where: str, hi: float) -> dict:
+    w = f"{where} keys[{n}]"
+    key = S.mapping(key, w)
+    time = S.number(key.get("time"), f"{w}.time", 0.0, hi)
+    raw = key.get("value")
+    if prop in ("translation", "scale"):
+        value = S.vector(raw, 3, f"{w}.value")
+    elif prop == "rotation":
+        value = S.quaternion(raw, f"{w}.value")
+    elif prop == "visible":
+        value = 1.0 if S.boolean(raw, f"{w}.value") else 0.0
+    elif prop in ("material.color", "material.emissive"):
+        value = S.colour(raw, f"{w}.value")
+    else:
+        lo, hi_v = S.MATERIAL_NUMBERS[prop.split(".", 1)[1]]
+        value = S.number(raw, f"{w}.value", lo, hi_v)
+    interp = "step" if prop == "visible" else S.choice(
+        S.get(key, "interpolation", "linear"), S.INTERPOLATIONS, f"{w}.interpolation")
+    dim = 1 if np.ndim(value) == 0 else len(value)
+    out = {"time": time, "value": value, "interpolation": interp}
+    for side in ("in", "out"):
+        h = key.get(f"{side}_handle")
+        if h is not None:
+            hw = f"{w}.{side}_handle"
+            if not isinstance(h, list) or len(h) != 2:
+                raise S.DocumentError(f"{hw}: expected [dt, dvalue] (dvalue a number or "
+                                      f"{dim} numbers)")
+            dt = S.number(h[0], f"{hw}[0]")
+            if (side == "out" and dt < 0) or (side == "in" and dt > 0):
+                raise S.DocumentError(f"{hw}[0] = {dt:g}: an {side}-handle's dt must be "
+                                      + ("≥ 0" if side == "out" else "≤ 0"))
+            dv = S.number(h[1], f"{hw}[1]") if not isinstance(h[1], list) else S.vector(h[1], dim, f"{hw}[1]")
+            h = (dt, dv)
+        out[side] = h
+    for name in ("tension", "continuity", "bias"):
+        out[name] = S.number(S.get(key, name, 0.0), f"{w}.{name}", -1.0, 1.0)
+    return out
+
+
+def _scaled(handle, t_scale: float):
+    return None if handle is None else (handle[0] * t_scale, handle[1])

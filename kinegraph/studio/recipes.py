@@ -1,0 +1,126 @@
+"""Mesh recipes of studio nodes: what to build, as plain JSON, and the builders.
+
+A recipe is an object with a ``type`` and that type's parameters (see
+``docs/studio.md``): the primitives ``cuboid``, ``sphere``, ``cylinder``, ``cone``,
+``torus``, ``disc``, ``grid``; ``revolve`` (a (radius, height) profile turned about
+z); ``polyhedron`` (vertices and 3- or 4-vertex faces with a colour each);
+``extrude`` (a 2-D outline lifted along z). ``mesh_asset``, ``plasm`` and
+``conjugate`` are part of the schema but not built yet: they give a clear error.
+
+:func:`recipe_key` is a stable hash of a recipe's JSON, so a mesh is rebuilt only
+when its recipe changes. Every count is bounded (see :mod:`kinegraph.studio.schema`).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+
+import numpy as np
+
+from kinegraph.studio.schema import (MAX_COORD, MAX_GRID, MAX_PROFILE_POINTS, MAX_SEGMENTS,
+                                     MAX_VERTICES, DocumentError, boolean, colour, get,
+                                     integer, number, points, vector)
+
+PRIMITIVES = ("cuboid", "sphere", "cylinder", "cone", "torus", "disc", "grid")
+RECIPE_TYPES = PRIMITIVES + ("revolve", "polyhedron", "extrude", "mesh_asset", "plasm",
+                             "conjugate")
+NOT_SUPPORTED = ("mesh_asset", "plasm", "conjugate")
+_POSITIVE = (1e-9, MAX_COORD)
+
+
+def recipe_key(recipe) -> str:
+    """A stable hash of a recipe (sorted-key JSON), the mesh cache's key."""
+    data = json.dumps(recipe, sort_keys=True, separators=(",", ":"), default=repr)
+    return hashlib.sha256(data.encode()).hexdigest()
+
+
+def _length(r: dict, key: str, default: float, where: str) -> float:
+    return number(get(r, key, default), f"{where}.{key}", *_POSITIVE)
+
+
+def _segments(r: dict, key: str, default: int, where: str, minimum: int = 3,
+              maximum: int = MAX_SEGMENTS) -> int:
+    return integer(get(r, key, default), f"{where}.{key}", minimum, maximum)
+
+
+def build_recipe(recipe, where: str = "recipe"):
+    """The :class:`kinegraph.geometry.Mesh` of a recipe; raises DocumentError (or a
+    kinegraph GeometryError from the geometry builders) naming the field."""
+    import kinegraph.geometry as geo
+
+    if not isinstance(recipe, dict):
+        raise DocumentError(f"{where} = {recipe!r:.60}: expected an object with a 'type'")
+    kind = recipe.get("type")
+    if kind not in RECIPE_TYPES or not isinstance(kind, str):
+        raise DocumentError(f"{where}.type = {kind!r:.60}: expected one of "
+                            + ", ".join(RECIPE_TYPES))
+    if kind in NOT_SUPPORTED:
+        raise DocumentError(f"{where}.type = {kind!r}: not supported yet by this server "
+                            "(use a primitive, revolve, polyhedron or extrude)")
+    w = f"{where}"
+    r = recipe
+    if kind == "cuboid":
+        size = get(r, "size", [1.0, 1.0, 1.0])
+        size = vector(size, 3, f"{w}.size", *_POSITIVE)
+        return geo.cuboid(size, center=boolean(get(r, "center", False), f"{w}.center"))
+    if kind == "sphere":
+        return geo.sphere(_length(r, "radius", 1.0, w), _segments(r, "segments", 32, w),
+                          _segments(r, "rings", 16, w, 2))
+    if kind == "cylinder":
+        return geo.cylinder(_length(r, "radius", 1.0, w), _length(r, "height", 1.0, w),
+                            _segments(r, "segments", 32, w),
+                            caps=boolean(get(r, "caps", True), f"{w}.caps"))
+    if kind == "cone":
+        radius = _length(r, "radius", 1.0, w)
+        top = number(get(r, "top_radius", 0.0), f"{w}.top_radius", 0.0, MAX_COORD)
+        return geo.cone(radius, _length(r, "height", 1.0, w), top,
+                        _segments(r, "segments", 32, w))
+    if kind == "torus":
+        return geo.torus(_length(r, "major", 1.0, w), _length(r, "minor", 0.25, w),
+                         _segments(r, "segments", 32, w), _segments(r, "tube_segments", 16, w))
+    if kind == "disc":
+        inner = number(get(r, "inner_radius", 0.0), f"{w}.inner_radius", 0.0, MAX_COORD)
+        return geo.disc(_length(r, "radius", 1.0, w), _segments(r, "segments", 32, w), inner)
+    if kind == "grid":
+        return geo.grid(_length(r, "size_x", 1.0, w), _length(r, "size_y", 1.0, w),
+                        _segments(r, "nx", 1, w, 1, MAX_GRID), _segments(r, "ny", 1, w, 1, MAX_GRID))
+    if kind == "revolve":
+        profile = points(r.get("profile"), 2, f"{w}.profile", 2)
+        angle = number(get(r, "angle", 360.0), f"{w}.angle", 1e-6, 360.0)
+        return geo.revolve(profile, segments=_segments(r, "segments", 24, w),
+                           angle=float(np.radians(angle)),
+                           caps=boolean(get(r, "caps", False), f"{w}.caps"))
+    if kind == "polyhedron":
+        return _polyhedron(r, w)
+    # extrude
+    outline = points(r.get("outline"), 2, f"{w}.outline", 3)
+    return geo.extrude(outline, height=_length(r, "height", 1.0, w))
+
+
+def _polyhedron(r: dict, w: str):
+    import kinegraph.geometry as geo
+
+    vertices = points(r.get("vertices"), 3, f"{w}.vertices", 3, MAX_VERTICES)
+    faces = r.get("faces")
+    if not isinstance(faces, list) or not 1 <= len(faces) <= 2 * MAX_VERTICES:
+        raise DocumentError(f"{w}.faces: expected a list of faces, each 3 or 4 vertex indices")
+    indices, colours = [], []
+    for k, face in enumerate(faces):
+        where = f"{w}.faces[{k}]"
+        # a face is [i, j, k(, l)] or {"vertices": [...], "color": [r, g, b]}
+        verts, rgb = (face.get("vertices"), face.get("color")) if isinstance(face, dict) else (face, None)
+        if not isinstance(verts, list) or len(verts) not in (3, 4):
+            raise DocumentError(f"{where}: expected 3 or 4 vertex indices")
+        indices.append([integer(v, f"{where}[{i}]", 0, len(vertices) - 1)
+                        for i, v in enumerate(verts)])
+        colours.append(None if rgb is None else colour(rgb, f"{where}.color"))
+    if any(c is not None for c in colours):
+        default = (0.8, 0.8, 0.8)
+        face_colours = [default if c is None else c for c in colours]
+    else:
+        face_colours = None
+    return geo.polyhedron(vertices, indices, colors=face_colours)
+
+
+__all__ = ["PRIMITIVES", "RECIPE_TYPES", "build_recipe", "recipe_key", "MAX_PROFILE_POINTS"]
