@@ -23,6 +23,7 @@ COMMANDS = {
     "export": ("kinegraph.cli.export", "export a script to glTF, VRML, Open Inventor, OBJ, STL, PLY"),
     "storyboard": ("kinegraph.cli.storyboard", "time a storyboard by the critical path method"),
     "conjugate": ("kinegraph.cli.conjugate", "solve a conjugate-surface (cutter envelope) problem"),
+    "studio": ("kinegraph.cli.studio", "the collaborative studio server (browser, Yjs, glTF)"),
 }
 
 

@@ -1,0 +1,76 @@
+"""``kinegraph studio [DIR]``: the collaborative studio server (Starlette on uvicorn).
+
+Projects live in DIR (default ``./kinegraph-projects``) as SQLite databases. The
+server listens on loopback by default; any other address needs ``--token``, and then
+every request must carry it (the printed URL carries it once and sets a cookie).
+Ctrl-C or SIGTERM stops it cleanly: rooms are flushed and databases closed.
+"""
+
+from __future__ import annotations
+
+import ipaddress
+import sys
+
+
+def add_arguments(parser) -> None:
+    parser.add_argument("dir", nargs="?", default="kinegraph-projects", metavar="DIR",
+                        help="folder of the projects (default ./kinegraph-projects)")
+    parser.add_argument("--host", default="127.0.0.1",
+                        help="address to listen on (default 127.0.0.1; others need --token)")
+    parser.add_argument("--port", type=int, default=8600, help="port (default 8600)")
+    parser.add_argument("--token", default=None,
+                        help="a secret every request must carry (required off loopback)")
+    parser.add_argument("--open", action="store_true", help="open the studio in a browser")
+
+
+def is_loopback(host: str) -> bool:
+    if host == "localhost":
+        return True
+    try:
+        return ipaddress.ip_address(host).is_loopback
+    except ValueError:
+        return False
+
+
+def run(args) -> int:
+    if not is_loopback(args.host) and not args.token:
+        print(f"kinegraph: error: --host {args.host} is not a loopback address; give --token "
+              "TOKEN so that only people with the token can connect", file=sys.stderr)
+        return 2
+    if not 0 < args.port < 65536:
+        print(f"kinegraph: error: --port {args.port}: expected 1–65535", file=sys.stderr)
+        return 2
+    import logging
+
+    import uvicorn
+
+    from kinegraph.studio.app import MAX_MESSAGE, create_app
+    from kinegraph.studio.store import ProjectStore
+
+    store = ProjectStore(args.dir)
+    projects = store.list()
+    host = f"[{args.host}]" if ":" in args.host else args.host
+    url = f"http://{host}:{args.port}/" + (f"?token={args.token}" if args.token else "")
+    newest = f", newest {projects[0]['name']!r}" if projects else ""
+    print(f"kinegraph studio: {url}", flush=True)
+    print(f"kinegraph studio: {len(projects)} project(s) in {store.root}{newest}", flush=True)
+    logging.basicConfig(level=logging.WARNING)
+
+    class Server(uvicorn.Server):
+        def handle_exit(self, sig, frame):
+            super().handle_exit(sig, frame)
+            # stop cleanly with exit status 0 instead of re-raising the signal afterwards
+            self._captured_signals.clear()
+
+    config = uvicorn.Config(create_app(store.root, token=args.token), host=args.host,
+                            port=args.port, log_level="warning", ws_max_size=MAX_MESSAGE,
+                            lifespan="on")
+    server = Server(config)
+    if args.open:
+        import threading
+        import webbrowser
+
+        threading.Timer(1.0, webbrowser.open, [url]).start()
+    server.run()
+    print("kinegraph studio: stopped", flush=True)
+    return 0 if server.started else 1

@@ -1,0 +1,200 @@
+"""Rooms: one live Yjs document per open project, persisted and rebuilt on change.
+
+A :class:`ProjectRoom` is a ``pycrdt-websocket`` YRoom whose updates are persisted by
+``pycrdt-store``'s SQLiteYStore in the project's database. Every change to the
+document schedules a rebuild, debounced (at most one per ``debounce`` seconds): the
+document is built into a Scene + Animation and exported to glTF in a worker thread
+(never on the event loop), then ``status.scene_version`` (a hash of the document
+that was built) and ``status.errors`` are written back into the document, so every
+client sees them. Status writes do not trigger rebuilds: a build is skipped when
+the document (without ``status``) is unchanged.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import logging
+import os
+from pathlib import Path
+
+import anyio
+from pycrdt import Map
+from pycrdt.store import SQLiteYStore, YDocNotFound
+from pycrdt.websocket import YRoom, exception_logger
+
+from kinegraph.studio import ydoc as Y
+from kinegraph.studio.builder import Builder
+from kinegraph.studio.schema import TOP_LEVEL
+from kinegraph.studio.store import ProjectStore
+
+log = logging.getLogger("kinegraph.studio")
+CONTENT = tuple(k for k in TOP_LEVEL if k != "status")
+SERVER_ORIGIN = "kinegraph-server"
+
+
+def document_version(doc: dict) -> str:
+    """The scene version of a document: 16 hex digits of the hash of its content."""
+    data = json.dumps(doc, sort_keys=True, separators=(",", ":"), default=repr)
+    return hashlib.sha256(data.encode()).hexdigest()[:16]
+
+
+def _not_yjs(message: bytes) -> bool:
+    """True (skip it) for what is not a Yjs sync (0) or awareness (1) message."""
+    return not (len(message) >= 2 and message[0] in (0, 1))
+
+
+class _ProjectYStore(SQLiteYStore):
+    """The updates of one project, in that project's database."""
+
+    def __init__(self, db_path: Path):
+        super().__init__("project", log=log)
+        self.db_path = str(db_path)  # read by SQLiteYStore as an attribute
+
+
+def export_scene(builder: Builder, doc: dict, glb: Path) -> dict:
+    """Build ``doc`` and write its glTF to ``glb`` (atomically); the errors. Runs in a
+    worker thread."""
+    from kinegraph.io.gltf import save_gltf
+
+    result = builder.build(doc)
+    errors = dict(result.errors)
+    tmp = glb.with_name(glb.stem + ".tmp.glb")
+    try:
+        save_gltf(result.animation, tmp)
+        os.replace(tmp, glb)
+    except Exception as exc:  # keep the last good scene; say why on the status line
+        errors["export"] = " ".join(f"glTF export failed: {exc}".split())[:500]
+        tmp.unlink(missing_ok=True)
+    return errors
+
+
+class ProjectRoom:
+    """One open project: ``room`` (its YRoom), ``store`` (its YStore), a mesh
+    ``builder``, and the ``version`` of the last scene exported."""
+
+    def __init__(self, pid: str, projects: ProjectStore, debounce: float):
+        self.pid = pid
+        self.projects = projects
+        self.debounce = debounce
+        self.store = _ProjectYStore(projects.require(pid))
+        self.room = YRoom(ready=False, ystore=self.store, exception_handler=exception_logger,
+                          log=log)
+        self.room.on_message = _not_yjs
+        self.builder = Builder()
+        self.version: str | None = None
+        self.built = anyio.Event()  # set after the first export
+        self._dirty = anyio.Event()
+        self._subscription = None
+
+    @property
+    def ydoc(self):
+        return self.room.ydoc
+
+    async def open(self, tg) -> None:
+        await tg.start(self.store.start)
+        try:
+            await self.store.apply_updates(self.ydoc)
+        except YDocNotFound:
+            pass
+        for top in TOP_LEVEL:  # every client sees the same top-level maps
+            self.ydoc.get(top, type=Map)
+        self.room.ready = True
+        await tg.start(self.room.start)
+        self._subscription = self.ydoc.observe(lambda event: self._dirty.set())
+        self._dirty.set()
+        self._scope = anyio.CancelScope()
+        tg.start_soon(self._rebuild_loop)
+
+    def read(self) -> dict:
+        """The document's JSON form."""
+        return Y.read(self.ydoc)
+
+    def write(self, doc: dict, keys=CONTENT) -> None:
+        Y.write(self.ydoc, doc, keys)
+
+    async def _rebuild_loop(self) -> None:
+        with self._scope:
+            while True:
+                await self._dirty.wait()
+                self._dirty = anyio.Event()
+                await anyio.sleep(self.debounce)  # coalesce a burst of edits into one build
+                try:
+                    await self._rebuild()
+                except Exception:  # never let one project's build take the server down
+                    log.exception("project %s: rebuild failed", self.pid)
+
+    async def _rebuild(self) -> None:
+        doc = Y.read(self.ydoc, CONTENT)
+        version = document_version(doc)
+        if version == self.version:
+            return
+        glb = self.projects.scene_path(self.pid)
+        errors = await anyio.to_thread.run_sync(export_scene, self.builder, doc, glb)
+        self.version = version
+        with self.ydoc.transaction(origin=SERVER_ORIGIN):
+            status = self.ydoc.get("status", type=Map)
+            status["errors"] = errors
+            status["scene_version"] = version
+        try:
+            await anyio.to_thread.run_sync(self.projects.touch, self.pid)
+        except Exception as exc:  # the project was deleted meanwhile
+            log.info("project %s: %s", self.pid, exc)
+        self.built.set()
+
+    async def flush(self) -> None:
+        """Write the whole document state to the store (awaited, unlike the room's
+        per-update writes), so nothing is lost when the room stops."""
+        await self.store.encode_state_as_update(self.ydoc)
+
+    async def close(self) -> None:
+        try:
+            await self.flush()
+        finally:
+            self._scope.cancel()
+            if self._subscription is not None:
+                self.ydoc.unobserve(self._subscription)
+            await self.room.stop()
+            await self.store.stop()
+
+
+class Rooms:
+    """The open projects of a server. Call :meth:`run` inside a task group (the
+    server's lifespan); rooms stay open until the project is deleted or the server
+    stops."""
+
+    def __init__(self, projects: ProjectStore, debounce: float = 0.05):
+        self.projects = projects
+        self.debounce = debounce
+        self.rooms: dict[str, ProjectRoom] = {}
+        self._locks: dict[str, anyio.Lock] = {}
+        self._tg = None
+
+    def attach(self, tg) -> None:
+        self._tg = tg
+
+    async def get(self, pid: str) -> ProjectRoom:
+        """The open room of project ``pid`` (opened and loaded on first use)."""
+        lock = self._locks.setdefault(pid, anyio.Lock())
+        async with lock:
+            room = self.rooms.get(pid)
+            if room is None:
+                room = ProjectRoom(pid, self.projects, self.debounce)
+                # each room gets its own task group, so that one failing room is alone
+                await room.open(self._tg)
+                self.rooms[pid] = room
+            return room
+
+    async def close(self, pid: str) -> None:
+        lock = self._locks.setdefault(pid, anyio.Lock())
+        async with lock:
+            room = self.rooms.pop(pid, None)
+            if room is not None:
+                await room.close()
+
+    async def close_all(self) -> None:
+        for pid in list(self.rooms):
+            try:
+                await self.close(pid)
+            except Exception:
+                log.exception("project %s: closing its room failed", pid)
