@@ -12,7 +12,6 @@ from kinegraph.motion import BSpline, Channel, FollowPath, Increments
 from kinegraph.studio import Builder, DocumentError, build
 from kinegraph.studio.document import Document, dumps, key, load, loads
 from kinegraph.studio.migrate import migrate
-from kinegraph.studio.recipes import build_recipe
 
 RECIPES = [
     {"type": "cuboid", "size": [1, 2, 3]},
@@ -230,6 +229,23 @@ def test_python_writer_round_trips_through_kgproj(tmp_path):
     assert again == loads(dumps(doc.data)) and again["nodes"] == doc.to_json()["nodes"]
     result = build(again)
     assert result.errors == {} and result.animation.fps == 30
+
+
+def test_the_yjs_form_round_trips():
+    pycrdt = pytest.importorskip("pycrdt")
+    from kinegraph.studio import ydoc
+    from kinegraph.studio.templates import vase
+
+    doc = vase().to_json()
+    y = pycrdt.Doc()
+    ydoc.write(y, doc)
+    other = pycrdt.Doc()
+    other.apply_update(y.get_update())
+    again = ydoc.read(other)
+    assert again == doc  # Yjs numbers are doubles, and 8.0 == 8
+    assert build(again).errors == {}
+    nodes = other.get("nodes", type=pycrdt.Map)
+    assert isinstance(nodes["vase"], pycrdt.Map)  # items are maps: fields merge one by one
 
 
 def test_vase_example_builds_and_matches_the_script():

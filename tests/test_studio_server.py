@@ -12,13 +12,13 @@ import sys
 import time
 from pathlib import Path
 
-import httpx
 import pytest
 
+httpx = pytest.importorskip("httpx")
 pycrdt = pytest.importorskip("pycrdt")
 websockets = pytest.importorskip("websockets")
-from pycrdt import Doc, Map, Provider  # noqa: E402
-from websockets.asyncio.client import connect  # noqa: E402
+from pycrdt import Doc, Map, Provider
+from websockets.asyncio.client import connect
 
 ROOT = Path(__file__).parent.parent
 
@@ -283,6 +283,11 @@ def test_garbage_on_a_websocket_leaves_the_server_and_other_rooms_alive(server):
                         await ws.send(junk)
                         await ws.send("text is not Yjs")
                         await asyncio.sleep(0.05)
+            with contextlib.suppress(websockets.ConnectionClosed):  # over the size limit
+                async with connect(f"ws://127.0.0.1:{server.port}/yjs/{bad}",
+                                   max_size=None) as ws:
+                    await ws.send(b"\x00\x02" + bytes(9 * 1024 * 1024))
+                    await asyncio.wait_for(ws.wait_closed(), 20)
             a.get("nodes", type=Map)["after"] = mesh_node({"type": "cone"})
             await until(lambda: "after" in b.get("nodes", type=Map).to_py())
         async with client(server, bad) as c:  # the room that got the garbage still works
@@ -315,7 +320,7 @@ def test_a_token_is_required_when_given(tmp_path):
 
 def test_off_loopback_without_a_token_is_refused(tmp_path):
     r = subprocess.run([sys.executable, "-m", "kinegraph", "studio", str(tmp_path), "--host",
-                        "0.0.0.0"], env={**os.environ, "PYTHONPATH": str(ROOT)},
+                        "0.0.0.0"], check=False, env={**os.environ, "PYTHONPATH": str(ROOT)},
                        capture_output=True, text=True, timeout=60)
     assert r.returncode == 2
     assert r.stderr.count("\n") == 1 and "--token" in r.stderr

@@ -6,7 +6,7 @@ and the Python writer (``document.Document``) need only kinegraph's core; the se
 Starlette and uvicorn and is imported only when used.
 """
 
-from kinegraph.studio.builder import BuildResult, Builder, build
+from kinegraph.studio.builder import Builder, BuildResult, build
 from kinegraph.studio.schema import SCHEMA_VERSION, DocumentError
 
-__all__ = ["BuildResult", "Builder", "DocumentError", "SCHEMA_VERSION", "build"]
+__all__ = ["SCHEMA_VERSION", "BuildResult", "Builder", "DocumentError", "build"]

@@ -41,7 +41,12 @@ from starlette.websockets import WebSocket, WebSocketDisconnect
 from kinegraph.errors import KinegraphError
 from kinegraph.studio.document import dumps, loads
 from kinegraph.studio.rooms import Rooms
-from kinegraph.studio.store import ProjectError, ProjectStore, check_name, check_project_id
+from kinegraph.studio.store import (
+    ProjectError,
+    ProjectStore,
+    check_name,
+    check_project_id,
+)
 from kinegraph.studio.templates import TEMPLATES, template
 
 log = logging.getLogger("kinegraph.studio")

@@ -98,12 +98,11 @@ class Builder:
             return BuildResult(_empty_animation(), dict(errors))
         meta = self._meta(doc.get("meta"), errors)
         scale_t = 1.0 / meta["fps"] if meta["timing"] == "frames" else 1.0
-        nodes, camera, lights = self._nodes(_section(doc, "nodes", errors), errors)
+        nodes, roots, camera, lights = self._nodes(_section(doc, "nodes", errors), errors)
         timeline, driven = self._storyboard(doc.get("storyboard"), errors, scale_t)
         import kinegraph as kg
 
-        roots = [nodes[i] for i in self._roots]
-        root = kg.Node("scene", children=roots)
+        root = kg.Node("scene", children=[nodes[i] for i in roots])
         try:
             animation = kg.Animation(root, duration=meta["duration"], fps=meta["fps"],
                                      camera=camera, lights=lights or None,
@@ -172,13 +171,13 @@ class Builder:
         children: dict[str, list] = {}
         for nid, parent in parents.items():
             children.setdefault(parent, []).append(nid)
-        order = lambda nid: (fields[nid]["order"], nid)  # noqa: E731
+        order = lambda nid: (fields[nid]["order"], nid)
         for parent, kids in children.items():
             if parent is not None:
                 nodes[parent].add(*(nodes[k] for k in sorted(kids, key=order)))
         for nid, target in instance_of.items():
             nodes[nid].add(nodes[target])
-        self._roots = sorted(children.get(None, []), key=order)
+        roots = sorted(children.get(None, []), key=order)
         camera = None
         lights = []
         for nid in sorted(parents, key=order):
@@ -190,7 +189,7 @@ class Builder:
                     lights.append(_light(nid, f))
             except KinegraphError as exc:
                 errors.add(nid, _message(exc))
-        return nodes, camera, lights
+        return nodes, roots, camera, lights
 
     def _node_fields(self, nid: str, item: dict, errors: _Errors) -> dict:
         where = f"node {nid!r}"

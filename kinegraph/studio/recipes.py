@@ -18,9 +18,21 @@ import json
 
 import numpy as np
 
-from kinegraph.studio.schema import (MAX_COORD, MAX_GRID, MAX_PROFILE_POINTS, MAX_SEGMENTS,
-                                     MAX_VERTICES, DocumentError, boolean, colour, get,
-                                     integer, number, points, vector)
+from kinegraph.studio.schema import (
+    MAX_COORD,
+    MAX_GRID,
+    MAX_PROFILE_POINTS,
+    MAX_SEGMENTS,
+    MAX_VERTICES,
+    DocumentError,
+    boolean,
+    colour,
+    get,
+    integer,
+    number,
+    points,
+    vector,
+)
 
 PRIMITIVES = ("cuboid", "sphere", "cylinder", "cone", "torus", "disc", "grid")
 RECIPE_TYPES = PRIMITIVES + ("revolve", "polyhedron", "extrude", "mesh_asset", "plasm",
@@ -123,4 +135,4 @@ def _polyhedron(r: dict, w: str):
     return geo.polyhedron(vertices, indices, colors=face_colours)
 
 
-__all__ = ["PRIMITIVES", "RECIPE_TYPES", "build_recipe", "recipe_key", "MAX_PROFILE_POINTS"]
+__all__ = ["MAX_PROFILE_POINTS", "PRIMITIVES", "RECIPE_TYPES", "build_recipe", "recipe_key"]
