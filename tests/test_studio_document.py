@@ -88,6 +88,19 @@ def test_a_failed_recipe_keeps_the_last_good_mesh_and_edits_rebuild_one_mesh():
     assert first.animation is not broken.animation  # a fresh Animation per build
 
 
+def test_the_triangle_budget_is_per_document(monkeypatch):
+    from kinegraph.studio import schema
+
+    monkeypatch.setattr(schema, "MAX_TRIANGLES", int(3.5 * len(kg.sphere(1, 12, 6).triangles)))
+    sphere = {"type": "sphere", "segments": 12, "rings": 6}
+    doc = {"nodes": {f"n{k}": {"kind": "mesh", "recipe": {**sphere, "radius": k + 1}}
+                     for k in range(5)}}
+    doc["nodes"]["same"] = {"kind": "mesh", "recipe": {**sphere, "radius": 1}}
+    result = build(doc)
+    assert set(result.errors) == {"n3", "n4"} and "triangles" in result.errors["n4"]
+    assert result.nodes["same"].mesh is result.nodes["n0"].mesh
+
+
 def test_instances_share_a_subtree_and_cycles_are_errors_not_crashes():
     doc = {"nodes": {
         "atom": {"kind": "mesh", "recipe": {"type": "cuboid"}},

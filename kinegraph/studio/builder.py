@@ -80,6 +80,7 @@ class Builder:
     def build(self, doc) -> BuildResult:
         """A fresh Scene + Animation of ``doc`` and its errors (never raises)."""
         errors = _Errors()
+        self._triangles, self._counted = 0, set()
         try:
             return self._build(doc, errors)
         except Exception as exc:  # a bug, not a document problem: still never raise
@@ -242,6 +243,13 @@ class Builder:
             if len(self.meshes) >= self.max_cached:
                 self.meshes.pop(next(iter(self.meshes)))
             self.meshes[key] = mesh
+        if key not in self._counted:  # a mesh shared by several nodes counts once
+            if self._triangles + len(mesh.triangles) > S.MAX_TRIANGLES:
+                errors.add(nid, f"node {nid!r} recipe: the document's meshes would exceed "
+                           f"{S.MAX_TRIANGLES} triangles; use fewer segments or nodes")
+                return None
+            self._counted.add(key)
+            self._triangles += len(mesh.triangles)
         self.last_good[nid] = mesh
         return mesh
 

@@ -38,6 +38,7 @@ MAX_KEYS = 100_000          # per track
 MAX_FRAMES = 1_000_000      # per increment sequence
 MAX_DURATION = 3600.0       # seconds
 MAX_COORD = 1e6             # any length or coordinate
+MAX_TRIANGLES = 4_000_000  # all distinct meshes of one document together
 MAX_ITEMS = 20_000          # nodes, tracks, paths, increments, segments (each)
 ID_PATTERN = re.compile(r"^[A-Za-z0-9_.-]{1,64}$")
 
