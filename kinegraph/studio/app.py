@@ -301,6 +301,8 @@ def create_app(root, token: str | None = None, allowed_origins=(), debounce: flo
             await room.room.serve(_Channel(websocket, f"/yjs/{pid}"))
         except Exception:  # a broken client must not take its room down
             log.exception("project %s: a WebSocket client failed", pid)
+        finally:
+            rooms.release(pid)
         with contextlib.suppress(Exception):
             await websocket.close()
 

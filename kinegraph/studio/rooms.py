@@ -16,6 +16,7 @@ import hashlib
 import json
 import logging
 import os
+import time
 from pathlib import Path
 
 import anyio
@@ -83,6 +84,7 @@ class ProjectRoom:
         self.room.on_message = _not_yjs
         self.builder = Builder()
         self.version: str | None = None
+        self.last_used = time.monotonic()
         self.built = anyio.Event()  # set after the first export
         self._dirty = anyio.Event()
         self._subscription = None
@@ -159,13 +161,16 @@ class ProjectRoom:
 
 
 class Rooms:
-    """The open projects of a server. Call :meth:`run` inside a task group (the
-    server's lifespan); rooms stay open until the project is deleted or the server
-    stops."""
+    """The open projects of a server. :meth:`attach` a task group first (the server's
+    lifespan's). A room stays open while clients are connected; ``idle_close``
+    seconds after the last one left (and no request used it) it is flushed and closed,
+    and opened again from its database when needed."""
 
-    def __init__(self, projects: ProjectStore, debounce: float = 0.05):
+    def __init__(self, projects: ProjectStore, debounce: float = 0.05,
+                 idle_close: float | None = 300.0):
         self.projects = projects
         self.debounce = debounce
+        self.idle_close = idle_close
         self.rooms: dict[str, ProjectRoom] = {}
         self._locks: dict[str, anyio.Lock] = {}
         self._tg = None
@@ -183,7 +188,26 @@ class Rooms:
                 # each room gets its own task group, so that one failing room is alone
                 await room.open(self._tg)
                 self.rooms[pid] = room
+            room.last_used = time.monotonic()
             return room
+
+    def release(self, pid: str) -> None:
+        """A client of ``pid`` left: close the room once it has been idle long enough."""
+        room = self.rooms.get(pid)
+        if room is not None and self.idle_close is not None and not room.room.clients:
+            room.last_used = time.monotonic()
+            self._tg.start_soon(self._close_if_idle, pid, room)
+
+    async def _close_if_idle(self, pid: str, room: "ProjectRoom") -> None:
+        await anyio.sleep(self.idle_close)
+        async with self._locks.setdefault(pid, anyio.Lock()):
+            idle = time.monotonic() - room.last_used >= self.idle_close
+            if self.rooms.get(pid) is room and not room.room.clients and idle:
+                del self.rooms[pid]
+                try:
+                    await room.close()
+                except Exception:
+                    log.exception("project %s: closing its idle room failed", pid)
 
     async def close(self, pid: str) -> None:
         lock = self._locks.setdefault(pid, anyio.Lock())
