@@ -261,6 +261,20 @@ def test_the_yjs_form_round_trips():
     assert isinstance(nodes["vase"], pycrdt.Map)  # items are maps: fields merge one by one
 
 
+def test_project_namespace_for_the_command_line(tmp_path):
+    from kinegraph.errors import FormatError
+    from kinegraph.studio.document import project_namespace
+
+    doc = Document("cli")
+    doc.node("bad", {"type": "sphere", "radius": "big"})
+    names = project_namespace(doc.save(tmp_path / "p.kgproj"))
+    assert isinstance(names["animation"], kg.Animation) and "radius" in names["errors"][
+        next(iter(doc.data["nodes"]))]
+    (tmp_path / "broken.kgproj").write_text("{")
+    with pytest.raises(FormatError, match="not JSON"):
+        project_namespace(tmp_path / "broken.kgproj")
+
+
 def test_vase_example_builds_and_matches_the_script():
     from pathlib import Path
 

@@ -167,3 +167,18 @@ def load(path) -> dict:
     if path.stat().st_size > MAX_FILE_BYTES:
         raise FormatError(f"project file {str(path)!r}: larger than {MAX_FILE_BYTES} bytes")
     return loads(path.read_bytes())
+
+
+def project_namespace(path) -> dict:
+    """What a ``.kgproj`` file gives the command line, shaped like a script's names:
+    ``animation`` (the built Animation), ``errors`` (item id → message, the items that
+    were left out) and ``document`` (the JSON form). Raises FormatError when the file
+    is missing or not a project."""
+    from kinegraph.studio.builder import build
+
+    path = Path(path)
+    if not path.is_file():
+        raise FormatError(f"project file {str(path)!r} not found")
+    doc = load(path)
+    result = build(doc)
+    return {"animation": result.animation, "errors": result.errors, "document": doc}
