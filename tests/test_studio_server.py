@@ -334,3 +334,18 @@ def test_sigint_stops_cleanly(tmp_path):
         assert s.proc.wait(20) == 0
     finally:
         s.stop()
+
+
+def test_deleting_a_project_disconnects_its_clients(server):
+    pid = new_project(server, "doomed")
+
+    async def main():
+        async with connect(f"ws://127.0.0.1:{server.port}/yjs/{pid}") as ws:
+            await asyncio.wait_for(ws.recv(), 20)  # the server's sync step 1
+            with server.http() as http:
+                assert (await asyncio.to_thread(http.delete, f"/api/projects/{pid}")).status_code == 200
+            await asyncio.wait_for(ws.wait_closed(), 20)
+        with pytest.raises(websockets.InvalidStatus):  # no such project any more
+            async with connect(f"ws://127.0.0.1:{server.port}/yjs/{pid}"):
+                pass
+    asyncio.run(main())

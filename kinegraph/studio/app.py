@@ -163,6 +163,10 @@ class _Channel:
     async def recv(self) -> bytes:
         return await self.__anext__()
 
+    async def close(self) -> None:
+        with contextlib.suppress(Exception):
+            await self._ws.close(1012)  # "service restart": the client should reconnect
+
 
 def create_app(root, token: str | None = None, allowed_origins=(), debounce: float = 0.05):
     """The Starlette application serving the projects under ``root``."""

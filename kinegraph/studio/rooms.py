@@ -150,8 +150,13 @@ class ProjectRoom:
         await self.store.encode_state_as_update(self.ydoc)
 
     async def close(self) -> None:
+        """Flush, disconnect the clients (they reconnect to a fresh room) and stop."""
         try:
             await self.flush()
+            for channel in list(self.room.clients):
+                closer = getattr(channel, "close", None)
+                if closer is not None:
+                    await closer()
         finally:
             self._scope.cancel()
             if self._subscription is not None:
