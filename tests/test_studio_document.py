@@ -310,3 +310,55 @@ def test_hostile_documents_never_raise(doc):
     assert all(isinstance(m, str) and "\n" not in m for m in result.errors.values())
     json.dumps(result.errors)
     result.animation.evaluate(0.0)
+
+
+def _paths(tree, prefix=()):
+    yield prefix
+    if isinstance(tree, dict):
+        for k, v in tree.items():
+            yield from _paths(v, prefix + (k,))
+    elif isinstance(tree, list):
+        for i, v in enumerate(tree[:6]):
+            yield from _paths(v, prefix + (i,))
+
+
+def _replace(tree, path, value):
+    if not path:
+        return value
+    tree = json.loads(json.dumps(tree))
+    node = tree
+    for step in path[:-1]:
+        node = node[step]
+    node[path[-1]] = value
+    return tree
+
+
+def _sample_document():
+    doc = Document("m")
+    a = doc.node("a", {"type": "revolve", "profile": [[0, 0], [1, 0], [1, 1], [0, 1]]},
+                 material={"color": [1, 0, 0]})
+    g = doc.node("g", translation=(1, 0, 0))
+    doc.instance("i", a, parent=g)
+    t = doc.track(a, "rotation", [key(0, [1, 0, 0, 0], "tcb"), key(1, [0, 0, 0, 1], "bezier")])
+    doc.path(g, [[0, 0, 0], [1, 1, 0], [2, 0, 0], [3, 1, 1]], orient=True)
+    doc.increments(a, [{"frames": 4, "rotation": [0, 0, 5]}])
+    doc.segment(0, 1, 1.0, tracks=[t], subtiming=[0, 0.2, 0.8, 1])
+    doc.node("cam", kind="camera", camera={"fov": 30}, translation=(0, -5, 2))
+    doc.node("sun", kind="light", light={"type": "spot"})
+    return doc.to_json()
+
+
+SAMPLE = _sample_document()
+SAMPLE_PATHS = list(_paths(SAMPLE))
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.sampled_from(SAMPLE_PATHS), JSONISH)
+def test_a_valid_document_with_one_part_replaced_by_junk_never_raises(path, junk):
+    result = build(_replace(SAMPLE, path, junk))
+    assert all(isinstance(m, str) and "\n" not in m for m in result.errors.values())
+    result.animation.evaluate(0.5)
+
+
+def test_the_sample_document_itself_is_valid():
+    assert build(SAMPLE).errors == {}
