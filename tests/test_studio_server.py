@@ -326,6 +326,13 @@ def test_off_loopback_without_a_token_is_refused(tmp_path):
     assert r.stderr.count("\n") == 1 and "--token" in r.stderr
 
 
+def test_a_busy_port_is_a_one_line_error(server, tmp_path):
+    r = subprocess.run([sys.executable, "-m", "kinegraph", "studio", str(tmp_path), "--port",
+                        str(server.port)], check=False, env={**os.environ, "PYTHONPATH": str(ROOT)},
+                       capture_output=True, text=True, timeout=60)
+    assert r.returncode == 2 and r.stderr.count("\n") == 1 and "--port" in r.stderr
+
+
 def test_sigint_stops_cleanly(tmp_path):
     s = Studio(tmp_path)
     try:

@@ -32,6 +32,22 @@ def is_loopback(host: str) -> bool:
         return False
 
 
+def _cannot_listen(host: str, port: int) -> str | None:
+    """Why ``host:port`` cannot be bound (None when it can): a one-line reason beats
+    the server's traceback."""
+    import socket
+
+    try:
+        infos = socket.getaddrinfo(host, port, type=socket.SOCK_STREAM)
+        family, kind, proto, _, address = infos[0]
+        with socket.socket(family, kind, proto) as probe:
+            probe.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+            probe.bind(address)
+    except OSError as exc:
+        return exc.strerror or str(exc)
+    return None
+
+
 def run(args) -> int:
     if not is_loopback(args.host) and not args.token:
         print(f"kinegraph: error: --host {args.host} is not a loopback address; give --token "
@@ -39,6 +55,11 @@ def run(args) -> int:
         return 2
     if not 0 < args.port < 65536:
         print(f"kinegraph: error: --port {args.port}: expected 1–65535", file=sys.stderr)
+        return 2
+    problem = _cannot_listen(args.host, args.port)
+    if problem:
+        print(f"kinegraph: error: cannot listen on {args.host} port {args.port} ({problem}); "
+              "choose another --port", file=sys.stderr)
         return 2
     import logging
 
