@@ -362,3 +362,30 @@ def test_a_valid_document_with_one_part_replaced_by_junk_never_raises(path, junk
 
 def test_the_sample_document_itself_is_valid():
     assert build(SAMPLE).errors == {}
+
+
+def _centre(frame, ends_with, contains=""):
+    """Bounding-box centre (world) of the one draw item whose path matches."""
+    (item,) = [i for i in frame.items if i.path.endswith(ends_with) and contains in i.path]
+    v = item.mesh.vertices @ item.matrix[:3, :3].T + item.matrix[:3, 3]
+    return (v.min(axis=0) + v.max(axis=0)) / 2
+
+
+def test_luxo_template_moves_like_the_luxo_script():
+    import runpy
+    from pathlib import Path
+
+    from kinegraph.studio.templates import luxo
+
+    result = build(luxo().to_json())
+    assert result.errors == {}
+    script = runpy.run_path(str(Path(__file__).parent.parent / "examples" / "luxo.py"))
+    theirs = script["animation"]
+    assert result.animation.duration == pytest.approx(theirs.duration)
+    # rod2 is an instance of rod1: one atom, two places
+    assert result.nodes["rod2"].children == [result.nodes["rod1"]]
+    for t in (0.9, 1.5, 2.1, 8.0, 16.0, 22.0):  # times of behaviour samples
+        mine, ref = result.animation.evaluate(t), theirs.evaluate(t)
+        np.testing.assert_allclose(_centre(mine, "bulb"), _centre(ref, "sphere", "head"), atol=1e-6)
+        np.testing.assert_allclose(_centre(mine, "friend/ball"), _centre(ref, "ball/0_sphere"),
+                                   atol=1e-6)

@@ -4,7 +4,7 @@ Routes (JSON unless said otherwise; errors are ``{"error": "one line"}`` with 4x
 
 =======================================  ===============================================
 ``GET /api/projects``                    ``[{"id", "name", "created", "updated", "bytes"}]``
-``POST /api/projects``                   ``{"name", "template": null | "vase"}`` → ``{"id"}``
+``POST /api/projects``                   ``{"name", "template": null | "vase" | "luxo"}`` → ``{"id"}``
 ``GET /api/projects/{id}``               one project's entry
 ``PATCH /api/projects/{id}``             ``{"name"}`` renames (also ``meta.name``)
 ``POST /api/projects/{id}/duplicate``    ``{"name"?}`` → ``{"id"}``
