@@ -389,3 +389,13 @@ def test_luxo_template_moves_like_the_luxo_script():
         np.testing.assert_allclose(_centre(mine, "bulb"), _centre(ref, "sphere", "head"), atol=1e-6)
         np.testing.assert_allclose(_centre(mine, "friend/ball"), _centre(ref, "ball/0_sphere"),
                                    atol=1e-6)
+
+
+@pytest.mark.parametrize("name", ["vase", "luxo"])
+def test_the_example_projects_are_up_to_date(name):
+    from pathlib import Path
+
+    from kinegraph.studio.templates import template
+
+    path = Path(__file__).parent.parent / "examples" / f"{name}.kgproj"
+    assert load(path) == loads(dumps(template(name))), "run python examples/make_kgproj.py"
