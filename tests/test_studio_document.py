@@ -195,6 +195,12 @@ def test_paths_increments_and_storyboard_segments_match_hand_built_motion():
             np.testing.assert_allclose(mine.world(path), hand.world(path), atol=1e-12)
 
 
+def test_a_segment_driving_a_missing_track_is_an_error():
+    result = build({"storyboard": {"segments": {"s": {"from": 0, "to": 1, "duration": 1,
+                                                      "tracks": ["ghost"]}}}})
+    assert "'ghost' is not a track" in result.errors["s"]
+
+
 def test_frames_timing_mode_divides_times_by_fps():
     doc = channel_doc("translation", [{"time": 0, "value": [0, 0, 0]}, {"time": 24, "value": [1, 0, 0]}])
     doc["meta"] = {"fps": 24, "timing": "frames"}

@@ -101,6 +101,11 @@ class Builder:
         scale_t = 1.0 / meta["fps"] if meta["timing"] == "frames" else 1.0
         nodes, roots, camera, lights = self._nodes(_section(doc, "nodes", errors), errors)
         timeline, driven = self._storyboard(doc.get("storyboard"), errors, scale_t)
+        motion = {k: _section(doc, k, errors) for k in ("tracks", "paths", "increments")}
+        for item, seg in sorted(driven.items()):
+            if not any(item in section for section in motion.values()):
+                errors.add(seg.name, f"segment {seg.name!r} tracks: {item!r} is not a track, "
+                           "path or increments id of this document")
         import kinegraph as kg
 
         root = kg.Node("scene", children=[nodes[i] for i in roots])
@@ -111,10 +116,9 @@ class Builder:
         except KinegraphError as exc:
             errors.add("meta", _message(exc))
             animation = kg.Animation(root)
-        self._tracks(_section(doc, "tracks", errors), nodes, driven, animation, errors, scale_t)
-        self._paths(_section(doc, "paths", errors), nodes, driven, animation, errors, scale_t)
-        self._increments(_section(doc, "increments", errors), nodes, driven, animation, errors,
-                         scale_t)
+        self._tracks(motion["tracks"], nodes, driven, animation, errors, scale_t)
+        self._paths(motion["paths"], nodes, driven, animation, errors, scale_t)
+        self._increments(motion["increments"], nodes, driven, animation, errors, scale_t)
         return BuildResult(animation, dict(errors), nodes, timeline, meta["size"])
 
     # ------------------------------------------------------------------ meta
