@@ -333,14 +333,26 @@ def test_a_busy_port_is_a_one_line_error(server, tmp_path):
     assert r.returncode == 2 and r.stderr.count("\n") == 1 and "--port" in r.stderr
 
 
-def test_sigint_stops_cleanly(tmp_path):
+def test_sigint_with_a_client_connected_stops_cleanly_and_keeps_the_last_edit(tmp_path):
     s = Studio(tmp_path)
     try:
-        new_project(s, "x")
-        s.proc.send_signal(signal.SIGINT)
-        assert s.proc.wait(20) == 0
+        pid = new_project(s, "x")
+
+        async def main():
+            async with client(s, pid) as doc:
+                doc.get("nodes", type=Map)["last"] = mesh_node({"type": "cuboid"})
+                await asyncio.sleep(0.3)  # the update reaches the server, not the build
+                s.proc.send_signal(signal.SIGINT)
+                return await asyncio.to_thread(s.proc.wait, 20)
+        with contextlib.suppress(websockets.ConnectionClosed):
+            assert asyncio.run(main()) == 0
+        assert s.proc.returncode == 0
     finally:
         s.stop()
+    with studio(tmp_path) as again:
+        with again.http() as http:
+            doc = json.loads(http.get(f"/api/projects/{pid}/project.kgproj").text)
+        assert "last" in doc["nodes"]
 
 
 def test_deleting_a_project_disconnects_its_clients(server):
