@@ -389,7 +389,7 @@ def test_luxo_template_moves_like_the_luxo_script():
     theirs = script["animation"]
     assert result.animation.duration == pytest.approx(theirs.duration)
     # rod2 is an instance of rod1: one atom, two places
-    assert result.nodes["rod2"].children == [result.nodes["rod1"]]
+    assert result.nodes["rod2"].children == (result.nodes["rod1"],)
     for t in (0.9, 1.5, 2.1, 8.0, 16.0, 22.0):  # times of behaviour samples
         mine, ref = result.animation.evaluate(t), theirs.evaluate(t)
         np.testing.assert_allclose(_centre(mine, "bulb"), _centre(ref, "sphere", "head"), atol=1e-6)
