@@ -1,6 +1,6 @@
 """Animation evaluation speed: 10,000 animated nodes, one frame at a time.
 
-Target (issue 2): under 10 ms per frame. Side by side, the same motion evaluated the
+Target: under 10 ms per frame. Side by side, the same motion evaluated the
 way a straightforward engine does it — one channel call and one matrix product per
 node in Python — to show what the packed, level-by-level evaluation buys.
 

@@ -1,8 +1,8 @@
-"""Envelope solver benchmark (issue 5 §8).
+"""Envelope solver benchmark.
 
 A bull-nose cutter (d = 10, r = 2) on a motion with rotation and translation:
 kinegraph's whole-grid solver (scan + vectorized Illinois + meshing) against the
-thesis-style approach, scipy's brentq called per (u, t) point and per bracket on
+point-by-point approach, scipy's brentq called per (u, t) point and per bracket on
 the same compiled contact function. The per-point baseline is timed on a random
 subset of the grid and scaled to the full grid (it would take minutes otherwise).
 
@@ -35,7 +35,7 @@ def best_of(fn, repeats):
 
 
 def brentq_per_point(con, sample, scan=32, seed=0):
-    """Seconds per (u, t) point for the thesis's approach: scan v at ``scan``
+    """Seconds per (u, t) point for the point-by-point approach: scan v at ``scan``
     angles with a scalar function, then brentq on each bracket."""
     corner = [s for s in CUTTER.segments if s.kind == "corner"][0]
     rng = np.random.default_rng(seed)

@@ -1,7 +1,7 @@
 """Rendering: kinegraph's CPU and GL backends against raw moderngl, matplotlib's
 mplot3d and Blender's Workbench, side by side in one run.
 
-Scene (issue 3 §6): a UV sphere of about 100,000 triangles on a ground plane,
+Scene: a UV sphere of about 100,000 triangles on a ground plane,
 Blinn–Phong, one directional and one point light, 1280×720, no anti-aliasing.
 Each contender turns the scene into an image in memory (a numpy array, or a PNG
 buffer for matplotlib); times are the median and the best of ``--frames``

@@ -1,4 +1,4 @@
-"""DOF-bearing models, behaviours, MOVE, ANIMATION and the paper's two examples."""
+"""DOF-bearing models, behaviours, MOVE, ANIMATION and the PLaSM++ paper's two examples."""
 
 import numpy as np
 import pytest
@@ -112,7 +112,7 @@ def test_move_holds_the_sampled_configurations():
         MOVE(lambda a: a, b)
 
 
-def test_figure_5b_superimposition_works_as_written():
+def test_the_superimposition_works_as_written():
     CSpath = BEZIER([[0, 0, 0], [90, -90, 45], [-45, 90, 90], [30, 30, 30]])
     picture = STRUCT(AA(arm)(AA(CSpath)(Sampling(18))))
     assert isinstance(picture, Node)
@@ -176,7 +176,7 @@ def test_luxo_example_follows_the_average_timing_of_the_storyboard():
     ns = load_example("luxo")
     anim = ns["animation"]
     spans = anim.segments
-    # REFERENCE.md §2: tm = t for every event but 2 (tm2 = 15)
+    # docs/algorithms.md#luxo-storyboard: tm = t for every event but 2 (tm2 = 15)
     assert spans["luxo jumps in"] == (0.0, 3.0)
     assert spans["luxo looks around"] == (3.0, 15.0)
     assert spans["luxo turns to the friend"] == (15.0, 20.0)

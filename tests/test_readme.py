@@ -21,7 +21,7 @@ def test_the_tour_runs_and_renders_a_picture():
     assert np.allclose(namespace["frame"].position("vase"), namespace["frame"].position("stage/vase"))
 
 
-def test_the_plasm_example_builds_figure_5b():
+def test_the_plasm_example_builds_the_superimposition():
     namespace: dict = {}
     exec(compile(_python_blocks()[1], "README PLaSM", "exec"), namespace)
-    assert len(namespace["figure_5b"].children) == 19  # Sampling(18): 19 configurations
+    assert len(namespace["superimposition"].children) == 19  # Sampling(18): 19 configurations

@@ -1,4 +1,4 @@
-"""Storyboards: REFERENCE.md §2 numbers, validation, TOML, hierarchy, sub-timing, CLI."""
+"""Storyboards: the Luxo numbers, validation, TOML, hierarchy, sub-timing, CLI."""
 
 from __future__ import annotations
 
@@ -34,7 +34,7 @@ def luxo(mode="average") -> Storyboard:
     return board
 
 
-def check_reference(timeline):
+def check_luxo_numbers(timeline):
     assert timeline.total == 24
     assert timeline.critical_path == EXPECTED_PATH
     assert {e: v.t for e, v in timeline.events.items()} == EXPECTED_t
@@ -46,16 +46,16 @@ def check_reference(timeline):
         assert s.critical == (expected == 0)
 
 
-# -- REFERENCE.md §2 -------------------------------------------------------------------
+# -- the Luxo storyboard (docs/algorithms.md#luxo-storyboard) --------------------------
 def test_luxo_reference_numbers_from_python():
-    check_reference(luxo().schedule())
+    check_luxo_numbers(luxo().schedule())
 
 
 def test_luxo_reference_numbers_from_the_example_file():
     board = Storyboard.from_toml(EXAMPLE)
     assert board.mode == "average"
     timeline = board.schedule()
-    check_reference(timeline)
+    check_luxo_numbers(timeline)
     assert timeline.segments[7].time_map.control_values.tolist() == [0.0, 0.1, 0.6, 1.0]
     assert {s.actor for s in timeline.segments} == {"luxo", "friend", None}
 
@@ -78,7 +78,7 @@ def test_luxo_intervals_in_every_mode(mode, expected):
             assert (s.start, s.end) == (EXPECTED_t[s.source], EXPECTED_t[s.target])
 
 
-def test_to_dict_has_exactly_the_issue_shape():
+def test_to_dict_has_exactly_the_cli_json_shape():
     data = luxo().schedule().to_dict()
     assert set(data) == {"total", "critical_path", "events", "segments"}
     assert data["total"] == 24.0
@@ -91,7 +91,7 @@ def test_to_dict_has_exactly_the_issue_shape():
     json.dumps(data)  # serializable as it is
 
 
-def test_array_solver_matches_the_reference():
+def test_array_solver_matches_the_luxo_numbers():
     src, dst, dur = (np.array(c) for c in zip(*LUXO_ARCS))
     cp = critical_path_method(src, dst, dur, 9)
     assert cp.total == 24 and cp.path.tolist() == EXPECTED_PATH
@@ -493,7 +493,7 @@ def run_cli(*args):
                           capture_output=True, text=True, timeout=120)
 
 
-def test_cli_json_is_the_issue_object(tmp_path):
+def test_cli_json_is_the_timeline_object(tmp_path):
     dot = tmp_path / "luxo.dot"
     result = run_cli(EXAMPLE, "--json", "--dot", dot)
     assert result.returncode == 0, result.stderr
@@ -541,7 +541,7 @@ def test_importing_the_storyboard_and_cli_help_load_no_numba():
     assert result.returncode == 0, result.stderr
 
 
-def test_modes_are_the_four_of_the_paper():
+def test_modes_are_the_four_timing_modes():
     assert MODES == ("earliest", "latest", "fluid", "average")
 
 

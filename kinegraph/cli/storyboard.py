@@ -1,7 +1,7 @@
 """``kinegraph storyboard FILE``: time a storyboard by the critical path method.
 
 Prints a table of events (t, T, tm) and segments (duration, slack, critical, chosen
-interval); ``--json`` prints the issue's JSON object instead; ``--dot`` writes a
+interval); ``--json`` prints the timeline as one JSON object instead; ``--dot`` writes a
 Graphviz picture with the critical path in bold (DOT text, or SVG/PNG/PDF drawn by
 Graphviz).
 """

@@ -4,7 +4,7 @@
 ``cutter`` holds the nine-parameter generic cutter; ``envelope`` (a package) solves
 and meshes the envelope on whole (u, t) grids, with ``roots`` (bracket refinement
 and closed forms on circles) and ``folds`` (where two contact points merge);
-``meshing`` welds and orients; ``cams`` the thesis's cam case studies;
+``meshing`` welds and orients; ``cams`` the cam case studies;
 ``curves`` turns kinegraph motion curves into piecewise motions; ``animate``
 films the generation; ``problem`` reads TOML problem files. Names are imported on
 first use.

@@ -203,7 +203,7 @@ def _surface_of(results: list[EnvelopeResult], name: str) -> Mesh:
 
 def disc_cam(lift: LiftLaw, base_radius: float, thickness: float = 10.0,
              face_width: float | None = None, grid=(3, 360), scan: int = 32) -> CamResult:
-    """Disc cam with a centred translating flat-faced follower (the thesis's first case).
+    """Disc cam with a centred translating flat-faced follower (docs/algorithms.md#disc-cam).
 
     The follower face (the cutter) is the plane x = R_b + s(φ) of S0, normal −x;
     the cam (the blank) turns by −φ about z so that, in the cam frame, the follower

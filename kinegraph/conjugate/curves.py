@@ -1,5 +1,5 @@
-"""Motions given by kinegraph motion curves (spline in-betweening, the thesis's
-"future work").
+"""Motions given by kinegraph motion curves (spline in-betweening,
+docs/algorithms.md#spline-in-betweening).
 
 A kinegraph curve (``Bezier``, ``BSpline``, ``Hermite``, ``CatmullRom``, …) is a
 polynomial between its breakpoints. On each such piece its value is recovered

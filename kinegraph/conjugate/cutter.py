@@ -114,7 +114,7 @@ class GenericCutter:
     @classmethod
     def from_degrees(cls, d, r, e=None, f=None, alpha=0.0, beta=0.0, h=None, h1=0.0,
                      fillet: bool = True, name: str = "cutter") -> "GenericCutter":
-        """The same parameters with alpha and beta in degrees (as in APT and the thesis)."""
+        """The same parameters with alpha and beta in degrees (as in APT)."""
         return cls(d, r, e, f, math.radians(_finite(alpha, "alpha")),
                    math.radians(_finite(beta, "beta")), h, h1, fillet, name)
 

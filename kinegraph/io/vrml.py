@@ -1,4 +1,4 @@
-"""VRML97 export (``.wrl``) with the animation as VRML's own nodes, and the paper's
+"""VRML97 export (``.wrl``) with the animation as VRML's own nodes, and PLaSM++'s
 per-segment ``.motion`` files.
 
 What is written

@@ -54,7 +54,7 @@ class Move:
         return [self.model.build(*row) for row in self.configurations]
 
     def superimposition(self):
-        """All key-frames in one structure (the paper's static animation, Figure 5b)."""
+        """All key-frames in one structure (PLaSM's static animation, a superimposition)."""
         return STRUCT(self.nodes(), name=f"{self.model.name}_samples")
 
 

@@ -1,4 +1,4 @@
-"""Behaviours: sampled curves in the state space [0, 1] × CS (REFERENCE.md §3).
+"""Behaviours: sampled curves in the state space [0, 1] × CS (docs/algorithms.md#behaviours).
 
 A :class:`Behaviour` holds rows ``[t, q1, …, qd]`` whose time ``t`` strictly
 increases (anything else is rejected, naming the sample). ``Sampling(n)`` is

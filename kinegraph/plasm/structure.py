@@ -1,7 +1,7 @@
 """STRUCT and XSTRUCT: PLaSM's hierarchical structures as kinegraph Nodes.
 
 In a structure every transform applies to *all the items after it* in the sequence
-(PHIGS semantics, the paper's §4.2). ``STRUCT([a, T1, b, T2, c])`` is therefore built
+(PHIGS semantics, as in PLaSM). ``STRUCT([a, T1, b, T2, c])`` is therefore built
 as nested nodes::
 
     struct ─┬─ a

@@ -1,7 +1,7 @@
 """Onion skin: several moments of a motion drawn in one picture.
 
-The PLaSM paper previews an animation "by superimposition of key-frames" (its Figure
-5b shows every sampled configuration of an arm at once); animators call the same thing
+The PLaSM++ paper previews an animation "by superimposition of key-frames" (showing
+every sampled configuration of an arm at once); animators call the same thing
 an onion skin, with the older poses fading.
 
 Both are built the same way: :func:`merge_frames` puts the draw items of several

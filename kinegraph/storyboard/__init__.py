@@ -1,4 +1,4 @@
-"""Storyboards timed by the critical path method (REFERENCE.md §2, issue 4 §3).
+"""Storyboards timed by the critical path method (docs/algorithms.md#critical-path-method).
 
 ``Storyboard`` holds events and segments (with durations, actors, sub-timings and
 nested storyboards); ``Storyboard.schedule(mode)`` runs the critical path method and

@@ -1,6 +1,6 @@
 """The critical path method (CPM / deterministic PERT) on arrays.
 
-REFERENCE.md §2. Events are numbered ``0 … n_events − 1``; segment ``e`` goes from
+Events are numbered ``0 … n_events − 1``; segment ``e`` goes from
 ``source[e]`` to ``target[e]`` and lasts ``duration[e]`` seconds. The work is done by
 compiled loops (:mod:`kinegraph.storyboard._kernels`) on a CSR grouping of the
 segments by source event: Kahn's algorithm for a topological order, then

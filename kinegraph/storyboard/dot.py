@@ -3,7 +3,7 @@
 Events are circles labelled with their id and (t, T); segments are arcs labelled with
 name and duration. The critical path is drawn bold (every critical segment and
 critical event: thick and bold; with several critical paths all of them); dummy
-segments are dashed, as the hatched arcs of the paper's Figure 8. Render with
+segments are dashed (the PLaSM++ paper draws them hatched). Render with
 ``dot -Tsvg storyboard.dot -o storyboard.svg``, or let :func:`save_picture` write the
 text or the drawing.
 """

@@ -1,6 +1,6 @@
 """Storyboards: a DAG of events (nodes) and segments (arcs) with expected durations.
 
-REFERENCE.md §2 and the PLaSM++ paper: one source event (the animation's start), one
+docs/algorithms.md#critical-path-method: one source event (the animation's start), one
 sink event (its end), segments with expected durations in seconds (dummy segments
 last 0 s and only constrain the order). A segment may hold its own storyboard
 (hierarchy): its duration defaults to the inner storyboard's total, and its inner

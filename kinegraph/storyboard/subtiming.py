@@ -1,13 +1,13 @@
 """Sub-timing: a monotone Bézier time map that reshapes time inside one segment.
 
-REFERENCE.md §2: a monotone Bézier map [0, 1] → [0, 1] reshapes time inside a
+A monotone Bézier map [0, 1] → [0, 1] (docs/algorithms.md#sub-timing) reshapes time inside a
 segment (ease-in/out). The map is :class:`kinegraph.motion.BezierTimeMap`: its
 control values are the ordinates at equally spaced abscissae, here fractions of the
-segment's interval, e.g. ``[0.0, 0.1, 0.6, 1.0]`` for the paper's segment 7→8. When a
+segment's interval, e.g. ``[0.0, 0.1, 0.6, 1.0]`` for Luxo's segment 7→8. When a
 fraction ``s`` of the segment's interval has elapsed, its behaviour is at parameter
 ``u = B(s)``; with ``[0.0, 0.1, 0.6, 1.0]`` the segment starts slowly (B'(0) = 0.3)
 and finishes fast (B'(1) = 1.2), "decelerating the first part and accelerating the
-second part", as the paper says. ``[0, 1]`` is the linear map.
+second part", as the PLaSM++ paper says. ``[0, 1]`` is the linear map.
 
 This module only turns the motion package's errors into storyboard errors that name
 the segment.

@@ -95,7 +95,7 @@ class Timeline:
     actors: dict = field(default_factory=dict)
 
     def to_dict(self) -> dict:
-        """The JSON object of ``kinegraph storyboard --json`` (issue 4 §3)."""
+        """The JSON object of ``kinegraph storyboard --json``."""
         return {
             "total": float(self.total),
             "critical_path": list(self.critical_path),

@@ -1,4 +1,4 @@
-"""Storyboards as TOML files (issue 4 §3).
+"""Storyboards as TOML files.
 
 The file::
 
