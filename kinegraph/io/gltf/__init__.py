@@ -39,8 +39,13 @@ Conventions
 """
 
 from kinegraph.io.gltf.common import UP_NODE
-from kinegraph.io.gltf.read import MorphedMesh, load_gltf, read_gltf, sampler_channel
-from kinegraph.io.gltf.read import _accessor  # noqa: F401  (private; tests read written buffers)
+from kinegraph.io.gltf.read import (
+    MorphedMesh,
+    _accessor,  # noqa: F401  (private; tests read written buffers)
+    load_gltf,
+    read_gltf,
+    sampler_channel,
+)
 from kinegraph.io.gltf.write import save_gltf, to_gltf
 
 __all__ = ["UP_NODE", "MorphedMesh", "load_gltf", "read_gltf", "sampler_channel", "save_gltf", "to_gltf"]

@@ -29,6 +29,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from kinegraph.scene.material import DEFAULT_MATERIAL
+
 # kinegraph's default material weights: the reference the lights are fitted for
 _REF_AMBIENT, _REF_DIFFUSE = 0.25, 0.75
 
@@ -55,8 +57,6 @@ def seen_surfaces(frame, limit: int = 4000, seed: int = 0):
     triangles drawn with probability ∝ projected area, each as (unit normal turned
     towards the eye, display base colour, ambient weight, diffuse weight).
     Returns four arrays, or None when nothing faces the camera."""
-    from kinegraph.scene.material import DEFAULT_MATERIAL
-
     cam = frame.camera
     eye = None if cam is None else np.asarray(cam.position, dtype=np.float64)
     normals, weights, colors, ka, kd = [], [], [], [], []

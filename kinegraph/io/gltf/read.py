@@ -8,15 +8,26 @@ the item at fault.
 
 from __future__ import annotations
 
+import base64
+import binascii
 import json
 import struct
+from dataclasses import fields
 from pathlib import Path
+from urllib.parse import unquote
 
 import numpy as np
 
+from kinegraph.animation import Animation
 from kinegraph.errors import FormatError, KinegraphError
+from kinegraph.geometry.mesh import Mesh
 from kinegraph.io.gltf.checked import Document
 from kinegraph.io.gltf.look import linear_to_srgb
+from kinegraph.motion import Channel
+from kinegraph.scene.camera import OrthographicCamera, PerspectiveCamera
+from kinegraph.scene.lights import AmbientLight, DirectionalLight, PointLight, SpotLight
+from kinegraph.scene.material import Material
+from kinegraph.scene.node import Node
 
 _JSON, _BIN = 0x4E4F534A, 0x004E4942
 
@@ -49,16 +60,11 @@ def read_gltf(path) -> tuple[dict, list[bytes]]:
                 raise FormatError(f"{where}: buffer {i} has no uri and there is no BIN chunk")
             blobs.append(bin_chunk)
         elif uri.startswith("data:"):
-            import base64
-            import binascii
-
             try:
                 blobs.append(base64.b64decode(uri.partition(",")[2], validate=True))
             except binascii.Error as exc:
                 raise FormatError(f"{where}: buffer {i}: its data URI is not base64 ({exc})") from None
         else:
-            from urllib.parse import unquote
-
             try:
                 blobs.append((path.parent / unquote(uri)).read_bytes())
             except OSError as exc:
@@ -114,8 +120,6 @@ def sampler_channel(times, values, interpolation: str, rotation: bool = False, n
     """A glTF sampler as a kinegraph :class:`~kinegraph.motion.Channel` (seconds):
     LINEAR and STEP keys as they are (slerp for rotations), CUBICSPLINE as Bézier keys
     with handles a third of each segment long — the same cubic, exactly."""
-    from kinegraph.motion import Channel
-
     times = np.asarray(times, dtype=np.float64).reshape(-1)
     k = len(times)
     if interpolation not in ("LINEAR", "STEP", "CUBICSPLINE"):
@@ -140,8 +144,6 @@ def sampler_channel(times, values, interpolation: str, rotation: bool = False, n
 
 def _morphed(base, deltas: np.ndarray, weights):
     """The base mesh with its morph-target deltas (T, N, 3) blended by ``weights`` (T,)."""
-    from kinegraph.geometry.mesh import Mesh
-
     w = np.asarray(weights, dtype=np.float64).reshape(-1)
     return Mesh(base.vertices + np.tensordot(w, deltas, axes=1), base.triangles,
                 face_colors=base.face_colors, vertex_colors=base.vertex_colors, name=base.name)
@@ -161,10 +163,6 @@ class MorphedMesh:
 def _material(d: Document, index: int, entry: dict):
     """A kinegraph Material: the one kinegraph wrote in the extras when there is one,
     else from the PBR factors (linear colours back to display values)."""
-    from dataclasses import fields
-
-    from kinegraph.scene.material import Material
-
     owner = f"material {index}"
     extra = d.extras(entry)
     known = {f.name for f in fields(Material)}
@@ -186,8 +184,6 @@ def _material(d: Document, index: int, entry: dict):
 
 def _primitive_mesh(d: Document, mesh_index: int, p_index: int, prim: dict, name: str):
     """(Mesh, morph deltas (T, N, 3) or None) of one triangle primitive."""
-    from kinegraph.geometry.mesh import Mesh
-
     owner = f"mesh {mesh_index} primitive {p_index}"
     mode = d.field(prim, "mode", owner, int, 4)
     if mode != 4:
@@ -289,8 +285,6 @@ class _Reader:
         return [self.d.ref("nodes", c, owner, "children")[0] for c in kids]
 
     def build(self, i: int, parent_world):
-        from kinegraph.scene.node import Node
-
         d, entry, owner = self.d, self.nodes[i], f"node {i}"
         if i in self.visiting or i in self.made:
             raise d.error(f"{owner} is reached twice (a cycle, or a node with two parents)")
@@ -316,8 +310,6 @@ class _Reader:
         return node
 
     def attach_mesh(self, i: int, node):
-        from kinegraph.scene.node import Node
-
         d, entry = self.d, self.nodes[i]
         m_index, gm = d.ref("meshes", entry["mesh"], f"node {i}", "mesh")
         prims = d.items("primitives", gm, f"mesh {m_index}")
@@ -343,8 +335,6 @@ class _Reader:
                 node.add(holder)
 
     def camera(self):
-        from kinegraph.scene.camera import OrthographicCamera, PerspectiveCamera
-
         if not self.camera_nodes:
             return None
         d = self.d
@@ -367,8 +357,6 @@ class _Reader:
                                  far=d.field(p, "zfar", owner, "number", 1000.0), name=name)
 
     def lights(self, extras: dict) -> list:
-        from kinegraph.scene.lights import AmbientLight, DirectionalLight, PointLight, SpotLight
-
         d = self.d
         ext = d.field(d.doc, "extensions", "the document", dict, {})
         specs = d.items("lights", d.field(ext, "KHR_lights_punctual", "the document", dict, {}),
@@ -472,9 +460,6 @@ class _Reader:
         return out
 
     def animation(self, animation):
-        from kinegraph.animation import Animation
-        from kinegraph.scene.node import Node
-
         d = self.d
         scenes = d.items("scenes")
         scene_index = d.field(d.doc, "scene", "the document", int, 0)

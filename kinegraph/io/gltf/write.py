@@ -6,14 +6,14 @@ from __future__ import annotations
 import json
 import struct
 from pathlib import Path
+from urllib.parse import quote
 
 import numpy as np
 
 from kinegraph.errors import FormatError
 from kinegraph.io._text import output_path
 from kinegraph.io.gltf.common import UP_NODE, Z_TO_Y, xyzw
-from kinegraph.io.gltf.look import (fit_light_levels, light_color, light_level, material_factors,
-                                    seen_surfaces)
+from kinegraph.io.gltf.look import fit_light_levels, light_color, light_level, material_factors, seen_surfaces
 from kinegraph.io.sampling import (
     Sampled,
     continuous_quaternions,
@@ -23,6 +23,10 @@ from kinegraph.io.sampling import (
     sample,
     segment_paths,
 )
+from kinegraph.scene.camera import OrthographicCamera
+from kinegraph.scene.lights import AmbientLight, DirectionalLight, SpotLight
+from kinegraph.scene.material import DEFAULT_MATERIAL
+from kinegraph.scene.transform import look_at_matrix
 
 _FLOAT, _UINT = 5126, 5125
 _ARRAY, _ELEMENTS = 34962, 34963
@@ -120,8 +124,6 @@ class _Writer:
         """The glTF material for a kinegraph Material (the renderer's default when
         None) seen from one side or, for open surfaces, from both (kinegraph draws
         both sides of every triangle; a viewer culls back faces unless told)."""
-        from kinegraph.scene.material import DEFAULT_MATERIAL
-
         mat = DEFAULT_MATERIAL if mat is None else mat
         key = (tuple(sorted((k, str(v)) for k, v in mat.to_dict().items())), double_sided)
         if key in self.materials:
@@ -282,11 +284,11 @@ class _Writer:
         self.camera()
         self.lights()
         self.write_animations()
-        ambient = [l for l in s.lights[0] if type(l).__name__ == "AmbientLight"] if s.lights else []
+        ambient = [light for light in s.lights[0] if isinstance(light, AmbientLight)] if s.lights else []
         extras = {"duration": float(s.duration), "fps": float(s.animation.fps),
                   "segments": {k: list(v) for k, v in s.segments.items()}}
         if ambient:
-            extras["ambient"] = [{"color": list(l.color), "intensity": l.intensity} for l in ambient]
+            extras["ambient"] = [{"color": list(a.color), "intensity": a.intensity} for a in ambient]
         if self.ambient_light is not None:
             extras["ambient_light"] = [self.ambient_light]
         self.doc["scenes"][0]["extras"] = {"kinegraph": extras}
@@ -313,7 +315,7 @@ class _Writer:
         if not cams or cams[0] is None:
             return
         cam = cams[0]
-        if type(cam).__name__ == "OrthographicCamera":
+        if isinstance(cam, OrthographicCamera):
             spec = {"type": "orthographic",
                     "orthographic": {"xmag": cam.height / 2, "ymag": cam.height / 2,
                                      "znear": cam.near, "zfar": cam.far}}
@@ -338,9 +340,6 @@ class _Writer:
         light for the scene extras, their levels fitted to kinegraph's shading (see
         :mod:`~kinegraph.io.gltf.look`). Each light node keeps kinegraph's own light
         in its extras for the importer."""
-        from kinegraph.scene.lights import AmbientLight
-        from kinegraph.scene.transform import look_at_matrix
-
         s = self.s
         if not s.lights:
             return
@@ -348,11 +347,11 @@ class _Writer:
         # glTF's fall off as 1/d², kinegraph's as 1/(c + l·d + q·d²)
         cam = s.cameras[0] if s.cameras else None
         middle = np.asarray(getattr(cam, "target", (0.0, 0.0, 0.0)), dtype=np.float64)
-        punctual = [light for light in s.lights[0] if type(light).__name__ != "AmbientLight"]
-        ambient = sum(light_level(light) for light in s.lights[0] if type(light).__name__ == "AmbientLight")
+        punctual = [light for light in s.lights[0] if not isinstance(light, AmbientLight)]
+        ambient = sum(light_level(light) for light in s.lights[0] if isinstance(light, AmbientLight))
         towards, levels, reach = [], [], []
         for light in punctual:
-            if type(light).__name__ == "DirectionalLight":
+            if isinstance(light, DirectionalLight):
                 towards.append(-np.asarray(light.direction, dtype=np.float64))
                 levels.append(light_level(light))
                 reach.append(None)
@@ -367,13 +366,12 @@ class _Writer:
         g_ambient, g = fit_light_levels(ambient, np.reshape(towards, (-1, 3)), levels, surfaces)
         if ambient > 0:
             glow = sum(np.asarray(light.color, dtype=np.float64) * light.intensity
-                       for light in s.lights[0] if type(light).__name__ == "AmbientLight")
+                       for light in s.lights[0] if isinstance(light, AmbientLight))
             color = light_color(AmbientLight(color=tuple(glow / max(float(glow.max()), 1e-12))))
             lum = 0.2126 * color[0] + 0.7152 * color[1] + 0.0722 * color[2]
             self.ambient_light = {"color": color, "intensity": float(np.pi * g_ambient / max(lum, 1e-9))}
         specs = []
         for light, level, d in zip(punctual, g, reach):
-            kind = type(light).__name__
             color = light_color(light)
             lum = 0.2126 * color[0] + 0.7152 * color[1] + 0.0722 * color[2]
             lux = np.pi * level / max(lum, 1e-9)       # the Lambert term divides by π
@@ -383,7 +381,7 @@ class _Writer:
                      "extras": {"kinegraph": {"role": "light",
                                               "light": {k: (list(v) if isinstance(v, tuple) else v)
                                                         for k, v in light.to_dict().items()}}}}
-            if kind == "DirectionalLight":
+            if isinstance(light, DirectionalLight):
                 spec["type"] = "directional"
                 eye = np.zeros(3)
             else:
@@ -396,7 +394,7 @@ class _Writer:
                 m = look_at_matrix(eye, eye + np.asarray(direction), up)
                 _, q, _ = decompose_many(m[None])
                 entry["rotation"] = xyzw(q[0])
-            if kind == "SpotLight":
+            if isinstance(light, SpotLight):
                 spec["type"] = "spot"
                 outer = float(light.angle)
                 inner = min(outer * (1.0 - float(light.blend)), outer * 0.999)
@@ -428,8 +426,6 @@ def to_gltf(animation, samples: float | None = None, time: float | None = None) 
 def save_gltf(animation, path, samples: float | None = None, time: float | None = None) -> Path:
     """Write ``animation`` to ``path`` (.glb binary, or .gltf JSON with a .bin beside
     it). With ``time``, only the scene at that time is written, without animations."""
-    from urllib.parse import quote
-
     path = output_path(path, (".glb", ".gltf"), "a glTF file")
     doc, blob = to_gltf(animation, samples, time)
     try:
