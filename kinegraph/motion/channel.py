@@ -18,7 +18,9 @@ at local extrema (Blender's "auto clamped"), so two Bézier keys ease in and out
 Handles longer than their segment are shortened (as Blender does) so time never runs
 backwards inside a segment.
 
-Before the first key and after the last one a channel holds the end values.
+Before the first key and after the last one a channel holds the end values; at a
+key's time it gives that key's value exactly. The interpolation formulas live in
+:mod:`kinegraph.motion.interpolants`, shared with :class:`ChannelBatch`.
 """
 
 from __future__ import annotations
@@ -31,11 +33,8 @@ import numpy as np
 from kinegraph.errors import MotionError
 from kinegraph.motion._arrays import as_params, per_key
 from kinegraph.motion.curves import segment_index
-from kinegraph.motion.hermite import hermite_basis, tcb_tangents
-from kinegraph.motion.quaternion import align_hemisphere, quat_normalize, slerp
-
-INTERPOLATIONS = ("step", "linear", "bezier", "tcb")
-_STEP, _LINEAR, _BEZIER, _TCB = range(4)  # codes of INTERPOLATIONS, for fast masks
+from kinegraph.motion.interpolants import INTERPOLATIONS, Segments
+from kinegraph.motion.quaternion import align_hemisphere, quat_normalize
 
 
 @dataclass(frozen=True)
@@ -58,14 +57,6 @@ class Key:
     bias: float = 0.0
 
 
-def _cubic_bezier(c0, c1, c2, c3, s):
-    """Cubic Bézier with control values (K, ...) at parameters s (K,) (Bernstein form)."""
-    r = 1.0 - s
-    shape = (-1,) + (1,) * (np.ndim(c0) - 1)
-    s, r = s.reshape(shape), r.reshape(shape)
-    return r * r * r * c0 + 3 * r * r * s * c1 + 3 * r * s * s * c2 + s * s * s * c3
-
-
 class Channel:
     """Keyframes of one property.
 
@@ -84,7 +75,9 @@ class Channel:
     Attributes (plain data; exporters read them): ``times`` (K,), ``values`` (K, dim),
     ``interpolations`` (tuple of str per key), ``in_handles``/``out_handles``
     (K, 1 + dim: dt then dvalue, resolved), ``tension``/``continuity``/``bias`` (K,),
-    ``rotation``, ``dim``, ``domain`` (first time, last time), ``name``.
+    ``rotation``, ``dim``, ``domain`` (first time, last time), ``name``, and
+    ``segments`` (the :class:`~kinegraph.motion.interpolants.Segments` table the
+    channel evaluates, derived from the rest).
     """
 
     def __init__(self, times, values, interpolation="linear", *, rotation: bool = False,
@@ -110,8 +103,10 @@ class Channel:
                       self.tension, self.continuity, self.bias):
             array.setflags(write=False)
         self.domain = (float(self.times[0]), float(self.times[-1]))
-        self._kinds = np.array([INTERPOLATIONS.index(k) for k in self.interpolations])
-        self._prepare_segments()
+        kinds = np.array([INTERPOLATIONS.index(k) for k in self.interpolations])
+        self.segments = Segments.from_keys(self.times, self.values, kinds, self.out_handles,
+                                           self.in_handles, self.tension, self.continuity,
+                                           self.bias, self.rotation)
 
     # -- construction ---------------------------------------------------------------
     @classmethod
@@ -262,25 +257,6 @@ class Channel:
             result[i] = np.concatenate([[dt], dv])
         return result
 
-    def _prepare_segments(self) -> None:
-        """Per-segment Bézier and TCB coefficients, computed once."""
-        t, v = self.times, self.values
-        if t.shape[0] < 2:
-            return
-        out_h, in_h = self.out_handles[:-1].copy(), self.in_handles[1:].copy()
-        h = np.diff(t)
-        reach = out_h[:, 0] - in_h[:, 0]
-        # handles that overlap in time would make the segment run backwards: shorten
-        shrink = np.where(reach > h, h / np.where(reach > 0, reach, 1.0), 1.0)
-        out_h *= shrink[:, None]
-        in_h *= shrink[:, None]
-        self._bezier_x = np.column_stack([t[:-1], t[:-1] + out_h[:, 0],
-                                          t[1:] + in_h[:, 0], t[1:]])
-        self._bezier_v = np.stack([v[:-1], v[:-1] + out_h[:, 1:], v[1:] + in_h[:, 1:],
-                                   v[1:]], axis=1)
-        self._tcb_out, self._tcb_in = tcb_tangents(v, t, self.tension, self.continuity,
-                                                   self.bias)
-
     # -- evaluation -----------------------------------------------------------------
     def __call__(self, t) -> np.ndarray:
         """Values at times t (seconds): (K,) → (K, dim), scalar → (dim,)."""
@@ -292,80 +268,12 @@ class Channel:
         return out.reshape(shape + (self.dim,))
 
     def _evaluate(self, t: np.ndarray) -> np.ndarray:
-        times, values = self.times, self.values
-        if times.shape[0] == 1:
-            return np.broadcast_to(values[0], (t.shape[0], self.dim)).copy()
-        seg = segment_index(times, t)
-        kinds = self._kinds[seg]
-        out = np.empty((t.shape[0], self.dim))
-        h = times[seg + 1] - times[seg]
-        s = (t - times[seg]) / h
-
-        m = kinds == _STEP
-        out[m] = values[seg[m]]
-
-        m = kinds == _LINEAR
-        if np.any(m):
-            i, sm = seg[m], s[m]
-            if self.rotation:
-                out[m] = slerp(values[i], values[i + 1], sm)
-            else:
-                out[m] = values[i] + sm[:, None] * (values[i + 1] - values[i])
-
-        m = kinds == _BEZIER
-        if np.any(m):
-            i = seg[m]
-            param = self._solve_bezier_time(self._bezier_x[i], t[m])
-            c = self._bezier_v[i]
-            out[m] = _cubic_bezier(c[:, 0], c[:, 1], c[:, 2], c[:, 3], param)
-
-        m = kinds == _TCB
-        if np.any(m):
-            i, sm = seg[m], s[m]
-            b00, b10, b01, b11 = (b[:, None] for b in hermite_basis(sm, 0))
-            out[m] = (b00 * values[i] + b10 * self._tcb_out[i] + b01 * values[i + 1]
-                      + b11 * self._tcb_in[i + 1])
-
-        # the last key's value is exact at (and, clamped, beyond) the end
-        out[t >= times[-1]] = values[-1]
-        if self.rotation:
-            smooth = (kinds == _BEZIER) | (kinds == _TCB)
-            out[smooth] /= np.linalg.norm(out[smooth], axis=1, keepdims=True)
-        return out
-
-    @staticmethod
-    def _solve_bezier_time(x: np.ndarray, t: np.ndarray) -> np.ndarray:
-        """Bézier parameter s with x(s) = t for each segment row of x (K, 4).
-
-        x(s) is non-decreasing (its control times are ordered), so a Newton iteration
-        kept inside a shrinking bracket [lo, hi] (bisecting whenever Newton would leave
-        it) always converges, usually in a handful of steps.
-        """
-        # power form x(s) = a s³ + b s² + c s + d
-        a = x[:, 3] - 3 * x[:, 2] + 3 * x[:, 1] - x[:, 0]
-        b = 3 * x[:, 2] - 6 * x[:, 1] + 3 * x[:, 0]
-        c = 3 * (x[:, 1] - x[:, 0])
-        d = x[:, 0]
-        span = x[:, 3] - x[:, 0]
-        s = np.clip((t - d) / span, 0.0, 1.0)
-        lo = np.zeros_like(s)
-        hi = np.ones_like(s)
-        tolerance = 1e-14 * np.maximum(np.abs(x).max(axis=1), 1.0)
-        for _ in range(60):
-            f = ((a * s + b) * s + c) * s + d - t
-            if np.all(np.abs(f) <= tolerance):
-                break
-            lo = np.where(f < 0, s, lo)
-            hi = np.where(f > 0, s, hi)
-            slope = (3 * a * s + 2 * b) * s + c
-            with np.errstate(divide="ignore", invalid="ignore"):
-                newton = s - f / slope
-            inside = (slope > 0) & (newton > lo) & (newton < hi)
-            s = np.where(inside, newton, 0.5 * (lo + hi))
-        # the segment ends are exact (no iteration residue at the keys)
-        s[t <= x[:, 0]] = 0.0
-        s[t >= x[:, 3]] = 1.0
-        return s
+        """Values (K, dim) at times t (K,) already clamped to the domain."""
+        if self.times.shape[0] == 1:
+            seg = np.zeros(t.shape[0], dtype=np.int64)  # the one held segment
+        else:
+            seg = segment_index(self.times, t)
+        return self.segments.evaluate(seg, t)
 
     # -- descriptions ---------------------------------------------------------------
     @property
@@ -426,10 +334,10 @@ class ChannelBatch:
     """Many channels of one size, each evaluated at its own time, in one pass.
 
     Evaluating a scene means asking thousands of channels for one value each; one
-    Python call per channel would cost more than the arithmetic. A batch concatenates
-    the channels' segments (their Bézier controls and TCB tangents, prepared once by
-    each :class:`Channel`) and evaluates them together — the same formulas as
-    :meth:`Channel.__call__`, so a batch gives the same values as its channels.
+    Python call per channel would cost more than the arithmetic. A batch lays the
+    channels' :class:`~kinegraph.motion.interpolants.Segments` end to end and
+    evaluates them together through the same kernels as :meth:`Channel.__call__`, so a
+    batch gives exactly the values of its channels.
     """
 
     def __init__(self, channels: Sequence[Channel]):
@@ -457,32 +365,11 @@ class ChannelBatch:
             self._table = np.full((b, kmax), np.inf)
             for r, c in enumerate(channels):
                 self._table[r, :len(c.times)] = c.times
-        self.first = np.empty(b)
-        self.last = np.empty(b)
-        self.last_value = np.empty((b, self.dim))
-        self.rotation = np.array([c.rotation for c in channels])
-        self.segments = np.maximum(counts - 1, 1)  # a one-key channel: one held segment
-        self.offset = np.concatenate([[0], np.cumsum(self.segments)[:-1]])
-        kinds, t0, t1, v0, v1, bx, bv, ta, tb = ([] for _ in range(9))
-        for r, c in enumerate(channels):
-            t, v = c.times, c.values
-            self.first[r], self.last[r] = t[0], t[-1]
-            self.last_value[r] = v[-1]
-            if len(t) == 1:  # held: a step "segment" of unit length
-                kinds.append([_STEP])
-                t0.append(t), t1.append(t + 1.0), v0.append(v), v1.append(v)
-                bx.append(np.zeros((1, 4))), bv.append(np.zeros((1, 4, self.dim)))
-                ta.append(np.zeros((1, self.dim))), tb.append(np.zeros((1, self.dim)))
-                continue
-            kinds.append(c._kinds[:-1])
-            t0.append(t[:-1]), t1.append(t[1:]), v0.append(v[:-1]), v1.append(v[1:])
-            bx.append(c._bezier_x), bv.append(c._bezier_v)
-            ta.append(c._tcb_out[:-1]), tb.append(c._tcb_in[1:])
-        self.kinds = np.concatenate(kinds)
-        self.t0, self.t1 = np.concatenate(t0), np.concatenate(t1)
-        self.v0, self.v1 = np.concatenate(v0), np.concatenate(v1)
-        self.bezier_x, self.bezier_v = np.concatenate(bx), np.concatenate(bv)
-        self.tcb_out, self.tcb_in = np.concatenate(ta), np.concatenate(tb)
+        self.first = np.array([c.domain[0] for c in channels])
+        self.last = np.array([c.domain[1] for c in channels])
+        self.segments = Segments.concatenate([c.segments for c in channels])
+        self.segment_count = np.array([len(c.segments) for c in channels])
+        self.offset = np.concatenate([[0], np.cumsum(self.segment_count)[:-1]])
 
     def __len__(self) -> int:
         return len(self.first)
@@ -508,29 +395,7 @@ class ChannelBatch:
         all, or one per channel), held at each channel's ends."""
         tt = np.clip(np.broadcast_to(np.asarray(t, dtype=np.float64), self.first.shape),
                      self.first, self.last)
-        k = np.clip(self._keys_at_or_before(tt) - 1, 0, self.segments - 1)
-        g = self.offset + k
-        kinds = self.kinds[g]
-        s = (tt - self.t0[g]) / (self.t1[g] - self.t0[g])
-        out = self.v0[g].copy()  # step segments hold their first value
-        m = kinds == _LINEAR
-        if np.any(m):
-            rot, flat = m & self.rotation, m & ~self.rotation
-            if np.any(rot):
-                out[rot] = slerp(self.v0[g[rot]], self.v1[g[rot]], s[rot])
-            out[flat] = self.v0[g[flat]] + s[flat, None] * (self.v1[g[flat]] - self.v0[g[flat]])
-        m = kinds == _BEZIER
-        if np.any(m):
-            param = Channel._solve_bezier_time(self.bezier_x[g[m]], tt[m])
-            c = self.bezier_v[g[m]]
-            out[m] = _cubic_bezier(c[:, 0], c[:, 1], c[:, 2], c[:, 3], param)
-        m = kinds == _TCB
-        if np.any(m):
-            b00, b10, b01, b11 = (x[:, None] for x in hermite_basis(s[m], 0))
-            out[m] = (b00 * self.v0[g[m]] + b10 * self.tcb_out[g[m]] + b01 * self.v1[g[m]]
-                      + b11 * self.tcb_in[g[m]])
-        end = tt >= self.last
-        out[end] = self.last_value[end]
-        smooth = self.rotation & ((kinds == _BEZIER) | (kinds == _TCB)) & ~end
-        out[smooth] /= np.linalg.norm(out[smooth], axis=1, keepdims=True)
-        return out
+        # the segment that starts at the channel's last key at or before tt (the last
+        # segment from the last key on, as Channel's segment_index does)
+        k = np.clip(self._keys_at_or_before(tt) - 1, 0, self.segment_count - 1)
+        return self.segments.evaluate(self.offset + k, tt)
