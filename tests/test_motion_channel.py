@@ -243,8 +243,7 @@ def test_channel_batch_agrees_with_its_channels_for_every_interpolation():
     batch = ChannelBatch(channels)
     for t in np.linspace(-1, 6, 29):
         expected = np.array([c(np.array([t]))[0] for c in channels])
-        # equal to rounding: Bézier rows may take one more Newton step in company
-        assert np.allclose(batch(t), expected, rtol=0, atol=1e-12)
+        np.testing.assert_array_equal(batch(t), expected)
     with pytest.raises(MotionError, match="one size"):
         ChannelBatch([Channel([0, 1], [0, 1]), Channel([0, 1], [[0, 0], [1, 1]])])
 
