@@ -33,7 +33,7 @@ _EXPORTS = {
         "Polyline", "Bezier", "BSpline", "CatmullRom", "KochanekBartels", "Hermite",
         "Quaternion", "slerp", "squad", "Channel", "Key", "Increments", "FollowPath",
         "BezierTimeMap", "ArcLength", "ease_in", "ease_out", "ease_in_out", "linear",
-        "smoothstep", "degrees")},
+        "smoothstep", "radians")},
     # animation
     "Animation": "kinegraph.animation",
     "Frame": "kinegraph.animation",
@@ -49,8 +49,17 @@ _EXPORTS = {
 __all__ = sorted(_EXPORTS)
 
 
+# names removed on purpose: asking for one explains what replaces it
+_REMOVED = ("degrees", "from_degrees")
+
+
 def __getattr__(name: str):
     module = _EXPORTS.get(name)
+    if name in _REMOVED:
+        # imported here, on the error path only, so that importing kinegraph stays light
+        from kinegraph.motion.euler import removed_name
+
+        raise removed_name("kinegraph", name)
     if module is None:
         raise AttributeError(f"module 'kinegraph' has no attribute {name!r}")
     value = getattr(importlib.import_module(module), name)

@@ -4,12 +4,11 @@ import numpy as np
 import pytest
 
 from kinegraph.errors import MotionError
-from kinegraph.motion import (Quaternion, SquadSpline, align_hemisphere, degrees,
-                              euler_to_matrix, euler_to_quaternion, from_degrees,
-                              quat_conjugate, quat_from_axis_angle, quat_from_matrix,
-                              quat_multiply, quat_normalize, quat_rotate, quat_to_axis_angle,
-                              quat_to_matrix, quaternion_to_euler, slerp, squad,
-                              squad_controls, to_degrees)
+from kinegraph.motion import (Quaternion, SquadSpline, align_hemisphere, euler_to_matrix,
+                              euler_to_quaternion, quat_conjugate, quat_from_axis_angle,
+                              quat_from_matrix, quat_multiply, quat_normalize, quat_rotate,
+                              quat_to_axis_angle, quat_to_matrix, quaternion_to_euler,
+                              radians, slerp, squad, squad_controls, to_degrees)
 from kinegraph.motion.euler import ORDERS
 
 RNG = np.random.default_rng(3)
@@ -176,10 +175,49 @@ def test_default_order_matches_reference_product():
         euler_to_quaternion([0, 0])
 
 
-def test_degrees_helpers_are_explicit():
-    assert degrees(180) == pytest.approx(np.pi)
-    assert from_degrees(90) == pytest.approx(np.pi / 2)
-    np.testing.assert_allclose(degrees([0, 45, 360]), [0, np.pi / 4, 2 * np.pi])
+def test_degree_helpers_are_named_as_numpy_names_them():
+    # API change on purpose: radians() converts degrees to radians, as numpy.radians
+    assert radians(180) == pytest.approx(np.pi) and isinstance(radians(180), float)
+    np.testing.assert_allclose(radians([0, 45, 360]), [0, np.pi / 4, 2 * np.pi])
     assert to_degrees(np.pi / 2) == pytest.approx(90.0)
-    q = Quaternion.from_axis_angle([1, 0, 0], degrees(90))
+    q = Quaternion.from_axis_angle([1, 0, 0], radians(90))
     np.testing.assert_allclose(q.rotate([0, 1, 0]), [0, 0, 1], atol=1e-15)
+    import kinegraph as kg
+
+    assert kg.radians(90) == pytest.approx(np.pi / 2)
+
+
+@pytest.mark.parametrize("where, name", [("kinegraph", "degrees"),
+                                         ("kinegraph", "from_degrees"),
+                                         ("kinegraph.motion", "degrees"),
+                                         ("kinegraph.motion", "from_degrees"),
+                                         ("kinegraph.motion.euler", "degrees"),
+                                         ("kinegraph.motion.euler", "from_degrees")])
+def test_removed_degree_names_say_what_to_use(where, name):
+    import importlib
+
+    from kinegraph.errors import KinegraphError
+
+    module = importlib.import_module(where)
+    with pytest.raises(AttributeError, match=r"use kg\.radians\(\.\.\.\)") as caught:
+        getattr(module, name)
+    assert isinstance(caught.value, KinegraphError)
+    assert f"{where}.{name}" in str(caught.value)
+    with pytest.raises(ImportError):
+        exec(f"from {where} import {name}", {})
+    assert not hasattr(module, "radianz")  # other unknown names stay plain misses
+
+
+def test_identity_axis_angle_is_plus_z_in_the_api_and_the_text_exporters():
+    from kinegraph.io._text import axis_angle
+
+    for identity in ([1.0, 0.0, 0.0, 0.0], [-2.0, 0.0, 0.0, 0.0]):
+        axis, angle = quat_to_axis_angle(identity)
+        assert axis.tolist() == [0.0, 0.0, 1.0] and angle == 0.0
+        assert axis_angle(identity).tolist() == [[0.0, 0.0, 1.0, 0.0]]
+    axis, angle = Quaternion().to_axis_angle()
+    assert axis.tolist() == [0.0, 0.0, 1.0] and angle == 0.0
+    # and away from the identity the two are one function
+    q = random_quats(20)
+    a, theta = quat_to_axis_angle(q)
+    np.testing.assert_array_equal(axis_angle(q), np.column_stack([a, theta]))

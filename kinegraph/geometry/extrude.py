@@ -16,6 +16,7 @@ from kinegraph.errors import GeometryError
 from kinegraph.geometry.mesh import Mesh
 from kinegraph.geometry.surface_grid import compact, grid_index
 from kinegraph.geometry.triangulate import check_simple, signed_area, triangulate_polygon
+from kinegraph.vectors import unit_rows
 
 
 def _points(values, dim: int, what: str, minimum: int) -> np.ndarray:
@@ -83,13 +84,9 @@ def extrude(polygon, height: float = 1.0, name: str = "extrusion") -> Mesh:
     return Mesh(np.vstack([bottom, top]), triangles, name=name)
 
 
-def _unit(v: np.ndarray) -> np.ndarray:
-    return v / np.linalg.norm(v, axis=-1, keepdims=True)
-
-
 def _tangents(x: np.ndarray, closed: bool) -> np.ndarray:
     """Unit tangents at polyline points: the mean of the adjacent edge directions."""
-    edges = _unit(np.diff(x, axis=0) if not closed else np.roll(x, -1, axis=0) - x)
+    edges = unit_rows(np.diff(x, axis=0) if not closed else np.roll(x, -1, axis=0) - x)
     if closed:
         t = edges + np.roll(edges, 1, axis=0)
     else:
@@ -100,7 +97,7 @@ def _tangents(x: np.ndarray, closed: bool) -> np.ndarray:
     length = np.linalg.norm(t, axis=1)
     fallback = edges if closed else np.vstack([edges, edges[-1:]])
     t[length < 1e-12] = fallback[length < 1e-12]
-    return _unit(t)
+    return unit_rows(t)
 
 
 def rotation_minimizing_frames(points, up=None, closed: bool = False):
@@ -147,7 +144,7 @@ def rotation_minimizing_frames(points, up=None, closed: bool = False):
         r = np.cos(angles)[:, None] * ri + np.sin(angles)[:, None] * si
     else:
         r = r[:k]
-    r = _unit(r - np.einsum("ij,ij->i", r, t)[:, None] * t)
+    r = unit_rows(r - np.einsum("ij,ij->i", r, t)[:, None] * t)
     return t, r, np.cross(t, r)
 
 

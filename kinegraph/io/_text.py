@@ -9,6 +9,8 @@ from pathlib import Path
 import numpy as np
 
 from kinegraph.errors import FormatError
+from kinegraph.motion.quaternion import quat_to_axis_angle
+from kinegraph.vectors import unit_rows
 
 
 def num(x) -> str:
@@ -47,9 +49,7 @@ class Names:
 
 def unit_normals(mesh) -> np.ndarray:
     """A mesh's vertex normals as unit rows (+Z where a normal is zero)."""
-    n = np.asarray(mesh.vertex_normals, dtype=np.float64)
-    ln = np.linalg.norm(n, axis=1, keepdims=True)
-    return np.where(ln > 1e-12, n / np.where(ln > 1e-12, ln, 1.0), [0.0, 0.0, 1.0])
+    return unit_rows(mesh.vertex_normals, fallback=(0.0, 0.0, 1.0))
 
 
 def vec(v) -> str:
@@ -64,13 +64,10 @@ def rows(a, per_line: int = 4) -> str:
 
 
 def axis_angle(q) -> np.ndarray:
-    """(K, 4) quaternions w x y z → (K, 4) VRML rotations (axis x y z, angle rad)."""
-    q = np.asarray(q, dtype=np.float64).reshape(-1, 4)
-    q = q * np.where(q[:, :1] < 0, -1.0, 1.0)
-    angle = 2.0 * np.arccos(np.clip(q[:, 0], -1.0, 1.0))
-    s = np.sqrt(np.maximum(1.0 - q[:, 0] ** 2, 0.0))
-    axis = np.where(s[:, None] > 1e-9, q[:, 1:] / np.where(s > 1e-9, s, 1.0)[:, None], [0.0, 0.0, 1.0])
-    return np.column_stack([axis, np.where(s > 1e-9, angle, 0.0)])
+    """(K, 4) quaternions w x y z → (K, 4) VRML/Inventor rotations (axis x y z, angle
+    in radians); the identity is "0 0 1 0" (see :func:`quat_to_axis_angle`)."""
+    axis, angle = quat_to_axis_angle(np.asarray(q, dtype=np.float64).reshape(-1, 4))
+    return np.column_stack([axis, angle])
 
 
 def continuous_axis_angle(q) -> np.ndarray:

@@ -56,6 +56,17 @@ def as_times(times, count: int, what: str) -> np.ndarray:
     return t
 
 
+def as_quats(q, what: str) -> np.ndarray:
+    """Return ``q`` as a float64 (..., 4) array of finite (w, x, y, z) quaternions."""
+    array = np.asarray(q, dtype=np.float64)
+    if array.shape[-1:] != (4,):
+        raise MotionError(f"{what}: shape {array.shape} is not a quaternion array; give "
+                          "(w, x, y, z) values, shape (4,) or (K, 4)")
+    if not np.all(np.isfinite(array)):
+        raise MotionError(f"{what}: contains a non-finite number; quaternions must be finite")
+    return array
+
+
 def as_params(u):
     """Flatten parameters: return (flat float64 array, original shape)."""
     array = np.asarray(u, dtype=np.float64)

@@ -1,7 +1,8 @@
 """Arc-length reparametrization: any curve traversed at constant speed.
 
-The length table is built by Gauss–Legendre quadrature of the speed |c'(u)| on
-sub-intervals that never straddle a breakpoint (where the speed may jump). The inverse
+The length table (:func:`~kinegraph.motion.curves.length_table`) is built by
+Gauss–Legendre quadrature of the speed |c'(u)| on sub-intervals that never straddle a
+breakpoint (where the speed may jump). The inverse
 map s → u starts from a cubic Hermite interpolation of the table (its slopes 1/speed
 are known exactly) and is polished by a Newton step on the exact arc length, so the
 speed of the result is constant to far better than the 0.5 % the animation needs.
@@ -13,13 +14,8 @@ import numpy as np
 
 from kinegraph.errors import MotionError
 from kinegraph.motion._arrays import as_params
-from kinegraph.motion.curves import Curve
+from kinegraph.motion.curves import Curve, length_table, speed_integral
 from kinegraph.motion.hermite import hermite_basis
-
-# 8-point Gauss–Legendre nodes and weights on [0, 1]
-_NODES, _WEIGHTS = np.polynomial.legendre.leggauss(8)
-_NODES = (_NODES + 1.0) / 2.0
-_WEIGHTS = _WEIGHTS / 2.0
 
 
 class ArcLength(Curve):
@@ -44,12 +40,7 @@ class ArcLength(Curve):
         self.curve = curve
         self.dim = curve.dim
         self.normalized = bool(normalized)
-        breaks = np.asarray(curve.breakpoints, dtype=np.float64)
-        m = max(int(samples), 4)
-        steps = np.linspace(0.0, 1.0, m + 1)[:-1]
-        starts = (breaks[:-1, None] + np.diff(breaks)[:, None] * steps).ravel()
-        self._u = np.append(starts, breaks[-1])
-        pieces = self._integrate(self._u[:-1], self._u[1:])
+        self._u, pieces = length_table(curve, samples)
         self._s = np.concatenate([[0.0], np.cumsum(pieces)])
         self.length = float(self._s[-1])
         if not self.length > 0.0:
@@ -65,18 +56,12 @@ class ArcLength(Curve):
         self._slope = np.minimum(self._slope, 4.0 * fallback)
         self.domain = (0.0, 1.0) if self.normalized else (0.0, self.length)
 
-    def _integrate(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        """∫_a^b |c'(u)| du for arrays of interval ends (each inside one piece)."""
-        u = a[:, None] + (b - a)[:, None] * _NODES
-        speed = np.linalg.norm(self.curve.derivative(u.ravel()), axis=1).reshape(u.shape)
-        return (b - a) * (speed @ _WEIGHTS)
-
     def arc_length_at(self, u) -> np.ndarray:
         """Arc length from the start to original parameter(s) u (curve units)."""
         flat, shape = as_params(u)
         flat = np.clip(flat, *self.curve.domain)
         j = np.clip(np.searchsorted(self._u, flat, side="right") - 1, 0, len(self._u) - 2)
-        return (self._s[j] + self._integrate(self._u[j], flat)).reshape(shape)
+        return (self._s[j] + speed_integral(self.curve, self._u[j], flat)).reshape(shape)
 
     def parameter_at(self, s) -> np.ndarray:
         """Original curve parameter at arc length(s) s (clamped to [0, length])."""
@@ -93,7 +78,7 @@ class ArcLength(Curve):
         u = np.clip(u, lo, hi)
         # one Newton step on S(u) − s = 0 (S' = speed), kept inside the table interval:
         # the Hermite start is already close, so one step squares its small error
-        error = self._s[j] + self._integrate(lo, u) - flat
+        error = self._s[j] + speed_integral(self.curve, lo, u) - flat
         speed = np.linalg.norm(self.curve.derivative(u), axis=1)
         with np.errstate(divide="ignore", invalid="ignore"):
             step = np.where(speed > 0, error / speed, 0.0)

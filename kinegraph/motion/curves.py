@@ -56,17 +56,12 @@ class Curve(ABC):
             raise MotionError(f"sample: count {count!r} is too small; give at least 2")
         return self(np.linspace(self.domain[0], self.domain[1], int(count)))
 
-    def arc_length_reparametrized(self, normalized: bool = False, samples: int = 64):
-        """This curve traversed at constant speed (see :class:`ArcLength`)."""
-        from kinegraph.motion.arclength import ArcLength
-
-        return ArcLength(self, normalized=normalized, samples=samples)
-
-    def length(self) -> float:
-        """Length of the whole curve (same units as its points)."""
-        from kinegraph.motion.arclength import ArcLength
-
-        return ArcLength(self).length
+    def length(self, samples: int = 64) -> float:
+        """Length of the whole curve (same units as its points), by quadrature of the
+        speed over ``samples`` sub-intervals per piece (as :class:`ArcLength` does)."""
+        _, pieces = length_table(self, samples)
+        # summed in order, like ArcLength's cumulative table, so both give one number
+        return float(np.cumsum(pieces)[-1])
 
     # -- helpers for subclasses ------------------------------------------------------
     def _apply(self, u, order: int) -> np.ndarray:
@@ -84,6 +79,32 @@ class Curve(ABC):
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}(dim={self.dim}, domain={self.domain})"
+
+
+# 8-point Gauss–Legendre nodes and weights on [0, 1]
+_NODES, _WEIGHTS = np.polynomial.legendre.leggauss(8)
+_NODES = (_NODES + 1.0) / 2.0
+_WEIGHTS = _WEIGHTS / 2.0
+
+
+def speed_integral(curve: Curve, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """∫_a^b |c'(u)| du for arrays of interval ends (K,), each interval inside one
+    piece of the curve (8-point Gauss–Legendre; curve units)."""
+    u = a[:, None] + (b - a)[:, None] * _NODES
+    speed = np.linalg.norm(curve.derivative(u.ravel()), axis=1).reshape(u.shape)
+    return (b - a) * (speed @ _WEIGHTS)
+
+
+def length_table(curve: Curve, samples: int = 64) -> tuple[np.ndarray, np.ndarray]:
+    """(parameters (M+1,), lengths (M,)): the curve's domain cut into ``samples``
+    (at least 4) equal sub-intervals per piece, never straddling a breakpoint (where
+    the speed may jump), and the length of each sub-interval."""
+    breaks = np.asarray(curve.breakpoints, dtype=np.float64)
+    m = max(int(samples), 4)
+    steps = np.linspace(0.0, 1.0, m + 1)[:-1]
+    starts = (breaks[:-1, None] + np.diff(breaks)[:, None] * steps).ravel()
+    u = np.append(starts, breaks[-1])
+    return u, speed_integral(curve, u[:-1], u[1:])
 
 
 def segment_index(knots: np.ndarray, u: np.ndarray) -> np.ndarray:

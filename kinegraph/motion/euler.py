@@ -1,9 +1,12 @@
 """Euler angles and degrees: explicit helpers at the edge of a radians-only API.
 
+``radians(90)`` converts degrees to radians and ``to_degrees`` back, as
+``numpy.radians`` and ``numpy.degrees`` do.
+
 Convention: ``order`` names the fixed (extrinsic) axes in the order the rotations are
 applied, and ``angles[k]`` is the angle about axis ``order[k]``. For the default
 ``"xyz"`` that is R = Rz(angles[2]) · Ry(angles[1]) · Rx(angles[0]) — the same product
-as REFERENCE.md §1.1 and Blender's "XYZ Euler" mode. The six Tait–Bryan orders
+as Blender's "XYZ Euler" mode. The six Tait–Bryan orders
 ("xyz", "xzy", "yxz", "yzx", "zxy", "zyx") are accepted.
 """
 
@@ -12,22 +15,18 @@ from __future__ import annotations
 import numpy as np
 
 from kinegraph.errors import MotionError
-from kinegraph.motion.quaternion import quat_from_matrix, quat_multiply, quat_to_matrix
+from kinegraph.motion.quaternion import quat_multiply, quat_to_matrix
 
 ORDERS = ("xyz", "xzy", "yxz", "yzx", "zxy", "zyx")
 _AXIS = {"x": 0, "y": 1, "z": 2}
 
 
-def degrees(value) -> np.ndarray | float:
-    """Convert an angle given in degrees to radians (the unit kinegraph uses).
-
-    ``R(degrees(90))`` reads as "a rotation of 90 degrees".
-    """
+def radians(value) -> np.ndarray | float:
+    """Convert an angle given in degrees to radians (the unit kinegraph uses), like
+    ``numpy.radians``: ``radians(90)`` is π/2. A number gives a float, a sequence an
+    array."""
     result = np.radians(np.asarray(value, dtype=np.float64))
     return float(result) if result.ndim == 0 else result
-
-
-from_degrees = degrees
 
 
 def to_degrees(value) -> np.ndarray | float:
@@ -102,6 +101,25 @@ def euler_to_matrix(angles, order: str = "xyz") -> np.ndarray:
     return quat_to_matrix(euler_to_quaternion(angles, order))
 
 
-def matrix_to_quaternion(m) -> np.ndarray:
-    """Alias of :func:`kinegraph.motion.quaternion.quat_from_matrix`."""
-    return quat_from_matrix(m)
+class RemovedNameError(MotionError, AttributeError):
+    """A name kinegraph no longer has; the message says what replaces it."""
+
+
+# names that meant the opposite of numpy's: numpy.degrees turns radians into degrees
+REMOVED = {"degrees": "kg.radians(...) (degrees to radians, like numpy.radians)",
+           "from_degrees": "kg.radians(...) (degrees to radians, like numpy.radians)"}
+
+
+def removed_name(module: str, name: str) -> RemovedNameError | None:
+    """The error for a removed ``name`` of ``module``, or None if it was never there."""
+    if name not in REMOVED:
+        return None
+    return RemovedNameError(f"{module}.{name} was removed: it converted degrees to radians, "
+                            f"the opposite of numpy.degrees; use {REMOVED[name]}")
+
+
+def __getattr__(name: str):
+    error = removed_name(__name__, name)
+    if error is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    raise error

@@ -16,14 +16,16 @@ from kinegraph.motion._arrays import as_params
 from kinegraph.motion.arclength import ArcLength
 from kinegraph.motion.bspline import BSpline
 from kinegraph.motion.curves import Curve
-from kinegraph.motion.quaternion import quat_from_matrix
+from kinegraph.motion.quaternion import quat_from_matrix, quat_to_matrix
+from kinegraph.vectors import unit_rows
 
 
-def _unit(vector, what: str) -> np.ndarray:
+def _direction(vector, what: str) -> np.ndarray:
+    """A user's direction as a unit 3-vector; a MotionError names a bad one."""
     v = np.array(vector, dtype=np.float64).ravel()
-    if v.shape != (3,) or not np.all(np.isfinite(v)) or np.linalg.norm(v) == 0:
+    if v.shape != (3,) or not np.all(np.isfinite(v)) or not np.any(v):
         raise MotionError(f"FollowPath {what} {vector!r} must be a non-zero 3-vector")
-    return v / np.linalg.norm(v)
+    return unit_rows(v[None])[0]
 
 
 class FollowPath:
@@ -59,8 +61,8 @@ class FollowPath:
         self.curve = curve
         self.speed = speed
         self.orient = bool(orient)
-        self.up = _unit(up, "up")
-        self.forward = _unit(forward, "forward")
+        self.up = _direction(up, "up")
+        self.forward = _direction(forward, "forward")
         if abs(self.up @ self.forward) > 1 - 1e-9:
             raise MotionError(f"FollowPath: forward {tuple(forward)} and up {tuple(up)} are "
                               "parallel; they must span a plane")
@@ -162,8 +164,6 @@ class FollowPath:
 
     def matrices(self, u) -> np.ndarray:
         """4×4 transforms (K, 4, 4): rotation then translation along the path."""
-        from kinegraph.motion.quaternion import quat_to_matrix
-
         pose = self.evaluate(np.asarray(u, dtype=np.float64).reshape(-1))
         count = pose["translation"].shape[0]
         m = np.zeros((count, 4, 4))

@@ -1,8 +1,9 @@
-"""Quaternions (w, x, y, z): array helpers, slerp, squad and the Quaternion class.
+"""Quaternions (w, x, y, z) as arrays: conversions, slerp, squad.
 
-The array helpers work on (..., 4) arrays and broadcast, so thousands of rotations are
-combined, interpolated or turned into matrices in one call. Rotation matrices act on
-column vectors (p' = R @ p); q and −q are the same rotation.
+The helpers work on (..., 4) arrays and broadcast, so thousands of rotations are
+combined, interpolated or turned into matrices in one call; the one-rotation value
+class :class:`~kinegraph.motion.rotation.Quaternion` is built on them. Rotation
+matrices act on column vectors (p' = R @ p); q and −q are the same rotation.
 """
 
 from __future__ import annotations
@@ -10,23 +11,14 @@ from __future__ import annotations
 import numpy as np
 
 from kinegraph.errors import MotionError
+from kinegraph.motion._arrays import as_quats, as_times
 
 IDENTITY = np.array([1.0, 0.0, 0.0, 0.0])
 
 
-def _as_quats(q, what: str) -> np.ndarray:
-    array = np.asarray(q, dtype=np.float64)
-    if array.shape[-1:] != (4,):
-        raise MotionError(f"{what}: shape {array.shape} is not a quaternion array; give "
-                          "(w, x, y, z) values, shape (4,) or (K, 4)")
-    if not np.all(np.isfinite(array)):
-        raise MotionError(f"{what}: contains a non-finite number; quaternions must be finite")
-    return array
-
-
 def quat_normalize(q) -> np.ndarray:
     """Unit quaternions (..., 4); a zero quaternion is an error."""
-    q = _as_quats(q, "quat_normalize")
+    q = as_quats(q, "quat_normalize")
     norm = np.linalg.norm(q, axis=-1, keepdims=True)
     if np.any(norm == 0.0):
         raise MotionError("quat_normalize: a zero quaternion (0, 0, 0, 0) has no "
@@ -73,13 +65,15 @@ def quat_from_axis_angle(axis, angle) -> np.ndarray:
 
 
 def quat_to_axis_angle(q) -> tuple[np.ndarray, np.ndarray]:
-    """(axis (..., 3), angle (...) in [0, π]) of unit quaternions; x axis for identity."""
+    """(axis (..., 3) unit, angle (...) radians in [0, π]) of quaternions (normalized
+    first). The identity has no axis of its own: it gets +z (the up axis, and VRML's
+    and Open Inventor's default rotation axis) with angle 0."""
     q = quat_normalize(q)
     q = np.where(q[..., :1] < 0, -q, q)
     s = np.linalg.norm(q[..., 1:], axis=-1)
     angle = 2.0 * np.arctan2(s, q[..., 0])
     with np.errstate(divide="ignore", invalid="ignore"):
-        axis = np.where(s[..., None] > 1e-15, q[..., 1:] / s[..., None], [1.0, 0.0, 0.0])
+        axis = np.where(s[..., None] > 1e-15, q[..., 1:] / s[..., None], [0.0, 0.0, 1.0])
     return axis, angle
 
 
@@ -160,7 +154,7 @@ def align_hemisphere(quats) -> np.ndarray:
     q and −q are the same rotation; interpolating between neighbours of opposite sign
     would take the long way round.
     """
-    q = np.array(_as_quats(quats, "align_hemisphere"), dtype=np.float64)
+    q = np.array(as_quats(quats, "align_hemisphere"), dtype=np.float64)
     if q.ndim != 2:
         raise MotionError(f"align_hemisphere: shape {q.shape}; give a (K, 4) sequence")
     dots = np.einsum("ij,ij->i", q[1:], q[:-1])
@@ -242,9 +236,7 @@ class SquadSpline:
     """
 
     def __init__(self, quats, times=None):
-        from kinegraph.motion._arrays import as_times
-
-        self.keys = align_hemisphere(quat_normalize(_as_quats(quats, "SquadSpline keys")))
+        self.keys = align_hemisphere(quat_normalize(as_quats(quats, "SquadSpline keys")))
         if self.keys.ndim != 2 or self.keys.shape[0] < 2:
             raise MotionError("SquadSpline: give at least two key quaternions as (K, 4)")
         n = self.keys.shape[0]
@@ -261,135 +253,3 @@ class SquadSpline:
         s = (u - self.times[i]) / (self.times[i + 1] - self.times[i])
         return squad(self.keys[i], self.keys[i + 1], self.controls[i],
                      self.controls[i + 1], s)
-
-
-class Quaternion:
-    """A rotation as a unit quaternion (w, x, y, z); immutable.
-
-    ``Quaternion(w, x, y, z)``, ``Quaternion([w, x, y, z])`` or ``Quaternion()`` (the
-    identity). Values are kept as given; ``normalized()`` gives the unit quaternion
-    and the rotation methods normalize on the fly. ``array`` is the (4,) numpy array.
-    """
-
-    __slots__ = ("array",)
-
-    def __init__(self, w=1.0, x=0.0, y=0.0, z=0.0):
-        if np.ndim(w) == 1:
-            values = _as_quats(w, "Quaternion")
-        else:
-            values = _as_quats([w, x, y, z], "Quaternion")
-        values = np.array(values, dtype=np.float64)
-        values.setflags(write=False)
-        object.__setattr__(self, "array", values)
-
-    def __setattr__(self, name, value):
-        raise AttributeError("Quaternion is immutable; build a new one instead")
-
-    # constructors
-    @classmethod
-    def identity(cls) -> "Quaternion":
-        return cls(1.0, 0.0, 0.0, 0.0)
-
-    @classmethod
-    def from_axis_angle(cls, axis, angle: float) -> "Quaternion":
-        """Rotation by ``angle`` radians about ``axis`` (right-hand rule)."""
-        return cls(quat_from_axis_angle(axis, float(angle)))
-
-    @classmethod
-    def from_matrix(cls, matrix) -> "Quaternion":
-        """The rotation of a 3×3 (or the upper-left of a 4×4) matrix."""
-        m = np.asarray(matrix, dtype=np.float64)
-        if m.shape == (4, 4):
-            m = m[:3, :3]
-        return cls(quat_from_matrix(m))
-
-    @classmethod
-    def from_euler(cls, angles, order: str = "xyz") -> "Quaternion":
-        """See :func:`kinegraph.motion.euler.euler_to_quaternion` (radians)."""
-        from kinegraph.motion.euler import euler_to_quaternion
-
-        return cls(euler_to_quaternion(angles, order))
-
-    # components
-    w = property(lambda self: float(self.array[0]))
-    x = property(lambda self: float(self.array[1]))
-    y = property(lambda self: float(self.array[2]))
-    z = property(lambda self: float(self.array[3]))
-
-    def __array__(self, dtype=None, copy=None):
-        return self.array.astype(dtype) if dtype is not None else self.array.copy()
-
-    def __iter__(self):
-        return iter(self.array.tolist())
-
-    def __repr__(self) -> str:
-        w, x, y, z = self.array
-        return f"Quaternion({w:.6g}, {x:.6g}, {y:.6g}, {z:.6g})"
-
-    def __eq__(self, other) -> bool:
-        return isinstance(other, Quaternion) and bool(np.array_equal(self.array,
-                                                                     other.array))
-
-    def __hash__(self) -> int:
-        return hash(tuple(self.array.tolist()))
-
-    # algebra
-    @property
-    def norm(self) -> float:
-        return float(np.linalg.norm(self.array))
-
-    def normalized(self) -> "Quaternion":
-        return Quaternion(quat_normalize(self.array))
-
-    def conjugate(self) -> "Quaternion":
-        return Quaternion(quat_conjugate(self.array))
-
-    def inverse(self) -> "Quaternion":
-        n2 = float(self.array @ self.array)
-        if n2 == 0.0:
-            raise MotionError("Quaternion.inverse: the zero quaternion has no inverse")
-        return Quaternion(quat_conjugate(self.array) / n2)
-
-    def multiply(self, other) -> "Quaternion":
-        """self · other: apply ``other`` first, then ``self``."""
-        return Quaternion(quat_multiply(self.array, np.asarray(other, dtype=np.float64)))
-
-    __mul__ = multiply
-    __matmul__ = multiply
-
-    def dot(self, other) -> float:
-        return float(self.array @ np.asarray(other, dtype=np.float64))
-
-    # rotation
-    def rotate(self, vectors) -> np.ndarray:
-        """Vectors (3,) or (N, 3) rotated by this rotation."""
-        return quat_rotate(self.array, vectors)
-
-    def to_matrix(self) -> np.ndarray:
-        """3×3 rotation matrix (column vectors: p' = R @ p)."""
-        return quat_to_matrix(self.array)
-
-    def to_matrix4(self) -> np.ndarray:
-        """4×4 homogeneous rotation matrix."""
-        m = np.eye(4)
-        m[:3, :3] = self.to_matrix()
-        return m
-
-    def to_axis_angle(self) -> tuple[np.ndarray, float]:
-        axis, angle = quat_to_axis_angle(self.array)
-        return axis, float(angle)
-
-    def to_euler(self, order: str = "xyz") -> np.ndarray:
-        from kinegraph.motion.euler import quaternion_to_euler
-
-        return quaternion_to_euler(self.array, order)
-
-    def slerp(self, other, t) -> np.ndarray:
-        """Quaternions (..., 4) between self (t = 0) and other (t = 1)."""
-        return slerp(self.array, np.asarray(other, dtype=np.float64), t)
-
-    def angle_to(self, other) -> float:
-        """Angle in radians of the rotation taking self to other (in [0, π])."""
-        a = quat_normalize(self.array)
-        b = quat_normalize(np.asarray(other, dtype=np.float64))
-        return float(2.0 * np.arccos(np.clip(abs(a @ b), 0.0, 1.0)))

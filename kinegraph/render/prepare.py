@@ -18,6 +18,7 @@ import numpy as np
 
 from kinegraph.errors import RenderError
 from kinegraph.render.shading import pack_lights, specular_cutoff
+from kinegraph.vectors import unit_rows
 
 
 def apply_affine(points: np.ndarray, m: np.ndarray) -> np.ndarray:
@@ -45,11 +46,6 @@ def to_clip(points: np.ndarray, m: np.ndarray) -> np.ndarray:
     for i in range(4):
         out[:, i] = x * m[i, 0] + y * m[i, 1] + z * m[i, 2] + m[i, 3]
     return out
-
-
-def normalized(v: np.ndarray) -> np.ndarray:
-    n = np.sqrt(v[:, 0] * v[:, 0] + v[:, 1] * v[:, 1] + v[:, 2] * v[:, 2])
-    return v / np.where(n > 0, n, 1.0)[:, None]
 
 
 def cross_rows(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -89,7 +85,7 @@ class MeshData:
         if key != self._world_key:
             normal_matrix = np.linalg.inv(m[:3, :3]).T
             self._world = (apply_affine(self.vertices, m),
-                           normalized(apply_linear(self.normals, normal_matrix)))
+                           unit_rows(apply_linear(self.normals, normal_matrix)))
             self._world_key = key
         return self._world
 
@@ -242,7 +238,7 @@ def plan(frame, width: int, height: int, cache: MeshCache) -> Plan:
     proj = np.asarray(camera.projection_matrix(aspect), dtype=np.float64)
     vp = proj @ view  # 4×4 only; its tiny product is computed the same way everywhere
     eye = np.asarray(camera.position, dtype=np.float64)
-    view_dir = normalized((np.asarray(camera.target, np.float64) - eye)[None])[0]
+    view_dir = unit_rows((np.asarray(camera.target, np.float64) - eye)[None])[0]
     orthographic = type(camera).__name__ == "OrthographicCamera"
 
     items = []
