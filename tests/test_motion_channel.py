@@ -260,7 +260,9 @@ def test_channel_batch_with_one_long_channel_among_short_ones():
     batch = ChannelBatch(channels)
     # key times are stored end to end, not as a (channels × longest channel) table
     total = sum(len(c.times) for c in channels)
-    assert sum(a.size for a in vars(batch).values() if isinstance(a, np.ndarray)) < 100 * total
+    arrays = [a for a in [*vars(batch).values(), *vars(batch.segments).values()]
+              if isinstance(a, np.ndarray)]
+    assert sum(a.size for a in arrays) < 100 * total
     for t in [-1.0, 0.0, 0.35, 1.0, 12.3, long.times[2400], 40.0, 41.0]:
         expected = np.array([c(t) for c in channels])
         assert np.allclose(batch(t), expected, rtol=0, atol=1e-12)

@@ -31,6 +31,7 @@ import numpy as np
 
 from kinegraph.motion.hermite import hermite_basis, tcb_tangents
 from kinegraph.motion.quaternion import slerp
+from kinegraph.vectors import unit_rows
 
 INTERPOLATIONS = ("step", "linear", "bezier", "tcb")
 STEP, LINEAR, BEZIER, TCB = range(4)  # codes of INTERPOLATIONS, for fast masks
@@ -193,7 +194,7 @@ class Segments:
                                      self.tangent_in[gm], s[m])
         smooth = inner & ((kinds == BEZIER) | (kinds == TCB)) & self.rotation[g]
         if np.any(smooth):
-            out[smooth] /= np.linalg.norm(out[smooth], axis=1, keepdims=True)
+            out[smooth] = unit_rows(out[smooth])
         if np.any(end):
             out[end] = self.v1[g[end]]
         return out
