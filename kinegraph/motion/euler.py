@@ -105,17 +105,18 @@ class RemovedNameError(MotionError, AttributeError):
     """A name kinegraph no longer has; the message says what replaces it."""
 
 
-# names that meant the opposite of numpy's: numpy.degrees turns radians into degrees
-REMOVED = {"degrees": "kg.radians(...) (degrees to radians, like numpy.radians)",
-           "from_degrees": "kg.radians(...) (degrees to radians, like numpy.radians)"}
+# removed name -> what replaces it. kg.degrees converted degrees to radians, the
+# opposite of numpy.degrees: an old call fails loudly instead of silently changing
+REMOVED = {"degrees": "kg.radians(...)", "from_degrees": "kg.radians(...)"}
 
 
 def removed_name(module: str, name: str) -> RemovedNameError | None:
     """The error for a removed ``name`` of ``module``, or None if it was never there."""
     if name not in REMOVED:
         return None
-    return RemovedNameError(f"{module}.{name} was removed: it converted degrees to radians, "
-                            f"the opposite of numpy.degrees; use {REMOVED[name]}")
+    return RemovedNameError(f"{module}.{name} was removed (it converted degrees to radians, "
+                            f"the opposite of numpy.degrees); use {REMOVED[name]}, which "
+                            "converts degrees to radians like numpy.radians")
 
 
 def __getattr__(name: str):

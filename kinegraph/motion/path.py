@@ -23,9 +23,10 @@ from kinegraph.vectors import unit_rows
 def _direction(vector, what: str) -> np.ndarray:
     """A user's direction as a unit 3-vector; a MotionError names a bad one."""
     v = np.array(vector, dtype=np.float64).ravel()
-    if v.shape != (3,) or not np.all(np.isfinite(v)) or not np.any(v):
+    unit = unit_rows(v[None])[0] if v.shape == (3,) and np.all(np.isfinite(v)) else None
+    if unit is None or not np.any(unit):
         raise MotionError(f"FollowPath {what} {vector!r} must be a non-zero 3-vector")
-    return unit_rows(v[None])[0]
+    return unit
 
 
 class FollowPath:
