@@ -27,6 +27,7 @@ from kinegraph.scene.camera import OrthographicCamera
 from kinegraph.scene.lights import AmbientLight, DirectionalLight, SpotLight
 from kinegraph.scene.material import DEFAULT_MATERIAL
 from kinegraph.scene.transform import look_at_matrix
+from kinegraph.vectors import unit_rows
 
 _FLOAT, _UINT = 5126, 5125
 _ARRAY, _ELEMENTS = 34962, 34963
@@ -72,10 +73,7 @@ class _Buffer:
         return blob + b"\0" * ((-len(blob)) % 4)
 
 
-def _unit_rows(v: np.ndarray) -> np.ndarray:
-    n = np.linalg.norm(v, axis=1, keepdims=True)
-    out = np.where(n > 1e-12, v / np.where(n > 1e-12, n, 1.0), np.array([0.0, 0.0, 1.0]))
-    return out
+UP = (0.0, 0.0, 1.0)   # the normal given to a degenerate face, which has none
 
 
 def _mesh_arrays(mesh, flat: bool):
@@ -86,16 +84,16 @@ def _mesh_arrays(mesh, flat: bool):
         corners = tri.reshape(-1)
         pos = v[corners]
         if flat:
-            nrm = np.repeat(_unit_rows(np.asarray(mesh.face_normals, dtype=np.float64)), 3, axis=0)
+            nrm = np.repeat(unit_rows(mesh.face_normals, fallback=UP), 3, axis=0)
         else:
-            nrm = _unit_rows(np.asarray(mesh.vertex_normals, dtype=np.float64))[corners]
+            nrm = unit_rows(mesh.vertex_normals, fallback=UP)[corners]
         col = None
         if mesh.face_colors is not None:
             col = np.repeat(np.asarray(mesh.face_colors), 3, axis=0)
         elif mesh.vertex_colors is not None:
             col = np.asarray(mesh.vertex_colors)[corners]
         return pos, nrm, col, None, corners
-    nrm = _unit_rows(np.asarray(mesh.vertex_normals, dtype=np.float64))
+    nrm = unit_rows(mesh.vertex_normals, fallback=UP)
     col = None if mesh.vertex_colors is None else np.asarray(mesh.vertex_colors)
     return v, nrm, col, tri.reshape(-1), None
 
