@@ -1,4 +1,4 @@
-"""The PLaSM++ paper's planar arm (REFERENCE.md §3), with kinegraph's Python API.
+"""The PLaSM++ paper's planar arm (docs/algorithms.md#behaviours), with kinegraph's Python API.
 
 Four rods — red, green, blue, white — joined by three rotational degrees of freedom
 a1, a2, a3 (degrees, as in the paper). The arm is a parametric Model: a function from

@@ -1,4 +1,4 @@
-"""The PLaSM++ paper's planar arm (§5.1–5.2), written with kinegraph's PLaSM vocabulary.
+"""The PLaSM++ paper's planar arm, written with kinegraph's PLaSM vocabulary.
 
 Three rotational degrees of freedom a1, a2, a3 (degrees, in [−180, 180]) join four
 rods; the arm moves along a cubic Bézier curve in its state space [0, 20 s] × CS,
@@ -8,7 +8,7 @@ between samples.
     kinegraph render examples/arm_plasm.py      # the MOVE, as a film
     kinegraph still examples/arm_plasm.py       # a frame
 
-``superimposition`` is the paper's Figure 5b, the movement as one static object:
+``superimposition`` is the movement as one static object:
 ``(STRUCT ~ AA:arm ~ AA:CSpath):(Sampling:18)``.
 """
 
@@ -37,18 +37,18 @@ def arm(a1, a2, a3):
 
 @DEF(a1=(-180, 180), a2=(-180, 180), a3=(-180, 180), units="deg")
 def Arm(a1, a2, a3):
-    """The coloured arm of §5.2: XSTRUCT:< red,Rod, DOF:a1, green,Rod, DOF:a2, blue,Rod,
+    """The coloured arm: XSTRUCT:< red,Rod, DOF:a1, green,Rod, DOF:a2, blue,Rod,
     DOF:a3, white,Rod >"""
     return XSTRUCT([red, rod, DOF(a1), green, rod, DOF(a2), blue, rod, DOF(a3), white, rod])
 
 
-# The movement in configuration space [−180, 180]³ (Figure 5a).
+# The movement in configuration space [−180, 180]³.
 CSpath = BEZIER([[0, 0, 0], [150, -120, 90], [-90, 160, -150], [60, 45, 135]])
 
-# Figure 5b: every sampled configuration of the arm at once.
+# Superimposition: every sampled configuration of the arm at once.
 superimposition = STRUCT(AA(arm)(AA(CSpath)(Sampling(18))))
 
-# §5.2: the behaviour is a cubic Bézier in [0, t] × CS — the time component is the
+# The behaviour is a cubic Bézier in [0, t] × CS — the time component is the
 # first coordinate; DEF t1 = 10; DEF t2 = t1 + 5; the motion ends at 20 s.
 t1 = 10
 t2 = t1 + 5
@@ -59,5 +59,5 @@ behaviour = Behaviour.from_curve(Motion, Sampling(18), name="arm motion")
 camera = PerspectiveCamera(fov=0.7, position=(19.0, -75.0, 120.0), target=(19.0, -36.0, 0.0))
 move = MOVE(Arm, behaviour, name="arm motion")
 animation = ANIMATION([move], camera=camera, name="arm")
-# `kinegraph still --superimpose` draws every sample at once: Figure 5b, in colour
+# `kinegraph still --superimpose` draws every sample at once, in colour
 keyframes = list(move.times)

@@ -1,4 +1,4 @@
-"""The thesis's second case: a cylindrical (barrel) cam and its translating roller.
+"""A cylindrical (barrel) cam and its translating roller.
 
 The cam (radius 50) turns about z; the roller (radius 5) on the fixed x axis rises
 by 15 with a 3-4-5 polynomial law, dwells, and returns. The groove flanks grow on

@@ -1,5 +1,5 @@
 """The generic cutter moving between two positions given by 24 parameters
-(the thesis's chapter 3): a bull-nose end mill (d = 10, r = 2) goes from its start
+(linear in-betweening): a bull-nose end mill (d = 10, r = 2) goes from its start
 to its end position by linear in-betweening while the blank turns 40°; the surface
 it generates grows frame by frame, trimmed at both ends, inside a translucent blank.
 

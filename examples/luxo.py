@@ -1,9 +1,9 @@
-"""A Luxo-style lamp and its friend, the PLaSM++ paper's §7 example, in kinegraph's
+"""A Luxo-style lamp and its friend, the PLaSM++ paper's closing example, in kinegraph's
 PLaSM vocabulary.
 
 The lamp (base, two jointed rods with hinges, a head of truncated cones) and a ball
-are parametric models (DEF). Their segments are timed by the storyboard of the
-paper's Figures 8–9 (``luxo_storyboard.toml`` beside this file, REFERENCE.md §2):
+are parametric models (DEF). Their segments are timed by the
+Luxo storyboard (``luxo_storyboard.toml`` here; docs/algorithms.md#luxo-storyboard):
 average timing, 10 behaviour samples per segment (Sampling(10): 11 key samples),
 and a non-linear Bézier sub-timing on segment 7→8 (slow start, fast finish).
 
@@ -27,7 +27,7 @@ DEG = PI / 180
 
 # --------------------------------------------------------- the geometry toolbox
 def circle(a):
-    """The paper's appendix: DEF circle (a)(r)(n) =
+    """PLaSM's DEF circle (a)(r)(n) =
     (S:<1,2>:<r,r> ~ JOIN):(MAP:([cos,sin]~s1):((Q~#:n):(a/n)))
     — the convex n-gon of radius r (a 2D cell)."""
     return lambda r: lambda n: (S([1, 2])([r, r]) @ JOIN)(MAP(CONS([COS, SIN]) @ S1)((Q @ REPEAT(n))(a / n)))

@@ -1,4 +1,4 @@
-"""Puppet Theater's volume sweeping and incremental motion (REFERENCE.md §4).
+"""Puppet Theater's volume sweeping and incremental motion (docs/algorithms.md#incremental-motion).
 
 A profile drawn beside the axis — (radius, height) points — is revolved into a vase.
 The vase then spins by per-frame increments over two 24-frame sequences (the second

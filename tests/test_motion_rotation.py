@@ -161,8 +161,8 @@ def test_euler_round_trip_every_order(order):
                                atol=1e-9)
 
 
-def test_default_order_matches_reference_product():
-    # REFERENCE.md §1.1: R = Rz(ψ) Ry(φ) Rx(θ) for angles (θ, φ, ψ)
+def test_default_order_matches_the_documented_product():
+    # docs/algorithms.md#euler-angles: R = Rz(ψ) Ry(φ) Rx(θ) for angles (θ, φ, ψ)
     theta, phi, psi = 0.3, -0.7, 1.1
     expected = elemental(2, psi) @ elemental(1, phi) @ elemental(0, theta)
     np.testing.assert_allclose(Quaternion.from_euler([theta, phi, psi]).to_matrix(), expected,

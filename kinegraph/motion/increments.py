@@ -8,7 +8,7 @@ sequences concatenate, each keeping or changing the previous increments.
 Closed forms, for f frames into one sequence with increments (r, k, d):
 
 * rotation: the object's Euler angles (order "xyz", about its own reference point)
-  grow by r per frame — angles(f) = f·r, like the atom's α, β, γ in the seed;
+  grow by r per frame — angles(f) = f·r, like a Puppet Theater atom's α, β, γ;
 * scale: multiplicative, scale(f) = k**f per axis (k = 1 keeps the size);
 * translation: additive, translation(f) = f·d.
 
