@@ -7,8 +7,10 @@ wrong, as a :class:`~kinegraph.errors.ScriptError` (one line, exit code 2).
 
 from __future__ import annotations
 
+import io
 import runpy
 import sys
+import tokenize
 import traceback
 import types
 from pathlib import Path
@@ -23,9 +25,7 @@ def run_script(path) -> dict:
     naming the script's file and line (the deepest frame inside the script).
     """
     path = Path(path)
-    if not path.is_file():
-        raise ScriptError(f"script {str(path)!r} not found; expected a Python file that "
-                          "defines `animation`")
+    _check_script_file(path)
     # Scripts import their neighbours (examples share helpers), as `python script.py` would.
     folder = str(path.resolve().parent)
     added = folder not in sys.path
@@ -46,6 +46,31 @@ def run_script(path) -> dict:
     finally:
         if added and folder in sys.path:
             sys.path.remove(folder)
+
+
+def _check_script_file(path: Path) -> None:
+    """A ScriptError unless ``path`` is a readable text file (Python would report a
+    folder, or binary data, in words that do not say what is wrong)."""
+    expected = "expected a Python (.py) file that defines `animation`"
+    if path.is_dir():
+        raise ScriptError(f"script {str(path)!r} is a folder; {expected}")
+    if not path.exists():
+        raise ScriptError(f"script {str(path)!r} not found; {expected}")
+    try:
+        data = path.read_bytes()
+    except OSError as exc:
+        raise ScriptError(f"script {str(path)!r} cannot be read ({exc.strerror or exc}); "
+                          f"{expected}") from None
+    if b"\0" in data:
+        raise ScriptError(f"script {str(path)!r} is not a text Python file (it holds binary "
+                          f"data); {expected}")
+    try:
+        encoding, _ = tokenize.detect_encoding(io.BytesIO(data).readline)
+        data.decode(encoding)
+    except (SyntaxError, LookupError, UnicodeDecodeError) as exc:
+        where = f" at byte {exc.start}" if isinstance(exc, UnicodeDecodeError) else ""
+        raise ScriptError(f"script {str(path)!r} is not a text Python file (not valid "
+                          f"UTF-8{where}); {expected}") from None
 
 
 def _script_line(exc: BaseException, path: Path) -> int | str:
@@ -79,6 +104,10 @@ def load_namespace_and_animation(path, name: str | None = None):
         return namespace, found[wanted]
     if name is None and len(found) == 1:
         return namespace, next(iter(found.values()))
+    if wanted in namespace:
+        value = namespace[wanted]
+        raise ScriptError(f"{path}: `{wanted}` is {_describe(value)}, not an Animation; "
+                          f"assign one, e.g. `{wanted} = kg.Animation(scene)`")
     if found:
         raise ScriptError(f"{path}: no Animation named {wanted!r}; it defines the Animations "
                           f"{', '.join(sorted(found))} (choose one with --name)")
@@ -88,3 +117,15 @@ def load_namespace_and_animation(path, name: str | None = None):
     raise ScriptError(f"{path}: defines no Animation named {wanted!r} (names it defines: "
                       f"{', '.join(defined[:15]) or 'none'}); assign one, e.g. "
                       "`animation = kg.Animation(scene)`")
+
+
+def _describe(value) -> str:
+    """What a value is, in a few words: "an int (42)", "a Node", "None"."""
+    if value is None:
+        return "None"
+    kind = type(value).__name__
+    article = "an" if kind[:1].lower() in "aeiou" else "a"
+    text = repr(value) if isinstance(value, (int, float, complex, str, bytes, bool)) else ""
+    if len(text) > 40:
+        text = text[:37] + "..."
+    return f"{article} {kind}" + (f" ({text})" if text else "")

@@ -6,7 +6,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from kinegraph.cli import common
-from kinegraph.errors import AnimationError
+from kinegraph.errors import AnimationError, FormatError
 
 
 def add_arguments(parser):
@@ -26,8 +26,9 @@ def run(args) -> int:
     shading = common.parse_shading(args.shading)
     aa = common.parse_aa(args.aa)
     backend = common.parse_backend(args.backend)
-    namespace, animation = load_namespace_and_animation(args.script, args.name)
     output = Path(args.output or Path("out") / (Path(args.script).stem + ".png"))
+    _check_picture_path(args.output, output, Path(args.script).stem)
+    namespace, animation = load_namespace_and_animation(args.script, args.name)
     from kinegraph.io.video import write_image
 
     if args.superimpose:
@@ -49,3 +50,21 @@ def run(args) -> int:
     write_image(output, image)
     print(output)
     return 0
+
+
+def _check_picture_path(given, output: Path, stem: str) -> None:
+    """A FormatError, before the script runs, unless ``output`` names a picture file
+    that Pillow can write (a still is one picture: a folder or a video name is a
+    mistake, and the suggestion is a .png)."""
+    if given is not None and (output.is_dir() or given.endswith(("/", "\\"))):
+        raise FormatError(f"still -o {given!r}: it is a folder; give a picture file name "
+                          f"such as {str(output / (stem + '.png'))!r}")
+    from PIL import Image
+
+    ext = output.suffix.lower()
+    if ext not in Image.registered_extensions():
+        Image.init()  # the full list of formats is loaded on demand
+    if ext not in Image.registered_extensions():
+        what = f"{ext} is not a picture format" if ext else "it has no extension"
+        raise FormatError(f"still -o {str(output)!r}: {what}; give a .png (or .jpg, .tif, "
+                          f".bmp) file such as {str(output.with_suffix('.png'))!r}")

@@ -98,10 +98,39 @@ def load_mesh(path, name: str | None = None) -> Mesh:
     except GeometryError as exc:
         raise FormatError(f"cannot read {str(path)!r} as {ext[1:].upper()}: "
                           f"{exc.one_line()}") from None
+    except UnicodeDecodeError:
+        raise FormatError(f"cannot read {str(path)!r} as {ext[1:].upper()}: it is not a text "
+                          f"file ({_READABLE})") from None
     except Exception as exc:  # noqa: BLE001 - any parser failure means "unreadable"
-        reason = str(exc).strip() or type(exc).__name__
-        raise FormatError(f"cannot read {str(path)!r} as {ext[1:].upper()}: {reason} "
-                          f"(the file is damaged or is not a {ext[1:].upper()} mesh)") from None
+        if ext == ".stl":
+            _check_stl(path)  # a file not laid out as an STL is told so in those words
+        # a parser's own missing helper module says nothing about the file: leave it out
+        reason = "" if isinstance(exc, ImportError) else " ".join(str(exc).split())
+        raise FormatError(f"cannot read {str(path)!r} as {ext[1:].upper()}: "
+                          f"{reason + ' ' if reason else ''}(the file is damaged or is not "
+                          f"{_ARTICLE[ext]} {ext[1:].upper()} mesh; {_READABLE})") from None
+
+
+_READABLE = "kinegraph reads .obj, .stl (binary or ASCII) and .ply meshes"
+_ARTICLE = {".obj": "an", ".stl": "an", ".ply": "a"}
+
+
+def _check_stl(path: Path) -> None:
+    """A FormatError unless ``path`` is laid out as an STL: binary (an 80-byte header,
+    a uint32 triangle count n, then 50 bytes per triangle: 84 + 50 n bytes in all) or
+    ASCII (text starting with ``solid``). Called once trimesh has failed (it reads
+    some slightly malformed files, so it goes first), because its failures on other
+    files name its own internals."""
+    size = path.stat().st_size
+    with path.open("rb") as f:
+        head = f.read(84)
+    if size >= 84 and 84 + 50 * int.from_bytes(head[80:84], "little") == size:
+        return
+    if head.lstrip()[:5].lower() == b"solid" and b"\0" not in head:
+        return
+    raise FormatError(f"cannot read {str(path)!r} as STL: it is neither a binary STL "
+                      f"(84 + 50 bytes per triangle; this file has {size} bytes) nor an ASCII "
+                      f"STL (text starting with 'solid'); {_READABLE}")
 
 
 # ------------------------------------------------------------------------ OBJ
@@ -264,6 +293,8 @@ def _read_with_trimesh(path: Path, ext: str, name: str) -> Mesh:
     loaded = trimesh.load(str(path), file_type=ext[1:], process=(ext == ".stl"),
                           force="mesh")
     if not isinstance(loaded, trimesh.Trimesh) or len(loaded.faces) == 0:
+        if ext == ".stl":
+            _check_stl(path)
         raise FormatError(f"cannot read {str(path)!r} as {ext[1:].upper()}: it holds no "
                           "triangles")
     return Mesh.from_trimesh(loaded, name=name)
