@@ -6,13 +6,18 @@ from __future__ import annotations
 from pathlib import Path
 
 from kinegraph.cli import common
-from kinegraph.errors import RenderError
+from kinegraph.errors import KinegraphError, RenderError
+
+PREVIEW_FRAMES = 24  # frames in a preview: a small GIF that loops
 
 
 def add_arguments(parser):
     common.add_script(parser)
     parser.add_argument("-o", "--output", default=None, help="out.gif (default out/SCRIPT-preview.gif)")
     parser.add_argument("--frames", default=None, help="frame range A:B (default the first 24 frames)")
+    parser.add_argument("--span", default="start", choices=("start", "all"),
+                        help="start: the first 24 frames (default); all: 24 frames sampled "
+                             "evenly across the whole film, played over its duration")
     parser.add_argument("--fps", default=None, help="playback rate (default: the animation's)")
     parser.add_argument("--size", default="320x240", help="image size WxH (default 320x240)")
     parser.add_argument("--shading", default="wireframe", help="wireframe|flat (default wireframe)")
@@ -28,11 +33,22 @@ def run(args) -> int:
         raise RenderError(f"--shading {args.shading!r}: a preview is drawn in wireframe or flat")
     backend = common.parse_backend(args.backend)
     fps = common.parse_fps(args.fps)
+    if args.span == "all":
+        for option, value in (("--frames", args.frames), ("--fps", args.fps)):
+            if value is not None:
+                raise KinegraphError(f"{option} {value}: --span all picks its own frames "
+                                     f"({PREVIEW_FRAMES} across the whole film); give one "
+                                     "or the other")
     animation = load_animation(args.script, args.name)
     from kinegraph.render.film import film_frame_count, render_film
 
     count = film_frame_count(animation, fps)  # --fps resamples: frames at that rate
-    frames = common.parse_frames(args.frames or f"0:{min(24, count)}", count)
+    if args.span == "all" and count > PREVIEW_FRAMES:
+        # resampling at this rate gives frames at i × duration / 24 s, and plays them
+        # over the film's own duration
+        fps = PREVIEW_FRAMES / float(animation.duration)
+        count = film_frame_count(animation, fps)
+    frames = common.parse_frames(args.frames or f"0:{min(PREVIEW_FRAMES, count)}", count)
     # the path as given (a trailing slash asks for a PNG sequence folder)
     output = args.output or str(Path("out") / (Path(args.script).stem + "-preview.gif"))
     from kinegraph.io.video import output_kind
