@@ -9,10 +9,16 @@ block alone.
 
 What keeps the file small:
 
-* colours — a frame is quantized by Pillow's fast octree to at most 255 colours,
-  without dithering (flat shading stays flat); when the previous palette renders the
-  pixels that changed about as well, that palette is kept, so unchanged pixels keep
-  their indices;
+* colours — a frame is quantized by Pillow's fast octree to at most 255 colours;
+  when the previous palette renders the pixels that changed about as well, that
+  palette is kept, so unchanged pixels keep their indices;
+* dithering — a smooth gradient (a sky) would fall into bands of one palette colour
+  each, so every pixel is drawn with one of two palette colours: its nearest, c1, and
+  the next one in the direction of its colour, c2, chosen where an 8×8 ordered (Bayer)
+  threshold is below the pixel's fraction of the way from c1 to c2. The choice depends
+  only on the colour, the palette and the pixel's position, so an unchanged pixel keeps
+  its index (the differences below still work), and a colour that is in the palette —
+  flat shading — stays exactly that colour;
 * differences — with a kept palette, only the rectangle around the pixels that
   changed is stored, and inside it the unchanged pixels are index 255, transparent,
   so that the previous frame shows through ("do not dispose"): long runs of one index
@@ -35,6 +41,20 @@ import numpy as np
 from kinegraph.errors import FormatError
 
 TRANSPARENT = 255  # the colour index reserved for "unchanged since the previous frame"
+
+
+def _bayer(n: int) -> np.ndarray:
+    """The n×n ordered-dither threshold map (n a power of two), thresholds in (0, 1)."""
+    m = np.zeros((1, 1), dtype=np.int64)
+    while m.shape[0] < n:
+        m = np.block([[4 * m, 4 * m + 2], [4 * m + 3, 4 * m + 1]])
+    return (m + 0.5) / m.size
+
+
+BAYER = _bayer(8)
+# the dither draws no pixel further than this from its colour (levels 0–255, any
+# channel): where the palette is sparser, the nearest colour alone is used
+DITHER_REACH = 12.0
 
 
 class GifStream:
@@ -123,13 +143,15 @@ class GifStream:
                         and err_kept.max() <= err_own.max() + 8)
             if good:
                 indices = self.previous.copy()
-                indices[window] = mapped
+                indices[window] = _dither(crop, mapped, self.colors, self.palette,
+                                          int(rows[0]), int(cols[0]))
                 self.previous_rgb = rgb.copy()
                 return indices, self.colors, True
         else:
             own, own_colors, own_indices = self._octree(rgb)
         self.palette, self.colors, self.previous_rgb = own, own_colors, rgb.copy()
-        return own_indices, own_colors, False
+        # the octree's own leaves are not always the nearest colour: remap the inexact
+        return _dither(rgb, own_indices, own_colors, own, 0, 0, remap=True), own_colors, False
 
     @staticmethod
     def _octree(rgb: np.ndarray):
@@ -173,6 +195,59 @@ class GifStream:
         if local is not None:
             self.file.write(self._table(local))
         self.file.write(_lzw_block(block))
+
+
+def _nearest(rgb: np.ndarray, palette) -> np.ndarray:
+    """Indices of the palette colours nearest to the N×3 uint8 colours ``rgb`` (Pillow's
+    mapping to a fixed palette)."""
+    from PIL import Image
+
+    row = Image.fromarray(np.ascontiguousarray(rgb.reshape(1, -1, 3)))
+    return np.asarray(row.quantize(palette=palette, dither=Image.Dither.NONE),
+                      dtype=np.uint8).reshape(-1)
+
+
+def _packed(rgb: np.ndarray) -> np.ndarray:
+    """…×3 uint8 colours as one uint32 each (0xRRGGBB), for fast comparison."""
+    rgb = rgb.astype(np.uint32)
+    return (rgb[..., 0] << 16) | (rgb[..., 1] << 8) | rgb[..., 2]
+
+
+def _dither(rgb: np.ndarray, indices: np.ndarray, colors: np.ndarray, palette,
+            y0: int, x0: int, remap: bool = False) -> np.ndarray:
+    """Ordered two-colour dithering of the H×W×3 block ``rgb`` (whose top-left pixel is
+    (x0, y0) of the frame), given its undithered palette ``indices`` (the nearest
+    colours; with ``remap``, a mapping that is exact where it can be, such as the
+    octree's, whose other pixels are mapped to their nearest colour here): each pixel
+    is c1 = its nearest colour or c2 = the nearest colour a step further along its
+    error p − c1, c2 where the Bayer threshold at its position is below
+    α = (p − c1)·(c2 − c1) / |c2 − c1|², the fraction of the way from c1 to c2 (so the
+    mean over a patch is the patch's colour). Pixels shown exactly keep c1, and c2 is
+    at most DITHER_REACH levels from the pixel's colour in each channel."""
+    out = indices.copy()
+    if len(colors) < 2:
+        return out
+    # only pixels not shown exactly have anything to mix (flat and wireframe pictures
+    # are mostly exact): compare colours packed into one integer, then do the float
+    # work on the others alone
+    lut = np.zeros(256, dtype=np.uint32)
+    lut[:len(colors)] = _packed(colors)
+    todo = np.nonzero(_packed(rgb) != lut[indices])
+    if len(todo[0]) == 0:
+        return out
+    from kinegraph.io import _dither_kernels
+
+    nearest = _nearest(rgb[todo], palette) if remap else indices[todo]
+    pixels = np.ascontiguousarray(rgb[todo])
+    # probe a few distances past p along the error, all in one palette lookup; c2 is
+    # the first colour found that is not c1 (further where the palette is sparse)
+    reaches = np.array([2.0, 4.0, 8.0, DITHER_REACH])
+    probes = _dither_kernels.probes(pixels, np.ascontiguousarray(colors[nearest]), reaches)
+    found = _nearest(probes, palette).reshape(len(reaches), -1)
+    ys, xs = todo
+    out[todo] = _dither_kernels.choose(pixels, nearest, found, colors, ys, xs, y0, x0, BAYER,
+                                       DITHER_REACH)
+    return out
 
 
 def _lzw_block(indices: np.ndarray) -> bytes:
