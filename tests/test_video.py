@@ -181,6 +181,58 @@ def test_gif_loop_count_option(tmp_path):
         VideoWriter(tmp_path / "bad.gif", loop=-1)
 
 
+
+def sky(width: int = 480, height: int = 64) -> np.ndarray:
+    """A smooth horizontal sky gradient (274 distinct colours in a row) with a flat
+    red block: more colours than a palette holds."""
+    x = np.linspace(0.0, 1.0, width)[:, None]
+    row = np.array([40, 90, 200]) * (1 - x) + np.array([200, 225, 255]) * x
+    img = np.broadcast_to(row, (height, width, 3)).round().astype(np.uint8).copy()
+    img[20:44, 300:360] = (200, 30, 30)
+    return img
+
+
+def longest_run(row: np.ndarray) -> int:
+    """The longest run of identical colours along a W×3 row of pixels."""
+    change = np.any(np.diff(row.astype(int), axis=0) != 0, axis=1)
+    return int(np.diff(np.flatnonzero(np.r_[True, change, True])).max())
+
+
+def test_gif_dithers_a_gradient_instead_of_banding(tmp_path):
+    frame = sky()
+    path = write_video(tmp_path / "sky.gif", [frame], fps=24)
+    got = next(iter(read_video(path).frames)).astype(int)
+    # the input changes every 1–2 pixels; undithered, the palette's ~23 sky colours
+    # make bands 45 pixels wide (rows above and below the red block)
+    assert longest_run(frame[5]) <= 3
+    assert max(longest_run(got[r]) for r in (*range(20), *range(44, 64))) <= 24
+    # the picture stays close, pixel by pixel and on average over 8×8 patches (where
+    # bands leave an error of up to half a band's colour step: 6 levels undithered)
+    error = got - frame
+    assert np.abs(error).mean() < 3
+    patches = error[:, :480].reshape(8, 8, 60, 8, 3).mean(axis=(1, 3))
+    assert np.abs(patches).max() < 3
+    # flat colour stays flat, and deterministic: the same picture gives the same bytes
+    assert np.array_equal(got[20:44, 300:360], frame[20:44, 300:360])
+    again = write_video(tmp_path / "again.gif", [frame], fps=24)
+    assert again.read_bytes() == path.read_bytes()
+
+
+def test_gif_dither_keeps_the_indices_of_pixels_that_did_not_change(tmp_path):
+    """A thing moving over a dithered sky: the sky is the same in every frame."""
+    frames = []
+    for i in range(6):
+        img = sky()
+        img[5:15, 10 + 20 * i:30 + 20 * i] = (250, 250, 250)
+        frames.append(img)
+    path = write_video(tmp_path / "moving.gif", frames, fps=24)
+    got = [f.astype(int) for f in read_video(path).frames]
+    # the bottom rows never change: dithered the same way in every frame
+    assert all(np.array_equal(g[40:], got[0][40:]) for g in got)
+    one = write_video(tmp_path / "one.gif", frames[:1], fps=24).stat().st_size
+    assert path.stat().st_size < one + 5 * 0.2 * one  # the sky is not stored again
+
+
 # ------------------------------------------------------------------ PNG
 def test_png_sequence_pattern(tmp_path):
     path = write_video(tmp_path / "out" / "frame_%04d.png", moving_square(7), fps=24)
