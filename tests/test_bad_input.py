@@ -129,7 +129,7 @@ def test_a_script_loading_a_bad_stl_is_one_line(tmp_path):
     script = tmp_path / "uses.py"
     script.write_text("import kinegraph as kg\nmesh = kg.load_mesh('noise.stl')\n")
     result = subprocess.run([sys.executable, "-m", "kinegraph", "info", str(script)],
-                            cwd=tmp_path, capture_output=True, text=True, timeout=600)
+                            cwd=tmp_path, capture_output=True, text=True, timeout=600, check=False)
     assert result.returncode == 2
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1 and "uses.py:2" in lines[0] and "not" in lines[0], lines
