@@ -277,7 +277,7 @@ def test_project_namespace_for_the_command_line(tmp_path):
     assert isinstance(names["animation"], kg.Animation) and "radius" in names["errors"][
         next(iter(doc.data["nodes"]))]
     (tmp_path / "broken.kgproj").write_text("{")
-    with pytest.raises(FormatError, match="not JSON"):
+    with pytest.raises(FormatError, match="broken.kgproj.*not a JSON project"):
         project_namespace(tmp_path / "broken.kgproj")
 
 

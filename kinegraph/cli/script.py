@@ -25,6 +25,8 @@ def run_script(path) -> dict:
     naming the script's file and line (the deepest frame inside the script).
     """
     path = Path(path)
+    if path.suffix.lower() == ".kgproj":
+        return _project(path)
     _check_script_file(path)
     # Scripts import their neighbours (examples share helpers), as `python script.py` would.
     folder = str(path.resolve().parent)
@@ -87,6 +89,18 @@ def animations_in(namespace: dict) -> dict:
     from kinegraph.animation import Animation
 
     return {k: v for k, v in namespace.items() if isinstance(v, Animation) and not k.startswith("_")}
+
+
+def _project(path: Path) -> dict:
+    """A studio project saved as JSON, as a script's names would be: ``animation``,
+    ``errors`` and ``document``. Items the builder left out are named on stderr, one
+    line each, and the rest renders."""
+    from kinegraph.studio.document import project_namespace  # the studio's modules: start-up speed
+
+    names = project_namespace(path)
+    for item, message in names["errors"].items():
+        print(f"kinegraph: warning: {path}: {item}: {message}", file=sys.stderr)
+    return names
 
 
 def load_animation(path, name: str | None = None):

@@ -139,19 +139,21 @@ def dumps(doc: dict) -> str:
     return json.dumps(_plain(data), indent=1, sort_keys=True, allow_nan=False) + "\n"
 
 
-def loads(text: str | bytes) -> dict:
+def loads(text: str | bytes, where: str = "project file") -> dict:
     """A document from ``.kgproj`` text, migrated to the current schema version.
-    Raises FormatError for text that is not a JSON object; the fields themselves are
-    checked by the builder."""
+    Raises FormatError (its message starts with ``where``) for text that is not a JSON
+    object; the fields themselves are checked by the builder."""
     try:
+        if isinstance(text, bytes):
+            text = text.decode("utf-8")   # JSON files are UTF-8; json would guess others
         data = json.loads(text)
     except (ValueError, UnicodeDecodeError) as exc:
-        raise FormatError(f"project file: not JSON ({' '.join(str(exc).split())})") from None
+        raise FormatError(f"{where}: not a JSON project ({' '.join(str(exc).split())})") from None
     if not isinstance(data, dict):
-        raise FormatError("project file: expected a JSON object with meta, nodes, tracks, …")
+        raise FormatError(f"{where}: expected a JSON object with meta, nodes, tracks, …")
     unknown = set(data) - set(TOP_LEVEL)
     if unknown:
-        raise FormatError(f"project file: unknown top-level key(s) {sorted(unknown)}; valid: "
+        raise FormatError(f"{where}: unknown top-level key(s) {sorted(unknown)}; valid: "
                           + ", ".join(TOP_LEVEL))
     return migrate(data)
 
@@ -166,7 +168,7 @@ def load(path) -> dict:
     path = Path(path)
     if path.stat().st_size > MAX_FILE_BYTES:
         raise FormatError(f"project file {str(path)!r}: larger than {MAX_FILE_BYTES} bytes")
-    return loads(path.read_bytes())
+    return loads(path.read_bytes(), f"project file {str(path)!r}")
 
 
 def project_namespace(path) -> dict:
