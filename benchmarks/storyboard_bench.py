@@ -134,7 +134,7 @@ def main() -> None:
             full_time, timeline = time_best(board.schedule, 1)
             assert np.isclose(timeline.total, cp.total)
             full = f"{full_time:.3f}"
-        del graph
+        graph = None  # free the networkx graph before the next size
         print(f"{size:>10} {n:>8} {ours:>12.4f} {theirs:>11.3f} {theirs / ours:>6.1f}x "
               f"{build:>11.3f} {full:>11}  {cp.total:.6g}")
 

@@ -12,8 +12,22 @@ between samples.
 ``(STRUCT ~ AA:arm ~ AA:CSpath):(Sampling:18)``.
 """
 
-from kinegraph.plasm import (AA, ANIMATION, BEZIER, COLOR, CUBOID, DEF, MOVE, PI, STRUCT, XSTRUCT,
-                             Behaviour, R, Sampling, T)
+from kinegraph.plasm import (
+    AA,
+    ANIMATION,
+    BEZIER,
+    COLOR,
+    CUBOID,
+    DEF,
+    MOVE,
+    PI,
+    STRUCT,
+    XSTRUCT,
+    Behaviour,
+    R,
+    Sampling,
+    T,
+)
 from kinegraph.scene import PerspectiveCamera
 
 # DEF red = Color:<1,0,0>; … (the paper's four colours)

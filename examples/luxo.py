@@ -16,9 +16,39 @@ Lengths are in decimetres of a desk lamp; angles in degrees.
 
 from pathlib import Path
 
-from kinegraph.plasm import (ANIMATION, BEZIER, COLOR, CONS, COS, CUBOID, CYLINDER, DEF, EMBED,
-                             JOIN, MAP, MKPOL, MOVE, PI, REPEAT, S1, SIN, SIZE, SPHERE, STRUCT, TOP,
-                             TORUS, TRUNCONE, UKPOL, XSTRUCT, Q, R, S, T, behaviour, keyframe_times)
+from kinegraph.plasm import (
+    ANIMATION,
+    BEZIER,
+    COLOR,
+    CONS,
+    COS,
+    CUBOID,
+    CYLINDER,
+    DEF,
+    EMBED,
+    JOIN,
+    MAP,
+    MKPOL,
+    MOVE,
+    PI,
+    REPEAT,
+    S1,
+    SIN,
+    SIZE,
+    SPHERE,
+    STRUCT,
+    TOP,
+    TORUS,
+    TRUNCONE,
+    UKPOL,
+    XSTRUCT,
+    Q,
+    R,
+    S,
+    T,
+    behaviour,
+    keyframe_times,
+)
 from kinegraph.scene import PerspectiveCamera
 from kinegraph.storyboard import Storyboard
 

@@ -13,14 +13,13 @@ SymPy's string parser. Anything else is refused with an :class:`ExpressionError`
 from __future__ import annotations
 
 import ast
-from typing import Mapping
+from collections.abc import Mapping
 
 import sympy as sp
 from sympy.functions.elementary.piecewise import ExprCondPair
 
 from kinegraph.errors import KinegraphError
-from kinegraph.expressions import (MAX_EXPONENT, ExpressionError, constant_too_large,
-                                   number_too_large)
+from kinegraph.expressions import MAX_EXPONENT, ExpressionError, constant_too_large, number_too_large
 
 # The classes a stored expression may call. Each takes SymPy expressions only
 # (Integer, Rational, Float and Symbol, which take literals, are handled apart).

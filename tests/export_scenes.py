@@ -18,9 +18,17 @@ from kinegraph.animation import Animation
 from kinegraph.geometry import cuboid, cylinder, sphere
 from kinegraph.geometry.mesh import Mesh
 from kinegraph.motion import Bezier, Channel
-from kinegraph.scene import (AmbientLight, DirectionalLight, Material, Model, Node, PerspectiveCamera,
-                             PointLight, SpotLight)
 from kinegraph.motion.quaternion import quat_from_axis_angle as axis_angle_quaternion
+from kinegraph.scene import (
+    AmbientLight,
+    DirectionalLight,
+    Material,
+    Model,
+    Node,
+    PerspectiveCamera,
+    PointLight,
+    SpotLight,
+)
 
 ROOT = Path(__file__).resolve().parent.parent
 RED = Material(color=(0.9, 0.1, 0.1), name="red")

@@ -10,8 +10,15 @@ import numpy as np
 
 from kinegraph.animation import Frame
 from kinegraph.geometry.mesh import Mesh
-from kinegraph.scene import (AmbientLight, DirectionalLight, Material, OrthographicCamera,
-                             PerspectiveCamera, PointLight, SpotLight)
+from kinegraph.scene import (
+    AmbientLight,
+    DirectionalLight,
+    Material,
+    OrthographicCamera,
+    PerspectiveCamera,
+    PointLight,
+    SpotLight,
+)
 
 GOLDEN_SIZE = (96, 72)
 

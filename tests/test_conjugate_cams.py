@@ -5,8 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from kinegraph.conjugate.cams import (LiftLaw, LiftSegment, barrel_cam, disc_cam,
-                                      disc_cam_closed_form, eccentric_cam)
+from kinegraph.conjugate.cams import LiftLaw, LiftSegment, barrel_cam, disc_cam, disc_cam_closed_form, eccentric_cam
 from kinegraph.errors import ConjugateError
 
 HARMONIC_TURN = LiftLaw([LiftSegment(0, math.pi, "harmonic", 0, 20),

@@ -7,8 +7,7 @@ import pathlib
 
 import numpy as np
 
-from kinegraph.conjugate.roots import (circle_roots, double_root, regula_falsi,
-                                       trig_coefficients, trig_model_holds)
+from kinegraph.conjugate.roots import circle_roots, double_root, regula_falsi, trig_coefficients, trig_model_holds
 
 
 def test_regula_falsi_refines_every_bracket_at_once():

@@ -7,8 +7,17 @@ import pytest
 
 from kinegraph.errors import KinegraphError, RenderError
 from kinegraph.render import effects
-from kinegraph.render.effects import (cross_dissolve, dissolve, fade, fade_in, fade_out, matte,
-                                      over_image, page_turn, page_turn_transition)
+from kinegraph.render.effects import (
+    cross_dissolve,
+    dissolve,
+    fade,
+    fade_in,
+    fade_out,
+    matte,
+    over_image,
+    page_turn,
+    page_turn_transition,
+)
 
 
 def solid(value, w=8, h=6, channels=3) -> np.ndarray:

@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
+import contextlib
 import json
 import re
 
+import export_scenes as S
 import numpy as np
 import pytest
 
-import export_scenes as S
 from kinegraph.errors import FormatError
 from kinegraph.io.gltf import load_gltf, read_gltf, save_gltf
 from kinegraph.io.sampling import sample_times
@@ -189,7 +190,7 @@ def test_z_up_root_and_materials(exported):
     face = face[good] / np.linalg.norm(face[good], axis=1, keepdims=True)
     assert np.allclose(nrm[good][:, 0], face, atol=1e-5) and np.allclose(nrm[:, 0], nrm[:, 2])
     lights = doc["extensions"]["KHR_lights_punctual"]["lights"]
-    assert sorted(l["type"] for l in lights) == ["directional", "point", "spot"]
+    assert sorted(light["type"] for light in lights) == ["directional", "point", "spot"]
     assert doc["scenes"][0]["extras"]["kinegraph"]["ambient"][0]["intensity"] == pytest.approx(0.3)
 
 
@@ -305,8 +306,7 @@ def test_materials_and_lights_are_written_in_gltf_terms(tmp_path):
     from kinegraph.geometry import cuboid
     from kinegraph.geometry.mesh import Mesh
     from kinegraph.io.gltf.look import srgb_to_linear
-    from kinegraph.scene import (AmbientLight, DirectionalLight, Material, Node, PerspectiveCamera,
-                                 PointLight)
+    from kinegraph.scene import AmbientLight, DirectionalLight, Material, Node, PerspectiveCamera, PointLight
 
     sheet = Mesh([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], [[0, 1, 2], [0, 2, 3]], name="sheet")
     paint = Material(color=(0.8, 0.4, 0.2), diffuse=0.6, name="paint")
@@ -382,7 +382,8 @@ def _foreign_triangle() -> dict:
 
 @pytest.mark.parametrize("damage, message", [
     (lambda d: d["accessors"][0].update(bufferView=9), "accessor 0: bufferView 9 does not exist (1 buffer views)"),
-    (lambda d: d["accessors"][0].update(count=4), "accessor 0: 4 × VEC3 of float32 need 48 bytes; buffer view 0 has 36"),
+    (lambda d: d["accessors"][0].update(count=4),
+     "accessor 0: 4 × VEC3 of float32 need 48 bytes; buffer view 0 has 36"),
     (lambda d: d["nodes"][0].update(mesh=2), "node 0: mesh 2 does not exist (1 meshes)"),
     (lambda d: d["nodes"][0].update(translation=[0, "up", 0]), "node 0: translation is [0, 'up', 0]; expected 3"),
     (lambda d: d["meshes"][0]["primitives"][0].update(indices=0), "expected SCALAR unsigned integers"),
@@ -434,7 +435,7 @@ def test_randomly_damaged_documents_are_read_or_refused_as_format_errors(tmp_pat
     every = list(places(source))
     rng = random.Random(11)
     junk = [None, "x", 99, -1, 1.5, True, {"a": 1}, [1, 2]]
-    for trial in range(150):
+    for _ in range(150):
         doc = copy.deepcopy(source)
         at = rng.choice(every)
         parent = doc
@@ -446,7 +447,5 @@ def test_randomly_damaged_documents_are_read_or_refused_as_format_errors(tmp_pat
             parent[at[-1]] = rng.choice(junk)
         path = tmp_path / "t.gltf"
         path.write_text(json.dumps(doc))
-        try:
+        with contextlib.suppress(FormatError):
             load_gltf(path)
-        except FormatError:
-            pass

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import re
 
+import export_scenes as S
 import pytest
 
-import export_scenes as S
 from kinegraph.errors import FormatError
 from kinegraph.io.inventor import save_inventor, to_inventor
 

@@ -5,10 +5,10 @@ from __future__ import annotations
 import os
 import re
 
+import export_scenes as S
 import numpy as np
 import pytest
 
-import export_scenes as S
 from kinegraph.errors import FormatError
 from kinegraph.io.vrml import load_motion_file, save_vrml, to_vrml
 

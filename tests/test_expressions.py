@@ -2,6 +2,7 @@
 refuses without running anything, and that it means what SymPy's parser meant."""
 
 import cmath
+import contextlib
 import tomllib
 from pathlib import Path
 
@@ -12,8 +13,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from kinegraph.errors import ConjugateError, KinegraphError
-from kinegraph.expressions import (FUNCTIONS, MAX_DEPTH, MAX_LENGTH, ExpressionError,
-                                   parse_expression)
+from kinegraph.expressions import FUNCTIONS, MAX_DEPTH, MAX_LENGTH, ExpressionError, parse_expression
 
 ROOT = Path(__file__).resolve().parents[1]
 u, v, t = sp.symbols("u v t", real=True)
@@ -27,8 +27,7 @@ def parse(text, variables=VARS):
 def reference(text):
     """What SymPy's own parser (the one problem files used before) makes of trusted
     text, with the grammar's names mapped onto SymPy's."""
-    from sympy.parsing.sympy_parser import (convert_xor, parse_expr,
-                                            standard_transformations)
+    from sympy.parsing.sympy_parser import convert_xor, parse_expr, standard_transformations
 
     local = dict(VARS, e=sp.E, pi=sp.pi, abs=sp.Abs, min=sp.Min, max=sp.Max, ceil=sp.ceiling)
     return parse_expr(text, local_dict=local,
@@ -175,10 +174,8 @@ def test_expressions_mean_what_sympy_parsed(text):
 @settings(max_examples=300, deadline=None)
 @given(st.text(max_size=80))
 def test_arbitrary_text_gives_an_expression_or_our_error(text):
-    try:
+    with contextlib.suppress(ExpressionError):
         assert isinstance(parse(text), sp.Expr)
-    except ExpressionError:
-        pass
 
 
 _TOKENS = st.sampled_from(
@@ -192,10 +189,8 @@ _TOKENS = st.sampled_from(
 @settings(max_examples=400, deadline=None)
 @given(st.lists(_TOKENS, max_size=40))
 def test_grammar_shaped_text_gives_an_expression_or_our_error(tokens):
-    try:
+    with contextlib.suppress(ExpressionError):
         assert isinstance(parse("".join(tokens)), sp.Expr)
-    except ExpressionError:
-        pass
 
 
 def _valid_expressions_strategy():

@@ -3,9 +3,9 @@
 import json
 
 import numpy as np
+from conftest import EXAMPLES
 from PIL import Image
 
-from conftest import EXAMPLES
 from kinegraph.cli.main import main
 
 

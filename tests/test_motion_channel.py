@@ -6,9 +6,19 @@ import numpy as np
 import pytest
 
 from kinegraph.errors import MotionError
-from kinegraph.motion import (CatmullRom, Channel, Increments, Key, KochanekBartels,
-                              euler_to_quaternion, quat_from_axis_angle, quat_rotate,
-                              quat_to_axis_angle, quat_to_matrix, slerp)
+from kinegraph.motion import (
+    CatmullRom,
+    Channel,
+    Increments,
+    Key,
+    KochanekBartels,
+    euler_to_quaternion,
+    quat_from_axis_angle,
+    quat_rotate,
+    quat_to_axis_angle,
+    quat_to_matrix,
+    slerp,
+)
 
 
 def test_step_and_linear_values_and_constant_extrapolation():

@@ -4,10 +4,26 @@ import numpy as np
 import pytest
 
 from kinegraph.errors import MotionError
-from kinegraph.motion import (ArcLength, Bezier, BezierTimeMap, BSpline, CatmullRom,
-                              EASINGS, FollowPath, Hermite, KochanekBartels, Polyline,
-                              arc_length_reparametrize, ease_in, ease_in_out, ease_out,
-                              easing, linear, smootherstep, smoothstep)
+from kinegraph.motion import (
+    EASINGS,
+    ArcLength,
+    Bezier,
+    BezierTimeMap,
+    BSpline,
+    CatmullRom,
+    FollowPath,
+    Hermite,
+    KochanekBartels,
+    Polyline,
+    arc_length_reparametrize,
+    ease_in,
+    ease_in_out,
+    ease_out,
+    easing,
+    linear,
+    smootherstep,
+    smoothstep,
+)
 
 RNG = np.random.default_rng(7)
 POINTS = np.array([[0.0, 0.0, 0.0], [1.0, 2.0, 0.5], [3.0, 2.5, 1.0], [4.0, 0.0, 2.0],

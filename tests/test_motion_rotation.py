@@ -4,11 +4,27 @@ import numpy as np
 import pytest
 
 from kinegraph.errors import MotionError
-from kinegraph.motion import (Quaternion, SquadSpline, align_hemisphere, euler_to_matrix,
-                              euler_to_quaternion, quat_conjugate, quat_from_axis_angle,
-                              quat_from_matrix, quat_multiply, quat_normalize, quat_rotate,
-                              quat_to_axis_angle, quat_to_matrix, quaternion_to_euler,
-                              radians, slerp, squad, squad_controls, to_degrees)
+from kinegraph.motion import (
+    Quaternion,
+    SquadSpline,
+    align_hemisphere,
+    euler_to_matrix,
+    euler_to_quaternion,
+    quat_conjugate,
+    quat_from_axis_angle,
+    quat_from_matrix,
+    quat_multiply,
+    quat_normalize,
+    quat_rotate,
+    quat_to_axis_angle,
+    quat_to_matrix,
+    quaternion_to_euler,
+    radians,
+    slerp,
+    squad,
+    squad_controls,
+    to_degrees,
+)
 from kinegraph.motion.euler import ORDERS
 
 RNG = np.random.default_rng(3)

@@ -12,11 +12,9 @@ import sys
 import time
 from pathlib import Path
 
+import httpx
 import pytest
-
-httpx = pytest.importorskip("httpx")
-pycrdt = pytest.importorskip("pycrdt")
-websockets = pytest.importorskip("websockets")
+import websockets
 from pycrdt import Doc, Map, Provider
 from websockets.asyncio.client import connect
 
@@ -240,7 +238,7 @@ def test_rename_duplicate_delete(server, tmp_path):
     ("GET", "/api/projects/no_such/scene.glb", b"", 404, "no such project"),
     ("GET", "/api/projects/bad%20id!/scene.glb", b"", 400, "project id"),
     ("POST", "/api/projects/import", b'{"meta": {"schema_version": 7}}', 400, "newer"),
-    ("POST", "/api/projects/import", b"\x00\xff", 400, "not JSON"),
+    ("POST", "/api/projects/import", b"\x00\xff", 400, "not a JSON project"),
 ])
 def test_bad_requests_get_one_line_errors(server, method, url, body, status_code, field):
     with server.http() as http:

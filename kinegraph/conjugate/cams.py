@@ -20,8 +20,8 @@ Angles in radians, lengths in scene units; time t is the cam angle.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Sequence
 
 import numpy as np
 import sympy as sp
@@ -100,14 +100,14 @@ class LiftLaw:
         self._fns: dict[int, list] = {}
 
     @classmethod
-    def smooth(cls, expression, start: float = 0.0, end: float = 2 * math.pi) -> "LiftLaw":
+    def smooth(cls, expression, start: float = 0.0, end: float = 2 * math.pi) -> LiftLaw:
         """One smooth expression of t (the cam angle), e.g. ``"10*(1 - cos(t))"``."""
         expr = parse_expression(expression, "lift law", ("t",))
         return cls([LiftSegment(start, end, "dwell", expression=expr)])
 
     @classmethod
     def rise_dwell_return(cls, lift: float, law: str = "cycloidal", rise=math.pi / 2,
-                          dwell=math.pi / 2, ret=math.pi / 2) -> "LiftLaw":
+                          dwell=math.pi / 2, ret=math.pi / 2) -> LiftLaw:
         """Rise by ``lift`` over ``rise`` radians, dwell, return, and dwell low for
         the rest of the turn."""
         if rise + dwell + ret >= 2 * math.pi:

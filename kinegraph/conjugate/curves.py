@@ -13,8 +13,8 @@ a curve's parameter domain is stretched linearly over the motion's time range.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Mapping
 
 import numpy as np
 import sympy as sp
@@ -87,7 +87,7 @@ class PiecewiseMotion:
 
     @classmethod
     def from_sources(cls, cutter: Mapping | None = None, blank: Mapping | None = None,
-                     t_range=(0.0, 1.0), max_degree: int = 9) -> "PiecewiseMotion":
+                     t_range=(0.0, 1.0), max_degree: int = 9) -> PiecewiseMotion:
         """Motion parameters as numbers, expressions of t, or kinegraph curves (a 1-D
         curve, or ``(curve, component)`` for one coordinate of a path)."""
         t0, t1 = (float(x) for x in t_range)
@@ -125,7 +125,7 @@ class PiecewiseMotion:
     def _check_velocity_continuity(self, sources) -> None:
         """The contact curves of two pieces meet only if the velocity is continuous
         where they join (a C¹ curve); a kink needs its own trimming surfaces."""
-        for (ta, tb, m1), (_, tc, m2) in zip(self.pieces[:-1], self.pieces[1:]):
+        for (_, tb, m1), (_, _, m2) in zip(self.pieces[:-1], self.pieces[1:]):
             for frame in ("cutter", "blank"):
                 for name in MOTION_PARAMETERS:
                     e1 = getattr(getattr(m1, frame), name)

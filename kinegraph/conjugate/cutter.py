@@ -113,34 +113,34 @@ class GenericCutter:
     # ------------------------------------------------------------ constructors
     @classmethod
     def from_degrees(cls, d, r, e=None, f=None, alpha=0.0, beta=0.0, h=None, h1=0.0,
-                     fillet: bool = True, name: str = "cutter") -> "GenericCutter":
+                     fillet: bool = True, name: str = "cutter") -> GenericCutter:
         """The same parameters with alpha and beta in degrees (as in APT)."""
         return cls(d, r, e, f, math.radians(_finite(alpha, "alpha")),
                    math.radians(_finite(beta, "beta")), h, h1, fillet, name)
 
     @classmethod
-    def flat(cls, d, h, h1=0.0, name="flat end mill") -> "GenericCutter":
+    def flat(cls, d, h, h1=0.0, name="flat end mill") -> GenericCutter:
         """Flat end mill (d, 0, d/2, 0, 0, 0)."""
         return cls(d, 0.0, alpha=0.0, beta=0.0, h=h, h1=h1, name=name)
 
     @classmethod
-    def ball(cls, d, h, h1=0.0, name="ball end mill") -> "GenericCutter":
+    def ball(cls, d, h, h1=0.0, name="ball end mill") -> GenericCutter:
         """Ball end mill (d, d/2, 0, d/2, 0, 0); h ≥ d/2."""
         return cls(d, d / 2.0, alpha=0.0, beta=0.0, h=h, h1=h1, name=name)
 
     @classmethod
-    def bull_nose(cls, d, r, h, h1=0.0, name="bull-nose end mill") -> "GenericCutter":
+    def bull_nose(cls, d, r, h, h1=0.0, name="bull-nose end mill") -> GenericCutter:
         """Bull-nose (toroidal) end mill (d, r, d/2 − r, r, 0, 0); 0 < r ≤ d/2."""
         return cls(d, r, alpha=0.0, beta=0.0, h=h, h1=h1, name=name)
 
     @classmethod
-    def tapered(cls, d, r, beta, h, h1=0.0, name="tapered end mill") -> "GenericCutter":
+    def tapered(cls, d, r, beta, h, h1=0.0, name="tapered end mill") -> GenericCutter:
         """Tapered end mill: flat bottom, corner radius r, side leaning out by beta (rad)."""
         return cls(d, r, alpha=0.0, beta=beta, h=h, h1=h1, name=name)
 
     @classmethod
     def drill(cls, d, h, h1=0.0, point_angle=math.radians(118.0),
-              name="drill") -> "GenericCutter":
+              name="drill") -> GenericCutter:
         """Twist drill: a cone point of included angle ``point_angle`` (radians,
         118° by default, so alpha = 31°), cylindrical side."""
         angle = _finite(point_angle, "point_angle")

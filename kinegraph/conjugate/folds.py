@@ -19,8 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from kinegraph.conjugate.roots import (double_root, regula_falsi, trig_coefficients,
-                                       trig_model_holds)
+from kinegraph.conjugate.roots import double_root, regula_falsi, trig_coefficients, trig_model_holds
 
 
 def find_folds(p, con_at) -> dict | None:

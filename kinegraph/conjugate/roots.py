@@ -31,7 +31,7 @@ def regula_falsi(fn, a, b, fa, fb, xtol: float, max_iter: int = 100):
     ftol = 1e-15 * np.maximum(np.abs(fa), np.abs(fb))
     active = np.flatnonzero(np.isnan(out))
     iters = 0
-    for iters in range(1, max_iter + 1):
+    for iters in range(1, max_iter + 1):  # noqa: B007 — the count is returned after the loop
         if len(active) == 0:
             break
         A, B, FA, FB = a[active], b[active], fa[active], fb[active]
@@ -111,7 +111,7 @@ def recover_close_roots(p, con_at) -> int:
         return 0
     A, B, C = trig_coefficients(con_at, g, ti)
     R = np.hypot(A, B)
-    has = R > np.abs(C) * (1 + 1e-12)
+    has = np.abs(C) * (1 + 1e-12) < R
     if not has.any():
         return 0
     gi, ti, A, B, C, R = (x[has] for x in (gi, ti, A, B, C, R))

@@ -31,9 +31,9 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable, Mapping
 
 import numpy as np
 import sympy as sp
@@ -135,7 +135,7 @@ class Surface:
     @classmethod
     def from_expressions(cls, x, y, z, u_range=(0.0, 1.0), v_range=(0.0, 1.0),
                          periodic_v: bool = False, flip_normal: bool = False,
-                         name: str = "surface") -> "Surface":
+                         name: str = "surface") -> Surface:
         """A surface from three expressions of u and v (strings, numbers or SymPy),
         checked: only u and v may appear, and the surface must depend on both."""
         exprs = [parse_expression(e, f"surface {name!r} {axis}", ("u", "v"))
@@ -214,7 +214,7 @@ class FrameMotion:
     psi: sp.Expr = sp.Integer(0)
 
     @classmethod
-    def from_mapping(cls, values: Mapping | None, frame: str) -> "FrameMotion":
+    def from_mapping(cls, values: Mapping | None, frame: str) -> FrameMotion:
         values = dict(values or {})
         unknown = sorted(set(values) - set(MOTION_PARAMETERS))
         if unknown:
@@ -251,14 +251,14 @@ class Motion:
     blank: FrameMotion = field(default_factory=FrameMotion)
 
     @classmethod
-    def of(cls, cutter: Mapping | None = None, blank: Mapping | None = None) -> "Motion":
+    def of(cls, cutter: Mapping | None = None, blank: Mapping | None = None) -> Motion:
         return cls(FrameMotion.from_mapping(cutter, "cutter"),
                    FrameMotion.from_mapping(blank, "blank"))
 
     @classmethod
     def linear(cls, cutter_start: Mapping | None = None, cutter_end: Mapping | None = None,
                blank_start: Mapping | None = None, blank_end: Mapping | None = None,
-               start: float = 0.0, end: float = 1.0) -> "Motion":
+               start: float = 0.0, end: float = 1.0) -> Motion:
         """The thesis's in-betweening: each of the twelve parameters goes
         linearly from its start value (at t = start) to its end value (at t = end).
         Values are numbers (lengths, radians); a missing one is 0."""
@@ -425,7 +425,7 @@ class Derivation:
                 "exprs": {k: [sp.srepr(e) for e in vals] for k, vals in self.exprs.items()}}
 
     @classmethod
-    def from_json(cls, data, from_cache: str) -> "Derivation":
+    def from_json(cls, data, from_cache: str) -> Derivation:
         """The derivation stored by :meth:`to_json`. Raises ConjugateError when the
         data is not one: each expression is read back by :func:`read_srepr`, which
         builds it from a whitelist of SymPy classes and never evaluates the text."""

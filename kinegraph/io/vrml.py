@@ -52,8 +52,18 @@ from pathlib import Path
 import numpy as np
 
 from kinegraph.errors import FormatError
-from kinegraph.io._text import (Names, axis_angle, continuous_axis_angle, num, output_path, quoted,
-                                rows, unit_normals, vec, write_text)
+from kinegraph.io._text import (
+    Names,
+    axis_angle,
+    continuous_axis_angle,
+    num,
+    output_path,
+    quoted,
+    rows,
+    unit_normals,
+    vec,
+    write_text,
+)
 from kinegraph.io.sampling import Sampled, decompose_many, direct_tracks, mesh_key, sample, sample_times
 from kinegraph.scene.lights import AmbientLight, DirectionalLight, PointLight, SpotLight
 

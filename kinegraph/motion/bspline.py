@@ -128,7 +128,7 @@ class BSpline(Curve):
         np.put_along_axis(dense, columns, local, axis=1)
         return dense
 
-    def derivative_curve(self) -> "BSpline | None":
+    def derivative_curve(self) -> BSpline | None:
         """The first derivative as a B-spline of one degree less (None for degree 0).
 
         Q_i = p (P_{i+1} − P_i) / (t_{i+p+1} − t_{i+1}) on the knots without their

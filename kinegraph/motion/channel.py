@@ -25,8 +25,9 @@ key's time it gives that key's value exactly. The interpolation formulas live in
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -111,7 +112,7 @@ class Channel:
     # -- construction ---------------------------------------------------------------
     @classmethod
     def from_keys(cls, keys: Sequence[Key], *, rotation: bool = False,
-                  handles: str = "relative", name: str = "channel") -> "Channel":
+                  handles: str = "relative", name: str = "channel") -> Channel:
         """A channel from a list of :class:`Key` (in increasing time)."""
         keys = list(keys)
         if not keys:
@@ -308,7 +309,7 @@ class Channel:
                 "bias": self.bias.tolist()}
 
     @classmethod
-    def from_dict(cls, data: dict) -> "Channel":
+    def from_dict(cls, data: dict) -> Channel:
         """The channel described by :meth:`to_dict` data (handles as (dt, dv...) rows)."""
         if not isinstance(data, dict) or "times" not in data or "values" not in data:
             raise MotionError(f"Channel.from_dict: {data!r} is not channel data; it needs at "

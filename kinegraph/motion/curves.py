@@ -189,7 +189,7 @@ class Bezier(Curve):
     def _hodograph(self, order: int) -> np.ndarray:
         """Control points of the ``order``-th derivative curve."""
         ctrl = self.control_points
-        for k in range(order):
+        for _ in range(order):
             degree = ctrl.shape[0] - 1
             if degree == 0:
                 return np.zeros((1, self.dim))
@@ -211,7 +211,7 @@ class Bezier(Curve):
             return de_casteljau(np.eye(self.degree + 1), flat)
         return bernstein_basis(self.degree, flat)
 
-    def split(self, u: float) -> tuple["Bezier", "Bezier"]:
+    def split(self, u: float) -> tuple[Bezier, Bezier]:
         """The two Bézier curves covering [0, u] and [u, 1] (each on domain (0, 1))."""
         u = float(u)
         if not 0.0 < u < 1.0:

@@ -109,7 +109,7 @@ class Increments:
         return self.frame_count / float(fps)
 
     def then(self, frames: int = 24, rotation=None, scale=None,
-             translation=None) -> "Increments":
+             translation=None) -> Increments:
         """These sequences followed by one more; None keeps the previous increment."""
         last = self.sequences[-1]
         new = _sequence(frames, last.rotation if rotation is None else rotation,
@@ -119,7 +119,7 @@ class Increments:
         return Increments(_sequences=self.sequences + (new,))
 
     @classmethod
-    def sequence(cls, parts) -> "Increments":
+    def sequence(cls, parts) -> Increments:
         """Concatenate Increments objects (or dicts of Increments arguments) in order.
 
         In a dict, increments left out are kept from the previous sequence.
@@ -184,7 +184,7 @@ class Increments:
         return {"type": "Increments", "sequences": [s.to_dict() for s in self.sequences]}
 
     @classmethod
-    def from_dict(cls, data: dict) -> "Increments":
+    def from_dict(cls, data: dict) -> Increments:
         try:
             parts = list(data["sequences"])
         except (KeyError, TypeError):

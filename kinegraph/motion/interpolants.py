@@ -24,8 +24,8 @@ key's value: a channel holds its last key.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Sequence
 
 import numpy as np
 
@@ -139,7 +139,7 @@ class Segments:
 
     @classmethod
     def from_keys(cls, times, values, kinds, out_handles, in_handles, tension, continuity,
-                  bias, rotation: bool) -> "Segments":
+                  bias, rotation: bool) -> Segments:
         """The K − 1 segments between K checked keys: times (K,), values (K, dim),
         kinds (K,) codes, handles (K, 1 + dim) as (dt, dvalue), TCB parameters (K,).
 
@@ -158,7 +158,7 @@ class Segments:
                    np.full(count - 1, bool(rotation)))
 
     @classmethod
-    def concatenate(cls, parts: Sequence["Segments"]) -> "Segments":
+    def concatenate(cls, parts: Sequence[Segments]) -> Segments:
         """All rows of ``parts`` (of one value size), end to end."""
         return cls(*(np.concatenate([getattr(p, name) for p in parts])
                      for name in cls.__dataclass_fields__))

@@ -12,9 +12,16 @@ import numpy as np
 from kinegraph.errors import MotionError
 from kinegraph.motion._arrays import as_quats
 from kinegraph.motion.euler import euler_to_quaternion, quaternion_to_euler
-from kinegraph.motion.quaternion import (quat_conjugate, quat_from_axis_angle, quat_multiply,
-                                         quat_normalize, quat_rotate, quat_to_axis_angle,
-                                         quat_to_matrix, slerp)
+from kinegraph.motion.quaternion import (
+    quat_conjugate,
+    quat_from_axis_angle,
+    quat_multiply,
+    quat_normalize,
+    quat_rotate,
+    quat_to_axis_angle,
+    quat_to_matrix,
+    slerp,
+)
 
 
 class Quaternion:
@@ -41,16 +48,16 @@ class Quaternion:
 
     # constructors
     @classmethod
-    def identity(cls) -> "Quaternion":
+    def identity(cls) -> Quaternion:
         return cls(1.0, 0.0, 0.0, 0.0)
 
     @classmethod
-    def from_axis_angle(cls, axis, angle: float) -> "Quaternion":
+    def from_axis_angle(cls, axis, angle: float) -> Quaternion:
         """Rotation by ``angle`` radians about ``axis`` (right-hand rule)."""
         return cls(quat_from_axis_angle(axis, float(angle)))
 
     @classmethod
-    def from_euler(cls, angles, order: str = "xyz") -> "Quaternion":
+    def from_euler(cls, angles, order: str = "xyz") -> Quaternion:
         """See :func:`kinegraph.motion.euler.euler_to_quaternion` (radians)."""
         return cls(euler_to_quaternion(angles, order))
 
@@ -82,19 +89,19 @@ class Quaternion:
     def norm(self) -> float:
         return float(np.linalg.norm(self.array))
 
-    def normalized(self) -> "Quaternion":
+    def normalized(self) -> Quaternion:
         return Quaternion(quat_normalize(self.array))
 
-    def conjugate(self) -> "Quaternion":
+    def conjugate(self) -> Quaternion:
         return Quaternion(quat_conjugate(self.array))
 
-    def inverse(self) -> "Quaternion":
+    def inverse(self) -> Quaternion:
         n2 = float(self.array @ self.array)
         if n2 == 0.0:
             raise MotionError("Quaternion.inverse: the zero quaternion has no inverse")
         return Quaternion(quat_conjugate(self.array) / n2)
 
-    def multiply(self, other) -> "Quaternion":
+    def multiply(self, other) -> Quaternion:
         """self · other: apply ``other`` first, then ``self``."""
         return Quaternion(quat_multiply(self.array, np.asarray(other, dtype=np.float64)))
 

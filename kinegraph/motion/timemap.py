@@ -121,7 +121,7 @@ class BezierTimeMap:
         return {"type": "BezierTimeMap", "control_values": self.control_values.tolist()}
 
     @classmethod
-    def from_dict(cls, data: dict) -> "BezierTimeMap":
+    def from_dict(cls, data: dict) -> BezierTimeMap:
         try:
             return cls(data["control_values"])
         except (KeyError, TypeError):

@@ -176,7 +176,9 @@ class Builder:
         children: dict[str, list] = {}
         for nid, parent in parents.items():
             children.setdefault(parent, []).append(nid)
-        order = lambda nid: (fields[nid]["order"], nid)
+        def order(nid):
+            return fields[nid]["order"], nid
+
         for parent, kids in children.items():
             if parent is not None:
                 nodes[parent].add(*(nodes[k] for k in sorted(kids, key=order)))

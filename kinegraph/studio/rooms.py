@@ -12,6 +12,7 @@ the document (without ``status``) is unchanged.
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
 import logging
@@ -95,10 +96,8 @@ class ProjectRoom:
 
     async def open(self, tg) -> None:
         await tg.start(self.store.start)
-        try:
+        with contextlib.suppress(YDocNotFound):   # a new project: nothing stored yet
             await self.store.apply_updates(self.ydoc)
-        except YDocNotFound:
-            pass
         for top in TOP_LEVEL:  # every client sees the same top-level maps
             self.ydoc.get(top, type=Map)
         self.room.ready = True
@@ -203,7 +202,7 @@ class Rooms:
             room.last_used = time.monotonic()
             self._tg.start_soon(self._close_if_idle, pid, room)
 
-    async def _close_if_idle(self, pid: str, room: "ProjectRoom") -> None:
+    async def _close_if_idle(self, pid: str, room: ProjectRoom) -> None:
         await anyio.sleep(self.idle_close)
         async with self._locks.setdefault(pid, anyio.Lock()):
             idle = time.monotonic() - room.last_used >= self.idle_close

@@ -30,8 +30,7 @@ from kinegraph.conjugate.envelope.assemble import ENVELOPE_COLOR, TRIM_COLOR, as
 from kinegraph.conjugate.envelope.driver import solve_envelope, solve_with
 from kinegraph.conjugate.envelope.options import EnvelopeOptions
 from kinegraph.conjugate.envelope.patch import PatchSolution
-from kinegraph.conjugate.envelope.results import (CompositeEnvelopeResult, EnvelopeResult,
-                                                  Sheet)
+from kinegraph.conjugate.envelope.results import CompositeEnvelopeResult, EnvelopeResult, Sheet
 
 __all__ = ["solve_envelope", "solve_with", "EnvelopeOptions", "EnvelopeResult",
            "CompositeEnvelopeResult", "PatchSolution", "Sheet", "assemble",

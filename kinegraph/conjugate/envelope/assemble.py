@@ -13,8 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from kinegraph.conjugate import meshing
-from kinegraph.conjugate.envelope.builder import (MeshBuilder, PatchGroup, grid_ids,
-                                                  half_steps)
+from kinegraph.conjugate.envelope.builder import MeshBuilder, PatchGroup, grid_ids, half_steps
 from kinegraph.conjugate.envelope.patch import PatchSolution
 from kinegraph.conjugate.envelope.seams import add_seams
 from kinegraph.conjugate.envelope.trim import add_trim

@@ -159,7 +159,7 @@ class CompositeEnvelopeResult(EnvelopeResult):
     parts: list
 
     @classmethod
-    def join(cls, parts: list[EnvelopeResult]) -> "CompositeEnvelopeResult":
+    def join(cls, parts: list[EnvelopeResult]) -> CompositeEnvelopeResult:
         mesh = _join_meshes([p.mesh for p in parts])
         timings = {}
         for p in parts:

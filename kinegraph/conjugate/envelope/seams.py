@@ -47,10 +47,10 @@ def add_seams(bld: MeshBuilder, p: PatchSolution, q: PatchSolution, ip, iq, last
     q_none = p_ok & (sq != 0)
     p_none = q_ok & (sp_ != 0)
     wrap = lambda x: np.mod(x + period / 2, period) - period / 2  # noqa: E731
-    if not (q_none.any() or p_none.any()):
-        if not both.any() or max(np.abs(wrap(qa - pa)[both]).max(),
-                                 np.abs(wrap(qb - pb)[both]).max()) <= 1e-9:
-            return                                  # tangent corner: welding joins them
+    if not (q_none.any() or p_none.any()) and (
+            not both.any() or max(np.abs(wrap(qa - pa)[both]).max(),
+                                  np.abs(wrap(qb - pb)[both]).max()) <= 1e-9):
+        return                                      # tangent corner: welding joins them
 
     def arc(va, vb, positive):
         """Start and signed length of the arc from va to vb on con's positive
