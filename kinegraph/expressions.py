@@ -26,6 +26,7 @@ no meaning for real numbers); ``-t^2`` is ``-(t^2)`` and ``2^3^2`` is ``2^9``.
 from __future__ import annotations
 
 import ast
+import math
 import warnings
 from collections.abc import Callable, Iterable, Mapping
 
@@ -131,6 +132,21 @@ def _symbols(variables) -> dict[str, sp.Symbol]:
 
 def _short(text: str, limit: int = 60) -> str:
     return text if len(text) <= limit else text[:limit] + "..."
+
+
+def _decimal_in_range(text: str) -> bool:
+    """Whether SymPy can take the decimal literal ``text`` cheaply: its exponent (as
+    written, digits included) stays within what MAX_MAGNITUDE allows. SymPy builds
+    10**exponent exactly, so a literal such as 1e-4000000 would take minutes; Python's
+    float would make it 0.0 and hide it."""
+    mantissa, _, exponent = text.lower().replace("_", "").partition("e")
+    digits = len(mantissa.split(".")[0].lstrip("0"))
+    try:
+        power = int(exponent or "0")
+    except ValueError:
+        return False
+    limit = math.log10(MAX_MAGNITUDE)
+    return -limit - 20 <= power and power + digits <= limit + 1   # 1e-120 … 1e100 and their digits
 
 
 class _Builder:
@@ -350,6 +366,12 @@ class _Builder:
         if isinstance(n, ast.Constant):
             # As SymPy's own parser does: an integer is exact, a decimal a Float of the
             # digits as written (not of the nearest binary double).
+            if isinstance(n.value, float) and not _decimal_in_range(self.segment(n)):
+                # checked on Python's float first: SymPy would build 10**exponent
+                # exactly for a literal such as 1e4000000, which takes minutes
+                raise self.fail(f"the number {self.token(n)!r} is out of range: its exponent must "
+                                f"keep it within ±{MAX_MAGNITUDE:g} (and not below 1e-120)",
+                                hint=False)
             num = sp.Integer(n.value) if isinstance(n.value, int) else sp.Float(self.segment(n))
             self.check_size(n, num)
             return num

@@ -248,3 +248,11 @@ def test_numbers_keep_the_digits_as_written():
     # as SymPy's parser: a Float of the decimal digits, not of the nearest double
     assert parse("6.283185307179586") == sp.Float("6.283185307179586")
     assert np.float64(parse("0.1")) == 0.1
+
+
+@pytest.mark.parametrize("text", ["10001e4001000", "1e-4000000", "1e400", "t + 2.5e-999999"])
+def test_numbers_with_huge_exponents_are_refused_at_once(text):
+    """SymPy would build 10**exponent exactly (minutes for these); they are refused
+    from the literal's text before SymPy sees them."""
+    with pytest.raises(ExpressionError, match="out of range|larger than"):
+        parse(text)
