@@ -15,7 +15,7 @@ import numpy as np
 from kinegraph import validate
 from kinegraph.errors import GeometryError
 from kinegraph.geometry.mesh import Mesh
-from kinegraph.geometry.surface_grid import compact, grid_index
+from kinegraph.geometry.surface_grid import check_triangles, compact, grid_index
 from kinegraph.geometry.triangulate import check_simple, signed_area, triangulate_polygon
 
 
@@ -54,7 +54,11 @@ def extrude(polygon, height: float = 1.0, name: str = "extrusion") -> Mesh:
     counter-clockwise); the caps are ear-clipped. ``height`` > 0, scene units.
     """
     h = validate.positive(height, "extrude: height", GeometryError, kind="length in scene units")
-    p = _outline(polygon, "extrude polygon")
+    p = _points(polygon, 2, "extrude polygon", 3)
+    # 2n side triangles and 2(n − 2) in the caps, whose ear clipping takes time n²:
+    # checked before the outline is
+    check_triangles(4 * len(p), f"extrude: a polygon of {len(p)} points")
+    p = _outline(p, "extrude polygon")
     n = len(p)
     bottom = np.column_stack([p, np.zeros(n)])
     top = np.column_stack([p, np.full(n, h)])
@@ -141,6 +145,8 @@ def _sample_path(path, samples: int, domain) -> np.ndarray:
         if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) or samples < 2:
             raise GeometryError(f"sweep: samples={samples!r} is not valid; give an integer ≥ 2 "
                                 "(points taken along the curve)")
+        # each sample is at least a row of 2 triangles: checked before any is made
+        check_triangles(2 * int(samples), f"sweep: {int(samples)} samples")
         u = np.linspace(float(domain[0]), float(domain[1]), int(samples))
         try:
             pts = np.asarray(path(u), dtype=np.float64)
@@ -188,6 +194,8 @@ def sweep(profile, path, closed_profile: bool = True, caps: bool = True,
         prof = _outline(profile, "sweep profile")
     else:
         prof = _points(profile, 2, "sweep profile", 2)
+    check_triangles(2 * len(x) * len(prof) + 2 * len(prof),
+                    f"sweep: {len(x)} path points × {len(prof)} profile points")
     t, r, s = rotation_minimizing_frames(x, up=up, closed=closed_path)
     grid = (x[:, None, :] + prof[None, :, 0:1] * r[:, None, :]
             + prof[None, :, 1:2] * s[:, None, :])

@@ -11,7 +11,7 @@ import numpy as np
 
 from kinegraph.errors import GeometryError
 from kinegraph.geometry.mesh import Mesh
-from kinegraph.geometry.surface_grid import collapse_tolerance, grid_mesh, rows_coincide
+from kinegraph.geometry.surface_grid import check_triangles, collapse_tolerance, grid_mesh, rows_coincide
 
 
 def _domain(values, what: str) -> np.ndarray:
@@ -21,6 +21,8 @@ def _domain(values, what: str) -> np.ndarray:
         if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count < 2:
             raise GeometryError(f"parametric_surface: {what}={values!r}: count {count!r} "
                                 "must be an integer ≥ 2")
+        # one direction alone makes 2 (count − 1) triangles: checked before linspace
+        check_triangles(2 * (int(count) - 1), f"parametric_surface: {what} count {int(count)}")
         arr = np.linspace(float(start), float(stop), int(count))
     else:
         try:
@@ -97,6 +99,8 @@ def parametric_surface(f, u, v, name: str = "surface") -> Mesh:
     closed surface is turned to face outward (positive volume).
     """
     us, vs = _domain(u, "u"), _domain(v, "v")
+    check_triangles(2 * (len(us) - 1) * (len(vs) - 1),
+                    f"parametric_surface: {len(us)} × {len(vs)} parameter values")
     uu, vv = np.meshgrid(us, vs, indexing="ij")
     points = _evaluate(f, uu, vv)
     tol = collapse_tolerance(points)

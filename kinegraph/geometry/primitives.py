@@ -16,7 +16,7 @@ from kinegraph import validate
 from kinegraph.errors import GeometryError
 from kinegraph.geometry.mesh import Mesh
 from kinegraph.geometry.revolve import revolve
-from kinegraph.geometry.surface_grid import grid_mesh
+from kinegraph.geometry.surface_grid import check_triangles, grid_mesh
 
 
 def _length(value, what: str, func: str, allow_zero: bool = False) -> float:
@@ -70,6 +70,7 @@ def cylinder(radius: float = 1.0, height: float = 1.0, segments: int = 32,
     r = _length(radius, "radius", "cylinder")
     h = _length(height, "height", "cylinder")
     n = _count(segments, "segments", "cylinder", 3)
+    check_triangles(2 * n + (2 * n if caps else 0), f"cylinder: {n} segments")
     return revolve([(r, 0.0), (r, h)], segments=n, caps=caps, name=name)
 
 
@@ -84,6 +85,7 @@ def cone(radius: float = 1.0, height: float = 1.0, top_radius: float = 0.0,
     r1 = _length(top_radius, "top_radius", "cone", allow_zero=True)
     h = _length(height, "height", "cone")
     n = _count(segments, "segments", "cone", 3)
+    check_triangles(4 * n, f"cone: {n} segments")
     if r0 == 0 and r1 == 0:
         raise GeometryError("cone: radius and top_radius are both 0; at least one must "
                             "be > 0")
@@ -107,6 +109,7 @@ def sphere(radius: float = 1.0, segments: int = 32, rings: int = 16,
     r = _length(radius, "radius", "sphere")
     n = _count(segments, "segments", "sphere", 3)
     k = _count(rings, "rings", "sphere", 2)
+    check_triangles(2 * n * (k - 1), f"sphere: {n} segments × {k} rings")
     phi = np.linspace(-math.pi / 2, math.pi / 2, k + 1)
     profile = np.stack([r * np.cos(phi), r * np.sin(phi)], axis=1)
     profile[[0, -1], 0] = 0.0   # the poles lie exactly on the axis
@@ -127,6 +130,7 @@ def torus(major: float = 1.0, minor: float = 0.25, segments: int = 32,
                             "(a ring torus; otherwise the tube crosses the axis)")
     n = _count(segments, "segments", "torus", 3)
     m = _count(tube_segments, "tube_segments", "torus", 3)
+    check_triangles(2 * n * m, f"torus: {n} segments × {m} tube_segments")
     u = 2 * math.pi * np.arange(n) / n
     v = 2 * math.pi * np.arange(m) / m
     uu, vv = np.meshgrid(u, v, indexing="ij")
@@ -145,6 +149,7 @@ def disc(radius: float = 1.0, segments: int = 32, inner_radius: float = 0.0,
     if ri >= r:
         raise GeometryError(f"disc: inner_radius={inner_radius!r} must be smaller than "
                             f"radius={radius!r}")
+    check_triangles(n if ri == 0 else 2 * n, f"disc: {n} segments")
     t = 2 * math.pi * np.arange(n) / n
     ring = np.stack([np.cos(t), np.sin(t), np.zeros(n)], axis=1)
     k = np.arange(n)
@@ -167,6 +172,7 @@ def grid(size_x: float = 1.0, size_y: float = 1.0, nx: int = 1, ny: int = 1,
     sy = _length(size_y, "size_y", "grid")
     cx = _count(nx, "nx", "grid", 1)
     cy = _count(ny, "ny", "grid", 1)
+    check_triangles(2 * cx * cy, f"grid: {cx} × {cy} cells")
     x = np.linspace(-sx / 2, sx / 2, cx + 1)
     y = np.linspace(-sy / 2, sy / 2, cy + 1)
     xx, yy = np.meshgrid(x, y, indexing="ij")

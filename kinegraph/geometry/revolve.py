@@ -14,7 +14,7 @@ import numpy as np
 from kinegraph import validate
 from kinegraph.errors import GeometryError
 from kinegraph.geometry.mesh import Mesh
-from kinegraph.geometry.surface_grid import compact, grid_index
+from kinegraph.geometry.surface_grid import check_triangles, compact, grid_index
 from kinegraph.geometry.triangulate import check_simple, triangulate_polygon
 
 TAU = 2.0 * math.pi
@@ -141,6 +141,9 @@ def revolve(profile, segments: int = 24, angle: float = TAU, caps: bool = False,
     segments = validate.count(segments, f"revolve: segments for {'a full' if full else 'a partial'} turn",
                               GeometryError, low=3 if full else 1)
 
+    # before the (profile × segments) grid is made; caps add at most a fan per end
+    check_triangles(2 * len(p) * segments + 2 * len(p),
+                    f"revolve: {len(p)} profile points × {segments} segments")
     p = p.copy()
     p[p[:, 0] <= tol, 0] = 0.0      # snap near-axis points onto the axis exactly
     keep = np.ones(len(p), dtype=bool)

@@ -15,7 +15,16 @@ from __future__ import annotations
 
 import numpy as np
 
+from kinegraph import budgets
+from kinegraph.errors import GeometryError
 from kinegraph.geometry.mesh import Mesh
+
+
+def check_triangles(count, what: str) -> int:
+    """``count`` triangles that ``what`` (e.g. "sphere: 64 segments × 32 rings") would
+    make, checked against the triangles budget (:mod:`kinegraph.budgets`) before any
+    array is made; a GeometryError naming the resolution when over."""
+    return budgets.check(budgets.TRIANGLES, count, what, GeometryError)
 
 
 def collapse_tolerance(points: np.ndarray) -> float:
@@ -93,6 +102,8 @@ def grid_mesh(points, closed_u: bool = False, closed_v: bool = False,
     the points must then *not* repeat the first row at the end.
     """
     p = np.asarray(points, dtype=np.float64)
+    nu, nv = p.shape[:2]
+    check_triangles(2 * (nu - (not closed_u)) * (nv - (not closed_v)), f"{name}: a {nu}×{nv} grid")
     index, tris = grid_index(p, closed_u, closed_v, tol)
     used, inverse = np.unique(tris, return_inverse=True)
     vertices = p.reshape(-1, 3)[used]

@@ -22,7 +22,9 @@ import numpy as np
 
 from kinegraph.animation.binding import ChannelMotion, CurveMotion
 from kinegraph.animation.plan import node_properties, packable
+from kinegraph import budgets
 from kinegraph.errors import FormatError
+from kinegraph.io.progress import progress
 from kinegraph.motion.hermite import tcb_tangents
 from kinegraph.motion.quaternion import align_hemisphere
 from kinegraph.scene.model import Model
@@ -119,6 +121,17 @@ def mesh_key(mesh) -> str:
     return h.hexdigest()
 
 
+def check_samples(animation, count, rate=None) -> int:
+    """``count`` sample times of ``animation``, checked against the samples budget
+    (times × scene instances, see :mod:`kinegraph.budgets`) before any is evaluated;
+    the scene's instance count (at least 1)."""
+    nodes = max(1, len(flatten(animation.scene).paths))
+    at = "" if rate is None else f" ({float(rate):g} per second over {float(animation.duration):g} s)"
+    budgets.check(budgets.SAMPLES, float(count) * nodes,
+                  f"sampling {budgets.shown(count)} times{at} × {nodes} nodes", FormatError)
+    return nodes
+
+
 def sample_times(animation, samples: float | None = None, extra=()) -> np.ndarray:
     """A uniform grid over [0, duration] at ``samples`` per second (default the
     animation's fps), plus the segment boundaries and any ``extra`` times."""
@@ -126,6 +139,9 @@ def sample_times(animation, samples: float | None = None, extra=()) -> np.ndarra
     if not (np.isfinite(rate) and rate > 0):
         raise FormatError(f"samples = {samples!r}: expected a positive number of samples per second")
     duration = float(animation.duration)
+    # the samples budget is checked on the count before any array is made: a rate of
+    # 1e9 would otherwise ask for gigabytes of times alone
+    check_samples(animation, max(2.0, np.ceil(duration * rate - 1e-9) + 1), rate)
     count = max(2, int(np.ceil(duration * rate - 1e-9)) + 1)
     grid = np.linspace(0.0, duration, count)
     bounds = [x for span in animation.segments.values() for x in span]
@@ -166,6 +182,7 @@ def sample(animation, samples: float | None = None, times=None) -> Sampled:
     times = np.asarray(times, dtype=np.float64).reshape(-1)
     if len(times) == 0:
         raise FormatError("no sample times: expected at least one time in seconds")
+    check_samples(animation, len(times))
 
     static = flatten(animation.scene)
     static_node = {p: n for p, n in zip(static.paths, static.nodes)}
@@ -178,7 +195,8 @@ def sample(animation, samples: float | None = None, times=None) -> Sampled:
     seen: set = set()
     per_sample = []
     cameras, lights = [], []
-    for t in times:
+    # a long export shows a bar on a terminal (nothing in pipes and tests)
+    for t in progress(times, total=len(times), label="sampling", unit="sample"):
         frame = animation.evaluate(float(t))
         paths, world = _frame_instances(frame)
         drawn = {p: (mesh, mat, node) for p, mesh, mat, node in

@@ -17,7 +17,7 @@ import threading
 
 import numpy as np
 
-from kinegraph import validate
+from kinegraph import budgets, validate
 from kinegraph.errors import RenderError
 from kinegraph.render.image import AA_FACTORS
 
@@ -25,13 +25,20 @@ SHADING_MODES = ("flat", "gouraud", "phong", "wireframe", "hidden-line")
 BACKENDS = ("auto", "cpu", "gl")
 
 
-# The most pixels one image may have: a 8000 × 8000 render already takes gigabytes of
-# float buffers; more is far likelier a typo than intent.
-MAX_PIXELS = 64_000_000
+# The default of the pixels budget (pixels × aa): see kinegraph.budgets.PIXELS.
+MAX_PIXELS = budgets.PIXELS.limit
 
 
-def _check_size(size) -> tuple[int, int]:
-    return validate.size(size, "size", RenderError, max_pixels=MAX_PIXELS)
+def check_pixels(size, aa: int = 1, what: str = "size") -> tuple[int, int]:
+    """``size`` as (width, height), checked, and within the pixels budget counting
+    the supersampling: width × height × ``aa`` samples (see :mod:`kinegraph.budgets`)."""
+    w, h = validate.size(size, what, RenderError)
+    budgets.check(budgets.PIXELS, w * h * aa, f"{what} {w}×{h} with aa {aa}", RenderError)
+    return w, h
+
+
+def _check_size(size, aa: int = 1) -> tuple[int, int]:
+    return check_pixels(size, aa)
 
 
 def _check_options(shading, aa, backend, line_color):
@@ -94,7 +101,8 @@ class Renderer:
     """Renders frame after frame with the same settings, keeping the backend's
     compiled kernels or GL context, its buffers and its uploaded meshes.
 
-    size : (width, height) in pixels.
+    size : (width, height) in pixels; width × height × aa must be within the pixels
+        budget (:mod:`kinegraph.budgets`, 64 million by default).
     shading : one of :data:`SHADING_MODES`.
     aa : samples per pixel, 1, 4 or 16 (rendered at 1×, 2× or 4× and box-filtered).
     backend : "auto", "cpu" or "gl" (with "auto", a frame with more lights than GL
@@ -114,8 +122,8 @@ class Renderer:
     def __init__(self, size=(640, 480), shading: str = "phong", aa: int = 1,
                  backend: str = "auto", alpha: bool = False, cull: bool = False,
                  line_color=None):
-        self.size = _check_size(size)
         self.line_color = _check_options(shading, aa, backend, line_color)
+        self.size = _check_size(size, aa)
         self.shading = shading
         self.aa = aa
         self.alpha = bool(alpha)
@@ -162,8 +170,8 @@ _LOCK = threading.Lock()
 def render(frame, size=(640, 480), shading: str = "phong", aa: int = 1, backend: str = "auto",
            alpha: bool = False, cull: bool = False, line_color=None) -> np.ndarray:
     """Render one frame; see :class:`Renderer` for the parameters."""
-    w, h = _check_size(size)
     line_color = _check_options(shading, aa, backend, line_color)
+    w, h = _check_size(size, aa)
     _check_frame(frame)
     with _LOCK:
         impl = _BACKENDS.get(backend)

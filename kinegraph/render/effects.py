@@ -107,6 +107,18 @@ def fade(image, amount: float, color=(0.0, 0.0, 0.0)) -> np.ndarray:
     return out
 
 
+def check_fades(fade_in: int, fade_out: int, frames: int) -> tuple[int, int]:
+    """The fade lengths (in frames) of a film of ``frames`` frames, checked before it
+    is rendered: whole numbers ≥ 0, neither longer than the film (a fade-out longer
+    than the film would also hold more frames in memory than the film has)."""
+    lengths = (_count(fade_in, "fade-in length"), _count(fade_out, "fade-out length"))
+    for name, n in zip(("fade-in", "fade-out"), lengths):
+        if n > frames:
+            raise RenderError(f"{name} of {n} frames (--{name}) is longer than the film, "
+                              f"which has {frames} frames; give at most {frames}")
+    return lengths
+
+
 def fade_in(frames: Iterable, n: int, color=(0.0, 0.0, 0.0)) -> Iterator[np.ndarray]:
     """Frames whose first ``n`` ramp up from ``color``: frame i < n is faded by
     1 − i/n (frame 0 is solid colour, frame n the first untouched one)."""

@@ -21,6 +21,7 @@ import traceback
 from pathlib import Path
 
 import kinegraph
+from kinegraph import budgets
 from kinegraph.errors import KinegraphError, RenderError, ScriptError
 from kinegraph.io.progress import progress as progress_bar
 from kinegraph.io.video import VideoWriter, _fps, write_image
@@ -135,7 +136,10 @@ def render_film(animation, path, frames=None, fps=None, size=(640, 480), shading
     size, shading, aa, backend : passed to the renderer (``renderer`` may be given
         ready instead).
     fade_in, fade_out : lengths in frames of a fade from / to ``fade_color`` (RGB 0–1)
-        at the start / end of the rendered range.
+        at the start / end of the rendered range; neither longer than the range.
+
+    The range rendered is within the frames budget (:mod:`kinegraph.budgets`, 100,000
+    by default): an over-long film is an error before anything is opened.
     progress : True shows a bar on a terminal's stderr (frames/s, time left), False
         never, None only when stderr is a terminal — True does the same here, so that
         tests and pipes stay quiet.
@@ -143,6 +147,10 @@ def render_film(animation, path, frames=None, fps=None, size=(640, 480), shading
     """
     rate = _fps(animation.fps if fps is None else fps)
     first, stop = frame_range(frames, film_frame_count(animation, rate, include_end))
+    # the time budget and the fades, checked before anything is opened or rendered
+    budgets.check(budgets.FRAMES, stop - first, f"film of frames {first}:{stop} at {rate:g} fps",
+                  RenderError)
+    effects.check_fades(fade_in, fade_out, stop - first)
     duration = float(animation.duration)
     # Open the output first: a bad path fails before minutes of rendering, not after.
     # The writer puts the frames in a temporary beside ``path``; the film replaces
