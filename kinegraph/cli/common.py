@@ -1,16 +1,22 @@
 """Options shared by the commands that take a SCRIPT, and their checks.
 
 Values are checked here rather than with argparse ``choices`` so that every mistake
-reads the same: one line naming the bad value and listing the valid ones.
+reads the same: one line naming the bad value and listing the valid ones. Every
+``parse_*`` function takes any text and returns a valid value or raises a
+KinegraphError, never another exception.
+
+The ``--max-…`` options set the budgets of :mod:`kinegraph.budgets` for one command
+(:func:`add_budget`, :func:`budget_limits`).
 """
 
 from __future__ import annotations
 
+import contextlib
 import re
 import sys
 from pathlib import Path
 
-from kinegraph import validate
+from kinegraph import budgets, validate
 from kinegraph.errors import KinegraphError, RenderError
 from kinegraph.render import BACKENDS
 from kinegraph.render import SHADING_MODES as SHADINGS
@@ -34,9 +40,54 @@ def add_look(parser, shading="phong", size="640x480", aa="1"):
 
 def parse_size(text: str) -> tuple[int, int]:
     m = re.fullmatch(r"\s*(-?\d+)\s*[xX×]\s*(-?\d+)\s*", str(text))
-    if not m:
-        raise RenderError(f"--size {text!r}: expected WIDTHxHEIGHT in pixels, e.g. 640x480")
-    return validate.size((int(m.group(1)), int(m.group(2))), f"--size {text!r}", RenderError)
+    try:
+        w, h = int(m.group(1)), int(m.group(2))
+    except (AttributeError, ValueError):  # no match, or digits past int's 4300
+        raise RenderError(f"--size {text!r}: expected WIDTHxHEIGHT in pixels, e.g. 640x480") from None
+    return validate.size((w, h), f"--size {text!r}", RenderError)
+
+
+def check_pixels(size: tuple[int, int], aa: int = 1) -> tuple[int, int]:
+    """``--size`` × ``--aa`` within the pixels budget, checked before the script loads."""
+    from kinegraph.render.api import check_pixels as check
+
+    return check(size, aa, "--size")
+
+
+def add_budget(parser, name: str) -> None:
+    """The ``--max-…`` option of budget ``name`` (see :mod:`kinegraph.budgets`)."""
+    b = budgets.BUDGETS[name]
+    parser.add_argument(b.option, default=None, metavar="N",
+                        help=f"the {b.name} budget, in {b.unit} (default {b.limit:,}): "
+                             "raise it for bigger work")
+
+
+def parse_count(text, option: str) -> int | None:
+    """A whole number ≥ 1 (``1000000``, ``1_000_000`` or ``1e6``); None when not given."""
+    if text is None:
+        return None
+    try:
+        value = int(str(text).strip())
+    except ValueError:
+        try:
+            number = float(str(text))
+        except (ValueError, OverflowError):
+            number = float("nan")
+        value = int(number) if number == number and abs(number) != float("inf") \
+            and number == int(number) else None
+    if value is None or value < 1:
+        raise KinegraphError(f"{option} {text!r}: expected a whole number ≥ 1, e.g. 1000000")
+    return value
+
+
+def budget_limits(args, *names: str):
+    """A context manager setting the budgets ``names`` from their ``--max-…`` options in
+    ``args`` (those not given keep their defaults)."""
+    limits = {}
+    for name in names:
+        option = budgets.BUDGETS[name].option
+        limits[name] = parse_count(getattr(args, option.lstrip("-").replace("-", "_"), None), option)
+    return budgets.raised(**limits) if limits else contextlib.nullcontext()
 
 
 def parse_shading(text: str) -> str:
@@ -67,15 +118,27 @@ def parse_frames(text: str | None, frame_count: int) -> tuple[int, int]:
     if text is None:
         return 0, frame_count
     m = re.fullmatch(r"\s*(-?\d*)\s*:\s*(-?\d*)\s*", str(text))
-    if not m:
+    try:
+        ends = [int(g) if g else None for g in m.groups()]
+    except (AttributeError, ValueError):  # no match, or digits past int's 4300
         raise KinegraphError(f"--frames {text!r}: expected A:B (first frame, one past the last), "
-                             f"e.g. 0:{frame_count}")
-    start, stop, _ = slice(int(m.group(1)) if m.group(1) else None,
-                           int(m.group(2)) if m.group(2) else None).indices(frame_count)
+                             f"e.g. 0:{frame_count}") from None
+    start, stop, _ = slice(*ends).indices(frame_count)
     if stop <= start:
         raise KinegraphError(f"--frames {text!r} selects no frames; the animation has frames "
                              f"0:{frame_count}")
     return start, stop
+
+
+def check_film(frames: tuple[int, int], fade_in: int = 0, fade_out: int = 0) -> None:
+    """The frames ``frames`` (a, b) within the frames budget, and the fades no longer
+    than them: the checks :func:`~kinegraph.render.film.render_film` makes, made
+    before the command creates folders."""
+    from kinegraph.render.effects import check_fades
+
+    budgets.check(budgets.FRAMES, frames[1] - frames[0], f"film frames {frames[0]}:{frames[1]}",
+                  RenderError)
+    check_fades(fade_in, fade_out, frames[1] - frames[0])
 
 
 def parse_fps(value) -> float | None:

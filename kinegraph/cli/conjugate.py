@@ -22,9 +22,19 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", action="store_true", help="print the diagnostics as one JSON object")
     parser.add_argument("--no-trim", action="store_true",
                         help="the envelope sheets alone, without the trimming surfaces")
+    from kinegraph.cli.common import add_budget
+
+    add_budget(parser, "grid")
 
 
 def run(args: argparse.Namespace) -> int:
+    from kinegraph.cli.common import budget_limits
+
+    with budget_limits(args, "grid"):
+        return _run(args)
+
+
+def _run(args: argparse.Namespace) -> int:
     from kinegraph.cli.common import prepare_output
     from kinegraph.conjugate.problem import load_problem
     from kinegraph.errors import ConjugateError
@@ -32,6 +42,10 @@ def run(args: argparse.Namespace) -> int:
     from kinegraph.io.atomic import AtomicFile
     from kinegraph.io.video import output_kind
 
+    if args.grid:  # the grid budget, checked before the problem is read
+        from kinegraph.conjugate.envelope.options import EnvelopeOptions
+
+        EnvelopeOptions(grid=tuple(args.grid))
     problem = load_problem(args.problem)
     out = Path(args.output) if args.output else None
     # every output is checked before the solve, so a bad path fails at once, not after it

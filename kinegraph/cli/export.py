@@ -33,6 +33,7 @@ def add_arguments(parser):
     parser.add_argument("--samples", default=None, metavar="N",
                         help="samples per second for sampled motion (default: the animation's fps)")
     parser.add_argument("--ascii", action="store_true", help="text STL/PLY instead of binary")
+    common.add_budget(parser, "samples")
 
 
 def _number(text, option: str, positive: bool) -> float | None:
@@ -73,6 +74,11 @@ def export(animation, out: Path, time: float | None = None, samples: float | Non
 
 
 def run(args) -> int:
+    with common.budget_limits(args, "samples"):
+        return _run(args)
+
+
+def _run(args) -> int:
     from kinegraph.cli.script import load_animation
 
     out = check_output(args.output)
@@ -82,6 +88,10 @@ def run(args) -> int:
     if time is not None and time > animation.duration:
         raise FormatError(f"--time {time:g}: the animation {animation.name!r} lasts "
                           f"{animation.duration:g} s; give a time in [0, {animation.duration:g}]")
+    if time is None and _TABLE[out.suffix.lower()].animated:
+        from kinegraph.io.sampling import sample_times
+
+        sample_times(animation, samples)  # the samples budget, before any folder is made
     common.prepare_output(out)
     written = export(animation, out, time=time, samples=samples, ascii=args.ascii)
     ext = out.suffix.lower()

@@ -19,14 +19,22 @@ def add_arguments(parser):
     parser.add_argument("--fade-in", type=int, default=0, help="frames of fade-in from black")
     parser.add_argument("--fade-out", type=int, default=0, help="frames of fade-out to black")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    common.add_budget(parser, "pixels")
+    common.add_budget(parser, "frames")
 
 
 def run(args) -> int:
+    with common.budget_limits(args, "pixels", "frames"):
+        return _run(args)
+
+
+def _run(args) -> int:
     from kinegraph.cli.script import load_animation
 
     size = common.parse_size(args.size)
     shading = common.parse_shading(args.shading)
     aa = common.parse_aa(args.aa)
+    common.check_pixels(size, aa)  # before the script loads
     backend = common.parse_backend(args.backend)
     fps = common.parse_fps(args.fps)
     animation = load_animation(args.script, args.name)
@@ -34,6 +42,7 @@ def run(args) -> int:
 
     count = film_frame_count(animation, fps, args.include_end)  # --fps resamples: frames at that rate
     frames = common.parse_frames(args.frames, count)
+    common.check_film(frames, args.fade_in, args.fade_out)  # before any folder is made
     # the path as given (a trailing slash asks for a PNG sequence folder)
     output = args.output or str(Path("out") / (Path(args.script).stem + ".mp4"))
     from kinegraph.io.video import output_kind

@@ -17,14 +17,21 @@ def add_arguments(parser):
                         help="draw all key-frames at once (the script's `keyframes`, else its "
                              "segment boundaries or keys), older ones fading")
     common.add_look(parser, aa="4")
+    common.add_budget(parser, "pixels")
 
 
 def run(args) -> int:
+    with common.budget_limits(args, "pixels"):
+        return _run(args)
+
+
+def _run(args) -> int:
     from kinegraph.cli.script import load_namespace_and_animation
 
     size = common.parse_size(args.size)
     shading = common.parse_shading(args.shading)
     aa = common.parse_aa(args.aa)
+    common.check_pixels(size, aa)  # before the script loads
     backend = common.parse_backend(args.backend)
     namespace, animation = load_namespace_and_animation(args.script, args.name)
     output = Path(args.output or Path("out") / (Path(args.script).stem + ".png"))

@@ -20,9 +20,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from kinegraph import budgets
 from kinegraph.animation.binding import ChannelMotion, CurveMotion
 from kinegraph.animation.plan import node_properties, packable
-from kinegraph import budgets
 from kinegraph.errors import FormatError
 from kinegraph.io.progress import progress
 from kinegraph.motion.hermite import tcb_tangents

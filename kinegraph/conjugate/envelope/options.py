@@ -11,6 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from kinegraph import budgets
 from kinegraph.conjugate.cutter import SEGMENT_KINDS
 from kinegraph.errors import ConjugateError
 
@@ -23,7 +24,8 @@ class EnvelopeOptions:
     option and its valid range.
 
     grid : (n_g, n_t) samples of the grid parameter (spread over a generic
-        cutter's segments by length) and of time; integers ≥ 2.
+        cutter's segments by length) and of time; integers ≥ 2, n_g × n_t within the
+        grid budget (:mod:`kinegraph.budgets`, 1,000,000 points by default).
     t_range : (start, end) in seconds, finite, start < end.
     solve : "v" or "u", the surface parameter con = 0 is solved for ("v" for a
         revolved cutter, whose v is the angle).
@@ -87,6 +89,8 @@ def _grid(grid) -> tuple[int, int]:
     if ng < 2 or nt < 2:
         raise ConjugateError(f"grid ({ng}, {nt}) is empty or too small: the envelope needs at "
                              "least 2 samples of the surface parameter and 2 of time")
+    # before anything is sampled: the solver's arrays grow with ng × nt × scan
+    budgets.check(budgets.GRID, ng * nt, f"grid {ng} × {nt}", ConjugateError)
     return ng, nt
 
 
