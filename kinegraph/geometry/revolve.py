@@ -141,9 +141,6 @@ def revolve(profile, segments: int = 24, angle: float = TAU, caps: bool = False,
     segments = validate.count(segments, f"revolve: segments for {'a full' if full else 'a partial'} turn",
                               GeometryError, low=3 if full else 1)
 
-    # before the (profile × segments) grid is made; caps add at most a fan per end
-    check_triangles(2 * len(p) * segments + 2 * len(p),
-                    f"revolve: {len(p)} profile points × {segments} segments")
     p = p.copy()
     p[p[:, 0] <= tol, 0] = 0.0      # snap near-axis points onto the axis exactly
     keep = np.ones(len(p), dtype=bool)
@@ -172,6 +169,10 @@ def revolve(profile, segments: int = 24, angle: float = TAU, caps: bool = False,
         # Close through the axis only to measure which side is "inside".
         moment = pappus_moment(np.vstack([p, [[0.0, p[-1, 1]], [0.0, p[0, 1]]]]))
 
+    # before the (profile × segments) grid is made: two triangles a quad, and the
+    # two profile faces of a partial turn with caps
+    check_triangles(2 * (len(p) - 1 + loop) * segments + (2 * len(p) if caps and not full else 0),
+                    f"revolve: {len(p)} profile points × {segments} segments")
     count = segments if full else segments + 1
     theta = angle * np.arange(count) / segments
     cos, sin = np.cos(theta), np.sin(theta)

@@ -148,7 +148,7 @@ def render_film(animation, path, frames=None, fps=None, size=(640, 480), shading
     rate = _fps(animation.fps if fps is None else fps)
     first, stop = frame_range(frames, film_frame_count(animation, rate, include_end))
     # the time budget and the fades, checked before anything is opened or rendered
-    budgets.check(budgets.FRAMES, stop - first, f"film of frames {first}:{stop} at {rate:g} fps",
+    budgets.check(budgets.FRAMES, stop - first, f"film of frames {first}:{stop} at {float(rate):g} fps",
                   RenderError)
     effects.check_fades(fade_in, fade_out, stop - first)
     duration = float(animation.duration)
