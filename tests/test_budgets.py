@@ -247,6 +247,15 @@ def test_cli_conjugate_huge_grid(capsys):
     assert "grid budget of 1,000,000" in line and "--max-grid N" in line
 
 
+def test_cli_conjugate_grid_from_the_file_is_checked_before_outputs(capsys, tmp_path):
+    text = (EXAMPLES / "conjugate" / "disc_cam.toml").read_text()
+    problem = tmp_path / "fine.toml"
+    problem.write_text(text.replace("v = 3\nt = 361", "v = 3000\nt = 3610"))
+    line = cli_error(capsys, "conjugate", problem, "-o", tmp_path / "out" / "cam.stl")
+    assert "grid 3000 × 3610: 10,830,000 grid points is over the grid budget" in line
+    assert not (tmp_path / "out").exists()
+
+
 def test_cli_render_frames_and_fades(capsys, tmp_path):
     out = tmp_path / "out" / "x.gif"
     line = cli_error(capsys, "render", EXAMPLES / "arm.py", "--max-frames", "10", "-o", out)

@@ -36,17 +36,16 @@ def run(args: argparse.Namespace) -> int:
 
 def _run(args: argparse.Namespace) -> int:
     from kinegraph.cli.common import prepare_output
+    from kinegraph.conjugate.envelope.options import EnvelopeOptions
     from kinegraph.conjugate.problem import load_problem
     from kinegraph.errors import ConjugateError
     from kinegraph.geometry.meshio import mesh_format
     from kinegraph.io.atomic import AtomicFile
     from kinegraph.io.video import output_kind
 
-    if args.grid:  # the grid budget, checked before the problem is read
-        from kinegraph.conjugate.envelope.options import EnvelopeOptions
-
-        EnvelopeOptions(grid=tuple(args.grid))
     problem = load_problem(args.problem)
+    grid = tuple(args.grid) if args.grid else None
+    EnvelopeOptions(grid=grid or problem.grid)  # the grid budget, before any output is made
     out = Path(args.output) if args.output else None
     # every output is checked before the solve, so a bad path fails at once, not after it
     if out is not None:
@@ -58,7 +57,7 @@ def _run(args: argparse.Namespace) -> int:
         prepare_output(args.video)
     bar = _progress()
     try:
-        result = problem.solve(grid=tuple(args.grid) if args.grid else None,
+        result = problem.solve(grid=grid,
                                trim=False if args.no_trim else None,
                                progress=bar.step)
     finally:
