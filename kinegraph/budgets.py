@@ -35,6 +35,7 @@ import contextlib
 import contextvars
 import math
 from dataclasses import dataclass
+from numbers import Real
 from typing import Iterator
 
 from kinegraph.errors import KinegraphError
@@ -99,7 +100,8 @@ def _budget(budget) -> Budget:
 
 
 def _checked_limit(name: str, value) -> int:
-    ok = (not isinstance(value, bool) and isinstance(value, (int, float))
+    # numbers of any kind (numpy's too), but not booleans: True is no budget
+    ok = (isinstance(value, Real) and not isinstance(value, bool)
           and math.isfinite(value) and value == int(value) and value >= 1)
     if not ok:
         raise KinegraphError(f"budget {name} = {value!r}: expected a whole number ≥ 1")

@@ -73,7 +73,7 @@ def test_raised_sets_budgets_for_a_block_and_restores_them():
         with pytest.raises(GeometryError, match="triangles budget of 100"):
             kg.sphere(1.0, 32, 16)
     assert budgets.limit("triangles") == budgets.TRIANGLES.limit
-    with budgets.raised(triangles=1024.0):   # the quads before the poles collapse to fans
+    with budgets.raised(triangles=np.int64(1024)):   # the quads before the poles collapse to fans
         assert kg.sphere(1.0, 32, 16).triangle_count == 960
 
 
@@ -82,6 +82,8 @@ def test_raised_sets_budgets_for_a_block_and_restores_them():
     ({"pixels": 2.5}, r"budget pixels = 2.5"),
     ({"frames": math.inf}, r"budget frames = inf"),
     ({"frames": True}, r"budget frames = True"),
+    ({"frames": np.bool_(True)}, r"budget frames = (np.)?True"),
+    ({"grid": "1000"}, r"budget grid = '1000'"),
     ({"memory": 10}, r"budget 'memory' is not a budget; valid: pixels, samples, frames, grid"),
 ])
 def test_raised_refuses_bad_limits(limits, message):
