@@ -34,9 +34,9 @@ from __future__ import annotations
 import contextlib
 import contextvars
 import math
+from collections.abc import Iterator
 from dataclasses import dataclass
 from numbers import Real
-from typing import Iterator
 
 from kinegraph.errors import KinegraphError
 
@@ -86,7 +86,8 @@ TRIANGLES = Budget("triangles", "triangles", 10_000_000, None,
 
 BUDGETS = {b.name: b for b in (PIXELS, SAMPLES, FRAMES, GRID, TRIANGLES)}
 
-_LIMITS: contextvars.ContextVar[dict] = contextvars.ContextVar("kinegraph_budgets", default={})
+# the limits set by raised(), name → limit; None: all at their defaults
+_LIMITS: contextvars.ContextVar[dict | None] = contextvars.ContextVar("kinegraph_budgets", default=None)
 
 
 def _budget(budget) -> Budget:
@@ -111,7 +112,7 @@ def _checked_limit(name: str, value) -> int:
 def limit(budget) -> int:
     """The limit in force for ``budget`` (a :class:`Budget` or its name)."""
     b = _budget(budget)
-    return _LIMITS.get().get(b.name, b.limit)
+    return (_LIMITS.get() or {}).get(b.name, b.limit)
 
 
 @contextlib.contextmanager
@@ -119,7 +120,7 @@ def raised(**limits) -> Iterator[None]:
     """Set the budgets named (``pixels=``, ``samples=``, ``frames=``, ``grid=``,
     ``triangles=``; whole numbers ≥ 1, None leaves one as it is) inside a ``with``
     block, for this thread or task. For users who know their machine can take it."""
-    new = dict(_LIMITS.get())
+    new = dict(_LIMITS.get() or {})
     for name, value in limits.items():
         _budget(name)
         if value is not None:

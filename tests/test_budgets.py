@@ -87,9 +87,8 @@ def test_raised_sets_budgets_for_a_block_and_restores_them():
     ({"memory": 10}, r"budget 'memory' is not a budget; valid: pixels, samples, frames, grid"),
 ])
 def test_raised_refuses_bad_limits(limits, message):
-    with pytest.raises(KinegraphError, match=message):
-        with budgets.raised(**limits):
-            pass
+    with pytest.raises(KinegraphError, match=message), budgets.raised(**limits):
+        pass
 
 
 # ------------------------------------------------------------------ geometry
@@ -142,9 +141,8 @@ def test_supersampling_counts_against_the_pixel_budget():
         message = info.value.one_line()
         assert "size 8000×8000 with aa 16: 1,024,000,000 pixels × aa" in message
         assert "pixels budget of 64,000,000" in message and "--max-pixels" in message
-    with budgets.raised(pixels=100):
-        with pytest.raises(RenderError, match="pixels budget of 100"):
-            render(frame, size=(20, 20), aa=1)
+    with budgets.raised(pixels=100), pytest.raises(RenderError, match="pixels budget of 100"):
+        render(frame, size=(20, 20), aa=1)
 
 
 def test_a_film_over_the_frame_budget_is_refused_before_it_opens(tmp_path):
@@ -159,9 +157,8 @@ def test_a_film_over_the_frame_budget_is_refused_before_it_opens(tmp_path):
     assert "--max-frames" in message
     assert list(tmp_path.iterdir()) == []     # nothing opened, no temporary left
     # a range of such a film is within budget: only the frames rendered count
-    with budgets.raised(frames=3):
-        with pytest.raises(RenderError, match="frames budget of 3"):
-            render_film(sliding_box(), out, size=(8, 8), backend="cpu", progress=False)
+    with budgets.raised(frames=3), pytest.raises(RenderError, match="frames budget of 3"):
+        render_film(sliding_box(), out, size=(8, 8), backend="cpu", progress=False)
 
 
 @pytest.mark.parametrize("fades, words", [
@@ -200,9 +197,8 @@ def test_export_sampling_is_checked_on_the_count_before_any_array(tmp_path):
     with pytest.raises(FormatError, match="samples budget"):
         export(anim, tmp_path / "x.glb", samples=1e9)
     assert list(tmp_path.iterdir()) == []
-    with pytest.raises(FormatError, match="sampling 1,000 times × 2 nodes"):
-        with budgets.raised(samples=100):
-            kg.io.sampling.sample(anim, times=np.linspace(0, 2, 1000))
+    with pytest.raises(FormatError, match="sampling 1,000 times × 2 nodes"), budgets.raised(samples=100):
+        kg.io.sampling.sample(anim, times=np.linspace(0, 2, 1000))
 
 
 def test_long_sampling_shows_progress_on_a_terminal(capsys, monkeypatch):
