@@ -137,13 +137,13 @@ def render_film(animation, path, frames=None, fps=None, size=(640, 480), shading
         ready instead).
     fade_in, fade_out : lengths in frames of a fade from / to ``fade_color`` (RGB 0–1)
         at the start / end of the rendered range; neither longer than the range.
-
-    The range rendered is within the frames budget (:mod:`kinegraph.budgets`, 100,000
-    by default): an over-long film is an error before anything is opened.
     progress : True shows a bar on a terminal's stderr (frames/s, time left), False
         never, None only when stderr is a terminal — True does the same here, so that
         tests and pipes stay quiet.
     writer_options : codec, quality, options, loop … for :class:`VideoWriter`.
+
+    The range rendered is within the frames budget (:mod:`kinegraph.budgets`, 100,000
+    by default): an over-long film is an error before anything is opened.
     """
     rate = _fps(animation.fps if fps is None else fps)
     first, stop = frame_range(frames, film_frame_count(animation, rate, include_end))
