@@ -22,10 +22,21 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", action="store_true", help="print the diagnostics as one JSON object")
     parser.add_argument("--no-trim", action="store_true",
                         help="the envelope sheets alone, without the trimming surfaces")
+    from kinegraph.cli.common import add_budget
+
+    add_budget(parser, "grid")
 
 
 def run(args: argparse.Namespace) -> int:
+    from kinegraph.cli.common import budget_limits
+
+    with budget_limits(args, "grid"):
+        return _run(args)
+
+
+def _run(args: argparse.Namespace) -> int:
     from kinegraph.cli.common import prepare_output
+    from kinegraph.conjugate.envelope.options import EnvelopeOptions
     from kinegraph.conjugate.problem import load_problem
     from kinegraph.errors import ConjugateError
     from kinegraph.geometry.meshio import mesh_format
@@ -33,6 +44,8 @@ def run(args: argparse.Namespace) -> int:
     from kinegraph.io.video import output_kind
 
     problem = load_problem(args.problem)
+    grid = tuple(args.grid) if args.grid else None
+    EnvelopeOptions(grid=grid or problem.grid)  # the grid budget, before any output is made
     out = Path(args.output) if args.output else None
     # every output is checked before the solve, so a bad path fails at once, not after it
     if out is not None:
@@ -44,7 +57,7 @@ def run(args: argparse.Namespace) -> int:
         prepare_output(args.video)
     bar = _progress()
     try:
-        result = problem.solve(grid=tuple(args.grid) if args.grid else None,
+        result = problem.solve(grid=grid,
                                trim=False if args.no_trim else None,
                                progress=bar.step)
     finally:

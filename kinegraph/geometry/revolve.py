@@ -14,7 +14,7 @@ import numpy as np
 from kinegraph import validate
 from kinegraph.errors import GeometryError
 from kinegraph.geometry.mesh import Mesh
-from kinegraph.geometry.surface_grid import compact, grid_index
+from kinegraph.geometry.surface_grid import check_triangles, compact, grid_index
 from kinegraph.geometry.triangulate import check_simple, triangulate_polygon
 
 TAU = 2.0 * math.pi
@@ -169,6 +169,10 @@ def revolve(profile, segments: int = 24, angle: float = TAU, caps: bool = False,
         # Close through the axis only to measure which side is "inside".
         moment = pappus_moment(np.vstack([p, [[0.0, p[-1, 1]], [0.0, p[0, 1]]]]))
 
+    # before the (profile × segments) grid is made: two triangles a quad, and the
+    # two profile faces of a partial turn with caps
+    check_triangles(2 * (len(p) - 1 + loop) * segments + (2 * len(p) if caps and not full else 0),
+                    f"revolve: {len(p)} profile points × {segments} segments")
     count = segments if full else segments + 1
     theta = angle * np.arange(count) / segments
     cos, sin = np.cos(theta), np.sin(theta)
