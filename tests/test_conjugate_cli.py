@@ -91,3 +91,19 @@ def test_problem_tables_reject_misspelt_keys_and_wrong_types():
     for tables, message in cases:
         with pytest.raises(ConjugateError, match=message):
             problem(**tables)
+
+
+def test_video_takes_size_fps_and_duration(tmp_path):
+    import av
+
+    film = tmp_path / "groove.mp4"
+    proc = _run(ROOT / "examples/conjugate/bullnose_groove.toml", "--grid", 32, 12, "--video", film,
+                "--size", "96x64", "--fps", 6, "--duration", 1.5)
+    assert proc.returncode == 0, proc.stderr
+    with av.open(str(film)) as container:
+        frames = [f for f in container.decode(video=0)]
+    assert len(frames) == 9 and (frames[0].width, frames[0].height) == (96, 64)
+    bad = _run(ROOT / "examples/conjugate/bullnose_groove.toml", "--video", tmp_path / "x.mp4",
+               "--duration", "-1")
+    assert bad.returncode == 2 and "--duration" in bad.stderr and len(bad.stderr.splitlines()) == 1
+    assert not (tmp_path / "x.mp4").exists()

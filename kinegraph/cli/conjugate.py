@@ -17,6 +17,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("problem", help="problem file (TOML): [cutter], [motion.*], [time], [grid]")
     parser.add_argument("-o", "--output", help="write the surface to this .stl, .obj or .ply file")
     parser.add_argument("--video", help="render the generation to this video file (needs the renderer)")
+    parser.add_argument("--size", default="480x360", help="--video's image size WxH (default 480x360)")
+    parser.add_argument("--fps", default=None, help="--video's frames per second (default 24)")
+    parser.add_argument("--duration", default="4", help="--video's length in seconds (default 4)")
     parser.add_argument("--grid", nargs=2, type=int, metavar=("NU", "NT"),
                         help="samples of the surface parameter and of time (overrides [grid])")
     parser.add_argument("--json", action="store_true", help="print the diagnostics as one JSON object")
@@ -35,10 +38,11 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from kinegraph.cli.common import prepare_output
+    from kinegraph import validate
+    from kinegraph.cli.common import check_pixels, parse_fps, parse_size, prepare_output
     from kinegraph.conjugate.envelope.options import EnvelopeOptions
     from kinegraph.conjugate.problem import load_problem
-    from kinegraph.errors import ConjugateError
+    from kinegraph.errors import ConjugateError, KinegraphError
     from kinegraph.geometry.meshio import mesh_format
     from kinegraph.io.atomic import AtomicFile
     from kinegraph.io.video import output_kind
@@ -53,6 +57,10 @@ def _run(args: argparse.Namespace) -> int:
         prepare_output(out)
         AtomicFile(out).discard()   # a probe: the folder takes new files
     if args.video:
+        film = {"size": parse_size(args.size), "fps": parse_fps(args.fps) or 24.0,
+                "duration": validate.positive(args.duration, "--duration", KinegraphError,
+                                              kind="number of seconds")}
+        check_pixels(film["size"], 1)
         output_kind(args.video)
         prepare_output(args.video)
     bar = _progress()
@@ -73,7 +81,7 @@ def _run(args: argparse.Namespace) -> int:
     if args.video:
         from kinegraph.conjugate.animate import render_generation
 
-        render_generation(problem, result, args.video)
+        render_generation(problem, result, args.video, **film)
         diag["video"] = args.video
     if args.json:
         print(json.dumps(diag))

@@ -25,9 +25,16 @@ def add_arguments(parser):
     parser.add_argument("--shading", default="wireframe", help="wireframe|flat (default wireframe)")
     parser.add_argument("--backend", default="auto", help="renderer auto|cpu|gl")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    common.add_budget(parser, "pixels")
+    common.add_budget(parser, "frames")
 
 
 def run(args) -> int:
+    with common.budget_limits(args, "pixels", "frames"):
+        return _run(args)
+
+
+def _run(args) -> int:
     from kinegraph.cli.script import load_animation
 
     size = common.parse_size(args.size)
