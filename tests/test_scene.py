@@ -145,7 +145,7 @@ def test_framing_camera_frames_a_point_or_a_flat_scene(points):
 def test_framing_camera_errors_name_what_is_wrong():
     with pytest.raises(SceneError, match="no points"):
         framing_camera(np.zeros((0, 3)))
-    with pytest.raises(SceneError, match="non-finite"):
+    with pytest.raises(SceneError, match=r"point 0 = \[0.0, 0.0, nan\] is not finite"):
         framing_camera([[0, 0, np.nan], [1, 1, 1]])
     with pytest.raises(SceneError, match="direction"):
         framing_camera([[0, 0, 0], [1, 1, 1]], direction=(0, 0, 0))

@@ -8,21 +8,22 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from kinegraph import validate
 from kinegraph.errors import SceneError
 from kinegraph.scene.fields import Record
-from kinegraph.scene.lights import _vec
-from kinegraph.scene.material import _number
 from kinegraph.scene.transform import look_at_matrix
 
 
 class _Camera(Record):
     def __post_init__(self):
-        object.__setattr__(self, "position", _vec(self.position, f"{type(self).__name__} position"))
-        object.__setattr__(self, "target", _vec(self.target, f"{type(self).__name__} target"))
-        object.__setattr__(self, "up", _vec(self.up, f"{type(self).__name__} up", unit=True))
+        kind = type(self).__name__
+        object.__setattr__(self, "position", validate.vector(self.position, f"{kind} position", SceneError))
+        object.__setattr__(self, "target", validate.vector(self.target, f"{kind} target", SceneError))
+        object.__setattr__(self, "up", validate.vector(self.up, f"{kind} up", SceneError, unit=True))
         for key in ("near", "far", "fov", "height"):
             if hasattr(self, key):
-                object.__setattr__(self, key, _number(getattr(self, key), f"{type(self).__name__} {key}"))
+                object.__setattr__(self, key, validate.number(getattr(self, key), f"{kind} {key}",
+                                                              SceneError))
         # coincident up to rounding, judged by the coordinates' size (np.allclose's
         # relative tolerance would refuse a camera 5 units from a target at x = 10⁶)
         gap = float(np.linalg.norm(np.subtract(self.position, self.target)))
@@ -116,16 +117,13 @@ def framing_camera(points, direction=(1.0, -1.4, 0.9), fov=np.radians(35.0),
     for every point to fit the picture (with ``margin`` to spare) at width/height
     ``aspect``, or wider. A single point (or a box of no size) is framed as the
     unit cube around it."""
-    pts = np.asarray(points, dtype=np.float64).reshape(-1, 3)
-    if len(pts) == 0 or not np.all(np.isfinite(pts)):
-        what = "no points" if len(pts) == 0 else "points with non-finite coordinates"
-        raise SceneError(f"framing_camera: {what}; expected at least one finite (x, y, z) "
+    if np.ndim(points) == 1:  # one (x, y, z) point
+        points = [points]
+    pts = validate.points(points, "framing_camera: points", SceneError)
+    if len(pts) == 0:
+        raise SceneError("framing_camera: no points; expected at least one finite (x, y, z) "
                          "point to frame")
-    d = np.asarray(direction, dtype=np.float64).reshape(-1)
-    if d.shape != (3,) or not np.all(np.isfinite(d)) or not np.linalg.norm(d) > 0:
-        raise SceneError(f"framing_camera: direction {direction!r}; expected a non-zero "
-                         "(x, y, z) vector from the scene towards the camera")
-    d = d / np.linalg.norm(d)
+    d = np.array(validate.vector(direction, "framing_camera: direction", SceneError, unit=True))
     if np.ptp(pts, axis=0).max() == 0:  # no extent to measure a distance by
         pts = np.stack([pts[0] - 0.5, pts[0] + 0.5])
     corners = np.array(np.meshgrid(*pts.T)).reshape(3, -1).T if len(pts) == 2 else pts

@@ -7,33 +7,18 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from kinegraph import validate
 from kinegraph.errors import SceneError
 from kinegraph.scene.fields import Record
-from kinegraph.scene.material import _number, _rgb
-
-
-def _vec(value, what: str, unit: bool = False) -> tuple[float, float, float]:
-    try:
-        a = np.asarray(value, dtype=np.float64).reshape(-1)
-    except (TypeError, ValueError):
-        a = np.zeros(0)
-    if a.shape != (3,) or not np.all(np.isfinite(a)):
-        raise SceneError(f"{what} = {value!r}: expected three finite numbers")
-    if unit:
-        n = np.linalg.norm(a)
-        if n == 0:
-            raise SceneError(f"{what} = {value!r}: a direction must not be zero")
-        a = a / n
-    return tuple(float(x) for x in a)
 
 
 class _Light(Record):
     def _check_common(self):
-        object.__setattr__(self, "color", _rgb(self.color, f"{type(self).__name__} color"))
-        object.__setattr__(self, "intensity", _number(self.intensity, f"{type(self).__name__} intensity"))
-        if not (np.isfinite(self.intensity) and self.intensity >= 0):
-            raise SceneError(f"{type(self).__name__} intensity = {self.intensity}: expected ≥ 0")
-        object.__setattr__(self, "intensity", float(self.intensity))
+        kind = type(self).__name__
+        object.__setattr__(self, "color", validate.color(self.color, f"{kind} color", SceneError))
+        object.__setattr__(self, "intensity", validate.number(self.intensity, f"{kind} intensity",
+                                                              SceneError, low=0,
+                                                              kind="intensity multiplier"))
 
 
 @dataclass(frozen=True)
@@ -59,7 +44,7 @@ class DirectionalLight(_Light):
 
     def __post_init__(self):
         self._check_common()
-        object.__setattr__(self, "direction", _vec(self.direction, "DirectionalLight direction", True))
+        object.__setattr__(self, "direction", validate.vector(self.direction, "DirectionalLight direction", SceneError, unit=True))
 
 
 def _check_attenuation(light):
@@ -82,7 +67,7 @@ class PointLight(_Light):
 
     def __post_init__(self):
         self._check_common()
-        object.__setattr__(self, "position", _vec(self.position, "PointLight position"))
+        object.__setattr__(self, "position", validate.vector(self.position, "PointLight position", SceneError))
         _check_attenuation(self)
 
 
@@ -105,16 +90,13 @@ class SpotLight(_Light):
 
     def __post_init__(self):
         self._check_common()
-        object.__setattr__(self, "position", _vec(self.position, "SpotLight position"))
-        object.__setattr__(self, "direction", _vec(self.direction, "SpotLight direction", True))
-        object.__setattr__(self, "angle", _number(self.angle, "SpotLight angle"))
-        object.__setattr__(self, "blend", _number(self.blend, "SpotLight blend"))
-        if not (0 < float(self.angle) <= np.pi / 2):
-            raise SceneError(f"SpotLight angle = {self.angle}: expected a half-angle in (0, π/2] radians")
-        if not (0 <= float(self.blend) <= 1):
-            raise SceneError(f"SpotLight blend = {self.blend}: expected 0–1")
-        object.__setattr__(self, "angle", float(self.angle))
-        object.__setattr__(self, "blend", float(self.blend))
+        object.__setattr__(self, "position", validate.vector(self.position, "SpotLight position", SceneError))
+        object.__setattr__(self, "direction", validate.vector(self.direction, "SpotLight direction", SceneError, unit=True))
+        object.__setattr__(self, "angle", validate.number(self.angle, "SpotLight angle", SceneError,
+                                                          low=0, low_open=True, high=np.pi / 2,
+                                                          kind="half-angle in radians"))
+        object.__setattr__(self, "blend", validate.fraction(self.blend, "SpotLight blend", SceneError,
+                                                            kind="edge fraction"))
         _check_attenuation(self)
 
 

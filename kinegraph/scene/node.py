@@ -24,20 +24,45 @@ from typing import Iterator
 
 import numpy as np
 
+from kinegraph import validate
 from kinegraph.errors import SceneError
+from kinegraph.geometry.mesh import Mesh
 from kinegraph.scene import revision
+from kinegraph.scene.material import Material
 from kinegraph.scene.transform import decompose, trs_matrix
 
 
 def _array(value, shape, what, node_name):
-    try:
-        a = np.array(value, dtype=np.float64).reshape(-1)  # a copy: later edits of `value` don't leak in
-    except (TypeError, ValueError):
-        a = np.zeros(0)
-    if a.shape != shape or not np.all(np.isfinite(a)):
-        raise SceneError(f"node {node_name!r} {what} = {value!r}: expected {shape[0]} finite numbers")
+    """``value`` as a new read-only array of ``shape[0]`` finite floats (a copy: later
+    edits of ``value`` don't leak in)."""
+    a = np.array(validate.vector(value, f"node {node_name!r} {what}", SceneError, length=shape[0]))
     a.setflags(write=False)
     return a
+
+
+def _checked_mesh(mesh, node_name):
+    """The mesh a node draws: a kinegraph Mesh or None, refused here rather than at
+    render time."""
+    if mesh is not None and not isinstance(mesh, Mesh):
+        raise SceneError(f"node {node_name!r} mesh = {mesh!r} is a {type(mesh).__name__}; expected "
+                         "a kinegraph Mesh (kinegraph.geometry.cuboid(...), load_mesh(...)) or None")
+    return mesh
+
+
+def _checked_material(material, node_name):
+    if material is not None and not isinstance(material, Material):
+        raise SceneError(f"node {node_name!r} material = {material!r} is a {type(material).__name__}; "
+                         "expected a kinegraph Material (kinegraph.scene.Material(color=...)) or "
+                         "None to inherit the parent's")
+    return material
+
+
+def _checked_visible(visible, node_name) -> bool:
+    # bool("no") is True: only real booleans say what they mean
+    if not isinstance(visible, (bool, np.bool_)):
+        raise SceneError(f"node {node_name!r} visible = {visible!r} is a {type(visible).__name__}; "
+                         "expected True or False")
+    return bool(visible)
 
 
 def _check_name(name) -> str:
@@ -86,10 +111,10 @@ class Node:
                  scale=(1.0, 1.0, 1.0), matrix=None, visible: bool = True):
         # the private fields are set directly: a new node is in no cache yet
         self._name = _check_name(name)
-        self._mesh = mesh
-        self._material = material
+        self._mesh = _checked_mesh(mesh, name)
+        self._material = _checked_material(material, name)
         self._children: tuple = ()
-        self._visible = bool(visible)
+        self._visible = _checked_visible(visible, name)
         self._translation = _array(translation, (3,), "translation", name)
         self._rotation = self._unit(rotation)
         self._scale = _array(scale, (3,), "scale", name)
@@ -115,14 +140,25 @@ class Node:
     def _checked_matrix(self, matrix):
         if matrix is None:
             return None
-        m = np.array(matrix, dtype=np.float64)
-        if m.shape != (4, 4) or not np.all(np.isfinite(m)):
+        try:
+            m = np.array(matrix, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise SceneError(f"node {self._name!r} matrix = {matrix!r}: expected a finite 4×4 "
+                             "matrix of numbers") from None
+        if m.shape != (4, 4):
             raise SceneError(f"node {self._name!r} matrix: expected a finite 4×4 matrix, got shape {m.shape}")
+        validate.points(m, f"node {self._name!r} matrix", SceneError, dim=4)  # names a non-finite row
         m.setflags(write=False)
         return m
 
     def _checked_children(self, children) -> tuple:
-        out = tuple(children)
+        if isinstance(children, (Node, Parametric)):
+            children = (children,)
+        try:
+            out = tuple(children)
+        except TypeError:
+            raise SceneError(f"node {self._name!r} children = {children!r}: expected a sequence of "
+                             "Nodes or Models") from None
         for child in out:
             if not isinstance(child, (Node, Parametric)):
                 raise SceneError(f"node {self._name!r}: child {child!r} is a {type(child).__name__}; "
@@ -146,7 +182,7 @@ class Node:
 
     @mesh.setter
     def mesh(self, value):
-        self._mesh = value
+        self._mesh = _checked_mesh(value, self._name)
         revision.bump()
 
     @property
@@ -156,7 +192,7 @@ class Node:
 
     @material.setter
     def material(self, value):
-        self._material = value
+        self._material = _checked_material(value, self._name)
         revision.bump()
 
     @property
@@ -165,7 +201,7 @@ class Node:
 
     @visible.setter
     def visible(self, value: bool):
-        self._visible = bool(value)
+        self._visible = _checked_visible(value, self._name)
         revision.bump()
 
     @property
