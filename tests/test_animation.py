@@ -120,7 +120,7 @@ def test_auto_camera_sees_the_motion():
     (lambda a, n: a.bind("nobody", "translation", (0, 0, 0)), "no node named 'nobody'"),
     (lambda a, n: a.bind(n, "translation", Bezier([[0, 0, 0], [1, 0, 0]]), start=2, end=1),
      "end 1.0 is before start 2.0"),
-    (lambda a, n: a.evaluate(float("nan")), "not a finite"),
+    (lambda a, n: a.evaluate(float("nan")), "time = nan: expected a finite number of seconds"),
 ])
 def test_animation_errors(call, words):
     box = _box()

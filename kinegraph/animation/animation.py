@@ -28,20 +28,27 @@ from typing import Any, Callable, Iterator
 
 import numpy as np
 
+from kinegraph import validate
 from kinegraph.animation import pose
-from kinegraph.animation.binding import Binding, label
+from kinegraph.animation.binding import Binding, Motion, label
 from kinegraph.animation.frame import Frame
 from kinegraph.animation.plan import PackedChannels
-from kinegraph.errors import AnimationError
+from kinegraph.errors import AnimationError, SceneError
+from kinegraph.motion.curves import Curve
+from kinegraph.motion.increments import Increments
+from kinegraph.motion.path import FollowPath
 from kinegraph.scene import revision
-from kinegraph.scene.camera import PerspectiveCamera, framing_camera
-from kinegraph.scene.lights import default_lights
+from kinegraph.scene.camera import VIEWS, OrthographicCamera, PerspectiveCamera, framing_camera, view_direction
+from kinegraph.scene.lights import LIGHT_TYPES, default_lights
 from kinegraph.scene.material import DEFAULT_MATERIAL, Material
 from kinegraph.scene.model import Model
 from kinegraph.scene.node import Instances, Node, expand, flatten
 
 NODE_PROPERTIES = ("translation", "rotation", "scale", "matrix", "increments", "path",
                    "visible", "mesh", "material")
+
+CAMERA_TYPES = (PerspectiveCamera, OrthographicCamera)
+LIGHT_CLASSES = tuple(LIGHT_TYPES.values())
 
 
 class Animation:
@@ -52,8 +59,11 @@ class Animation:
     scene : root :class:`Node` (Models may sit anywhere below it).
     duration : seconds; by default the end of the last binding (1 s with none).
     fps : frames per second of :meth:`frames` (24, Puppet Theater's rate).
-    camera : a camera; by default one that frames the whole motion (seen from
-        ``view``, a direction from the scene towards the camera).
+    camera : a camera, or the name of a view (``"front"``, ``"back"``, ``"left"``,
+        ``"right"``, ``"top"``, ``"bottom"``, ``"iso"``: Z up, −Y the front) for a
+        camera that frames the whole motion from there; by default one that frames
+        it from ``view``.
+    view : a direction from the scene towards the framing camera, or a view name.
     lights : light sources; by default a key, a fill and some ambient light.
     background : RGB (0–1), or ``(top, bottom)`` for a vertical gradient.
 
@@ -66,17 +76,15 @@ class Animation:
                  lights=None, background=(1.0, 1.0, 1.0), name: str = "animation",
                  view=(1.0, -1.4, 0.9)):
         self.name = name
-        if not (np.isfinite(fps) and fps > 0):
-            raise AnimationError(f"animation {name!r}: fps = {fps}; expected a positive number")
-        if duration is not None and not (np.isfinite(duration) and duration > 0):
-            raise AnimationError(f"animation {name!r}: duration = {duration}; expected seconds > 0")
+        self.fps = validate.fps(fps, f"animation {name!r}: fps", AnimationError)
+        self._duration = self._checked_duration(duration)
         self._scene = self._checked_scene(scene)
-        self.fps = float(fps)
-        self._duration = None if duration is None else float(duration)
-        self._camera = camera
+        self._view = view
+        self._view_direction(view)  # refused here, not at the first render
+        self._camera = None
+        self.camera = camera  # a view name sets the view
         self.lights = tuple(default_lights() if lights is None else lights)
         self.background = background
-        self._view = view
         self.bindings: list[Binding] = []
         self.invalidate()
 
@@ -105,8 +113,18 @@ class Animation:
 
     @view.setter
     def view(self, value):
+        self._view_direction(value)
         self._view = value
         self._auto_camera = None
+
+    def _view_direction(self, view) -> tuple:
+        return view_direction(view, f"animation {self.name!r}: view", AnimationError)
+
+    def _checked_duration(self, duration):
+        if duration is None:
+            return None
+        return validate.positive(duration, f"animation {self.name!r}: duration", AnimationError,
+                                 kind="duration in seconds")
 
     def __repr__(self) -> str:
         return (f"Animation({self.name!r}, {self.duration:g} s at {self.fps:g} fps, "
@@ -124,6 +142,12 @@ class Animation:
         """
         target, paths = self._resolve(target)
         self._check_property(target, prop)
+        source = self._checked_source(target, prop, source)
+        what = f"binding of {label(target) if target != 'camera' else 'the camera'}.{prop}"
+        start = validate.number(start, f"{what}: start", AnimationError, kind="time in seconds")
+        if end is not None:
+            end = validate.number(end, f"{what}: end", AnimationError,
+                                  kind="time in seconds")  # Binding refuses end < start
         binding = Binding(target, prop, source, start, end, time_map, segment, self.fps)
         binding.paths = paths
         self.bindings.append(binding)
@@ -146,6 +170,18 @@ class Animation:
         by name, those inside other Models' builds too, then nodes. A named node is
         remembered by its paths, since a node inside a Model is rebuilt at every
         evaluation."""
+        if isinstance(target, CAMERA_TYPES):
+            if target is self._camera or target == self._camera or target is self._auto_camera:
+                return "camera", ()
+            raise AnimationError(f"{type(target).__name__} {target.name!r} is not the camera of "
+                                 f"animation {self.name!r}; set animation.camera to it first, "
+                                 "or bind 'camera' (whatever camera the animation has)")
+        if isinstance(target, LIGHT_CLASSES):
+            if not any(target is light for light in self.lights):
+                raise AnimationError(f"{type(target).__name__} {target.name!r} is not one of the "
+                                     f"lights of animation {self.name!r} ({self._light_names()}); "
+                                     "add it to animation.lights first")
+            return target, ()
         if not isinstance(target, str):
             return target, ()
         if target == "camera":
@@ -154,11 +190,52 @@ class Animation:
         models = {model.name: model for _, model, _ in inst.models}
         if target in models:
             return models[target], ()
-        node = inst.find(target)
+        try:
+            node = inst.find(target)
+        except SceneError as error:
+            # not a node: a light, or the camera, by its name
+            named = [light for light in self.lights if light.name == target]
+            if len(named) == 1:
+                return named[0], ()
+            if len(named) > 1:
+                raise AnimationError(f"{len(named)} lights of animation {self.name!r} are named "
+                                     f"{target!r}; bind the light object instead") from None
+            if self._camera is not None and self._camera.name == target:
+                return "camera", ()
+            raise AnimationError(f"{error}; nor is {target!r} a light ({self._light_names()}) or "
+                                 "the camera") from None
         full = target if target.split("/")[0] == self.scene.name else f"{self.scene.name}/{target}"
         paths = tuple(p for p, n in zip(inst.paths, inst.nodes)
                       if n.name == node.name and (p == full or "/" not in target))
         return node, paths
+
+    def _light_names(self) -> str:
+        return ", ".join(repr(light.name) for light in self.lights) or "no lights"
+
+    def _checked_source(self, target, prop, source):
+        """The source, or an error naming what ``prop`` takes: a transform sequence
+        or a path is refused when it is bound, not when the first frame is drawn."""
+        if not isinstance(target, Node) or isinstance(source, Motion):
+            return source
+        if prop == "path":
+            if isinstance(source, FollowPath):
+                return source
+            if isinstance(source, Curve):  # a bare curve: follow it, as Blender does
+                return FollowPath(source)
+            raise AnimationError(f"node {target.name!r} path: the source is a "
+                                 f"{type(source).__name__}; expected a FollowPath (or a curve, "
+                                 "followed with FollowPath(curve))")
+        if prop == "increments" and not isinstance(source, Increments):
+            raise AnimationError(f"node {target.name!r} increments: the source is a "
+                                 f"{type(source).__name__}; expected an Increments sequence "
+                                 "(kinegraph.motion.Increments); to move along a curve bind "
+                                 "'path', to set positions bind 'translation'")
+        if prop == "visible" and isinstance(source, (str, int, float)) \
+                and not isinstance(source, (bool, np.bool_)):
+            raise AnimationError(f"node {target.name!r} visible = {source!r} is a "
+                                 f"{type(source).__name__}; expected True or False (or a function "
+                                 "of time giving them)")
+        return source
 
     def _check_property(self, target, prop):
         def check_fields(obj_type, key, what):
@@ -200,7 +277,7 @@ class Animation:
 
     @duration.setter
     def duration(self, value: float):
-        self._duration = float(value)
+        self._duration = self._checked_duration(value)
         self._auto_camera = None  # it frames the motion over the duration
 
     @property
@@ -218,6 +295,12 @@ class Animation:
         frames; with ``include_end`` one more, frame ``frame_count``, at t = duration)."""
         if stop is None:
             stop = self.frame_count + (1 if include_end else 0)
+        start = validate.count(start, f"animation {self.name!r} frames: start", AnimationError,
+                               kind="frame number")
+        stop = validate.count(stop, f"animation {self.name!r} frames: stop", AnimationError,
+                              kind="frame number")
+        step = validate.count(step, f"animation {self.name!r} frames: step", AnimationError,
+                              low=1, kind="whole number of frames")
         for i in range(start, stop, step):
             # the closing frame shows the duration itself, never a bit past it
             yield self.evaluate(min(i / self.fps, self.duration), index=i)
@@ -269,20 +352,29 @@ class Animation:
             if len(points) == 0 or np.ptp(points, axis=0).max() == 0:
                 base = points[0] if len(points) else np.zeros(3)
                 points = np.stack([base - 0.5, base + 0.5])
-            self._auto_camera = framing_camera(points, direction=self.view)
+            direction, up = self._view_direction(self.view)
+            self._auto_camera = framing_camera(points, direction=direction, up=up)
             self._revision = revision.current()  # Models built on the way are not changes
         return self._auto_camera
 
     @camera.setter
     def camera(self, value):
+        if isinstance(value, str):  # a named view of the auto-framed scene
+            self.view = value
+            self._camera = None
+            return
+        if value is not None and not isinstance(value, CAMERA_TYPES):
+            raise AnimationError(f"animation {self.name!r}: camera = {value!r} is a "
+                                 f"{type(value).__name__}; expected a PerspectiveCamera, an "
+                                 f"OrthographicCamera, None (auto-framed) or a view name "
+                                 f"({', '.join(VIEWS)})")
         self._camera = value
 
     # ---------------------------------------------------------- evaluation
     def evaluate(self, t: float, index: int | None = None) -> Frame:
         """The :class:`Frame` at time ``t`` seconds (pure: no side effects)."""
-        t = float(t)
-        if not np.isfinite(t):
-            raise AnimationError(f"animation {self.name!r}: time {t} is not a finite number of seconds")
+        t = validate.number(t, f"animation {self.name!r}: time", AnimationError,
+                            kind="number of seconds")
         self._fresh()
         frame = self._evaluate(t, index, camera=True)
         # Models' generating functions build (and may edit) new nodes during the
@@ -359,8 +451,15 @@ class Animation:
                 material_changes.setdefault(id(target), {})[prop] = pose.plain(b.value_at(t, duration))
             elif isinstance(target, str):
                 camera_changes[prop] = pose.plain(b.value_at(t, duration))
-            else:
+            elif isinstance(target, LIGHT_CLASSES):
+                if not any(target is light for light in self.lights):
+                    raise AnimationError(f"{type(target).__name__} {target.name!r} is animated but "
+                                         f"is not one of the lights of animation {self.name!r} "
+                                         f"({self._light_names()}); bind the lights it has")
                 light_changes.setdefault(id(target), {})[prop] = pose.plain(b.value_at(t, duration))
+            else:
+                raise AnimationError(f"cannot animate a {type(target).__name__}; expected a Node, "
+                                     "a Model, a Material, a light or the camera")
 
         inst = self._instances(dof_values)
         local = self._rest_locals(inst).copy()

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from kinegraph import validate
 from kinegraph.animation.plan import TRS
 from kinegraph.errors import AnimationError
 from kinegraph.motion.quaternion import quat_multiply
@@ -110,14 +111,16 @@ def node_matrix(node: Node, values: dict):
 
 def _sized(value, shape, node: Node, prop: str, valid: str) -> np.ndarray:
     """An animated value as a float array of ``shape``, or an error naming the node,
-    the property and what it should be."""
+    the property and what it should be (NaN and inf named as such)."""
     try:
         a = np.asarray(value, dtype=np.float64)
     except (TypeError, ValueError):
         a = None
-    if a is None or a.size != int(np.prod(shape)) or not np.all(np.isfinite(a)):
+    n = int(np.prod(shape))
+    if a is None or a.size != n:
         got = "no numbers" if a is None else f"{a.size} value(s)"
         raise AnimationError(f"node {node.name!r} {prop}: its source gave {got} ({str(value)[:60]}); "
                              f"expected {valid}")
+    # the right count; now one rule for finiteness, the message showing nan or inf
+    validate.vector(a.reshape(-1), f"node {node.name!r} {prop}", AnimationError, length=n)
     return a.reshape(shape)
-

@@ -1,7 +1,7 @@
 """The scene graph: nodes (a DAG of transforms), materials, lights, cameras and
 parametric models with degrees of freedom."""
 
-from kinegraph.scene.camera import OrthographicCamera, PerspectiveCamera, framing_camera
+from kinegraph.scene.camera import VIEWS, OrthographicCamera, PerspectiveCamera, framing_camera
 from kinegraph.scene.flatten import Instances, flatten
 from kinegraph.scene.lights import AmbientLight, DirectionalLight, PointLight, SpotLight, default_lights
 from kinegraph.scene.material import COLORS, DEFAULT_MATERIAL, Material
@@ -12,6 +12,6 @@ from kinegraph.scene.transform import compose, decompose, look_at_matrix, trs_ma
 __all__ = [
     "Node", "Material", "AmbientLight", "DirectionalLight", "PointLight", "SpotLight",
     "PerspectiveCamera", "OrthographicCamera", "Model", "DOF", "Instances", "flatten",
-    "framing_camera", "default_lights", "COLORS", "DEFAULT_MATERIAL", "compose", "decompose",
+    "framing_camera", "VIEWS", "default_lights", "COLORS", "DEFAULT_MATERIAL", "compose", "decompose",
     "look_at_matrix", "trs_matrix",
 ]

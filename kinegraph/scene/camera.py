@@ -110,13 +110,42 @@ class OrthographicCamera(_Camera):
         return m
 
 
+#: Named views: (direction from the scene towards the camera, the picture's up), Z up
+#: and −Y the front, as in Blender's numeric-keypad views.
+VIEWS = {
+    "front": ((0.0, -1.0, 0.0), (0.0, 0.0, 1.0)),
+    "back": ((0.0, 1.0, 0.0), (0.0, 0.0, 1.0)),
+    "left": ((-1.0, 0.0, 0.0), (0.0, 0.0, 1.0)),
+    "right": ((1.0, 0.0, 0.0), (0.0, 0.0, 1.0)),
+    "top": ((0.0, 0.0, 1.0), (0.0, 1.0, 0.0)),      # +Y up the picture, +X to the right
+    "bottom": ((0.0, 0.0, -1.0), (0.0, -1.0, 0.0)),  # +X still to the right
+    "iso": ((1.0, -1.0, 1.0), (0.0, 0.0, 1.0)),
+}
+
+
+def view_direction(view, what: str = "view", error=SceneError) -> tuple[tuple, tuple]:
+    """(direction, up) of a view: a name from :data:`VIEWS`, or a non-zero direction
+    from the scene towards the camera (the picture's up then +Z, or +Y when the
+    direction is vertical)."""
+    if isinstance(view, str):
+        if view.strip().lower() not in VIEWS:
+            raise error(f"{what} = {view!r} is not a named view; expected one of "
+                        f"{', '.join(VIEWS)}, or an (x, y, z) direction towards the camera")
+        return VIEWS[view.strip().lower()]
+    d = validate.vector(view, what, error, unit=True)
+    up = (0.0, 1.0, 0.0) if abs(d[2]) > 1 - 1e-9 else (0.0, 0.0, 1.0)
+    return d, up
+
+
 def framing_camera(points, direction=(1.0, -1.4, 0.9), fov=np.radians(35.0),
-                   margin: float = 1.15, aspect: float = 4 / 3) -> PerspectiveCamera:
+                   margin: float = 1.15, aspect: float = 4 / 3,
+                   up=(0.0, 0.0, 1.0)) -> PerspectiveCamera:
     """A perspective camera looking from ``direction`` at what ``points`` hold — an
     (N, 3) point cloud, or a (2, 3) bounding box (its eight corners) — just far enough
     for every point to fit the picture (with ``margin`` to spare) at width/height
     ``aspect``, or wider. A single point (or a box of no size) is framed as the
-    unit cube around it."""
+    unit cube around it. ``up`` leans the picture's vertical (when parallel to
+    ``direction``, any perpendicular is taken)."""
     if np.ndim(points) == 1:  # one (x, y, z) point
         points = [points]
     pts = validate.points(points, "framing_camera: points", SceneError)
@@ -124,6 +153,7 @@ def framing_camera(points, direction=(1.0, -1.4, 0.9), fov=np.radians(35.0),
         raise SceneError("framing_camera: no points; expected at least one finite (x, y, z) "
                          "point to frame")
     d = np.array(validate.vector(direction, "framing_camera: direction", SceneError, unit=True))
+    up = validate.vector(up, "framing_camera: up", SceneError, nonzero=True)
     if np.ptp(pts, axis=0).max() == 0:  # no extent to measure a distance by
         pts = np.stack([pts[0] - 0.5, pts[0] + 0.5])
     corners = np.array(np.meshgrid(*pts.T)).reshape(3, -1).T if len(pts) == 2 else pts
@@ -134,7 +164,7 @@ def framing_camera(points, direction=(1.0, -1.4, 0.9), fov=np.radians(35.0),
     tan_h = tan_v * aspect
 
     def fits(distance: float) -> bool:
-        cam = PerspectiveCamera(fov=fov, position=tuple(centre + d * distance),
+        cam = PerspectiveCamera(fov=fov, position=tuple(centre + d * distance), up=up,
                                 target=tuple(centre), near=1e-3 * distance, far=10 * distance)
         p = corners @ cam.view_matrix[:3, :3].T + cam.view_matrix[:3, 3]
         depth = -p[:, 2]
@@ -148,6 +178,6 @@ def framing_camera(points, direction=(1.0, -1.4, 0.9), fov=np.radians(35.0),
         mid = 0.5 * (lo + hi)
         lo, hi = (lo, mid) if fits(mid) else (mid, hi)
     distance = hi
-    return PerspectiveCamera(fov=fov, position=tuple(centre + d * distance), target=tuple(centre),
+    return PerspectiveCamera(fov=fov, position=tuple(centre + d * distance), target=tuple(centre), up=up,
                              near=max(distance - 3 * radius, distance * 0.01),
                              far=distance + 3 * radius)

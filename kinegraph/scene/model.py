@@ -15,6 +15,7 @@ from typing import Callable
 
 import numpy as np
 
+from kinegraph import validate
 from kinegraph.errors import SceneError
 from kinegraph.scene import revision
 from kinegraph.scene.node import Node, Parametric, flatten
@@ -44,15 +45,12 @@ class DOF:
         object.__setattr__(self, "default", d)
 
     def check(self, value, model: str) -> float:
-        try:
-            v = float(value)
-        except (TypeError, ValueError):
-            raise SceneError(f"model {model!r} DOF {self.name!r} = {value!r}: expected a number") from None
+        """``value`` as a float within this DOF's range (in its unit)."""
         lo, hi = self.range
-        if not np.isfinite(v) or not lo <= v <= hi:
-            raise SceneError(f"model {model!r} DOF {self.name!r} = {value!r}: "
-                             f"expected a value in [{lo:g}, {hi:g}] {self.unit}".rstrip())
-        return v
+        kind = f"value in {self.unit}" if self.unit else "value"
+        return validate.number(value, f"model {model!r} DOF {self.name!r}", SceneError,
+                               low=lo if np.isfinite(lo) else None,
+                               high=hi if np.isfinite(hi) else None, kind=kind)
 
 
 class Model(Parametric):
