@@ -15,6 +15,7 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
+from kinegraph import validate
 from kinegraph.cli import common
 from kinegraph.errors import FormatError
 from kinegraph.io.formats import FORMATS as _TABLE
@@ -36,16 +37,13 @@ def add_arguments(parser):
 
 
 def _number(text, option: str, positive: bool) -> float | None:
+    """An option's text as a finite number: > 0 when ``positive`` (--samples, per
+    second), else a time in seconds ≥ 0 (--time); None when the option is absent."""
     if text is None:
         return None
-    try:
-        value = float(text)
-    except ValueError:
-        value = float("nan")
-    if not (value == value and abs(value) != float("inf")) or (positive and value <= 0) or value < 0:
-        want = "a positive number" if positive else "a time in seconds ≥ 0"
-        raise FormatError(f"{option} {text!r}: expected {want}")
-    return value
+    if positive:
+        return validate.positive(text, option, FormatError, kind="number of samples per second")
+    return validate.number(text, option, FormatError, low=0, kind="time in seconds")
 
 
 def check_output(path: str) -> Path:

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from kinegraph import validate
 from kinegraph.animation import Animation
 from kinegraph.conjugate.cutter import GenericCutter
 from kinegraph.conjugate.envelope import EnvelopeResult
@@ -70,14 +71,14 @@ class _GrowingSurface:
         return hit
 
 
-def _check_duration(duration, op: str) -> None:
-    try:
-        ok = bool(np.isfinite(duration) and duration > 0)
-    except TypeError:
-        ok = False
-    if not ok:
-        raise ConjugateError(f"{op}: duration = {duration!r}; expected a film length in "
-                             "seconds > 0")
+def _check_duration(duration, op: str, fps=24.0) -> None:
+    """A film length in seconds > 0 and a frame rate, refused before any work. Text is
+    refused too: this is the library's API, not a command line."""
+    kind = "film length in seconds"
+    if isinstance(duration, str):
+        raise ConjugateError(f"{op}: duration = {duration!r} is text; expected a finite {kind} > 0")
+    validate.positive(duration, f"{op}: duration", ConjugateError, kind=kind)
+    validate.fps(fps, f"{op}: fps", ConjugateError)
 
 
 def _speck() -> Mesh:
@@ -100,7 +101,7 @@ def animate_generation(result: EnvelopeResult, cutter_mesh: Mesh, duration: floa
 
     if not result.patches:
         raise ConjugateError("animate_generation: the result has no patches to animate")
-    _check_duration(duration, "animate_generation")
+    _check_duration(duration, "animate_generation", fps)
     growing = _GrowingSurface([result], float(duration))
 
     def cutter_matrix(tau: float) -> np.ndarray:
@@ -137,7 +138,7 @@ def animate_cam(cam, duration: float = 4.0, fps: float = 24.0, name: str | None 
     roller moves with the lift. For the eccentric cam the roles swap: the
     generated flat face rides on the follower."""
 
-    _check_duration(duration, "animate_cam")
+    _check_duration(duration, "animate_cam", fps)
     frames = cam.params["frames"]
     grown = _GrowingSurface(cam.results, float(duration))
     at = grown.problem_time  # film time → cam angle, shared with the growing surface

@@ -31,6 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
+from kinegraph import validate
 from kinegraph.errors import FormatError
 from kinegraph.io._text import (Names, continuous_axis_angle, num, output_path, quoted, rows,
                                 unit_normals, vec, write_text)
@@ -210,9 +211,8 @@ class _Writer:
 
 
 def _uniform_times(animation, samples):
-    rate = animation.fps if samples is None else float(samples)
-    if not (np.isfinite(rate) and rate > 0):
-        raise FormatError(f"samples = {samples!r}: expected a positive number of samples per second")
+    rate = animation.fps if samples is None else validate.positive(
+        samples, "samples", FormatError, kind="number of samples per second")
     n = max(1, int(np.ceil(animation.duration * rate - 1e-9)))
     return np.linspace(0.0, animation.duration, n + 1)
 

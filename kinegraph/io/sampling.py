@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from kinegraph import validate
 from kinegraph.animation.binding import ChannelMotion, CurveMotion
 from kinegraph.animation.plan import node_properties, packable
 from kinegraph.errors import FormatError
@@ -122,9 +123,8 @@ def mesh_key(mesh) -> str:
 def sample_times(animation, samples: float | None = None, extra=()) -> np.ndarray:
     """A uniform grid over [0, duration] at ``samples`` per second (default the
     animation's fps), plus the segment boundaries and any ``extra`` times."""
-    rate = animation.fps if samples is None else float(samples)
-    if not (np.isfinite(rate) and rate > 0):
-        raise FormatError(f"samples = {samples!r}: expected a positive number of samples per second")
+    rate = animation.fps if samples is None else validate.positive(
+        samples, "samples", FormatError, kind="number of samples per second")
     duration = float(animation.duration)
     count = max(2, int(np.ceil(duration * rate - 1e-9)) + 1)
     grid = np.linspace(0.0, duration, count)

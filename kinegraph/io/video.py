@@ -42,6 +42,7 @@ from typing import Iterable, Iterator, NamedTuple
 
 import numpy as np
 
+from kinegraph import validate
 from kinegraph.errors import FormatError
 
 H264_EXTENSIONS = {".mp4": "mp4", ".m4v": "mp4", ".mov": "mov", ".mkv": "matroska"}
@@ -79,15 +80,25 @@ def output_kind(path) -> str:
     return _kind(Path(path), os.fspath(path))
 
 
-def _fps(fps) -> Fraction:
-    try:
-        rate = Fraction(fps) if isinstance(fps, (int, Fraction)) else Fraction(float(fps))
-    except (TypeError, ValueError, OverflowError):
-        raise FormatError(f"frame rate {fps!r} is not a number; expected frames per second > 0") from None
-    if not (0 < rate <= 1000):
-        raise FormatError(f"frame rate {fps!r}: expected frames per second > 0 (and at most 1000)")
+def frame_rate(fps) -> Fraction:
+    """A frame rate (frames per second, in (0, 1000]) as the small fraction video
+    containers store: ``24`` → 24, ``29.97`` or ``30000/1001`` → 30000/1001."""
+    rate = validate.fps(fps, "frame rate", FormatError)
+    exact = Fraction(fps) if isinstance(fps, (int, np.integer, Fraction)) else Fraction(rate)
     # a float like 29.97 or 30000/1001 evaluated: keep the small fraction it stands for
-    return rate.limit_denominator(1001)
+    return exact.limit_denominator(1001)
+
+
+def _whole(value, what: str, high: int, rule: str) -> int:
+    """``value`` as an int in [0, ``high``] (see :func:`kinegraph.validate.count`), or
+    one error that says the whole ``rule``."""
+    try:
+        v = validate.count(value, what, FormatError)
+    except FormatError:
+        v = None
+    if v is None or v > high:
+        raise FormatError(f"{what} = {value!r}: expected {rule}")
+    return v
 
 
 def _check_image(image, index: int) -> np.ndarray:
@@ -152,18 +163,14 @@ class VideoWriter:
                  options: dict | None = None, loop: int | None = 0, start_number: int = 0):
         self.path = Path(path)
         self.kind = _kind(self.path, os.fspath(path))
-        self.fps = _fps(fps)
+        self.fps = frame_rate(fps)
         self.codec = codec
-        if isinstance(quality, bool) or not isinstance(quality, (int, float)) \
-                or int(quality) != quality or not 0 <= quality <= 51:
-            raise FormatError(f"video quality = {quality!r}: expected libx264's CRF, a whole number "
-                              "0–51 (0 lossless, 18 visually lossless, 23 the usual default)")
-        self.quality = int(quality)
+        self.quality = _whole(quality, "video quality", 51,
+                              "libx264's CRF, a whole number 0–51 (0 lossless, 18 visually "
+                              "lossless, 23 the usual default)")
         self.options = dict(options or {})
-        if loop is not None and (int(loop) != loop or not 0 <= loop < 65536):
-            raise FormatError(f"GIF loop = {loop!r}: expected a repeat count 0–65535 (0: for ever) "
-                              "or None (play once)")
-        self.loop = None if loop is None else int(loop)
+        self.loop = None if loop is None else _whole(
+            loop, "GIF loop", 65535, "a repeat count 0–65535 (0: for ever) or None (play once)")
         self.start_number = int(start_number)
         self.frames_written = 0
         self.size = None if size is None else self._check_size(size)
@@ -193,13 +200,7 @@ class VideoWriter:
 
     @staticmethod
     def _check_size(size) -> tuple[int, int]:
-        try:
-            w, h = (int(v) for v in size)
-        except (TypeError, ValueError):
-            raise FormatError(f"video size {size!r}: expected (width, height) in pixels") from None
-        if w <= 0 or h <= 0:
-            raise FormatError(f"video size {w}×{h}: width and height must be positive")
-        return w, h
+        return validate.size(size, "video size", FormatError)
 
     # --------------------------------------------------------- context
     def __enter__(self) -> "VideoWriter":
@@ -473,3 +474,6 @@ def _read_png_sequence(path: Path) -> Video:
                 yield np.asarray(im.convert("RGB"))
 
     return Video(frames(), None, size, len(files))
+
+
+_fps = frame_rate  # the former private name

@@ -21,9 +21,10 @@ import traceback
 from pathlib import Path
 
 import kinegraph
+from kinegraph import validate
 from kinegraph.errors import KinegraphError, RenderError, ScriptError
 from kinegraph.io.progress import progress as progress_bar
-from kinegraph.io.video import VideoWriter, _fps, write_image
+from kinegraph.io.video import VideoWriter, frame_rate, write_image
 from kinegraph.render import effects
 from kinegraph.render.api import Renderer, render
 
@@ -101,9 +102,11 @@ def frame_range(frames, count: int) -> tuple[int, int]:
     else:
         try:
             a, b = frames
-            a, b = int(a), (count if b is None else int(b))
         except (TypeError, ValueError):
             raise RenderError(f"frame range {frames!r}: expected (first, stop) frame numbers") from None
+        a = validate.count(a, f"frame range {frames!r}: first", RenderError, kind="frame number")
+        b = count if b is None else validate.count(b, f"frame range {frames!r}: stop", RenderError,
+                                                  kind="frame number")
     if not (0 <= a < b <= count):
         raise RenderError(f"frame range {a}:{b} is empty or outside the film, which has frames "
                           f"0:{count} (first included, stop excluded)")
@@ -115,7 +118,7 @@ def film_frame_count(animation, fps=None, include_end: bool = False) -> int:
     animation's): round(duration × fps), at least one — the count :func:`render_film`
     renders, which differs from ``animation.frame_count`` when the rate does. With
     ``include_end`` one more: the closing pose at t = duration."""
-    rate = _fps(animation.fps if fps is None else fps)
+    rate = frame_rate(animation.fps if fps is None else fps)
     return max(1, int(round(float(animation.duration) * float(rate)))) + (1 if include_end else 0)
 
 
@@ -141,7 +144,7 @@ def render_film(animation, path, frames=None, fps=None, size=(640, 480), shading
         tests and pipes stay quiet.
     writer_options : codec, quality, options, loop … for :class:`VideoWriter`.
     """
-    rate = _fps(animation.fps if fps is None else fps)
+    rate = frame_rate(animation.fps if fps is None else fps)
     first, stop = frame_range(frames, film_frame_count(animation, rate, include_end))
     duration = float(animation.duration)
     # Open the output first: a bad path fails before minutes of rendering, not after.
@@ -183,7 +186,7 @@ def render_still(animation, time: float, path=None, size=(640, 480), shading: st
                  aa: int = 1, backend: str = "auto", alpha: bool = False):
     """The animation at ``time`` seconds as an image; saved as a PNG when ``path`` is
     given (then the path is returned, else the H×W×3 (×4 with ``alpha``) array)."""
-    t = float(time)
+    t = validate.number(time, "still time", RenderError, kind="number of seconds")
     if not (0.0 <= t <= float(animation.duration)):
         raise RenderError(f"still time {time!r} s is outside the animation, which runs from 0 to "
                           f"{float(animation.duration):g} s")
