@@ -360,6 +360,7 @@ class Animation:
     @camera.setter
     def camera(self, value):
         if isinstance(value, str):  # a named view of the auto-framed scene
+            view_direction(value, f"animation {self.name!r}: camera", AnimationError)
             self.view = value
             self._camera = None
             return
