@@ -119,9 +119,9 @@ def test_cli_still_samples_and_name(script, tmp_path, capsys):
 
 @pytest.mark.parametrize("args,message", [
     (["-o", "{tmp}/x.fbx"], "unknown format '.fbx'"),
-    (["-o", "{tmp}/x.glb", "--time", "-1"], "--time '-1'"),
+    (["-o", "{tmp}/x.glb", "--time", "-1"], "--time = '-1': expected a finite time in seconds ≥ 0"),
     (["-o", "{tmp}/x.glb", "--time", "9"], "lasts 2 s"),
-    (["-o", "{tmp}/x.glb", "--samples", "0"], "--samples '0'"),
+    (["-o", "{tmp}/x.glb", "--samples", "0"], "--samples = '0': expected a finite number of samples per second > 0"),
     (["-o", "{tmp}/x.glb", "--name", "nobody"], "no Animation named 'nobody'"),
 ])
 def test_cli_errors_are_one_line_exit_2(script, tmp_path, capsys, args, message):

@@ -22,15 +22,23 @@ target                      properties
 Node (or its name/path)     ``translation`` (3), ``rotation`` (quaternion wxyz),
                             ``scale`` (3, or 1 for uniform), ``matrix`` (4×4),
                             ``increments`` (an Increments sequence, applied on
-                            top of the rest transform), ``path`` (a FollowPath:
-                            sets the translation, and the heading when oriented),
+                            top of the rest transform), ``path`` (a FollowPath,
+                            or a curve, followed as FollowPath(curve): sets the
+                            translation, and the heading when oriented),
                             ``visible`` (bool), ``mesh`` (time-varying geometry),
                             ``material`` (a Material) or ``material.<field>``
 Model (or its name)         any of its DOF names, or a tuple of names bound to
                             one curve in configuration space (one coordinate each)
 Material                    any field (``color``, ``opacity``, ``emissive``, …)
-light, camera               any field (``intensity``, ``position``, ``fov``, …)
+light (or its name)         any field (``intensity``, ``position``, ``color``, …);
+                            one of ``animation.lights``
+camera (or its name, or     any field (``fov``, ``position``, ``target``, …) of
+``"camera"``)               the animation's camera
 =========================  ===================================================
+
+A source of the wrong kind for ``path``, ``increments`` or ``visible``, a light or
+camera the animation does not have, and a start or end that is not a finite number
+of seconds are refused by ``bind`` itself, naming what is valid.
 
 Sources and their clocks
 ------------------------

@@ -202,8 +202,9 @@ class Animation:
                                      f"{target!r}; bind the light object instead") from None
             if self._camera is not None and self._camera.name == target:
                 return "camera", ()
-            raise AnimationError(f"{error}; nor is {target!r} a light ({self._light_names()}) or "
-                                 "the camera") from None
+            # the error the scene gave (as before), telling the lights' names too
+            raise SceneError(f"{error}; nor is {target!r} a light ({self._light_names()}) or "
+                             "the camera") from None
         full = target if target.split("/")[0] == self.scene.name else f"{self.scene.name}/{target}"
         paths = tuple(p for p, n in zip(inst.paths, inst.nodes)
                       if n.name == node.name and (p == full or "/" not in target))
