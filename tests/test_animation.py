@@ -120,7 +120,7 @@ def test_auto_camera_sees_the_motion():
     (lambda a, n: a.bind("nobody", "translation", (0, 0, 0)), "no node named 'nobody'"),
     (lambda a, n: a.bind(n, "translation", Bezier([[0, 0, 0], [1, 0, 0]]), start=2, end=1),
      "end 1.0 is before start 2.0"),
-    (lambda a, n: a.evaluate(float("nan")), "not a finite"),
+    (lambda a, n: a.evaluate(float("nan")), "time = nan: expected a finite number of seconds"),
 ])
 def test_animation_errors(call, words):
     box = _box()
@@ -273,8 +273,14 @@ def test_a_model_inside_a_model_is_bound_by_name():
 
 
 def test_every_source_is_read_through_one_motion_protocol():
-    from kinegraph.animation.binding import (ChannelMotion, ConstantMotion, CurveMotion, FunctionMotion,
-                                             IncrementsMotion, PathMotion)
+    from kinegraph.animation.binding import (
+        ChannelMotion,
+        ConstantMotion,
+        CurveMotion,
+        FunctionMotion,
+        IncrementsMotion,
+        PathMotion,
+    )
 
     box = _box()
     anim = Animation(Node("root", children=[box]), duration=2.0)

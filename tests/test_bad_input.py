@@ -137,9 +137,6 @@ def test_a_script_loading_a_bad_stl_is_one_line(tmp_path):
 
 
 # --------------------------------------------------------- huge numbers
-@pytest.mark.xfail(strict=True, reason="the auto camera (Animation.camera in "
-                   "kinegraph/animation.py) frames whatever points it gets: a node at 1e300 "
-                   "is reported as a bad PerspectiveCamera the user never made")
 def test_a_huge_translation_names_the_node_not_a_camera(tmp_path, capsys):
     script = tmp_path / "far.py"
     script.write_text("import kinegraph as kg\n"

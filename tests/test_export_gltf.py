@@ -449,3 +449,17 @@ def test_randomly_damaged_documents_are_read_or_refused_as_format_errors(tmp_pat
         path.write_text(json.dumps(doc))
         with contextlib.suppress(FormatError):
             load_gltf(path)
+
+
+def test_colour_factors_outside_the_unit_range_are_clamped_when_read(tmp_path):
+    """glTF keeps colour factors in [0, 1]; a file that breaks the rule is read with
+    them clamped, as viewers do, not refused."""
+    path = save_gltf(S.arm_animation(), tmp_path / "arm.gltf")
+    doc = json.loads(path.read_text())
+    for material in doc["materials"]:
+        material.pop("extras", None)                   # read the PBR terms, not kinegraph's own
+        material["emissiveFactor"] = [4.0, -1.0, 0.5]
+    path.write_text(json.dumps(doc))
+    frame = load_gltf(path).evaluate(0.0)
+    emissive = np.array([m.emissive for m in frame.materials])
+    assert np.all((emissive >= 0) & (emissive <= 1)) and np.allclose(emissive[:, :2], [1.0, 0.0])

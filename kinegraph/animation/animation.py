@@ -23,25 +23,24 @@ docstring (:mod:`kinegraph.animation`).
 
 from __future__ import annotations
 
-from dataclasses import fields
-from typing import Any, Callable, Iterator
+from collections.abc import Callable, Iterator
+from typing import Any
 
 import numpy as np
 
-from kinegraph.animation import pose
+from kinegraph import validate
+from kinegraph.animation import pose, targets
 from kinegraph.animation.binding import Binding, label
 from kinegraph.animation.frame import Frame
 from kinegraph.animation.plan import PackedChannels
+from kinegraph.animation.targets import CAMERA_TYPES, LIGHT_CLASSES
 from kinegraph.errors import AnimationError
 from kinegraph.scene import revision
-from kinegraph.scene.camera import PerspectiveCamera, framing_camera
+from kinegraph.scene.camera import VIEWS, framing_camera, view_direction
 from kinegraph.scene.lights import default_lights
 from kinegraph.scene.material import DEFAULT_MATERIAL, Material
 from kinegraph.scene.model import Model
 from kinegraph.scene.node import Instances, Node, expand, flatten
-
-NODE_PROPERTIES = ("translation", "rotation", "scale", "matrix", "increments", "path",
-                   "visible", "mesh", "material")
 
 
 class Animation:
@@ -52,8 +51,11 @@ class Animation:
     scene : root :class:`Node` (Models may sit anywhere below it).
     duration : seconds; by default the end of the last binding (1 s with none).
     fps : frames per second of :meth:`frames` (24, Puppet Theater's rate).
-    camera : a camera; by default one that frames the whole motion (seen from
-        ``view``, a direction from the scene towards the camera).
+    camera : a camera, or the name of a view (``"front"``, ``"back"``, ``"left"``,
+        ``"right"``, ``"top"``, ``"bottom"``, ``"iso"``: Z up, −Y the front) for a
+        camera that frames the whole motion from there; by default one that frames
+        it from ``view``.
+    view : a direction from the scene towards the framing camera, or a view name.
     lights : light sources; by default a key, a fill and some ambient light.
     background : RGB (0–1), or ``(top, bottom)`` for a vertical gradient.
 
@@ -66,17 +68,15 @@ class Animation:
                  lights=None, background=(1.0, 1.0, 1.0), name: str = "animation",
                  view=(1.0, -1.4, 0.9)):
         self.name = name
-        if not (np.isfinite(fps) and fps > 0):
-            raise AnimationError(f"animation {name!r}: fps = {fps}; expected a positive number")
-        if duration is not None and not (np.isfinite(duration) and duration > 0):
-            raise AnimationError(f"animation {name!r}: duration = {duration}; expected seconds > 0")
+        self.fps = validate.fps(fps, f"animation {name!r}: fps", AnimationError)
+        self._duration = self._checked_duration(duration)
         self._scene = self._checked_scene(scene)
-        self.fps = float(fps)
-        self._duration = None if duration is None else float(duration)
-        self._camera = camera
+        self._view = view
+        self._view_direction(view)  # refused here, not at the first render
+        self._camera = None
+        self.camera = camera  # a view name sets the view
         self.lights = tuple(default_lights() if lights is None else lights)
         self.background = background
-        self._view = view
         self.bindings: list[Binding] = []
         self.invalidate()
 
@@ -105,8 +105,18 @@ class Animation:
 
     @view.setter
     def view(self, value):
+        self._view_direction(value)
         self._view = value
         self._auto_camera = None
+
+    def _view_direction(self, view) -> tuple:
+        return view_direction(view, f"animation {self.name!r}: view", AnimationError)
+
+    def _checked_duration(self, duration):
+        if duration is None:
+            return None
+        return validate.positive(duration, f"animation {self.name!r}: duration", AnimationError,
+                                 kind="duration in seconds")
 
     def __repr__(self) -> str:
         return (f"Animation({self.name!r}, {self.duration:g} s at {self.fps:g} fps, "
@@ -122,8 +132,14 @@ class Animation:
         Binding by name or path looks the node up in the whole scene; to bind many
         thousands of nodes, pass the Node objects.
         """
-        target, paths = self._resolve(target)
-        self._check_property(target, prop)
+        target, paths = targets.resolve(self, target)
+        targets.check_property(self, target, prop)
+        source = targets.checked_source(target, prop, source)
+        what = f"binding of {label(target) if target != 'camera' else 'the camera'}.{prop}"
+        start = validate.number(start, f"{what}: start", AnimationError, kind="time in seconds")
+        if end is not None:
+            end = validate.number(end, f"{what}: end", AnimationError,
+                                  kind="time in seconds")  # Binding refuses end < start
         binding = Binding(target, prop, source, start, end, time_map, segment, self.fps)
         binding.paths = paths
         self.bindings.append(binding)
@@ -141,54 +157,6 @@ class Animation:
         self._static_locals = self._static_rows = self._static_draw = None
         self._auto_camera = None
 
-    def _resolve(self, target) -> tuple:
-        """(target, instance paths): a name or path is looked up in the scene — Models
-        by name, those inside other Models' builds too, then nodes. A named node is
-        remembered by its paths, since a node inside a Model is rebuilt at every
-        evaluation."""
-        if not isinstance(target, str):
-            return target, ()
-        if target == "camera":
-            return "camera", ()
-        inst = flatten(self.scene)
-        models = {model.name: model for _, model, _ in inst.models}
-        if target in models:
-            return models[target], ()
-        node = inst.find(target)
-        full = target if target.split("/")[0] == self.scene.name else f"{self.scene.name}/{target}"
-        paths = tuple(p for p, n in zip(inst.paths, inst.nodes)
-                      if n.name == node.name and (p == full or "/" not in target))
-        return node, paths
-
-    def _check_property(self, target, prop):
-        def check_fields(obj_type, key, what):
-            known = {f.name for f in fields(obj_type)} - {"name"}
-            if key not in known:
-                raise AnimationError(f"{what} has no animatable property {key!r}; "
-                                     f"valid: {', '.join(sorted(known))}")
-
-        if isinstance(target, Node):
-            if prop in NODE_PROPERTIES:
-                return
-            if isinstance(prop, str) and prop.startswith("material."):
-                check_fields(Material, prop[9:], f"node {target.name!r} material")
-                return
-            raise AnimationError(f"node {target.name!r} has no animatable property {prop!r}; "
-                                 f"valid: {', '.join(NODE_PROPERTIES)}, material.<field>")
-        if isinstance(target, Model):
-            for name in (prop if isinstance(prop, tuple) else (prop,)):
-                target.dof(name)  # raises naming the valid DOFs
-            return
-        if isinstance(target, str) and target == "camera":
-            check_fields(type(self._camera) if self._camera is not None else PerspectiveCamera,
-                         prop, "the camera")
-            return
-        if hasattr(target, "with_") and hasattr(target, "__dataclass_fields__"):
-            check_fields(type(target), prop, f"{type(target).__name__} {label(target)}")
-            return
-        raise AnimationError(f"cannot animate a {type(target).__name__}; expected a Node, a Model, "
-                             "a Material, a light or the camera")
-
     # ---------------------------------------------------------------- time
     @property
     def duration(self) -> float:
@@ -200,7 +168,7 @@ class Animation:
 
     @duration.setter
     def duration(self, value: float):
-        self._duration = float(value)
+        self._duration = self._checked_duration(value)
         self._auto_camera = None  # it frames the motion over the duration
 
     @property
@@ -218,6 +186,12 @@ class Animation:
         frames; with ``include_end`` one more, frame ``frame_count``, at t = duration)."""
         if stop is None:
             stop = self.frame_count + (1 if include_end else 0)
+        start = validate.count(start, f"animation {self.name!r} frames: start", AnimationError,
+                               kind="frame number")
+        stop = validate.count(stop, f"animation {self.name!r} frames: stop", AnimationError,
+                              kind="frame number")
+        step = validate.count(step, f"animation {self.name!r} frames: step", AnimationError,
+                              low=1, kind="whole number of frames")
         for i in range(start, stop, step):
             # the closing frame shows the duration itself, never a bit past it
             yield self.evaluate(min(i / self.fps, self.duration), index=i)
@@ -263,26 +237,38 @@ class Animation:
             return self._camera
         self._fresh()
         if self._auto_camera is None:
-            clouds = [self._evaluate(t, None, camera=False).sample_points()
-                      for t in np.linspace(0, self.duration, 9)]
+            frames = [self._evaluate(t, None, camera=False) for t in np.linspace(0, self.duration, 9)]
+            for frame in frames:
+                _check_framable(frame)
+            clouds = [frame.sample_points() for frame in frames]
             points = np.concatenate(clouds) if clouds else np.zeros((0, 3))
             if len(points) == 0 or np.ptp(points, axis=0).max() == 0:
                 base = points[0] if len(points) else np.zeros(3)
                 points = np.stack([base - 0.5, base + 0.5])
-            self._auto_camera = framing_camera(points, direction=self.view)
+            direction, up = self._view_direction(self.view)
+            self._auto_camera = framing_camera(points, direction=direction, up=up)
             self._revision = revision.current()  # Models built on the way are not changes
         return self._auto_camera
 
     @camera.setter
     def camera(self, value):
+        if isinstance(value, str):  # a named view of the auto-framed scene
+            view_direction(value, f"animation {self.name!r}: camera", AnimationError)
+            self.view = value
+            self._camera = None
+            return
+        if value is not None and not isinstance(value, CAMERA_TYPES):
+            raise AnimationError(f"animation {self.name!r}: camera = {value!r} is a "
+                                 f"{type(value).__name__}; expected a PerspectiveCamera, an "
+                                 f"OrthographicCamera, None (auto-framed) or a view name "
+                                 f"({', '.join(VIEWS)})")
         self._camera = value
 
     # ---------------------------------------------------------- evaluation
     def evaluate(self, t: float, index: int | None = None) -> Frame:
         """The :class:`Frame` at time ``t`` seconds (pure: no side effects)."""
-        t = float(t)
-        if not np.isfinite(t):
-            raise AnimationError(f"animation {self.name!r}: time {t} is not a finite number of seconds")
+        t = validate.number(t, f"animation {self.name!r}: time", AnimationError,
+                            kind="number of seconds")
         self._fresh()
         frame = self._evaluate(t, index, camera=True)
         # Models' generating functions build (and may edit) new nodes during the
@@ -359,8 +345,15 @@ class Animation:
                 material_changes.setdefault(id(target), {})[prop] = pose.plain(b.value_at(t, duration))
             elif isinstance(target, str):
                 camera_changes[prop] = pose.plain(b.value_at(t, duration))
-            else:
+            elif isinstance(target, LIGHT_CLASSES):
+                if not any(target is light for light in self.lights):
+                    raise AnimationError(f"{type(target).__name__} {target.name!r} is animated but "
+                                         f"is not one of the lights of animation {self.name!r} "
+                                         f"({targets.light_names(self)}); bind the lights it has")
                 light_changes.setdefault(id(target), {})[prop] = pose.plain(b.value_at(t, duration))
+            else:
+                raise AnimationError(f"cannot animate a {type(target).__name__}; expected a Node, "
+                                     "a Model, a Material, a light or the camera")
 
         inst = self._instances(dof_values)
         local = self._rest_locals(inst).copy()
@@ -471,7 +464,7 @@ class Animation:
     def sample(self, target, prop: str, times) -> np.ndarray:
         """Values of one property at an array of times (for exporters and tests)."""
         self._fresh()
-        target, _ = self._resolve(target)
+        target, _ = targets.resolve(self, target)
         times = np.atleast_1d(np.asarray(times, dtype=np.float64))
         out = []
         for t in times:
@@ -498,3 +491,20 @@ class Animation:
             "segments": self.segments,
         }
 
+
+# Farther out than this (scene units), float64 cannot place a unit-sized part and a
+# camera framing it apart: the automatic camera refuses rather than fail obscurely.
+FRAMABLE_EXTENT = 1e12
+
+
+def _check_framable(frame) -> None:
+    """An AnimationError naming the outermost node whose world position is not finite
+    or lies beyond ±FRAMABLE_EXTENT, for the automatic camera."""
+    bad = [(path, m) for path, m in zip(frame.instance_paths, frame.world_matrices, strict=True)
+           if not np.all(np.isfinite(m)) or np.abs(m[:3, 3]).max() > FRAMABLE_EXTENT]
+    if bad:
+        path, m = min(bad, key=lambda item: item[0].count("/"))
+        where = ", ".join(f"{v:.3g}" for v in m[:3, 3])
+        raise AnimationError(f"node {path!r} reaches ({where}): too far out to frame; its "
+                             f"translation (or a parent's) must keep it within "
+                             f"±{FRAMABLE_EXTENT:g} scene units")

@@ -8,8 +8,9 @@ background. Nothing in a frame refers back to the animation's caches.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Any, Sequence
+from typing import Any
 
 import numpy as np
 

@@ -63,7 +63,7 @@ class PackedChannels:
         self.position: dict[int, int] = {}
 
     @classmethod
-    def build(cls, groups: dict, rows: dict) -> "PackedChannels":
+    def build(cls, groups: dict, rows: dict) -> PackedChannels:
         """The plan for binding ``groups`` ((id, prop) → bindings); ``rows`` maps the
         id of every node outside Models to its instance rows (only those keep their
         rows from frame to frame)."""

@@ -18,14 +18,14 @@ from __future__ import annotations
 
 import math
 import tomllib
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Callable
+from typing import TYPE_CHECKING
 
 from kinegraph.conjugate.cutter import GenericCutter
 from kinegraph.conjugate.envelope import EnvelopeResult, solve_envelope
-from kinegraph.conjugate.symbolic import (MOTION_PARAMETERS, Motion, Surface,
-                                          check_differentiable, parse_expression)
+from kinegraph.conjugate.symbolic import MOTION_PARAMETERS, Motion, Surface, check_differentiable, parse_expression
 from kinegraph.errors import ConjugateError
 
 if TYPE_CHECKING:  # named in an annotation only
@@ -47,7 +47,7 @@ class Problem:
     """A complete conjugate-surface problem, ready to :meth:`solve`."""
 
     cutter: GenericCutter | Surface
-    motion: "Motion | PiecewiseMotion"  # PiecewiseMotion when a parameter is a curve
+    motion: Motion | PiecewiseMotion  # PiecewiseMotion when a parameter is a curve
     t_range: tuple[float, float]
     grid: tuple[int, int]
     solve_for: str = "v"
@@ -62,7 +62,7 @@ class Problem:
                               trim=self.trim if trim is None else trim, progress=progress)
 
     @classmethod
-    def from_dict(cls, data: dict, source: str = "problem") -> "Problem":
+    def from_dict(cls, data: dict, source: str = "problem") -> Problem:
         """A problem from the parsed TOML tables; errors name the file and key."""
         if not isinstance(data, dict):
             raise ConjugateError(f"{source}: expected a table of [cutter], [motion], [time]")

@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from kinegraph import budgets
+from kinegraph import budgets, validate
 from kinegraph.animation.binding import ChannelMotion, CurveMotion
 from kinegraph.animation.plan import node_properties, packable
 from kinegraph.errors import FormatError
@@ -135,9 +135,8 @@ def check_samples(animation, count, rate=None) -> int:
 def sample_times(animation, samples: float | None = None, extra=()) -> np.ndarray:
     """A uniform grid over [0, duration] at ``samples`` per second (default the
     animation's fps), plus the segment boundaries and any ``extra`` times."""
-    rate = animation.fps if samples is None else float(samples)
-    if not (np.isfinite(rate) and rate > 0):
-        raise FormatError(f"samples = {samples!r}: expected a positive number of samples per second")
+    rate = animation.fps if samples is None else validate.positive(
+        samples, "samples", FormatError, kind="number of samples per second")
     duration = float(animation.duration)
     # the samples budget is checked on the count before any array is made: a rate of
     # 1e9 would otherwise ask for gigabytes of times alone
@@ -239,7 +238,7 @@ def sample(animation, samples: float | None = None, times=None) -> Sampled:
         t_, q_, s_ = decompose_many(local[:, i])
         s_[~present[:, i]] = 0.0
         meshes, material, node = [], None, static_node.get(p)
-        for s, (_, _, drawn) in enumerate(per_sample):
+        for _, _, drawn in per_sample:
             item = drawn.get(p)
             meshes.append(item[0] if item is not None else None)
             if item is not None:
@@ -278,7 +277,7 @@ def _tree_order(paths: list[str]) -> list[str]:
     return out
 
 
-def segment_paths(animation, sampled: "Sampled") -> dict[str, set]:
+def segment_paths(animation, sampled: Sampled) -> dict[str, set]:
     """segment label → the instance paths its bindings move: every instance of a bound
     Node, everything built by a bound Model, and ``"camera"`` for camera bindings."""
     model_roots: dict[int, list[str]] = {}
