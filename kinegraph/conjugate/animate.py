@@ -1,4 +1,4 @@
-"""Films of a surface being generated (the thesis's algorithm 3.3.3, shaded).
+"""Films of a surface being generated, shaded.
 
 :func:`animate_generation` builds an :class:`~kinegraph.animation.Animation` in the
 blank frame: the cutter moves along its relative motion M21(t), the generated

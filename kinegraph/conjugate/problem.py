@@ -2,7 +2,7 @@
 
 A problem names a cutter (``[cutter]``: a generic cutter, one of its named
 variants, or any parametric ``surface``), a motion (``[motion.cutter]`` and
-``[motion.blank]`` with numbers or expressions of t — or the thesis's 24 values in
+``[motion.blank]`` with numbers or expressions of t — or 24 start and end values in
 ``[motion.cutter.start]``/``[motion.cutter.end]`` and the same for the blank, or
 curve tables such as ``a = { bspline = [0.0, 8.0, 16.0], degree = 2 }``),
 a time range (``[time]``), a grid (``[grid]``) and solver options (``[solver]``).

@@ -1,6 +1,6 @@
 """Render an Animation to a film (MP4, GIF, PNG sequence) or a still.
 
-:func:`render_film` is the whole pipeline of the seed's *Tailor* stage in one call:
+:func:`render_film` is the whole pipeline from animation to film in one call:
 evaluate a frame, render it (one :class:`~kinegraph.render.api.Renderer` for the whole
 film, so compiled kernels and uploaded meshes are reused), apply the fades, hand the
 picture to the :class:`~kinegraph.io.video.VideoWriter` — one frame at a time, so a film

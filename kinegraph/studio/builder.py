@@ -14,12 +14,12 @@ so an edit to one node rebuilds one mesh. Only kinegraph's public API is used.
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from kinegraph.errors import KinegraphError
+from kinegraph.studio import readers
 from kinegraph.studio import schema as S
 from kinegraph.studio.migrate import migrate
 from kinegraph.studio.recipes import build_recipe, recipe_key
@@ -85,23 +85,23 @@ class Builder:
             return self._build(doc, errors)
         except Exception as exc:  # a bug, not a document problem: still never raise
             errors.add("document", f"the document could not be built: {_message(exc)}")
-            return BuildResult(_empty_animation(), dict(errors))
+            return BuildResult(readers.empty_animation(), dict(errors))
 
     def _build(self, doc, errors: _Errors) -> BuildResult:
         if not isinstance(doc, dict):
             errors.add("document", f"the document is {type(doc).__name__}; expected an object "
                        "with meta, nodes, tracks, paths, increments, storyboard")
-            return BuildResult(_empty_animation(), dict(errors))
+            return BuildResult(readers.empty_animation(), dict(errors))
         try:
             doc = migrate(doc)
         except KinegraphError as exc:
             errors.add("meta", _message(exc))
-            return BuildResult(_empty_animation(), dict(errors))
+            return BuildResult(readers.empty_animation(), dict(errors))
         meta = self._meta(doc.get("meta"), errors)
         scale_t = 1.0 / meta["fps"] if meta["timing"] == "frames" else 1.0
-        nodes, roots, camera, lights = self._nodes(_section(doc, "nodes", errors), errors)
+        nodes, roots, camera, lights = self._nodes(readers.section(doc, "nodes", errors), errors)
         timeline, driven = self._storyboard(doc.get("storyboard"), errors, scale_t)
-        motion = {k: _section(doc, k, errors) for k in ("tracks", "paths", "increments")}
+        motion = {k: readers.section(doc, k, errors) for k in ("tracks", "paths", "increments")}
         for item, seg in sorted(driven.items()):
             if not any(item in section for section in motion.values()):
                 errors.add(seg.name, f"segment {seg.name!r} tracks: {item!r} is not a track, "
@@ -143,7 +143,7 @@ class Builder:
         read("fps", lambda v: S.number(v, "meta.fps", 1.0, 1000.0))
         read("duration", lambda v: S.number(v, "meta.duration", 1e-3, S.MAX_DURATION))
         read("timing", lambda v: S.choice(v, S.TIMING, "meta.timing"))
-        read("background", _background)
+        read("background", readers.background)
         size = [640, 360]
         for n, key in enumerate(("width", "height")):
             if meta.get(key) is not None:
@@ -191,9 +191,9 @@ class Builder:
             f = fields[nid]
             try:
                 if f["kind"] == "camera" and camera is None and f["visible"]:
-                    camera = _camera(nid, f)
+                    camera = readers.camera(nid, f)
                 elif f["kind"] == "light" and f["visible"]:
-                    lights.append(_light(nid, f))
+                    lights.append(readers.light(nid, f))
             except KinegraphError as exc:
                 errors.add(nid, _message(exc))
         return nodes, roots, camera, lights
@@ -204,7 +204,7 @@ class Builder:
                "translation": (0.0, 0.0, 0.0), "rotation": (1.0, 0.0, 0.0, 0.0),
                "scale": (1.0, 1.0, 1.0), "material": None, "visible": True, "mesh": None,
                "instance_of": None, "camera": {}, "light": {}}
-        readers = {
+        fields_read = {
             "name": lambda v: S.text(v, f"{where} name"),
             "parent": lambda v: S.check_id(v, f"{where} parent"),
             "order": lambda v: S.number(v, f"{where} order", -1e12, 1e12),
@@ -213,12 +213,12 @@ class Builder:
             "rotation": lambda v: S.quaternion(v, f"{where} rotation"),
             "scale": lambda v: S.vector(v, 3, f"{where} scale"),
             "visible": lambda v: S.boolean(v, f"{where} visible"),
-            "material": lambda v: _material(v, f"{where} material"),
+            "material": lambda v: readers.material(v, f"{where} material"),
             "instance_of": lambda v: S.check_id(v, f"{where} instance_of"),
             "camera": lambda v: S.mapping(v, f"{where} camera"),
             "light": lambda v: S.mapping(v, f"{where} light"),
         }
-        for key, read in readers.items():
+        for key, read in fields_read.items():
             if item.get(key) is not None:
                 try:
                     out[key] = read(item[key])
@@ -373,7 +373,8 @@ class Builder:
                 S.check_id(sid, "segment id")
                 seg = S.mapping(seg, f"segment {sid!r}")
                 where = f"segment {sid!r}"
-                src, dst = _event(seg.get("from"), f"{where} from"), _event(seg.get("to"), f"{where} to")
+                src = readers.event_id(seg.get("from"), f"{where} from")
+                dst = readers.event_id(seg.get("to"), f"{where} to")
                 duration = S.number(S.get(seg, "duration", 0.0), f"{where} duration", 0.0,
                                     S.MAX_DURATION / scale_t) * scale_t
                 actor = seg.get("actor")
@@ -442,7 +443,7 @@ class Builder:
                 if not isinstance(keys, list) or not 1 <= len(keys) <= S.MAX_KEYS:
                     raise S.DocumentError(f"{where} keys: expected a list of 1–{S.MAX_KEYS} keys "
                                           "{time, value, interpolation}")
-                parsed = [_key(k, n, prop, where, hi) for n, k in enumerate(keys)]
+                parsed = [readers.track_key(k, n, prop, where, hi) for n, k in enumerate(keys)]
                 for n in range(1, len(parsed)):
                     if parsed[n]["time"] <= parsed[n - 1]["time"]:
                         raise S.DocumentError(f"{where} keys[{n}].time = {parsed[n]['time']:g}: "
@@ -450,8 +451,8 @@ class Builder:
                 channel = Channel(
                     [k["time"] * t_scale for k in parsed], [k["value"] for k in parsed],
                     [k["interpolation"] for k in parsed], rotation=prop == "rotation",
-                    in_handles=[_scaled(k["in"], t_scale) for k in parsed],
-                    out_handles=[_scaled(k["out"], t_scale) for k in parsed],
+                    in_handles=[readers.scaled_handle(k["in"], t_scale) for k in parsed],
+                    out_handles=[readers.scaled_handle(k["out"], t_scale) for k in parsed],
                     tension=[k["tension"] for k in parsed],
                     continuity=[k["continuity"] for k in parsed],
                     bias=[k["bias"] for k in parsed], name=tid)
@@ -539,142 +540,3 @@ def build(doc, builder: Builder | None = None) -> BuildResult:
     :class:`Builder` to reuse its mesh cache between builds.
     """
     return (builder or Builder()).build(doc)
-
-
-# ---------------------------------------------------------------------- helpers
-def _empty_animation():
-    import kinegraph as kg
-
-    return kg.Animation(kg.Node("scene"))
-
-
-def _section(doc: dict, key: str, errors: _Errors) -> dict:
-    value = doc.get(key)
-    if value is None:
-        return {}
-    if not isinstance(value, dict):
-        errors.add(key, f"{key} = {value!r:.40}: expected an object id → item")
-        return {}
-    if len(value) > S.MAX_ITEMS:
-        errors.add(key, f"{key}: {len(value)} items; at most {S.MAX_ITEMS} are built")
-        return dict(list(value.items())[:S.MAX_ITEMS])
-    return value
-
-
-def _background(value):
-    if isinstance(value, list) and len(value) == 2 and all(isinstance(v, list) for v in value):
-        return (S.colour(value[0], "meta.background[0]"), S.colour(value[1], "meta.background[1]"))
-    return S.colour(value, "meta.background")
-
-
-_MATERIALS: dict = {}
-
-
-def _material(value, where: str):
-    import kinegraph as kg
-
-    value = S.mapping(value, where)
-    args = {}
-    for key in S.MATERIAL_COLOURS:
-        if value.get(key) is not None:
-            args[key] = S.colour(value[key], f"{where}.{key}")
-    for key, (lo, hi) in S.MATERIAL_NUMBERS.items():
-        if value.get(key) is not None:
-            args[key] = S.number(value[key], f"{where}.{key}", lo, hi)
-    if value.get("flat") is not None:
-        args["flat"] = S.boolean(value["flat"], f"{where}.flat")
-    key = json.dumps(args, sort_keys=True)
-    if key not in _MATERIALS:  # Materials are immutable: equal ones are shared
-        if len(_MATERIALS) > 4096:
-            _MATERIALS.clear()
-        _MATERIALS[key] = kg.Material(**args)
-    return _MATERIALS[key]
-
-
-def _camera(nid: str, f: dict):
-    import kinegraph as kg
-
-    c = f["camera"]
-    where = f"node {nid!r} camera"
-    return kg.PerspectiveCamera(
-        fov=float(np.radians(S.number(S.get(c, "fov", 40.0), f"{where}.fov", 1.0, 179.0))),
-        position=f["translation"],
-        target=S.vector(S.get(c, "target", [0.0, 0.0, 0.0]), 3, f"{where}.target"),
-        up=S.vector(S.get(c, "up", [0.0, 0.0, 1.0]), 3, f"{where}.up"),
-        near=S.number(S.get(c, "near", 0.05), f"{where}.near", 1e-6, 1e6),
-        far=S.number(S.get(c, "far", 1000.0), f"{where}.far", 1e-5, 1e9), name=nid)
-
-
-def _light(nid: str, f: dict):
-    import kinegraph as kg
-
-    li = f["light"]
-    where = f"node {nid!r} light"
-    kind = S.choice(S.get(li, "type", "directional"), S.LIGHT_TYPES, f"{where}.type")
-    common = {"color": S.colour(S.get(li, "color", [1.0, 1.0, 1.0]), f"{where}.color"),
-              "intensity": S.number(S.get(li, "intensity", 1.0), f"{where}.intensity", 0.0, 1e6),
-              "name": nid}
-    if kind == "ambient":
-        return kg.AmbientLight(**common)
-    direction = S.vector(S.get(li, "direction", [0.0, 0.0, -1.0]), 3, f"{where}.direction")
-    if kind == "directional":
-        return kg.DirectionalLight(direction=direction, **common)
-    if kind == "point":
-        return kg.PointLight(position=f["translation"], **common)
-    angle = S.number(S.get(li, "angle", 30.0), f"{where}.angle", 0.1, 90.0)
-    return kg.SpotLight(position=f["translation"], direction=direction,
-                        angle=float(np.radians(angle)), **common)
-
-
-def _event(value, where: str):
-    if isinstance(value, bool) or not isinstance(value, (int, float, str)):
-        raise S.DocumentError(f"{where} = {value!r:.40}: expected an event id (a whole number "
-                              "or a string)")
-    if isinstance(value, float):
-        return S.integer(value, where, -10**9, 10**9)
-    if isinstance(value, str):
-        return S.text(value, where, 64)
-    return value
-
-
-def _key(key, n: int, prop: str, where: str, hi: float) -> dict:
-    w = f"{where} keys[{n}]"
-    key = S.mapping(key, w)
-    time = S.number(key.get("time"), f"{w}.time", 0.0, hi)
-    raw = key.get("value")
-    if prop in ("translation", "scale"):
-        value = S.vector(raw, 3, f"{w}.value")
-    elif prop == "rotation":
-        value = S.quaternion(raw, f"{w}.value")
-    elif prop == "visible":
-        value = 1.0 if S.boolean(raw, f"{w}.value") else 0.0
-    elif prop in ("material.color", "material.emissive"):
-        value = S.colour(raw, f"{w}.value")
-    else:
-        lo, hi_v = S.MATERIAL_NUMBERS[prop.split(".", 1)[1]]
-        value = S.number(raw, f"{w}.value", lo, hi_v)
-    interp = "step" if prop == "visible" else S.choice(
-        S.get(key, "interpolation", "linear"), S.INTERPOLATIONS, f"{w}.interpolation")
-    dim = 1 if np.ndim(value) == 0 else len(value)
-    out = {"time": time, "value": value, "interpolation": interp}
-    for side in ("in", "out"):
-        h = key.get(f"{side}_handle")
-        if h is not None:
-            hw = f"{w}.{side}_handle"
-            if not isinstance(h, list) or len(h) != 2:
-                raise S.DocumentError(f"{hw}: expected [dt, dvalue] (dvalue a number or "
-                                      f"{dim} numbers)")
-            dt = S.number(h[0], f"{hw}[0]")
-            if (side == "out" and dt < 0) or (side == "in" and dt > 0):
-                raise S.DocumentError(f"{hw}[0] = {dt:g}: an {side}-handle's dt must be "
-                                      + ("≥ 0" if side == "out" else "≤ 0"))
-            dv = S.number(h[1], f"{hw}[1]") if not isinstance(h[1], list) else S.vector(h[1], dim, f"{hw}[1]")
-            h = (dt, dv)
-        out[side] = h
-    for name in ("tension", "continuity", "bias"):
-        out[name] = S.number(S.get(key, name, 0.0), f"{w}.{name}", -1.0, 1.0)
-    return out
-
-
-def _scaled(handle, t_scale: float):
-    return None if handle is None else (handle[0] * t_scale, handle[1])
