@@ -1,4 +1,4 @@
-"""The thesis's cam case studies against their closed forms."""
+"""The cam case studies against their closed forms (docs/algorithms.md#cam-case-studies)."""
 
 import math
 

@@ -1,4 +1,4 @@
-"""The thesis's case studies: cams generated as envelopes.
+"""Cam case studies (docs/algorithms.md#cam-case-studies): cams generated as envelopes.
 
 * :func:`disc_cam` — a disc cam turning about z with a centred, translating,
   flat-faced follower; the profile is generated in the cam frame and has the

@@ -259,7 +259,7 @@ class Motion:
     def linear(cls, cutter_start: Mapping | None = None, cutter_end: Mapping | None = None,
                blank_start: Mapping | None = None, blank_end: Mapping | None = None,
                start: float = 0.0, end: float = 1.0) -> Motion:
-        """The thesis's in-betweening: each of the twelve parameters goes
+        """Linear in-betweening (docs/algorithms.md#motion-parameters): each of the twelve parameters goes
         linearly from its start value (at t = start) to its end value (at t = end).
         Values are numbers (lengths, radians); a missing one is 0."""
         if not end > start:
