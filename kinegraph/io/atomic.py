@@ -237,8 +237,33 @@ def _check_target(target: Path, folder_ok: bool) -> None:
         raise FormatError(f"cannot write {str(target)!r}: the file is read-only")
 
 
+# ------------------------------------------------------------ what both share
+class _Staged:
+    """What :class:`AtomicFile` and :class:`AtomicFiles` share: :meth:`discard`, and
+    use as a context manager (commit on success, discard on any exception, Ctrl-C
+    included). Subclasses set ``path``, ``target``, ``existed`` and ``done`` and give
+    ``commit`` and ``_cleanup``."""
+
+    def discard(self, exc: BaseException | None = None) -> None:
+        """Remove what was staged; the target stays as it was. ``exc``, the exception
+        that stopped the write, gets a note of that."""
+        if not self.done:
+            self.done = True
+            self._cleanup()
+        _note(exc, self.target, self.existed)
+
+    def __enter__(self) -> Path:
+        return self.path
+
+    def __exit__(self, exc_type, exc, tb) -> None:
+        if exc_type is None:
+            self.commit()
+        else:
+            self.discard(exc)
+
+
 # ---------------------------------------------------------------- one file
-class AtomicFile:
+class AtomicFile(_Staged):
     """A temporary file beside ``target`` that becomes ``target`` on :meth:`commit`.
 
     ``path`` is the temporary (``.kinegraph-…`` + the target's extension), created
@@ -295,26 +320,10 @@ class AtomicFile:
         _fsync_folder(self.folder)
         return self.target
 
-    def discard(self, exc: BaseException | None = None) -> None:
-        """Remove the temporary; the target stays as it was. ``exc``, the exception
-        that stopped the write, gets a note of that."""
-        if not self.done:
-            self.done = True
-            self._cleanup()
-        _note(exc, self.target, self.existed)
-
-    def __enter__(self) -> Path:
-        return self.path
-
-    def __exit__(self, exc_type, exc, tb) -> None:
-        if exc_type is None:
-            self.commit()
-        else:
-            self.discard(exc)
 
 
 # ------------------------------------------------------ a file and its sidecars
-class AtomicFiles:
+class AtomicFiles(_Staged):
     """A staging folder beside ``target`` whose files are moved beside it on commit.
 
     ``path`` is ``<staging folder>/<target's name>``: write the target and its
@@ -385,21 +394,6 @@ class AtomicFiles:
         _fsync_folder(self.folder)
         return self.target
 
-    def discard(self, exc: BaseException | None = None) -> None:
-        """Remove the staging folder and all in it; the target stays as it was."""
-        if not self.done:
-            self.done = True
-            self._cleanup()
-        _note(exc, self.target, self.existed)
-
-    def __enter__(self) -> Path:
-        return self.path
-
-    def __exit__(self, exc_type, exc, tb) -> None:
-        if exc_type is None:
-            self.commit()
-        else:
-            self.discard(exc)
 
 
 def _remove(path: Path) -> None:
