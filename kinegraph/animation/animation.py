@@ -58,6 +58,11 @@ class Animation:
     view : a direction from the scene towards the framing camera, or a view name.
     lights : light sources; by default a key, a fill and some ambient light.
     background : RGB (0–1), or ``(top, bottom)`` for a vertical gradient.
+    render_settings, size, shading, aa, backend, edges, line_color, fade_in, fade_out,
+        fade_color, matte : how the film should be rendered — a
+        :class:`kinegraph.render.settings.RenderSettings` (or a dict), and/or its
+        fields as keywords, laid over it (fades in frames). Kept, checked, as
+        :attr:`render_settings`; the command line overrides them.
 
     ``scene``, ``camera``, ``lights``, ``background``, ``view`` and ``duration`` may be
     assigned later; edits to the nodes and Models of the scene are seen by the next
@@ -66,8 +71,12 @@ class Animation:
 
     def __init__(self, scene, duration: float | None = None, fps: float = 24.0, camera=None,
                  lights=None, background=(1.0, 1.0, 1.0), name: str = "animation",
-                 view=(1.0, -1.4, 0.9)):
+                 view=(1.0, -1.4, 0.9), render_settings=None, **render_options):
         self.name = name
+        from kinegraph.render import settings  # render's light part (no numba, no GL)
+
+        self.render_settings = settings.make(render_settings, render_options,
+                                             f"animation {name!r}")
         self.fps = validate.fps(fps, f"animation {name!r}: fps", AnimationError)
         self._duration = self._checked_duration(duration)
         self._scene = self._checked_scene(scene)

@@ -6,8 +6,12 @@ buffers and uploaded meshes. Two backends give the same picture: a numba z-buffe
 rasterizer on the CPU (deterministic bit for bit) and moderngl on EGL.
 
 Importing this package is cheap: numba and moderngl load when a backend opens.
+
+A script's wishes for its film (size, shading, fades, …) are a :class:`RenderSettings`
+(:mod:`kinegraph.render.settings`), kept by the Animation as ``render_settings``.
 """
 
-from kinegraph.render.api import BACKENDS, SHADING_MODES, Renderer, render
+from kinegraph.render.api import BACKENDS, EDGE_MODES, SHADING_MODES, Renderer, render
+from kinegraph.render.settings import RenderSettings
 
-__all__ = ["render", "Renderer", "SHADING_MODES", "BACKENDS"]
+__all__ = ["render", "Renderer", "RenderSettings", "SHADING_MODES", "BACKENDS", "EDGE_MODES"]

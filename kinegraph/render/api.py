@@ -41,6 +41,18 @@ def _check_size(size, aa: int = 1) -> tuple[int, int]:
     return check_pixels(size, aa)
 
 
+#: Edge choices of the line modes (see :attr:`Renderer` ``edges``).
+EDGE_MODES = ("feature", "all")
+
+
+def _check_edges(edges) -> str:
+    if not isinstance(edges, str) or edges not in EDGE_MODES:
+        raise RenderError(f"edges {edges!r}: expected one of {', '.join(EDGE_MODES)} (feature: "
+                          "polygon edges, not those between coplanar triangles; all: every "
+                          "triangle edge)")
+    return edges
+
+
 def _check_options(shading, aa, backend, line_color):
     if shading not in SHADING_MODES:
         raise RenderError(f"shading {shading!r} is not a shading mode; valid: "
@@ -114,6 +126,9 @@ class Renderer:
     line_color : RGB of wireframe / hidden-line edges (default: black or white,
         whichever stands out from the background). In the hidden-line mode only
         opaque objects hide edges; translucent ones show all of theirs.
+    edges : which edges the line modes draw: "feature" (the default) every polygon
+        edge but not those between coplanar triangles (a quad's diagonal, the grid of
+        a flat subdivided face), "all" every triangle edge.
 
     Translucent objects (material opacity < 1) are drawn after the opaque ones,
     farthest first by the centre of their bounds; each blends its nearest surface.
@@ -121,8 +136,9 @@ class Renderer:
 
     def __init__(self, size=(640, 480), shading: str = "phong", aa: int = 1,
                  backend: str = "auto", alpha: bool = False, cull: bool = False,
-                 line_color=None):
+                 line_color=None, edges: str = "feature"):
         self.line_color = _check_options(shading, aa, backend, line_color)
+        self.edges = _check_edges(edges)
         self.size = _check_size(size, aa)
         self.shading = shading
         self.aa = aa
@@ -147,7 +163,7 @@ class Renderer:
                 self._cpu = _open_backend("cpu")
             impl = self._cpu
         return impl.draw(frame, w, h, AA_FACTORS[self.aa], self.shading, self.alpha,
-                         self.cull, self.line_color)
+                         self.cull, self.line_color, self.edges)
 
     def close(self):
         """Release the GL context (if any) now rather than at garbage collection."""
@@ -168,9 +184,11 @@ _LOCK = threading.Lock()
 
 
 def render(frame, size=(640, 480), shading: str = "phong", aa: int = 1, backend: str = "auto",
-           alpha: bool = False, cull: bool = False, line_color=None) -> np.ndarray:
+           alpha: bool = False, cull: bool = False, line_color=None,
+           edges: str = "feature") -> np.ndarray:
     """Render one frame; see :class:`Renderer` for the parameters."""
     line_color = _check_options(shading, aa, backend, line_color)
+    _check_edges(edges)
     w, h = _check_size(size, aa)
     _check_frame(frame)
     with _LOCK:
@@ -182,4 +200,4 @@ def render(frame, size=(640, 480), shading: str = "phong", aa: int = 1, backend:
             if impl is None:
                 impl = _BACKENDS["cpu"] = _open_backend("cpu")
         return impl.draw(frame, w, h, AA_FACTORS[aa], shading, bool(alpha), bool(cull),
-                         line_color)
+                         line_color, edges)

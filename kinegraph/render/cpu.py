@@ -42,7 +42,7 @@ class CpuBackend:
         return self._depth, self._ids, self._color
 
     def draw(self, frame, width: int, height: int, factor: int, shading: str, alpha: bool,
-             cull: bool, line_color) -> np.ndarray:
+             cull: bool, line_color, edges: str = "feature") -> np.ndarray:
         w, h = width * factor, height * factor
         top, bottom = parse_background(frame.background)
         prep = prepare(frame, w, h, self.meshes, facing=False)   # clipping fills prep.front
@@ -55,7 +55,7 @@ class CpuBackend:
             self._surfaces(prep, SURFACE_MODES[shading], cull, depth, ids, color, chunks)
         else:
             self._lines(prep, shading == "hidden-line", cull, factor, line_color, top, bottom,
-                        depth, ids, color, chunks)
+                        depth, ids, color, chunks, edges)
         out = np.empty((height, width, 4 if alpha else 3), dtype=np.uint8)
         k.finish(color, factor, alpha, out, chunks)
         return out
@@ -98,12 +98,12 @@ class CpuBackend:
 
     # --------------------------------------------------------------- lines
     def _lines(self, prep, hidden, cull, factor, line_color, top, bottom, depth, ids, color,
-               chunks):
+               chunks, edges="feature"):
         if hidden and prep.passes and prep.passes[0][3] == -1:   # opaque objects hide edges
             first, end, _, _ = prep.passes[0]
             self._raster(prep, first, end, cull, depth, ids, chunks,
                          line_kernels.OFFSET_FACTOR, line_kernels.OFFSET_UNITS)
-        edges, owners = line_kernels.edge_arrays(prep)
+        edges, owners = line_kernels.edge_arrays(prep, edges)
         if len(edges) == 0:
             return
         x0, y0, z0, x1, y1, z1, index = line_kernels.screen_segments(prep.clip, edges, prep.width,

@@ -27,6 +27,7 @@ from kinegraph.io.progress import progress as progress_bar
 from kinegraph.io.video import VideoWriter, frame_rate, write_image
 from kinegraph.render import effects
 from kinegraph.render.api import Renderer, render
+from kinegraph.render.settings import settings_of
 
 
 def user_location(exc: BaseException) -> tuple[str, int] | None:
@@ -122,10 +123,11 @@ def film_frame_count(animation, fps=None, include_end: bool = False) -> int:
     return max(1, int(round(float(animation.duration) * float(rate)))) + (1 if include_end else 0)
 
 
-def render_film(animation, path, frames=None, fps=None, size=(640, 480), shading: str = "phong",
-                aa: int = 1, backend: str = "auto", fade_in: int = 0, fade_out: int = 0,
-                fade_color=(0.0, 0.0, 0.0), progress: bool | None = True, renderer=None,
-                include_end: bool = False, **writer_options) -> Path:
+def render_film(animation, path, frames=None, fps=None, size=None, shading: str | None = None,
+                aa: int | None = None, backend: str | None = None, fade_in: int | None = None,
+                fade_out: int | None = None, fade_color=None, progress: bool | None = True,
+                renderer=None, include_end: bool = False, edges: str | None = None,
+                line_color=None, matte=None, **writer_options) -> Path:
     """Render ``animation`` to ``path`` and return the path.
 
     frames : None for the whole film, ``(a, b)`` or ``"A:B"`` — frames a ≤ i < b.
@@ -135,10 +137,16 @@ def render_film(animation, path, frames=None, fps=None, size=(640, 480), shading
     include_end : False (the default, right for loops): the frames are half-open, the
         pose at t = duration is not drawn. True adds that closing frame (number
         round(duration × fps), at t = duration) for films that must end on it.
-    size, shading, aa, backend : passed to the renderer (``renderer`` may be given
-        ready instead).
+    size, shading, aa, backend, edges, line_color : passed to the renderer
+        (``renderer`` may be given ready instead).
     fade_in, fade_out : lengths in frames of a fade from / to ``fade_color`` (RGB 0–1)
         at the start / end of the rendered range; neither longer than the range.
+    matte : a picture or video file the frames are composited over (rendered with a
+        transparent background; a shorter video loops).
+
+    Each of these left None takes the animation's ``render_settings`` (see
+    :mod:`kinegraph.render.settings`), else the default: 640×480, phong, aa 1,
+    backend auto, feature edges, no fades, black fade colour, no matte.
     progress : True shows a bar on a terminal's stderr (frames/s, time left), False
         never, None only when stderr is a terminal — True does the same here, so that
         tests and pipes stay quiet.
@@ -147,6 +155,10 @@ def render_film(animation, path, frames=None, fps=None, size=(640, 480), shading
     The range rendered is within the frames budget (:mod:`kinegraph.budgets`, 100,000
     by default): an over-long film is an error before anything is opened.
     """
+    look = settings_of(animation).resolved(
+        size=size, shading=shading, aa=aa, backend=backend, edges=edges, line_color=line_color,
+        fade_in=fade_in, fade_out=fade_out, fade_color=fade_color, matte=matte)
+    fade_in, fade_out, fade_color = look["fade_in"], look["fade_out"], look["fade_color"]
     rate = frame_rate(animation.fps if fps is None else fps)
     first, stop = frame_range(frames, film_frame_count(animation, rate, include_end))
     # the time budget and the fades, checked before anything is opened or rendered
@@ -154,6 +166,7 @@ def render_film(animation, path, frames=None, fps=None, size=(640, 480), shading
                   RenderError)
     effects.check_fades(fade_in, fade_out, stop - first)
     duration = float(animation.duration)
+    under = _matte(look["matte"])
     # Open the output first: a bad path fails before minutes of rendering, not after.
     # The writer puts the frames in a temporary beside ``path``; the film replaces
     # ``path`` only when the writer closes without an error.
@@ -161,7 +174,9 @@ def render_film(animation, path, frames=None, fps=None, size=(640, 480), shading
     own_renderer = renderer is None
     if own_renderer:
         try:
-            renderer = Renderer(size=size, shading=shading, aa=aa, backend=backend)
+            renderer = Renderer(size=look["size"], shading=look["shading"], aa=look["aa"],
+                                backend=look["backend"], edges=look["edges"],
+                                line_color=look["line_color"], alpha=look["matte"] is not None)
         except BaseException as exc:
             writer.close(_failing=exc)  # no temporary left behind
             raise
@@ -175,6 +190,8 @@ def render_film(animation, path, frames=None, fps=None, size=(640, 480), shading
             yield renderer.render(evaluate_at(animation, min(float(i / rate), duration), index=i))
 
     images = pictures()
+    if under is not None:
+        images = under(images)
     if fade_in:
         images = effects.fade_in(images, fade_in, fade_color)
     if fade_out:
@@ -189,15 +206,53 @@ def render_film(animation, path, frames=None, fps=None, size=(640, 480), shading
     return writer.path
 
 
-def render_still(animation, time: float, path=None, size=(640, 480), shading: str = "phong",
-                 aa: int = 1, backend: str = "auto", alpha: bool = False):
+_PICTURES = (".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".webp")
+
+
+def _matte(matte):
+    """None without a matte, else a function laying RGBA frames over ``matte``: one
+    picture file (read now, so a bad one fails before the film opens), else a video
+    (MP4, GIF, a PNG sequence folder or pattern) whose frames go under the film's."""
+    if matte is None:
+        return None
+    path = Path(matte)
+    if path.suffix.lower() in _PICTURES and "%" not in path.name and not path.is_dir():
+        picture = _read_picture(path)
+        return lambda images: effects.over_image(images, picture)
+    if not path.exists() and "%" not in path.name:
+        raise RenderError(f"matte {str(matte)!r}: no such file; give a picture or video file")
+    return lambda images: effects.over_video(images, matte)
+
+
+def _read_picture(path):
+    """A picture file as an H×W×3 uint8 array; a missing or unreadable one is a
+    RenderError naming it."""
+    import numpy as np
+    from PIL import Image
+
+    try:
+        with Image.open(path) as picture:
+            return np.asarray(picture.convert("RGB"))
+    except (OSError, ValueError) as exc:
+        raise RenderError(f"matte {str(path)!r} cannot be read as a picture: {exc}") from None
+
+
+def render_still(animation, time: float, path=None, size=None, shading: str | None = None,
+                 aa: int | None = None, backend: str | None = None, alpha: bool = False,
+                 edges: str | None = None, line_color=None):
     """The animation at ``time`` seconds as an image; saved as a PNG when ``path`` is
-    given (then the path is returned, else the H×W×3 (×4 with ``alpha``) array)."""
+    given (then the path is returned, else the H×W×3 (×4 with ``alpha``) array).
+    The look arguments left None take the animation's ``render_settings``, as in
+    :func:`render_film`."""
     t = validate.number(time, "still time", RenderError, kind="number of seconds")
     if not (0.0 <= t <= float(animation.duration)):
         raise RenderError(f"still time {time!r} s is outside the animation, which runs from 0 to "
                           f"{float(animation.duration):g} s")
-    image = render(evaluate_at(animation, t), size=size, shading=shading, aa=aa, backend=backend, alpha=alpha)
+    look = settings_of(animation).resolved(size=size, shading=shading, aa=aa, backend=backend,
+                                           edges=edges, line_color=line_color)
+    image = render(evaluate_at(animation, t), size=look["size"], shading=look["shading"],
+                   aa=look["aa"], backend=look["backend"], alpha=alpha, edges=look["edges"],
+                   line_color=look["line_color"])
     if path is None:
         return image
     return write_image(path, image)

@@ -78,7 +78,8 @@ class _GpuMesh:
             fc = np.zeros((len(data.triangles), 4), dtype="f4")
             fc[:, :3] = data.face_colors
             self.faces = ctx.buffer(fc.tobytes())
-        self.edges = None
+        self.edges = None       # index buffers of the feature and of all edges, made on use
+        self.all_edges = None
         self.vaos = {}
 
     def vao(self, ctx, key, program, kind: str):
@@ -89,6 +90,11 @@ class _GpuMesh:
                     self.edges = ctx.buffer(self.data.edges.astype("i4").tobytes())
                 vao = ctx.vertex_array(program, [(self.pos, "3f", "in_pos")],
                                        index_buffer=self.edges)
+            elif kind == "all-lines":
+                if self.all_edges is None:
+                    self.all_edges = ctx.buffer(self.data.all_edges.astype("i4").tobytes())
+                vao = ctx.vertex_array(program, [(self.pos, "3f", "in_pos")],
+                                       index_buffer=self.all_edges)
             else:
                 content = [(buf, "3f", name) for buf, name in
                            ((self.pos, "in_pos"), (self.nrm, "in_normal"), (self.col, "in_color"))
@@ -103,7 +109,7 @@ class _GpuMesh:
         for vao in self.vaos.values():
             vao.release()
         for buf in (self.pos, self.nrm, self.col, self.tris, self.tris_mirrored, self.faces,
-                    self.edges):
+                    self.edges, self.all_edges):
             if buf is not None:
                 buf.release()
 
@@ -196,12 +202,14 @@ class GlBackend:
 
     # --------------------------------------------------------------- frame
     def draw(self, frame, width: int, height: int, factor: int, shading: str, alpha: bool,
-             cull: bool, line_color) -> np.ndarray:
+             cull: bool, line_color, edges: str = "feature") -> np.ndarray:
         # several contexts may live in one process (one per Renderer): make ours current
         with self.ctx:
-            return self._draw(frame, width, height, factor, shading, alpha, cull, line_color)
+            return self._draw(frame, width, height, factor, shading, alpha, cull, line_color,
+                              edges)
 
-    def _draw(self, frame, width, height, factor, shading, alpha, cull, line_color):
+    def _draw(self, frame, width, height, factor, shading, alpha, cull, line_color,
+              edges="feature"):
         gl = self._gl
         ctx = self.ctx
         w, h = width * factor, height * factor
@@ -241,7 +249,7 @@ class GlBackend:
         if shading in ("flat", "gouraud", "phong"):
             self._surfaces(p, shading, fbo)
         else:
-            self._lines(p, shading == "hidden-line", factor, line_color, top, bottom, fbo)
+            self._lines(p, shading == "hidden-line", factor, line_color, top, bottom, fbo, edges)
         ctx.finish()
         if precise:
             if factor > 1:      # filter on the GL side: reading back 16× the pixels is slow
@@ -335,7 +343,7 @@ class GlBackend:
             self.ctx.disable(gl.BLEND)
             self.ctx.depth_func = "<"
 
-    def _lines(self, p, hidden, factor, line_color, top, bottom, fbo):
+    def _lines(self, p, hidden, factor, line_color, top, bottom, fbo, edges="feature"):
         gl = self._gl
         ctx = self.ctx
         if hidden and p.n_opaque:
@@ -362,12 +370,13 @@ class GlBackend:
         rgb = line_color if line_color is not None else line_rules.contrast_color(top, bottom)
         prog["line_color"].value = tuple(float(c) for c in rgb)
         for data, m, material in p.objects:
-            if len(data.edges) == 0:
+            if len(line_rules.mesh_edges(data, edges)) == 0:
                 continue
             gm = self._gpu_mesh(data)
             prog["model"].write(_mat4(m))
             prog["opacity"].value = float(material.opacity)
-            gm.vao(ctx, (id(prog), "lines"), prog, "lines").render(gl.LINES)
+            kind = "all-lines" if edges == "all" else "lines"
+            gm.vao(ctx, (id(prog), kind), prog, kind).render(gl.LINES)
         ctx.disable(gl.BLEND)
         ctx.line_width = 1.0
         ctx.enable(gl.DEPTH_TEST)

@@ -5,7 +5,9 @@
 back by a depth offset so an edge is not hidden by its own faces — then draws the
 edges whose depth passes that buffer, again over the plain background.
 
-Edges come from :attr:`MeshData.edges` (quad diagonals left out). This module
+Edges come from :attr:`MeshData.edges` (quad diagonals and the edges between
+coplanar triangles left out: the "feature" edges, the default) or, with
+``edges="all"``, :attr:`MeshData.all_edges` (every triangle edge). This module
 turns them into clipped screen segments (numpy) and holds the numba kernel that
 draws them; it is imported only by the CPU backend.
 """
@@ -30,12 +32,18 @@ def contrast_color(top, bottom) -> np.ndarray:
     return np.zeros(3) if lum > 0.5 else np.ones(3)
 
 
-def edge_arrays(prepared):
-    """All drawable edges of a prepared frame: (E, 2) global vertex indices and
-    the object (drawing-order index) of each."""
+def mesh_edges(data, edges: str = "feature") -> np.ndarray:
+    """The (E, 2) vertex pairs of a :class:`MeshData` drawn in the line modes:
+    ``"feature"`` its polygon edges, ``"all"`` every triangle edge."""
+    return data.all_edges if edges == "all" else data.edges
+
+
+def edge_arrays(prepared, edges: str = "feature"):
+    """All drawable edges of a prepared frame (``edges`` as in :func:`mesh_edges`):
+    (E, 2) global vertex indices and the object (drawing-order index) of each."""
     pairs, owners = [], []
     for k, (data, _, _) in enumerate(prepared.objects):
-        e = data.edges
+        e = mesh_edges(data, edges)
         pairs.append(e + prepared.vertex_offsets[k])
         owners.append(np.full(len(e), k, dtype=np.int64))
     if not pairs:

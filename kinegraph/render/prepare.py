@@ -63,7 +63,7 @@ class MeshData:
     be kept across frames): float64 arrays and, on demand, its drawable edges."""
 
     __slots__ = ("mesh", "vertices", "triangles", "triangles_mirrored", "normals", "face_colors",
-                 "vertex_colors", "_edges", "_world_key", "_world")
+                 "vertex_colors", "_edges", "_all_edges", "_world_key", "_world")
 
     def __init__(self, mesh):
         self.mesh = mesh
@@ -78,6 +78,7 @@ class MeshData:
         self.vertex_colors = (None if mesh.vertex_colors is None
                               else np.asarray(mesh.vertex_colors, np.float64))
         self._edges = None
+        self._all_edges = None
         self._world_key = None
         self._world = None
 
@@ -119,6 +120,17 @@ class MeshData:
                 keep[shared[dots > 1.0 - 1e-9]] = False
             self._edges = uniq[keep]
         return self._edges
+
+    @property
+    def all_edges(self) -> np.ndarray:
+        """(E, 2) vertex pairs: every triangle edge once, coplanar diagonals and the
+        grid of flat subdivided faces included (the line modes' ``edges="all"``)."""
+        if self._all_edges is None:
+            t = self.triangles
+            pairs = np.sort(np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]]), axis=1)
+            self._all_edges = (np.unique(pairs, axis=0) if len(pairs)
+                               else np.zeros((0, 2), dtype=np.int64))
+        return self._all_edges
 
 
 class MeshCache:
