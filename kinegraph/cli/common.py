@@ -32,10 +32,81 @@ def add_script(parser):
 
 
 def add_look(parser, shading="phong", size="640x480", aa="1"):
-    parser.add_argument("--size", default=size, help=f"image size WxH in pixels (default {size})")
-    parser.add_argument("--shading", default=shading, help=f"{'|'.join(SHADINGS)} (default {shading})")
-    parser.add_argument("--aa", default=aa, help="supersampling anti-aliasing 1|4|16 (default %(default)s)")
-    parser.add_argument("--backend", default="auto", help="renderer auto|cpu|gl (default auto)")
+    """``--size``, ``--shading``, ``--aa``, ``--backend``, ``--edges`` and
+    ``--line-color``. Each is None when not given, so that the script's render
+    settings apply (:func:`look`); the defaults named here are the last resort."""
+    parser.add_argument("--size", default=None,
+                        help=f"image size WxH in pixels (default: the script's, else {size})")
+    parser.add_argument("--shading", default=None,
+                        help=f"{'|'.join(SHADINGS)} (default: the script's, else {shading})")
+    parser.add_argument("--aa", default=None,
+                        help=f"supersampling anti-aliasing 1|4|16 (default: the script's, else {aa})")
+    parser.add_argument("--backend", default=None,
+                        help="renderer auto|cpu|gl (default: the script's, else auto)")
+    add_lines(parser)
+
+
+def add_lines(parser):
+    """``--edges`` and ``--line-color``, for the wireframe and hidden-line modes."""
+    parser.add_argument("--edges", default=None,
+                        help="edges of wireframe and hidden-line drawings: feature (polygon "
+                             "edges, not those between coplanar triangles) or all (every "
+                             "triangle edge) (default: the script's, else feature)")
+    parser.add_argument("--line-color", default=None,
+                        help="colour of the lines: R,G,B in 0–1 or a name such as black "
+                             "(default: the script's, else black or white against the background)")
+
+
+def parse_color(text, option: str) -> tuple[float, float, float] | None:
+    """``R,G,B`` (0–1) or a colour name as an RGB tuple; None when not given."""
+    if text is None:
+        return None
+    parts = str(text).split(",")
+    value = str(text) if len(parts) == 1 else parts
+    if len(parts) == 3:
+        with contextlib.suppress(ValueError):  # not numbers: the check below says so
+            value = [float(p) for p in parts]
+    return validate.color(value, option, RenderError)
+
+
+def parse_edges(text) -> str | None:
+    from kinegraph.render import EDGE_MODES
+
+    if text is None:
+        return None
+    if text not in EDGE_MODES:
+        raise RenderError(f"--edges {text!r}: valid: {', '.join(EDGE_MODES)}")
+    return text
+
+
+def given_look(args, aa: int = 1) -> dict:
+    """The look options of ``args`` that were given, checked (None for the others):
+    size, shading, aa, backend, edges, line_color — before the script loads (a given
+    size is checked with ``aa``, the command's default, when --aa is not given)."""
+    given = {
+        "size": None if getattr(args, "size", None) is None else parse_size(args.size),
+        "shading": None if getattr(args, "shading", None) is None else parse_shading(args.shading),
+        "aa": None if getattr(args, "aa", None) is None else parse_aa(args.aa),
+        "backend": None if getattr(args, "backend", None) is None else parse_backend(args.backend),
+        "edges": parse_edges(getattr(args, "edges", None)),
+        "line_color": parse_color(getattr(args, "line_color", None), "--line-color"),
+    }
+    if given["size"] is not None:
+        check_pixels(given["size"], given["aa"] or aa)  # before the script loads
+    return given
+
+
+def look(animation, given: dict, defaults: dict | None = None) -> dict:
+    """Every render setting for ``animation``: the option given on the command line,
+    else the script's ``render_settings``, else ``defaults`` (the command's own), else
+    the built-in default (see :mod:`kinegraph.render.settings`). The size is checked
+    against the pixels budget."""
+    from kinegraph.render.api import check_pixels as check
+    from kinegraph.render.settings import settings_of
+
+    values = settings_of(animation).resolved(defaults, **given)
+    check(values["size"], values["aa"], "--size" if given.get("size") else "the image size")
+    return values
 
 
 def parse_size(text: str) -> tuple[int, int]:

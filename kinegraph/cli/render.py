@@ -16,8 +16,16 @@ def add_arguments(parser):
     parser.add_argument("--include-end", action="store_true",
                         help="add a closing frame at the very end (default: frames stop one short, for loops)")
     common.add_look(parser)
-    parser.add_argument("--fade-in", type=int, default=0, help="frames of fade-in from black")
-    parser.add_argument("--fade-out", type=int, default=0, help="frames of fade-out to black")
+    parser.add_argument("--fade-in", type=int, default=None,
+                        help="frames of fade-in from black (default: the script's, else 0)")
+    parser.add_argument("--fade-out", type=int, default=None,
+                        help="frames of fade-out to black (default: the script's, else 0)")
+    parser.add_argument("--fade-color", default=None,
+                        help="colour of the fades, R,G,B in 0–1 or a name (default: the "
+                             "script's, else black)")
+    parser.add_argument("--matte", default=None, metavar="PICTURE|VIDEO",
+                        help="composite the film over this picture or video (default: the "
+                             "script's, else none)")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     common.add_budget(parser, "pixels")
     common.add_budget(parser, "frames")
@@ -31,18 +39,17 @@ def run(args) -> int:
 def _run(args) -> int:
     from kinegraph.cli.script import load_animation
 
-    size = common.parse_size(args.size)
-    shading = common.parse_shading(args.shading)
-    aa = common.parse_aa(args.aa)
-    common.check_pixels(size, aa)  # before the script loads
-    backend = common.parse_backend(args.backend)
+    given = common.given_look(args)  # checked before the script loads
+    given.update(fade_in=args.fade_in, fade_out=args.fade_out, matte=args.matte,
+                 fade_color=common.parse_color(args.fade_color, "--fade-color"))
     fps = common.parse_fps(args.fps)
     animation = load_animation(args.script, args.name)
+    look = common.look(animation, given)  # the command line, else the script's settings
     from kinegraph.render.film import film_frame_count, render_film
 
     count = film_frame_count(animation, fps, args.include_end)  # --fps resamples: frames at that rate
     frames = common.parse_frames(args.frames, count)
-    common.check_film(frames, args.fade_in, args.fade_out)  # before any folder is made
+    common.check_film(frames, look["fade_in"], look["fade_out"])  # before any folder is made
     # the path as given (a trailing slash asks for a PNG sequence folder)
     output = args.output or str(Path("out") / (Path(args.script).stem + ".mp4"))
     from kinegraph.io.video import output_kind
@@ -50,8 +57,7 @@ def _run(args) -> int:
     output_kind(output)  # a bad extension is an error before any folder is made
     common.prepare_output(output)
 
-    path = render_film(animation, output, frames=frames, fps=fps, size=size, shading=shading,
-                       aa=aa, backend=backend, fade_in=args.fade_in, fade_out=args.fade_out,
-                       progress=not args.quiet, include_end=args.include_end)
+    path = render_film(animation, output, frames=frames, fps=fps, progress=not args.quiet,
+                       include_end=args.include_end, **look)
     print(path)
     return 0

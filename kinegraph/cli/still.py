@@ -28,14 +28,12 @@ def run(args) -> int:
 def _run(args) -> int:
     from kinegraph.cli.script import load_namespace_and_animation
 
-    size = common.parse_size(args.size)
-    shading = common.parse_shading(args.shading)
-    aa = common.parse_aa(args.aa)
-    common.check_pixels(size, aa)  # before the script loads
-    backend = common.parse_backend(args.backend)
+    given = common.given_look(args, aa=4)  # checked before the script loads
     output = Path(args.output or Path("out") / (Path(args.script).stem + ".png"))
     _check_picture_path(args.output, output, Path(args.script).stem)
     namespace, animation = load_namespace_and_animation(args.script, args.name)
+    look = common.look(animation, given, {"aa": 4})  # the command line, else the script's
+    size, shading, aa, backend = look["size"], look["shading"], look["aa"], look["backend"]
     from kinegraph.io.video import write_image
 
     if args.superimpose:
@@ -52,7 +50,7 @@ def _run(args) -> int:
         from kinegraph.render.film import evaluate_at
 
         image = render(evaluate_at(animation, args.time), size=size, shading=shading, aa=aa,
-                       backend=backend)
+                       backend=backend, edges=look["edges"], line_color=look["line_color"])
     common.prepare_output(output)
     write_image(output, image)
     print(output)
