@@ -194,3 +194,13 @@ def test_cli_preview_edges_all(tmp_path):
                      "--size", "160x160", "--backend", "cpu", "--edges", edges]) == 0
         counts[edges] = line_pixels(np.asarray(Image.open(gif).convert("RGB")))
     assert counts["all"] > 4 * counts["feature"] > 0
+
+
+@pytest.mark.parametrize("shading", ["wireframe", "hidden-line"])
+def test_gl_draws_every_edge_too(shading, gl):
+    frame = flat_grid_frame()
+    feature = render(frame, size=(160, 160), shading=shading, backend="gl")
+    every = render(frame, size=(160, 160), shading=shading, backend="gl", edges="all")
+    assert line_pixels(every) > 4 * line_pixels(feature) > 0
+    cpu = render(frame, size=(160, 160), shading=shading, backend="cpu", edges="all")
+    assert abs(line_pixels(every) - line_pixels(cpu)) < 0.1 * line_pixels(cpu)
