@@ -73,7 +73,7 @@ class Animation:
                  lights=None, background=(1.0, 1.0, 1.0), name: str = "animation",
                  view=(1.0, -1.4, 0.9), render_settings=None, **render_options):
         self.name = name
-        from kinegraph.render import settings  # render's light part (no numba, no GL)
+        from kinegraph.render import settings  # render after animation in start-up order
 
         self.render_settings = settings.make(render_settings, render_options,
                                              f"animation {name!r}")

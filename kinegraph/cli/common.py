@@ -18,8 +18,9 @@ from pathlib import Path
 
 from kinegraph import budgets, validate
 from kinegraph.errors import KinegraphError, RenderError
-from kinegraph.render import BACKENDS
+from kinegraph.render import BACKENDS, EDGE_MODES, api
 from kinegraph.render import SHADING_MODES as SHADINGS
+from kinegraph.render.settings import settings_of
 
 AA_LEVELS = (1, 4, 16)
 
@@ -70,8 +71,6 @@ def parse_color(text, option: str) -> tuple[float, float, float] | None:
 
 
 def parse_edges(text) -> str | None:
-    from kinegraph.render import EDGE_MODES
-
     if text is None:
         return None
     if text not in EDGE_MODES:
@@ -101,11 +100,8 @@ def look(animation, given: dict, defaults: dict | None = None) -> dict:
     else the script's ``render_settings``, else ``defaults`` (the command's own), else
     the built-in default (see :mod:`kinegraph.render.settings`). The size is checked
     against the pixels budget."""
-    from kinegraph.render.api import check_pixels as check
-    from kinegraph.render.settings import settings_of
-
     values = settings_of(animation).resolved(defaults, **given)
-    check(values["size"], values["aa"], "--size" if given.get("size") else "the image size")
+    api.check_pixels(values["size"], values["aa"], "--size" if given.get("size") else "the image size")
     return values
 
 

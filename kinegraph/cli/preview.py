@@ -85,9 +85,7 @@ def _preview_look(animation, given: dict) -> dict:
     :data:`PREVIEW_SIZE` (same shape), its shading when wireframe or flat, its edges,
     line colour and backend — else 320×240 wireframe. Always aa 1, no fades, no matte:
     a preview is a fast loop."""
-    from kinegraph.render.settings import settings_of
-
-    declared = settings_of(animation).given()
+    declared = common.settings_of(animation).given()
     defaults = {"size": PREVIEW_SIZE, "shading": "wireframe"}
     if "size" in declared:
         w, h = declared["size"]

@@ -20,6 +20,8 @@ import sysconfig
 import traceback
 from pathlib import Path
 
+import numpy as np
+
 import kinegraph
 from kinegraph import budgets, validate
 from kinegraph.errors import KinegraphError, RenderError, ScriptError
@@ -227,8 +229,7 @@ def _matte(matte):
 def _read_picture(path):
     """A picture file as an H×W×3 uint8 array; a missing or unreadable one is a
     RenderError naming it."""
-    import numpy as np
-    from PIL import Image
+    from PIL import Image  # Pillow, loaded when a matte is read: start-up speed
 
     try:
         with Image.open(path) as picture:
