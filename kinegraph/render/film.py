@@ -145,14 +145,14 @@ def render_film(animation, path, frames=None, fps=None, size=None, shading: str 
         at the start / end of the rendered range; neither longer than the range.
     matte : a picture or video file the frames are composited over (rendered with a
         transparent background; a shorter video loops).
-
-    Each of these left None takes the animation's ``render_settings`` (see
-    :mod:`kinegraph.render.settings`), else the default: 640×480, phong, aa 1,
-    backend auto, feature edges, no fades, black fade colour, no matte.
     progress : True shows a bar on a terminal's stderr (frames/s, time left), False
         never, None only when stderr is a terminal — True does the same here, so that
         tests and pipes stay quiet.
     writer_options : codec, quality, options, loop … for :class:`VideoWriter`.
+
+    Each look argument (size … matte) left None takes the animation's
+    ``render_settings`` (see :mod:`kinegraph.render.settings`), else the default:
+    640×480, phong, aa 1, backend auto, feature edges, no fades, black fades, no matte.
 
     The range rendered is within the frames budget (:mod:`kinegraph.budgets`, 100,000
     by default): an over-long film is an error before anything is opened.
