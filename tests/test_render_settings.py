@@ -204,3 +204,18 @@ def test_gl_draws_every_edge_too(shading, gl):
     assert line_pixels(every) > 4 * line_pixels(feature) > 0
     cpu = render(frame, size=(160, 160), shading=shading, backend="cpu", edges="all")
     assert abs(line_pixels(every) - line_pixels(cpu)) < 0.1 * line_pixels(cpu)
+
+
+@pytest.mark.parametrize("option, words", [
+    (["--edges", "most"], ["--edges 'most'", "feature, all"]),
+    (["--line-color", "2,0,0"], ["--line-color", "[0, 1]"]),
+    (["--fade-color", "mauve"], ["--fade-color", "colour name"]),
+])
+def test_bad_look_options_are_one_line_before_the_script_runs(tmp_path, capsys, option, words):
+    script = tmp_path / "never.py"
+    script.write_text("raise SystemExit('the script ran')\n")
+    assert main(["render", str(script), "-o", str(tmp_path / "x.mp4"), "--quiet", *option]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1, err
+    for w in words:
+        assert w in err[0], err[0]
