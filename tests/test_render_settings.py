@@ -219,3 +219,15 @@ def test_bad_look_options_are_one_line_before_the_script_runs(tmp_path, capsys, 
     assert len(err) == 1, err
     for w in words:
         assert w in err[0], err[0]
+
+
+def test_still_lays_itself_over_the_script_matte(tmp_path):
+    picture = np.zeros((20, 30, 3), dtype=np.uint8)
+    picture[..., 1] = 150
+    Image.fromarray(picture).save(tmp_path / "under.png")
+    script = script_file(tmp_path, f"size=(30, 20), matte={str(tmp_path / 'under.png')!r}")
+    png = tmp_path / "still.png"
+    assert main(["still", str(script), "-o", str(png), "--time", "0.5"]) == 0
+    still = np.asarray(Image.open(png).convert("RGB"))
+    assert tuple(still[0, 0]) == (0, 150, 0)            # the picture, where the scene is empty
+    assert tuple(still[10, 15]) != (0, 150, 0)          # the box in the middle

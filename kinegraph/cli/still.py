@@ -17,6 +17,9 @@ def add_arguments(parser):
                         help="draw all key-frames at once (the script's `keyframes`, else its "
                              "segment boundaries or keys), older ones fading")
     common.add_look(parser, aa="4")
+    parser.add_argument("--matte", default=None, metavar="PICTURE|VIDEO",
+                        help="composite the still over this picture (or a video's first frame) "
+                             "(default: the script's, else none)")
     common.add_budget(parser, "pixels")
 
 
@@ -29,6 +32,7 @@ def _run(args) -> int:
     from kinegraph.cli.script import load_namespace_and_animation
 
     given = common.given_look(args, aa=4)  # checked before the script loads
+    given["matte"] = args.matte
     output = Path(args.output or Path("out") / (Path(args.script).stem + ".png"))
     _check_picture_path(args.output, output, Path(args.script).stem)
     namespace, animation = load_namespace_and_animation(args.script, args.name)
@@ -46,11 +50,11 @@ def _run(args) -> int:
         if not 0 <= args.time <= animation.duration:
             raise AnimationError(f"--time {args.time:g}: the animation runs from 0 to "
                                  f"{animation.duration:g} s")
-        from kinegraph.render import render
-        from kinegraph.render.film import evaluate_at
+        from kinegraph.render.film import render_still
 
-        image = render(evaluate_at(animation, args.time), size=size, shading=shading, aa=aa,
-                       backend=backend, edges=look["edges"], line_color=look["line_color"])
+        image = render_still(animation, args.time, size=size, shading=shading, aa=aa,
+                             backend=backend, edges=look["edges"], line_color=look["line_color"],
+                             matte=look["matte"])
     common.prepare_output(output)
     write_image(output, image)
     print(output)

@@ -240,20 +240,24 @@ def _read_picture(path):
 
 def render_still(animation, time: float, path=None, size=None, shading: str | None = None,
                  aa: int | None = None, backend: str | None = None, alpha: bool = False,
-                 edges: str | None = None, line_color=None):
+                 edges: str | None = None, line_color=None, matte=None):
     """The animation at ``time`` seconds as an image; saved as a PNG when ``path`` is
     given (then the path is returned, else the H×W×3 (×4 with ``alpha``) array).
     The look arguments left None take the animation's ``render_settings``, as in
-    :func:`render_film`."""
+    :func:`render_film`; a matte (picture, or the first frame of a video) goes under
+    the picture unless ``alpha`` is asked for."""
     t = validate.number(time, "still time", RenderError, kind="number of seconds")
     if not (0.0 <= t <= float(animation.duration)):
         raise RenderError(f"still time {time!r} s is outside the animation, which runs from 0 to "
                           f"{float(animation.duration):g} s")
     look = settings_of(animation).resolved(size=size, shading=shading, aa=aa, backend=backend,
-                                           edges=edges, line_color=line_color)
+                                           edges=edges, line_color=line_color, matte=matte)
+    under = None if alpha else _matte(look["matte"])
     image = render(evaluate_at(animation, t), size=look["size"], shading=look["shading"],
-                   aa=look["aa"], backend=look["backend"], alpha=alpha, edges=look["edges"],
-                   line_color=look["line_color"])
+                   aa=look["aa"], backend=look["backend"], alpha=alpha or under is not None,
+                   edges=look["edges"], line_color=look["line_color"])
+    if under is not None:
+        image = next(iter(under([image])))
     if path is None:
         return image
     return write_image(path, image)
