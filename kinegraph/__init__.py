@@ -41,9 +41,10 @@ _EXPORTS = {
     **{name: "kinegraph.errors" for name in (
         "KinegraphError", "GeometryError", "MotionError", "SceneError", "AnimationError",
         "RenderError", "StoryboardError", "PlasmError", "ConjugateError", "FormatError",
-        "ScriptError")},
+        "ScriptError", "ExpressionError")},
     "Storyboard": "kinegraph.storyboard",
     "Timeline": "kinegraph.storyboard",
+    "RenderSettings": "kinegraph.render.settings",
 }
 
 __all__ = sorted(_EXPORTS)
@@ -56,7 +57,7 @@ _REMOVED = ("degrees", "from_degrees")
 def __getattr__(name: str):
     module = _EXPORTS.get(name)
     if name in _REMOVED:
-        # imported here, on the error path only, so that importing kinegraph stays light
+        # imported here, on the error path only: start-up speed
         from kinegraph.motion.euler import removed_name
 
         raise removed_name("kinegraph", name)

@@ -162,8 +162,10 @@ def test_a_film_over_the_frame_budget_is_refused_before_it_opens(tmp_path):
 
 
 @pytest.mark.parametrize("fades, words", [
-    ({"fade_in": 5}, "fade-in of 5 frames (--fade-in) is longer than the film, which has 4 frames"),
-    ({"fade_out": 9}, "fade-out of 9 frames (--fade-out) is longer than the film, which has 4"),
+    ({"fade_in": 5}, "fade-in of 5 frames (--fade-in, or the script's fade_in) is longer than the "
+                     "film, which has 4 frames"),
+    ({"fade_out": 9}, "fade-out of 9 frames (--fade-out, or the script's fade_out) is longer than "
+                      "the film, which has 4"),
 ])
 def test_fades_longer_than_the_film_are_refused(tmp_path, fades, words):
     from kinegraph.render.film import render_film
@@ -259,7 +261,7 @@ def test_cli_render_frames_and_fades(capsys, tmp_path):
     line = cli_error(capsys, "render", EXAMPLES / "arm.py", "--max-frames", "10", "-o", out)
     assert "film frames 0:72: 72 frames is over the frames budget of 10" in line
     line = cli_error(capsys, "render", EXAMPLES / "arm.py", "--fade-out", "100", "-o", out)
-    assert "fade-out of 100 frames (--fade-out) is longer than the film, which has 72" in line
+    assert "fade-out of 100 frames (--fade-out, or the script's fade_out) is longer than the film, which has 72" in line
     line = cli_error(capsys, "render", EXAMPLES / "arm.py", "--max-frames", "many", "-o", out)
     assert line.endswith("--max-frames 'many': expected a whole number ≥ 1, e.g. 1000000")
     assert not (tmp_path / "out").exists()

@@ -114,8 +114,10 @@ def check_fades(fade_in: int, fade_out: int, frames: int) -> tuple[int, int]:
     lengths = (_count(fade_in, "fade-in length"), _count(fade_out, "fade-out length"))
     for name, n in zip(("fade-in", "fade-out"), lengths):
         if n > frames:
-            raise RenderError(f"{name} of {n} frames (--{name}) is longer than the film, "
-                              f"which has {frames} frames; give at most {frames}")
+            setting = name.replace("-", "_")
+            raise RenderError(f"{name} of {n} frames (--{name}, or the script's {setting}) is "
+                              f"longer than the film, which has {frames} frames; give at most "
+                              f"{frames}")
     return lengths
 
 
