@@ -12,7 +12,8 @@ PACKAGE = Path(__file__).resolve().parent.parent / "kinegraph"
 HEAVY = ("numba", "sympy", "av", "trimesh", "moderngl", "manifold3d")
 # Packages whose imports are held to the stricter rules below: no cycles even through
 # imports inside functions, and a reason beside each such import.
-STRICT = ("geometry", "plasm", "render", "storyboard", "validate")
+STRICT = ("animation", "conjugate", "geometry", "io", "motion", "plasm", "render", "scene", "storyboard",
+          "studio", "validate", "vectors", "budgets", "expressions", "srepr")
 
 
 def _modules() -> dict[str, Path]:

@@ -23,9 +23,9 @@ def weld_subset(points: np.ndarray, candidates: np.ndarray, tol: float) -> np.nd
     cand = np.unique(np.asarray(candidates, np.int64))
     if len(cand) < 2:
         return mapping
-    from scipy.sparse import coo_matrix
-    from scipy.sparse.csgraph import connected_components
-    from scipy.spatial import cKDTree
+    from scipy.sparse import coo_matrix  # scipy on first use: start-up speed
+    from scipy.sparse.csgraph import connected_components  # scipy on first use: start-up speed
+    from scipy.spatial import cKDTree  # scipy on first use: start-up speed
 
     pairs = cKDTree(points[cand]).query_pairs(tol, output_type="ndarray")
     if len(pairs) == 0:

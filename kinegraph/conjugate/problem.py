@@ -21,15 +21,14 @@ import tomllib
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING
 
+from kinegraph.conjugate.curves import PiecewiseMotion
 from kinegraph.conjugate.cutter import GenericCutter
 from kinegraph.conjugate.envelope import EnvelopeResult, solve_envelope
 from kinegraph.conjugate.symbolic import MOTION_PARAMETERS, Motion, Surface, check_differentiable, parse_expression
-from kinegraph.errors import ConjugateError
-
-if TYPE_CHECKING:  # named in an annotation only
-    from kinegraph.conjugate.curves import PiecewiseMotion
+from kinegraph.errors import ConjugateError, MotionError
+from kinegraph.motion import Bezier, BSpline
+from kinegraph.motion.curves import Curve
 
 CUTTER_TYPES = ("generic", "flat", "ball", "bull-nose", "tapered", "drill", "surface")
 # Keys each table may hold: anything else is a misspelling that would silently fall
@@ -216,8 +215,6 @@ def _motion(t: dict, source: str, t_range: tuple[float, float]) -> Motion:
         blank = {k: _value(v, f"{source} [motion.blank] {k}")
                  for k, v in t.get("blank", {}).items()}
         if any(_is_curve(v) for v in (*cutter.values(), *blank.values())):
-            from kinegraph.conjugate.curves import PiecewiseMotion
-
             return PiecewiseMotion.from_sources(cutter, blank, t_range)
         return Motion.of(cutter, blank)
     parts = {}
@@ -236,9 +233,8 @@ def _motion(t: dict, source: str, t_range: tuple[float, float]) -> Motion:
 
 
 def _is_curve(value) -> bool:
-    from kinegraph.conjugate.curves import _is_curve as is_curve
-
-    return is_curve(value)
+    """True for a kinegraph motion curve, given where a number or expression could be."""
+    return isinstance(value, Curve)
 
 
 def _value(value, where: str):
@@ -256,9 +252,6 @@ def _value(value, where: str):
     if not isinstance(points, list) or len(points) < 2 or not all(
             isinstance(x, (int, float)) and not isinstance(x, bool) for x in points):
         raise ConjugateError(f"{where}: {kinds[0]} needs a list of at least 2 numbers")
-    from kinegraph.errors import MotionError
-    from kinegraph.motion import Bezier, BSpline
-
     try:
         if kinds[0] == "bezier":
             return Bezier([[float(x)] for x in points])

@@ -31,6 +31,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -462,8 +463,6 @@ def problem_key(surface: Surface, motion: Motion) -> str:
 
 def derive(surface: Surface, motion: Motion, use_disk: bool = True) -> Derivation:
     """Derive (or fetch from the cache) the contact problem of a surface and a motion."""
-    import time
-
     key = problem_key(surface, motion)
     hit = _MEMORY.get(key)
     if hit is not None:

@@ -13,6 +13,6 @@ def export(animation_or_scene, path, **options):
     .glb, .gltf, .wrl, .iv, .obj, .stl or .ply. Options: ``time`` (seconds: a still),
     ``samples`` (per second, for sampled motion), ``ascii`` (text STL/PLY). See
     :func:`kinegraph.io.formats.export`."""
-    from kinegraph.io.formats import export as _export
+    from kinegraph.io.formats import export as _export  # the writers load on first use: start-up speed
 
     return _export(animation_or_scene, path, **options)

@@ -39,8 +39,10 @@ from __future__ import annotations
 import os
 import re
 import shutil
+import signal
 import socket
 import tempfile
+import threading
 import weakref
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -174,9 +176,6 @@ def _signals_held():
     there defers them reliably (masking the signal would not: another thread, numba's
     or PyAV's, would take it). Off the main thread a signal interrupts the main
     thread, not this block, and nothing needs doing."""
-    import signal
-    import threading
-
     if threading.current_thread() is not threading.main_thread():
         yield
         return

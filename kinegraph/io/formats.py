@@ -22,8 +22,15 @@ from __future__ import annotations
 from pathlib import Path
 from typing import NamedTuple
 
+from kinegraph.animation import Animation
 from kinegraph.errors import FormatError
 from kinegraph.geometry.meshio import FORMATS as MESH_FORMATS
+from kinegraph.geometry.meshio import save_mesh
+from kinegraph.io.atomic import AtomicFile, AtomicFiles, ensure_folder
+from kinegraph.io.gltf import save_gltf
+from kinegraph.io.inventor import save_inventor
+from kinegraph.io.meshfiles import frame_mesh
+from kinegraph.io.vrml import save_vrml
 
 
 class ExportFormat(NamedTuple):
@@ -54,8 +61,6 @@ def export_format(path) -> str:
 
 
 def _as_animation(item):
-    from kinegraph.animation import Animation
-
     if isinstance(item, Animation):
         return item
     try:
@@ -78,8 +83,6 @@ def export(animation_or_scene, path, *, time: float | None = None,
     The folder is created when missing. Nothing replaces an existing file until the
     whole export is written; on any failure the old files stay as they were.
     """
-    from kinegraph.io.atomic import AtomicFile, AtomicFiles, ensure_folder
-
     ext = export_format(path)
     target = Path(path)
     animation = _as_animation(animation_or_scene)
@@ -90,9 +93,6 @@ def export(animation_or_scene, path, *, time: float | None = None,
                               f"{animation.duration:g} s; give a time in "
                               f"[0, {animation.duration:g}]")
     if ext in MESH_FORMATS:  # save_mesh writes atomically itself
-        from kinegraph.geometry.meshio import save_mesh
-        from kinegraph.io.meshfiles import frame_mesh
-
         if target.is_dir():
             raise FormatError(f"cannot write {str(target)!r}: it is a folder")
         ensure_folder(target.parent, target)
@@ -105,14 +105,8 @@ def export(animation_or_scene, path, *, time: float | None = None,
 
 def _write(animation, path: Path, ext: str, time, samples) -> None:
     if ext in (".glb", ".gltf"):
-        from kinegraph.io.gltf import save_gltf
-
         save_gltf(animation, path, samples=samples, time=time)
     elif ext == ".wrl":
-        from kinegraph.io.vrml import save_vrml
-
         save_vrml(animation, path, samples=samples, time=time)
     else:
-        from kinegraph.io.inventor import save_inventor
-
         save_inventor(animation, path, samples=samples, time=time)

@@ -39,6 +39,7 @@ import struct
 import numpy as np
 
 from kinegraph.errors import FormatError
+from kinegraph.io import _dither_kernels
 
 TRANSPARENT = 255  # the colour index reserved for "unchanged since the previous frame"
 
@@ -121,7 +122,7 @@ class GifStream:
         a function of the colour), so keeping the palette costs work in proportion to
         what moved.
         """
-        from PIL import Image
+        from PIL import Image  # Pillow on first use: start-up speed
 
         if self.palette is not None:
             moved = np.any(rgb != self.previous_rgb, axis=2)
@@ -155,7 +156,7 @@ class GifStream:
 
     @staticmethod
     def _octree(rgb: np.ndarray):
-        from PIL import Image
+        from PIL import Image  # Pillow on first use: start-up speed
 
         own = Image.fromarray(rgb).quantize(TRANSPARENT, method=Image.Quantize.FASTOCTREE,
                                             dither=Image.Dither.NONE)
@@ -200,7 +201,7 @@ class GifStream:
 def _nearest(rgb: np.ndarray, palette) -> np.ndarray:
     """Indices of the palette colours nearest to the N×3 uint8 colours ``rgb`` (Pillow's
     mapping to a fixed palette)."""
-    from PIL import Image
+    from PIL import Image  # Pillow on first use: start-up speed
 
     row = Image.fromarray(np.ascontiguousarray(rgb.reshape(1, -1, 3)))
     return np.asarray(row.quantize(palette=palette, dither=Image.Dither.NONE),
@@ -235,8 +236,6 @@ def _dither(rgb: np.ndarray, indices: np.ndarray, colors: np.ndarray, palette,
     todo = np.nonzero(_packed(rgb) != lut[indices])
     if len(todo[0]) == 0:
         return out
-    from kinegraph.io import _dither_kernels
-
     nearest = _nearest(rgb[todo], palette) if remap else indices[todo]
     pixels = np.ascontiguousarray(rgb[todo])
     # probe a few distances past p along the error, all in one palette lookup; c2 is
@@ -253,7 +252,7 @@ def _dither(rgb: np.ndarray, indices: np.ndarray, colors: np.ndarray, palette,
 def _lzw_block(indices: np.ndarray) -> bytes:
     """The LZW code size and data sub-blocks of one frame of 8-bit colour indices,
     compressed by Pillow (taken out of the one-frame GIF it writes)."""
-    from PIL import Image
+    from PIL import Image  # Pillow on first use: start-up speed
 
     image = Image.frombytes("P", (indices.shape[1], indices.shape[0]),
                             np.ascontiguousarray(indices).tobytes())

@@ -17,6 +17,7 @@ import numpy as np
 from kinegraph.errors import FormatError
 from kinegraph.geometry.mesh import Mesh, merge
 from kinegraph.geometry.meshio import FORMATS, load_mesh, mesh_format, save_mesh
+from kinegraph.io.gltf import load_gltf
 
 MESH_FORMATS = tuple(FORMATS)  # the extensions of geometry.meshio's table
 IMPORT_FORMATS = MESH_FORMATS + (".glb", ".gltf")
@@ -57,8 +58,6 @@ def save_frame(animation, path, time: float = 0.0, ascii: bool = False) -> Path:
 def gltf_meshes(path, time: float = 0.0) -> dict[str, Mesh]:
     """The meshes of a glTF file in world coordinates (Z-up) at ``time``, by instance
     path, each with its material colour as face colours."""
-    from kinegraph.io.gltf import load_gltf
-
     anim = load_gltf(path)
     frame = anim.evaluate(float(time))
     out = {}

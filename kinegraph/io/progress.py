@@ -59,7 +59,7 @@ def progress(iterable: Iterable[T], total: int | None = None, label: str = "rend
     if not _enabled(force, stream):
         yield from iterable
         return
-    from tqdm import tqdm  # imported only when a bar is actually drawn
+    from tqdm import tqdm  # imported only when a bar is actually drawn; start-up speed
 
     bar = tqdm(iterable, total=total, desc=label, unit=unit, file=stream, leave=True, smoothing=0.1,
                **_shape(stream),

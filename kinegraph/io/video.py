@@ -46,6 +46,8 @@ import numpy as np
 
 from kinegraph import validate
 from kinegraph.errors import FormatError
+from kinegraph.io.atomic import AtomicFile, AtomicFiles
+from kinegraph.io.gif import GifStream
 
 H264_EXTENSIONS = {".mp4": "mp4", ".m4v": "mp4", ".mov": "mov", ".mkv": "matroska"}
 VALID = (".mp4 / .m4v / .mov / .mkv (H.264 video), .gif (looping animation), "
@@ -116,8 +118,6 @@ def _open_output(path: Path, kind: str):
     that a path that cannot be written fails before any frame is rendered: a temporary
     file for MP4 and GIF, a staging folder for a PNG sequence (for a pattern, the folder
     it names)."""
-    from kinegraph.io.atomic import AtomicFile, AtomicFiles
-
     if kind in ("h264", "gif"):
         if path.is_dir():
             raise FormatError(f"cannot write video {str(path)!r}: it is a directory; give a file "
@@ -129,7 +129,7 @@ def _open_output(path: Path, kind: str):
 
 def h264_codec() -> str:
     """The best H.264-capable encoder PyAV offers here (or MPEG-4 part 2 as a last resort)."""
-    import av
+    import av  # PyAV on first use: start-up speed
 
     for name in ("libx264", "h264", "libopenh264", "mpeg4"):
         try:
@@ -234,7 +234,7 @@ class VideoWriter:
         self.frames_written += 1
 
     def _write_png(self, a: np.ndarray, index: int) -> None:
-        from PIL import Image
+        from PIL import Image  # Pillow on first use: start-up speed
 
         number = self.start_number + index
         target = str(self._target) % number
@@ -249,13 +249,11 @@ class VideoWriter:
             self.size = self.frame_size
 
     def _open_stream(self) -> None:
-        import av
+        import av  # PyAV on first use: start-up speed
 
         w, h = self.frame_size
         try:
             if self.kind == "gif":
-                from kinegraph.io.gif import GifStream
-
                 self._container = open(self._target, "wb")  # noqa: SIM115 — kept open across frames; closed in close()
                 self._gif = GifStream(self._container, (w, h), float(self.fps), loop=self.loop)
                 self.size = (w, h)
@@ -289,7 +287,7 @@ class VideoWriter:
             raise FormatError(f"cannot write video {str(self.path)!r}: {exc}") from None
 
     def _encode(self, a: np.ndarray) -> None:
-        from av.video.frame import VideoFrame
+        from av.video.frame import VideoFrame  # PyAV on first use: start-up speed
 
         rgb = np.ascontiguousarray(a[:, :, :3])
         try:
@@ -363,9 +361,7 @@ def write_video(path, images: Iterable, fps=24, **options) -> Path:
 def write_image(path, image) -> Path:
     """Save one H×W×3 (or ×4) uint8 image as a PNG (or any format Pillow knows by
     the extension). Returns the path."""
-    from PIL import Image
-
-    from kinegraph.io.atomic import AtomicFile
+    from PIL import Image  # Pillow on first use: start-up speed
 
     path = Path(path)
     a = _check_image(image, 0)
@@ -403,7 +399,7 @@ def read_video(path) -> Video:
         return _read_png_sequence(path)
     if not path.is_file():
         raise FormatError(f"cannot read video {str(path)!r}: no such file")
-    import av
+    import av  # PyAV on first use: start-up speed
 
     try:
         with av.open(str(path)) as probe:
@@ -440,7 +436,7 @@ def _rate_of(count: int, seconds: float) -> Fraction | None:
 
 
 def _decode(path: Path) -> Iterator[np.ndarray]:
-    import av
+    import av  # PyAV on first use: start-up speed
 
     with av.open(str(path)) as container:
         for frame in container.decode(video=0):
@@ -448,7 +444,7 @@ def _decode(path: Path) -> Iterator[np.ndarray]:
 
 
 def _read_png_sequence(path: Path) -> Video:
-    from PIL import Image
+    from PIL import Image  # Pillow on first use: start-up speed
 
     if path.is_dir():
         directory, regex = path, re.compile(r"frame_(\d+)\.png$")

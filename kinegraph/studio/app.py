@@ -228,7 +228,7 @@ def create_app(root, token: str | None = None, allowed_origins=(), debounce: flo
         name = check_name(data["name"])
         await blocking(projects.rename, pid, name)
         room = await rooms.get(pid)
-        from pycrdt import Map
+        from pycrdt import Map  # pycrdt on first use: start-up speed
 
         room.ydoc.get("meta", type=Map)["name"] = name
         return JSONResponse(await blocking(projects.info, pid))
@@ -242,7 +242,7 @@ def create_app(root, token: str | None = None, allowed_origins=(), debounce: flo
             await rooms.rooms[pid].flush()
         new = await blocking(projects.duplicate, pid, name)
         room = await rooms.get(new)
-        from pycrdt import Map
+        from pycrdt import Map  # pycrdt on first use: start-up speed
 
         room.ydoc.get("meta", type=Map)["name"] = name
         return JSONResponse({"id": new}, status_code=201)

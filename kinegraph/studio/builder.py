@@ -19,7 +19,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+import kinegraph as kg
 from kinegraph.errors import KinegraphError
+from kinegraph.motion import BSpline, Channel, FollowPath, Increments
+from kinegraph.storyboard import Storyboard
 from kinegraph.studio import schema as S
 from kinegraph.studio.migrate import migrate
 from kinegraph.studio.recipes import build_recipe, recipe_key
@@ -106,8 +109,6 @@ class Builder:
             if not any(item in section for section in motion.values()):
                 errors.add(seg.name, f"segment {seg.name!r} tracks: {item!r} is not a track, "
                            "path or increments id of this document")
-        import kinegraph as kg
-
         root = kg.Node("scene", children=[nodes[i] for i in roots])
         try:
             animation = kg.Animation(root, duration=meta["duration"], fps=meta["fps"],
@@ -158,8 +159,6 @@ class Builder:
 
     # ------------------------------------------------------------------ nodes
     def _nodes(self, items: dict, errors: _Errors):
-        import kinegraph as kg
-
         fields: dict[str, dict] = {}
         for nid, item in items.items():
             try:
@@ -364,8 +363,6 @@ class Builder:
             return None, {}
         if not segments:
             return None, {}
-        from kinegraph.storyboard import Storyboard
-
         sb = Storyboard(mode=mode)
         drives: dict = {}
         for sid, seg in sorted(segments.items()):
@@ -426,8 +423,6 @@ class Builder:
         return nodes[target]
 
     def _tracks(self, items, nodes, driven, animation, errors, scale_t):
-        from kinegraph.motion import Channel
-
         for tid, item in self._each(items, "track", errors):
             try:
                 where = f"track {tid!r}"
@@ -478,8 +473,6 @@ class Builder:
         return start, end, None, None
 
     def _paths(self, items, nodes, driven, animation, errors, scale_t):
-        from kinegraph.motion import BSpline, FollowPath
-
         for pid, item in self._each(items, "path", errors):
             try:
                 where = f"path {pid!r}"
@@ -501,8 +494,6 @@ class Builder:
                 errors.add(pid, _message(exc))
 
     def _increments(self, items, nodes, driven, animation, errors, scale_t):
-        from kinegraph.motion import Increments
-
         for iid, item in self._each(items, "increments", errors):
             try:
                 where = f"increments {iid!r}"
@@ -543,8 +534,6 @@ def build(doc, builder: Builder | None = None) -> BuildResult:
 
 # ---------------------------------------------------------------------- helpers
 def _empty_animation():
-    import kinegraph as kg
-
     return kg.Animation(kg.Node("scene"))
 
 
@@ -571,8 +560,6 @@ _MATERIALS: dict = {}
 
 
 def _material(value, where: str):
-    import kinegraph as kg
-
     value = S.mapping(value, where)
     args = {}
     for key in S.MATERIAL_COLOURS:
@@ -592,8 +579,6 @@ def _material(value, where: str):
 
 
 def _camera(nid: str, f: dict):
-    import kinegraph as kg
-
     c = f["camera"]
     where = f"node {nid!r} camera"
     return kg.PerspectiveCamera(
@@ -606,8 +591,6 @@ def _camera(nid: str, f: dict):
 
 
 def _light(nid: str, f: dict):
-    import kinegraph as kg
-
     li = f["light"]
     where = f"node {nid!r} light"
     kind = S.choice(S.get(li, "type", "directional"), S.LIGHT_TYPES, f"{where}.type")

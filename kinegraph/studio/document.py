@@ -19,6 +19,7 @@ import secrets
 from pathlib import Path
 
 from kinegraph.errors import FormatError
+from kinegraph.studio.builder import build
 from kinegraph.studio.migrate import migrate
 from kinegraph.studio.schema import SCHEMA_VERSION, TOP_LEVEL
 
@@ -176,8 +177,6 @@ def project_namespace(path) -> dict:
     ``animation`` (the built Animation), ``errors`` (item id → message, the items that
     were left out) and ``document`` (the JSON form). Raises FormatError when the file
     is missing or not a project."""
-    from kinegraph.studio.builder import build
-
     path = Path(path)
     if not path.is_file():
         raise FormatError(f"project file {str(path)!r} not found")

@@ -18,6 +18,7 @@ import json
 
 import numpy as np
 
+import kinegraph.geometry as geo
 from kinegraph.studio.schema import (
     MAX_COORD,
     MAX_GRID,
@@ -59,8 +60,6 @@ def _segments(r: dict, key: str, default: int, where: str, minimum: int = 3,
 def build_recipe(recipe, where: str = "recipe"):
     """The :class:`kinegraph.geometry.Mesh` of a recipe; raises DocumentError (or a
     kinegraph GeometryError from the geometry builders) naming the field."""
-    import kinegraph.geometry as geo
-
     if not isinstance(recipe, dict):
         raise DocumentError(f"{where} = {recipe!r:.60}: expected an object with a 'type'")
     kind = recipe.get("type")
@@ -111,8 +110,6 @@ def build_recipe(recipe, where: str = "recipe"):
 
 
 def _polyhedron(r: dict, w: str):
-    import kinegraph.geometry as geo
-
     vertices = points(r.get("vertices"), 3, f"{w}.vertices", 3, MAX_VERTICES)
     faces = r.get("faces")
     if not isinstance(faces, list) or not 1 <= len(faces) <= 2 * MAX_VERTICES:

@@ -25,6 +25,7 @@ from pycrdt import Map
 from pycrdt.store import SQLiteYStore, YDocNotFound
 from pycrdt.websocket import YRoom, exception_logger
 
+from kinegraph.io.gltf import save_gltf
 from kinegraph.studio import ydoc as Y
 from kinegraph.studio.builder import Builder
 from kinegraph.studio.schema import TOP_LEVEL
@@ -57,8 +58,6 @@ class _ProjectYStore(SQLiteYStore):
 def export_scene(builder: Builder, doc: dict, glb: Path) -> dict:
     """Build ``doc`` and write its glTF to ``glb`` (atomically); the errors. Runs in a
     worker thread."""
-    from kinegraph.io.gltf import save_gltf
-
     result = builder.build(doc)
     errors = dict(result.errors)
     tmp = glb.with_name(glb.stem + ".tmp.glb")

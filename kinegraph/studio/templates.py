@@ -6,7 +6,7 @@ form). ``None`` (no template) is an empty document.
 
 import numpy as np
 
-from kinegraph.motion import CatmullRom
+from kinegraph.motion import Bezier, CatmullRom
 from kinegraph.studio.document import Document, empty_document, key
 
 DRAWN = [(0.9, 0.0), (1.0, 0.15), (1.5, 0.9), (1.6, 1.5), (1.2, 2.3), (0.7, 2.8),
@@ -131,8 +131,6 @@ def _jointed_rod(doc: Document, parent: str) -> None:
 
 def luxo() -> Document:
     """The Luxo lamp and its friend, timed by the storyboard of examples/luxo.py."""
-    from kinegraph.motion import Bezier
-
     doc = Document("luxo", fps=24, background=[[0.75, 0.85, 0.95], [1.0, 1.0, 1.0]])
     doc.node("floor", {"type": "cuboid", "size": [40.0, 26.0, 0.2]}, id="floor",
              translation=(-20.0, -13.0, -0.2), material={"color": [0.8, 0.78, 0.72]})

@@ -15,7 +15,7 @@ ITEM_MAPS = ("nodes", "tracks", "paths", "increments")
 
 
 def _map(value):
-    from pycrdt import Map
+    from pycrdt import Map  # pycrdt on first use: start-up speed
 
     return Map(dict(value))
 
@@ -23,7 +23,7 @@ def _map(value):
 def write(ydoc, doc: dict, keys=TOP_LEVEL) -> None:
     """Replace the top-level maps ``keys`` of ``ydoc`` by the JSON document ``doc``
     (in one transaction)."""
-    from pycrdt import Map
+    from pycrdt import Map  # pycrdt on first use: start-up speed
 
     with ydoc.transaction():
         for top in keys:
@@ -44,6 +44,6 @@ def write(ydoc, doc: dict, keys=TOP_LEVEL) -> None:
 
 def read(ydoc, keys=TOP_LEVEL) -> dict:
     """The JSON form of ``ydoc`` (a plain dict of the top-level maps ``keys``)."""
-    from pycrdt import Map
+    from pycrdt import Map  # pycrdt on first use: start-up speed
 
     return {top: ydoc.get(top, type=Map).to_py() or {} for top in keys}

@@ -139,7 +139,7 @@ class EnvelopeResult:
 def _regions(p: PatchSolution, mask: np.ndarray) -> list[dict]:
     if not mask.any():
         return []
-    from scipy import ndimage
+    from scipy import ndimage  # scipy on first use: start-up speed
 
     lab, n = ndimage.label(mask)
     out = []

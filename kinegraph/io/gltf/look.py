@@ -118,7 +118,7 @@ def fit_light_levels(ambient: float, directions, levels, surfaces=None) -> tuple
     irradiance is π·g lux (its Lambert term divides by π, so g is the share of the
     linear base colour shown).
     """
-    from scipy.optimize import minimize
+    from scipy.optimize import minimize  # scipy on first use: start-up speed
 
     levels = np.asarray(levels, dtype=np.float64).reshape(-1)
     if not len(levels) and ambient <= 0:
