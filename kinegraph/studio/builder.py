@@ -18,7 +18,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+import kinegraph as kg
 from kinegraph.errors import KinegraphError
+from kinegraph.motion import BSpline, Channel, FollowPath, Increments
+from kinegraph.storyboard import Storyboard
 from kinegraph.studio import readers
 from kinegraph.studio import schema as S
 from kinegraph.studio.migrate import migrate
@@ -106,8 +109,6 @@ class Builder:
             if not any(item in section for section in motion.values()):
                 errors.add(seg.name, f"segment {seg.name!r} tracks: {item!r} is not a track, "
                            "path or increments id of this document")
-        import kinegraph as kg
-
         root = kg.Node("scene", children=[nodes[i] for i in roots])
         try:
             animation = kg.Animation(root, duration=meta["duration"], fps=meta["fps"],
@@ -158,8 +159,6 @@ class Builder:
 
     # ------------------------------------------------------------------ nodes
     def _nodes(self, items: dict, errors: _Errors):
-        import kinegraph as kg
-
         fields: dict[str, dict] = {}
         for nid, item in items.items():
             try:
@@ -364,8 +363,6 @@ class Builder:
             return None, {}
         if not segments:
             return None, {}
-        from kinegraph.storyboard import Storyboard
-
         sb = Storyboard(mode=mode)
         drives: dict = {}
         for sid, seg in sorted(segments.items()):
@@ -427,8 +424,6 @@ class Builder:
         return nodes[target]
 
     def _tracks(self, items, nodes, driven, animation, errors, scale_t):
-        from kinegraph.motion import Channel
-
         for tid, item in self._each(items, "track", errors):
             try:
                 where = f"track {tid!r}"
@@ -479,8 +474,6 @@ class Builder:
         return start, end, None, None
 
     def _paths(self, items, nodes, driven, animation, errors, scale_t):
-        from kinegraph.motion import BSpline, FollowPath
-
         for pid, item in self._each(items, "path", errors):
             try:
                 where = f"path {pid!r}"
@@ -502,8 +495,6 @@ class Builder:
                 errors.add(pid, _message(exc))
 
     def _increments(self, items, nodes, driven, animation, errors, scale_t):
-        from kinegraph.motion import Increments
-
         for iid, item in self._each(items, "increments", errors):
             try:
                 where = f"increments {iid!r}"
