@@ -134,7 +134,7 @@ def _short(text: str, limit: int = 60) -> str:
     return text if len(text) <= limit else text[:limit] + "..."
 
 
-def _decimal_in_range(text: str) -> bool:
+def decimal_in_range(text: str) -> bool:
     """Whether SymPy can take the decimal literal ``text`` cheaply: its exponent (as
     written, digits included) stays within what MAX_MAGNITUDE allows. SymPy builds
     10**exponent exactly, so a literal such as 1e-4000000 would take minutes; Python's
@@ -366,7 +366,7 @@ class _Builder:
         if isinstance(n, ast.Constant):
             # As SymPy's own parser does: an integer is exact, a decimal a Float of the
             # digits as written (not of the nearest binary double).
-            if isinstance(n.value, float) and not _decimal_in_range(self.segment(n)):
+            if isinstance(n.value, float) and not decimal_in_range(self.segment(n)):
                 # checked on Python's float first: SymPy would build 10**exponent
                 # exactly for a literal such as 1e4000000, which takes minutes
                 raise self.fail(f"the number {self.token(n)!r} is out of range: its exponent must "

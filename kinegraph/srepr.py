@@ -19,7 +19,7 @@ import sympy as sp
 from sympy.functions.elementary.piecewise import ExprCondPair
 
 from kinegraph.errors import KinegraphError
-from kinegraph.expressions import MAX_EXPONENT, ExpressionError, constant_too_large, number_too_large
+from kinegraph.expressions import MAX_EXPONENT, ExpressionError, constant_too_large, decimal_in_range, number_too_large
 
 # The classes a stored expression may call. Each takes SymPy expressions only
 # (Integer, Rational, Float and Symbol, which take literals, are handled apart).
@@ -158,6 +158,8 @@ class _Reader:
             raise self.fail(n, f"Float({digits[:40]!r}) is not a decimal number") from None
         if len(digits) > 4 * MAX_FLOAT_PRECISION or "_" in digits:
             raise self.fail(n, "Float digits too long or not plain")
+        if not decimal_in_range(digits):   # SymPy would build 10**exponent exactly: minutes
+            raise self.fail(n, f"Float({digits[:40]!r}) is out of range")
         precision = None
         for k in n.keywords:
             if k.arg != "precision" or not (isinstance(k.value, ast.Constant)

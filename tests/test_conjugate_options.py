@@ -90,3 +90,18 @@ def test_the_public_names_stay_where_they_were():
                  "ENVELOPE_COLOR", "TRIM_COLOR"):
         assert hasattr(envelope, name)
     assert issubclass(envelope.CompositeEnvelopeResult, envelope.EnvelopeResult)
+
+
+@pytest.mark.parametrize("options, message", [
+    ({"grid": (float("inf"), 10)}, "must be two integers"),
+    ({"grid": (2.9, 10)}, "must be two integers"),
+    ({"scan": float("inf")}, "must be an integer"),
+    ({"scan": 2.9}, "must be an integer"),
+    ({"scan": 10**9}, "at most 1024"),
+    ({"trim_samples": 10**9}, "at most 100000"),
+])
+def test_sizes_that_are_not_whole_or_too_big_are_refused_in_one_line(options, message):
+    from kinegraph.conjugate.envelope.options import EnvelopeOptions
+
+    with pytest.raises(ConjugateError, match=message):
+        EnvelopeOptions(**options)

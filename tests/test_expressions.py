@@ -256,3 +256,13 @@ def test_numbers_with_huge_exponents_are_refused_at_once(text):
     from the literal's text before SymPy sees them."""
     with pytest.raises(ExpressionError, match="out of range|larger than"):
         parse(text)
+
+
+@pytest.mark.parametrize("digits", ["1e4000000", "1e-4000000"])
+def test_a_cached_float_with_a_huge_exponent_is_refused_at_once(digits):
+    """The derivation cache's reader refuses what SymPy would take minutes to build."""
+    from kinegraph.srepr import read_srepr
+
+    t = sp.Symbol("t", real=True)
+    with pytest.raises(ExpressionError, match="out of range"):
+        read_srepr(f"Float('{digits}')", {"t": t}, "cache", ExpressionError)

@@ -49,7 +49,7 @@ def _run(args: argparse.Namespace) -> int:
 
     problem = load_problem(args.problem)
     grid = tuple(args.grid) if args.grid else None
-    EnvelopeOptions(grid=grid or problem.grid)  # the grid budget, before any output is made
+    EnvelopeOptions(grid=grid or problem.grid, scan=problem.scan)  # budgets, before any output
     out = Path(args.output) if args.output else None
     # every output is checked before the solve, so a bad path fails at once, not after it
     if out is not None:

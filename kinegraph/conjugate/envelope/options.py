@@ -63,13 +63,13 @@ class EnvelopeOptions:
             raise ConjugateError(f"solve = {self.solve!r}: the contact condition is solved for "
                                  "'u' or 'v'")
         put(self, "scan", _integer(self.scan, "scan", 4, "scan the solved parameter with at "
-                                   "least 4 samples"))
+                                   "least 4 samples", MAX_SCAN))
         put(self, "trim", _flag(self.trim, "trim"))
         put(self, "kinds", _kinds(self.kinds))
         put(self, "slide_tol", _tolerance(self.slide_tol, "slide_tol"))
         put(self, "singular_tol", _tolerance(self.singular_tol, "singular_tol"))
         put(self, "trim_samples", _integer(self.trim_samples, "trim_samples", 1,
-                                           "a trimming arc needs at least 1 step"))
+                                           "a trimming arc needs at least 1 step", MAX_TRIM_SAMPLES))
         put(self, "use_disk_cache", _flag(self.use_disk_cache, "use_disk_cache"))
         try:
             start, end = self.trim_ends
@@ -82,10 +82,13 @@ class EnvelopeOptions:
 def _grid(grid) -> tuple[int, int]:
     """(n_g, n_t) from ``grid``, checked: two integers, each at least 2."""
     try:
-        ng, nt = (int(x) for x in grid)
+        ng, nt = grid
     except (TypeError, ValueError):
+        ng = nt = None
+    if not (_whole(ng) and _whole(nt)):
         raise ConjugateError(f"grid {grid!r} must be two integers (samples of the surface "
-                             "parameter and of time)") from None
+                             "parameter and of time)")
+    ng, nt = int(ng), int(nt)
     if ng < 2 or nt < 2:
         raise ConjugateError(f"grid ({ng}, {nt}) is empty or too small: the envelope needs at "
                              "least 2 samples of the surface parameter and 2 of time")
@@ -105,13 +108,30 @@ def _t_range(t_range) -> tuple[float, float]:
     return t0, t1
 
 
-def _integer(value, name: str, least: int, why: str) -> int:
-    try:
-        n = int(value)
-    except (TypeError, ValueError):
-        raise ConjugateError(f"{name} = {value!r} must be an integer ≥ {least}") from None
+# Upper bounds: the solver's arrays grow with grid points × scan, and each trimming arc
+# with trim_samples; past these a file would ask for gigabytes before any check.
+MAX_SCAN = 1024
+MAX_TRIM_SAMPLES = 100_000
+
+
+def _whole(value) -> bool:
+    """An integer, or a float that is one (64.0); never a boolean, nan or inf."""
+    if isinstance(value, (bool, np.bool_)):
+        return False
+    if isinstance(value, (int, np.integer)):
+        return True
+    return isinstance(value, (float, np.floating)) and math.isfinite(value) and value == int(value)
+
+
+def _integer(value, name: str, least: int, why: str, most: int) -> int:
+    if not _whole(value):
+        raise ConjugateError(f"{name} = {value!r} must be an integer ≥ {least}")
+    n = int(value)
     if n < least:
         raise ConjugateError(f"{name} = {value}: {why}; valid: an integer ≥ {least}")
+    if n > most:
+        raise ConjugateError(f"{name} = {value}: at most {most} (the solver's memory grows with "
+                             "it)")
     return n
 
 
