@@ -37,7 +37,7 @@ from kinegraph.errors import ExpressionError, KinegraphError
 MAX_LENGTH = 1000        # characters of one expression
 MAX_DEPTH = 32           # levels of nested parentheses
 MAX_TREE_DEPTH = 100     # levels of the parsed tree (operators chain without parentheses)
-MAX_EXPONENT = 1000      # magnitude of a constant exponent
+MAX_EXPONENT = 64        # magnitude of an exponent, also of powers that nest: (t^8)^16
 MAX_MAGNITUDE = 1e100    # magnitude of any constant (sub)expression
 MAX_BITS = 2048          # bits of the numerator or denominator of an exact rational
 
@@ -410,6 +410,14 @@ class _Builder:
                 isinstance(value, sp.Expr) and not value.free_symbols
                 and constant_too_large(value)):
             raise self._too_large(n)
+        # SymPy folds (t^8)^16 into t^128: a derivation would then differentiate and
+        # simplify polynomials of that degree (seconds to minutes), so the combined
+        # exponent is bounded, not only the one written
+        for power in value.atoms(sp.Pow):
+            e = power.exp
+            if power.base.free_symbols and e.is_Number and abs(e) > MAX_EXPONENT:
+                raise self.fail(f"{self.token(n)!r} raises to the power {e}; at most "
+                                f"{MAX_EXPONENT}", hint=False)
 
     def _too_large(self, n: ast.AST):
         return self.fail(f"{self.token(n)!r} is larger than {MAX_MAGNITUDE:g}", hint=False)

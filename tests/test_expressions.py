@@ -102,7 +102,7 @@ HOSTILE = {
     "deep brackets": ("[" * 900, f"more than {MAX_DEPTH} deep"),
     "chained": ("-" * 900 + "t", "chains more than"),
     "tower": ("t^" * 200 + "t", "chains more than"),
-    "exponent": ("(2*t)^(10^9)", "'10^9' is larger than 1000"),
+    "exponent": ("(2*t)^(10^9)", "'10^9' is larger than 64"),
     "magnitude": ("floor(exp(exp(exp(100))))", "'exp(exp(100))' is larger than"),
     "empty": ("  ", "empty"),
 }
@@ -266,3 +266,15 @@ def test_a_cached_float_with_a_huge_exponent_is_refused_at_once(digits):
     t = sp.Symbol("t", real=True)
     with pytest.raises(ExpressionError, match="out of range"):
         read_srepr(f"Float('{digits}')", {"t": t}, "cache", ExpressionError)
+
+
+@pytest.mark.parametrize("text", ["((t+1)^64)^64", "(t^8)^16", "exp(t)^100 * t"])
+def test_powers_that_combine_beyond_the_bound_are_refused(text):
+    """(t+1)^4096 would make the derivation expand and simplify for minutes."""
+    with pytest.raises(ExpressionError, match="power|larger than"):
+        parse(text)
+
+
+def test_powers_within_the_bound_still_parse():
+    power = parse("(t+1)^64")
+    assert power.is_Pow and power.exp == 64
