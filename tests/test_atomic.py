@@ -162,3 +162,26 @@ def test_a_symbolic_link_stays_a_link_to_the_new_file(tmp_path):
         tmp.write_bytes(b"new")
     assert link.is_symlink() and real.read_bytes() == b"new"
     assert names(tmp_path) == ["film.gif", "store"] and names(real.parent) == ["film.gif"]
+
+
+def test_a_signal_held_back_during_the_rename_does_not_claim_the_old_file_stayed(tmp_path, monkeypatch):
+    """A Ctrl-C that arrived during the rename is delivered just after it: the file is
+    new by then, and the message must not say "unchanged"."""
+    import contextlib
+
+    import kinegraph.io.atomic as atomic
+
+    @contextlib.contextmanager
+    def held_then_delivered():
+        yield
+        raise KeyboardInterrupt
+
+    target = tmp_path / "f.txt"
+    target.write_text("old")
+    monkeypatch.setattr(atomic, "_signals_held", held_then_delivered)
+    output = atomic.AtomicFile(target)
+    output.path.write_text("new")
+    with pytest.raises(KeyboardInterrupt) as caught:
+        output.commit()
+    assert target.read_text() == "new"
+    assert atomic.unchanged_note(caught.value) is None

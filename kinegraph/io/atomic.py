@@ -243,9 +243,14 @@ class _Staged:
     included). Subclasses set ``path``, ``target``, ``existed`` and ``done`` and give
     ``commit`` and ``_cleanup``."""
 
+    committed = False   # True once the target was replaced (a later error changes nothing)
+
     def discard(self, exc: BaseException | None = None) -> None:
         """Remove what was staged; the target stays as it was. ``exc``, the exception
-        that stopped the write, gets a note of that."""
+        that stopped the write, gets a note of that — unless the target was already
+        replaced (a Ctrl-C held back during the rename arrives just after it)."""
+        if self.committed:
+            return
         if not self.done:
             self.done = True
             self._cleanup()
@@ -307,7 +312,7 @@ class AtomicFile(_Staged):
             _set_mode(self.path, self._dest)
             with _signals_held():
                 os.replace(self.path, self._dest)
-                self.done = True
+                self.done = self.committed = True
         except OSError as exc:
             error = FormatError(f"cannot write {str(self.target)!r}: {exc.strerror or exc}")
             self.discard(error)
@@ -366,6 +371,7 @@ class AtomicFiles(_Staged):
         """Move what was written into place; return the target."""
         if self.done:
             return self.target
+        moved: list[str] = []
         try:
             files = sorted(p for p in self.stage.iterdir() if p.is_file())
             for f in files:
@@ -380,10 +386,15 @@ class AtomicFiles(_Staged):
                     for f in sorted(files, key=lambda p: p == main):  # the target's file last
                         _set_mode(f, into / f.name)
                         os.replace(f, into / f.name)
+                        moved.append(f.name)
                     _fsync_folder(into)
-                self.done = True
+                self.done = self.committed = True
         except OSError as exc:
-            error = FormatError(f"cannot write {str(self.target)!r}: {exc.strerror or exc}")
+            error = FormatError(f"cannot write {str(self.target)!r}: {exc.strerror or exc}"
+                                + (f"; already replaced: {', '.join(moved)}" if moved else ""))
+            if moved:   # not "unchanged": some files are new; say which, and stop
+                self.committed = True
+                self._cleanup()
             self.discard(error)
             raise error from None
         except BaseException as exc:  # Ctrl-C during the fsyncs: nothing moved yet
