@@ -195,3 +195,24 @@ def test_a_models_own_edits_while_building_do_not_replan_every_frame():
     plan = anim._plan
     assert np.allclose(anim.evaluate(0.5).position("leaf"), [0.5, 0, 0])
     assert anim._plan is plan
+
+
+def test_an_edit_from_another_thread_during_an_evaluation_is_seen_next_time():
+    """The caches are stamped before an evaluation, not after it: an edit another
+    thread makes while a frame is being evaluated is not absorbed."""
+    import threading
+
+    a = kg.Node("a", mesh=kg.cuboid((1, 1, 1)))
+    b = kg.Node("b", mesh=kg.cuboid((1, 1, 1)), translation=(2, 0, 0))
+    anim = kg.Animation(kg.Node("root", children=[a, b]), fps=24, duration=1)
+    anim.evaluate(0.5)
+
+    def moves_b_elsewhere(t):
+        worker = threading.Thread(target=lambda: setattr(b, "translation", (5, 0, 0)))
+        worker.start()
+        worker.join()
+        return (0.0, 0.0, float(t))
+
+    anim.bind(a, "translation", moves_b_elsewhere)
+    anim.evaluate(0.5)                         # b is moved while this frame is evaluated
+    assert np.allclose(anim.evaluate(0.5).position("b"), (5, 0, 0))

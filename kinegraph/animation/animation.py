@@ -256,7 +256,6 @@ class Animation:
                 points = np.stack([base - 0.5, base + 0.5])
             direction, up = self._view_direction(self.view)
             self._auto_camera = framing_camera(points, direction=direction, up=up)
-            self._revision = revision.current()  # Models built on the way are not changes
         return self._auto_camera
 
     @camera.setter
@@ -279,11 +278,10 @@ class Animation:
         t = validate.number(t, f"animation {self.name!r}: time", AnimationError,
                             kind="number of seconds")
         self._fresh()
-        frame = self._evaluate(t, index, camera=True)
-        # Models' generating functions build (and may edit) new nodes during the
-        # evaluation: those are not changes to the scene the caches were made from
-        self._revision = revision.current()
-        return frame
+        # Models' generating functions build and edit new nodes during the evaluation
+        # without bumping the revision (revision.quiet), so an edit from another thread
+        # meanwhile is not absorbed: the next evaluation sees it
+        return self._evaluate(t, index, camera=True)
 
     def _fresh(self):
         """Drop the caches when the scene changed since they were made."""

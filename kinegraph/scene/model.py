@@ -135,7 +135,8 @@ class Model(Parametric):
     def build(self, *args, **values):
         """The Node tree for a configuration."""
         config = self.configuration(*args, **values)
-        node = self._build(**config)
+        with revision.quiet():   # the nodes it builds are new: editing them changes no scene
+            node = self._build(**config)
         if not isinstance(node, Node):
             raise SceneError(f"model {self.name!r}: its generating function returned a "
                              f"{type(node).__name__}; it must return a Node")

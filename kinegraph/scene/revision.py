@@ -18,14 +18,37 @@ the bug it rules out: a cached pose that no longer matches the scene.
 
 from __future__ import annotations
 
+import threading
+from collections.abc import Iterator
+from contextlib import contextmanager
+
 _revision = 0
+_lock = threading.Lock()
+_local = threading.local()   # .quiet: depth of quiet() blocks on this thread
 
 
 def bump() -> int:
-    """Record that some scene changed; returns the new revision."""
+    """Record that some scene changed; returns the new revision. Inside :func:`quiet`
+    (on the same thread) nothing is recorded."""
     global _revision
-    _revision += 1
-    return _revision
+    if getattr(_local, "quiet", 0):
+        return _revision
+    with _lock:   # edits from several threads each count
+        _revision += 1
+        return _revision
+
+
+@contextmanager
+def quiet() -> Iterator[None]:
+    """Edits made on this thread inside the block are not changes to any cached scene:
+    a Model's generating function builds fresh nodes and may set their properties,
+    and that must not make every evaluation re-plan. Edits from other threads still
+    count. (A generating function should only edit the nodes it builds.)"""
+    _local.quiet = getattr(_local, "quiet", 0) + 1
+    try:
+        yield
+    finally:
+        _local.quiet -= 1
 
 
 def current() -> int:
