@@ -463,3 +463,16 @@ def test_colour_factors_outside_the_unit_range_are_clamped_when_read(tmp_path):
     frame = load_gltf(path).evaluate(0.0)
     emissive = np.array([m.emissive for m in frame.materials])
     assert np.all((emissive >= 0) & (emissive <= 1)) and np.allclose(emissive[:, :2], [1.0, 0.0])
+
+
+@pytest.mark.parametrize("number", ["1" + "0" * 400, "1" + "0" * 5000])
+def test_numbers_too_big_for_a_double_are_a_damaged_file(tmp_path, number):
+    path = save_gltf(S.arm_animation(), tmp_path / "arm.gltf")
+    text = path.read_text()
+    doc = json.loads(text)
+    doc["materials"][0].pop("extras", None)   # read the PBR terms, not kinegraph's own
+    doc["materials"][0].setdefault("pbrMetallicRoughness", {})["roughnessFactor"] = 0.123456
+    text = json.dumps(doc).replace("0.123456", number)
+    path.write_text(text)
+    with pytest.raises(FormatError):
+        load_gltf(path)

@@ -6,6 +6,8 @@ own code stays a Python error instead of being blamed on the file."""
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from kinegraph.errors import FormatError
@@ -26,7 +28,21 @@ def _is_int(v) -> bool:
 
 
 def _is_number(v) -> bool:
-    return isinstance(v, (int, float)) and not isinstance(v, bool) and bool(np.isfinite(v))
+    """A JSON number that is a finite float64 (a 400-digit integer is not)."""
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        return False
+    try:
+        return math.isfinite(float(v))
+    except OverflowError:
+        return False
+
+
+def _shown(v) -> str:
+    """``v`` for a message: short, and never failing (a 5000-digit integer has no repr)."""
+    if isinstance(v, int) and not isinstance(v, bool) and abs(v) > 10**40:
+        return f"an integer of about {v.bit_length() * 0.30103:.0f} digits"
+    text = repr(v)
+    return text if len(text) <= 60 else text[:57] + "..."
 
 
 class Document:
@@ -79,7 +95,7 @@ class Document:
         ok = _is_number(v) if kind == "number" else (_is_int(v) if kind is int else isinstance(v, kind))
         if not ok:
             want = "a finite number" if kind == "number" else f"a {getattr(kind, '__name__', kind)}"
-            raise self.error(f"{owner}: {key} is {v!r}; expected {want}")
+            raise self.error(f"{owner}: {key} is {_shown(v)}; expected {want}")
         return v
 
     def numbers(self, entry: dict, key: str, owner: str, length: int, default=_REQUIRED) -> np.ndarray:

@@ -45,7 +45,7 @@ def read_gltf(path) -> tuple[dict, list[bytes]]:
     else:
         try:
             doc = json.loads(data.decode("utf-8"))
-        except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+        except ValueError as exc:  # bad UTF-8, bad JSON, or an integer of over 4300 digits
             raise FormatError(f"{where} is neither a .glb nor glTF JSON ({exc})") from None
         bin_chunk = None
     if not isinstance(doc, dict):
@@ -91,7 +91,7 @@ def _glb_chunks(data: bytes, where: str) -> tuple[object, bytes | None]:
         if kind == _JSON:
             try:
                 doc = json.loads(chunk.decode("utf-8"))
-            except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+            except ValueError as exc:  # bad UTF-8, bad JSON, or an integer of over 4300 digits
                 raise FormatError(f"{where}: the JSON chunk of the .glb is damaged ({exc})") from None
         elif kind == _BIN:
             bin_chunk = chunk
