@@ -39,8 +39,9 @@ from pathlib import Path
 import numpy as np
 import sympy as sp
 
-from kinegraph.errors import ConjugateError
+from kinegraph.errors import ConjugateError, FormatError
 from kinegraph.expressions import parse_expression as read_expression
+from kinegraph.io.atomic import atomic_path
 from kinegraph.srepr import read_srepr
 
 # The only free symbols an expression may use. Real, so that SymPy simplifies
@@ -443,6 +444,15 @@ class Derivation:
 
 
 _MEMORY: dict[str, Derivation] = {}
+MEMORY_LIMIT = 64   # derivations kept in memory: a long-running server meets many problems
+
+
+def _remember(cache: dict, key, value):
+    """``cache[key] = value``, forgetting the oldest entry past MEMORY_LIMIT."""
+    cache[key] = value
+    while len(cache) > MEMORY_LIMIT:
+        cache.pop(next(iter(cache)))
+    return value
 _MAX_CACHE_BYTES = 64 * 2**20   # a larger file is not ours
 
 
@@ -473,7 +483,7 @@ def derive(surface: Surface, motion: Motion, use_disk: bool = True) -> Derivatio
             if path.stat().st_size <= _MAX_CACHE_BYTES:
                 d = Derivation.from_json(json.loads(path.read_text(encoding="utf-8")), "disk")
                 if d.key == key:
-                    _MEMORY[key] = d
+                    _remember(_MEMORY, key, d)
                     return d
         # A damaged, foreign or hostile cache file (bad bytes, bad JSON, a name outside
         # the whitelist): derive again, and overwrite it below.
@@ -482,14 +492,14 @@ def derive(surface: Surface, motion: Motion, use_disk: bool = True) -> Derivatio
     start = time.perf_counter()
     exprs = _derive_exprs(surface, motion)
     d = Derivation(exprs, key, time.perf_counter() - start, "no")
-    _MEMORY[key] = d
+    _remember(_MEMORY, key, d)
     if use_disk:
         try:
-            path.parent.mkdir(parents=True, exist_ok=True)
-            tmp = path.with_suffix(f".{os.getpid()}.tmp")
-            tmp.write_text(json.dumps(d.to_json()))
-            tmp.replace(path)  # atomic: concurrent runs never read half a file
-        except OSError:
+            # atomic, with a temporary of its own: concurrent runs and threads never
+            # read half a file
+            with atomic_path(path) as tmp:
+                tmp.write_text(json.dumps(d.to_json()))
+        except (OSError, FormatError):
             pass  # a read-only home directory only costs the next run a derivation
     return d
 
@@ -513,7 +523,7 @@ def _time_parts(motion: Motion):
     w_lin = (rot_t * d.diff(t)).applyfunc(_simplify)
     w = w_rot.row_join(w_lin)
     wdot = w.diff(t).applyfunc(_simplify)
-    _TIME_PARTS[key] = (rot, d, w, wdot)
+    _remember(_TIME_PARTS, key, (rot, d, w, wdot))
     return rot, d, w, wdot
 
 

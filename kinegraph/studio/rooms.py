@@ -16,7 +16,6 @@ import contextlib
 import hashlib
 import json
 import logging
-import os
 import time
 from pathlib import Path
 
@@ -25,6 +24,7 @@ from pycrdt import Map
 from pycrdt.store import SQLiteYStore, YDocNotFound
 from pycrdt.websocket import YRoom, exception_logger
 
+from kinegraph.io.atomic import atomic_path
 from kinegraph.io.gltf import save_gltf
 from kinegraph.studio import ydoc as Y
 from kinegraph.studio.builder import Builder
@@ -60,13 +60,11 @@ def export_scene(builder: Builder, doc: dict, glb: Path) -> dict:
     worker thread."""
     result = builder.build(doc)
     errors = dict(result.errors)
-    tmp = glb.with_name(glb.stem + ".tmp.glb")
     try:
-        save_gltf(result.animation, tmp)
-        os.replace(tmp, glb)
+        with atomic_path(glb) as tmp:   # the last good scene stays until a new one is whole
+            save_gltf(result.animation, tmp)
     except Exception as exc:  # keep the last good scene; say why on the status line
         errors["export"] = " ".join(f"glTF export failed: {exc}".split())[:500]
-        tmp.unlink(missing_ok=True)
     return errors
 
 

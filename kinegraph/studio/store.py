@@ -21,7 +21,7 @@ from pathlib import Path
 
 from kinegraph.errors import KinegraphError
 
-PROJECT_ID = re.compile(r"^[A-Za-z0-9_-]{1,64}$")
+PROJECT_ID = re.compile(r"[A-Za-z0-9_-]{1,64}")   # whole ids only: used with fullmatch
 MAX_NAME = 200
 
 
@@ -31,7 +31,7 @@ class ProjectError(KinegraphError):
 
 def check_project_id(pid) -> str:
     """A project id: 1–64 letters, digits, '_' or '-' (it becomes a file name)."""
-    if not isinstance(pid, str) or not PROJECT_ID.match(pid):
+    if not isinstance(pid, str) or not PROJECT_ID.fullmatch(pid):
         raise ProjectError(f"project id {str(pid)[:70]!r}: expected 1–64 characters from "
                            "A–Z a–z 0–9 _ -")
     return pid
@@ -111,7 +111,7 @@ class ProjectStore:
         """Every project, most recently updated first."""
         out = []
         for path in self.projects.glob("*.sqlite"):
-            if PROJECT_ID.match(path.stem):
+            if PROJECT_ID.fullmatch(path.stem):
                 try:
                     out.append(self.info(path.stem))
                 except (OSError, ProjectError):
