@@ -405,3 +405,17 @@ def test_the_example_projects_are_up_to_date(name):
 
     path = Path(__file__).parent.parent / "examples" / f"{name}.kgproj"
     assert load(path) == loads(dumps(template(name))), "run python examples/make_kgproj.py"
+
+
+def test_once_the_triangle_budget_is_spent_no_further_recipe_is_built(monkeypatch):
+    """Thousands of distinct big recipes cost one refused build, not thousands."""
+    from kinegraph.studio import schema
+    from kinegraph.studio.builder import Builder
+
+    monkeypatch.setattr(schema, "MAX_TRIANGLES", int(1.5 * len(kg.sphere(1, 12, 6).triangles)))
+    sphere = {"type": "sphere", "segments": 12, "rings": 6}
+    doc = {"nodes": {f"n{k}": {"kind": "mesh", "recipe": {**sphere, "radius": k + 1}}
+                     for k in range(50)}}
+    builder = Builder()
+    result = builder.build(doc)
+    assert builder.mesh_builds == 2 and len(result.errors) == 49

@@ -75,6 +75,7 @@ class Builder:
 
     def __init__(self, max_cached: int = 4096):
         self.meshes: dict = {}
+        self._cached_triangles = 0   # of every mesh in self.meshes
         self.last_good: dict = {}
         self.mesh_builds = 0
         self.max_cached = int(max_cached)
@@ -238,6 +239,12 @@ class Builder:
             return self.last_good.get(nid)
         key = recipe_key(recipe)
         mesh = self.meshes.get(key)
+        if mesh is None and self._triangles >= S.MAX_TRIANGLES:
+            # the document's budget is spent: nothing more is built (each build costs time
+            # and memory), so a document of thousands of big recipes cannot stall a room
+            errors.add(nid, f"node {nid!r} recipe: the document's meshes already reach "
+                       f"{S.MAX_TRIANGLES} triangles; use fewer segments or nodes")
+            return None
         if mesh is None:
             try:
                 self.mesh_builds += 1
@@ -245,13 +252,17 @@ class Builder:
             except Exception as exc:
                 errors.add(nid, _message(exc))
                 return self.last_good.get(nid)
-            if len(self.meshes) >= self.max_cached:
-                self.meshes.pop(next(iter(self.meshes)))
             self.meshes[key] = mesh
+            self._cached_triangles += len(mesh.triangles)
+            # bounded by count and by size: the oldest meshes go first
+            while len(self.meshes) > self.max_cached or (
+                    self._cached_triangles > 2 * S.MAX_TRIANGLES and len(self.meshes) > 1):
+                self._cached_triangles -= len(self.meshes.pop(next(iter(self.meshes))).triangles)
         if key not in self._counted:  # a mesh shared by several nodes counts once
             if self._triangles + len(mesh.triangles) > S.MAX_TRIANGLES:
                 errors.add(nid, f"node {nid!r} recipe: the document's meshes would exceed "
                            f"{S.MAX_TRIANGLES} triangles; use fewer segments or nodes")
+                self._triangles = S.MAX_TRIANGLES   # spent: no further recipe is built
                 return None
             self._counted.add(key)
             self._triangles += len(mesh.triangles)
