@@ -22,6 +22,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
+from kinegraph import validate
 from kinegraph.conjugate.curves import PiecewiseMotion
 from kinegraph.conjugate.cutter import GenericCutter
 from kinegraph.conjugate.envelope import EnvelopeResult, solve_envelope
@@ -136,12 +137,11 @@ def _key(table: dict, key: str, where: str):
 
 
 def _num(value, where: str) -> float:
+    """A number written as one in the file (TOML int or float; text is an expression
+    elsewhere, not here), finite — a 400-digit integer included."""
     if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ConjugateError(f"{where} = {value!r} must be a number")
-    x = float(value)
-    if not math.isfinite(x):
-        raise ConjugateError(f"{where} = {value!r} must be finite")
-    return x
+        raise ConjugateError(f"{where} = {value!r:.60} must be a number")
+    return validate.number(value, where, ConjugateError)
 
 
 def _int(value, where: str) -> int:
