@@ -161,3 +161,46 @@ def prepare_output(path) -> Path:
     if created is not None:
         print(f"kinegraph: created folder {created}/", file=sys.stderr)
     return path
+
+
+def json_text(value, what: str, *, null_for_nonfinite: bool = False,
+              indent: int | None = None) -> str:
+    """``value`` as strict JSON text for a command's ``--json`` output: never
+    ``NaN`` or ``Infinity``, which JSON does not have and strict parsers refuse.
+
+    numpy scalars and arrays become numbers and lists, tuples lists, dictionary keys
+    text, anything else its ``str``. A float that is not finite raises a
+    :class:`KinegraphError` naming ``what`` and where in it the number lies
+    (``storyboard timeline: events.2.t = inf``), unless ``null_for_nonfinite``: then
+    it is written as ``null``, and the command's help says what ``null`` means.
+    """
+    import json
+    import math
+
+    import numpy as np
+
+    def plain(v, where):
+        if isinstance(v, dict):
+            return {str(k): plain(x, f"{where}.{k}") for k, x in v.items()}
+        if isinstance(v, (list, tuple, np.ndarray)):
+            items = v.tolist() if isinstance(v, np.ndarray) else v
+            return [plain(x, f"{where}[{k}]") for k, x in enumerate(items)]
+        if isinstance(v, (bool, np.bool_)):
+            return bool(v)
+        if isinstance(v, (int, np.integer)):
+            return int(v)
+        if isinstance(v, (float, np.floating)):
+            x = float(v)
+            if math.isfinite(x):
+                return x
+            if null_for_nonfinite:
+                return None
+            raise KinegraphError(f"{what}: {where.lstrip('.') or 'value'} = {x!r} is not a finite "
+                                 "number, which JSON cannot hold; nothing printed")
+        if v is None or isinstance(v, str):
+            return v
+        if hasattr(v, "tolist"):
+            return plain(v.tolist(), where)
+        return str(v)
+
+    return json.dumps(plain(value, ""), indent=indent, allow_nan=False)

@@ -8,7 +8,6 @@ STL, OBJ or PLY with ``-o``. A progress bar goes to stderr while solving.
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from pathlib import Path
 
@@ -22,7 +21,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--duration", default="4", help="--video's length in seconds (default 4)")
     parser.add_argument("--grid", nargs=2, type=int, metavar=("NU", "NT"),
                         help="samples of the surface parameter and of time (overrides [grid])")
-    parser.add_argument("--json", action="store_true", help="print the diagnostics as one JSON object")
+    parser.add_argument("--json", action="store_true",
+                        help="print the diagnostics as one JSON object (null: not measured)")
     parser.add_argument("--no-trim", action="store_true",
                         help="the envelope sheets alone, without the trimming surfaces")
     from kinegraph.cli.common import add_budget
@@ -84,7 +84,10 @@ def _run(args: argparse.Namespace) -> int:
         render_generation(problem, result, args.video, **film)
         diag["video"] = args.video
     if args.json:
-        print(json.dumps(diag))
+        from kinegraph.cli.common import json_text
+
+        # null: a number not measured (a residual with no contact point to measure)
+        print(json_text(diag, f"{args.problem}: diagnostics", null_for_nonfinite=True))
     else:
         _print(diag)
     return 0

@@ -1,15 +1,19 @@
-"""``kinegraph info SCRIPT``: what a script's animation holds."""
+"""``kinegraph info SCRIPT``: what a script's animation holds.
+
+``--json`` prints one strict JSON object (no ``NaN`` or ``Infinity``): a number
+that is not finite is written as ``null``, which in a DOF's ``range`` means that
+side has no bound (``[0, null]``: 0 and up).
+"""
 
 from __future__ import annotations
-
-import json
 
 from kinegraph.cli import common
 
 
 def add_arguments(parser):
     common.add_script(parser)
-    parser.add_argument("--json", action="store_true", help="print one JSON object")
+    parser.add_argument("--json", action="store_true",
+                        help="print one JSON object; null in a DOF range: no bound")
 
 
 def run(args) -> int:
@@ -18,7 +22,7 @@ def run(args) -> int:
     animation = load_animation(args.script, args.name)
     info = animation.info()
     if args.json:
-        print(json.dumps(info, default=_jsonable))
+        print(common.json_text(info, f"{args.script}: info", null_for_nonfinite=True))
         return 0
     print(f"animation  {info['name']}")
     print(f"duration   {info['duration']:g} s at {info['fps']:g} fps = {info['frames']} frames")
@@ -36,10 +40,3 @@ def run(args) -> int:
             print(f"  {name:<16} {a:8.3f} – {b:8.3f} s")
     return 0
 
-
-def _jsonable(value):
-    # json.dumps asks only about what it cannot write itself (floats, np.float64 included,
-    # never come here): numpy arrays and integers, units and the like
-    if hasattr(value, "tolist"):
-        return value.tolist()
-    return str(value)

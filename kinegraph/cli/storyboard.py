@@ -3,13 +3,13 @@
 Prints a table of events (t, T, tm) and segments (duration, slack, critical, chosen
 interval); ``--json`` prints the timeline as one JSON object instead; ``--dot`` writes a
 Graphviz picture with the critical path in bold (DOT text, or SVG/PNG/PDF drawn by
-Graphviz).
+Graphviz). The JSON is strict (no ``NaN`` or ``Infinity``): every time in it is a
+finite number of seconds, as a storyboard whose durations overflow is an error.
 """
 
 from __future__ import annotations
 
 import argparse
-import json
 
 from kinegraph.storyboard.cpm import MODES  # numpy only: numba loads when scheduling
 from kinegraph.storyboard.dot import PICTURE_FORMATS
@@ -28,14 +28,19 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from kinegraph.cli.common import json_text
+    from kinegraph.errors import StoryboardError
     from kinegraph.storyboard import Storyboard, timeline_to_dot
 
     board = Storyboard.from_toml(_as_path(args.file))
-    timeline = board.schedule(args.mode)
+    try:
+        timeline = board.schedule(args.mode)
+    except StoryboardError as exc:  # name the file: the board may have no name
+        raise StoryboardError(f"{args.file}: {exc.one_line()}") from None
     if args.dot:
         write_picture(timeline_to_dot(timeline, name=board.name or "storyboard"), args.dot)
     if args.json:
-        print(json.dumps(timeline.to_dict(), indent=2))
+        print(json_text(timeline.to_dict(), f"{args.file}: timeline", indent=2))
     else:
         print(format_table(timeline, board.name))
     return 0

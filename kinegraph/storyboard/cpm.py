@@ -21,6 +21,12 @@ orders, so on a critical event T may differ from t by a rounding error. Differen
 below ``1e-11 × total`` seconds are snapped to zero (and the reported path is set
 critical outright), which makes t = T exactly on critical events and the slack
 exactly 0 on critical segments.
+
+Overflow: durations are finite, but a path's sum may not be (two segments of 1e308 s
+in series). The forward pass notices the first event whose earliest time is not a
+float and raises :class:`DurationOverflow` naming the segments of that path; every
+later sum (slack, average times, intervals) stays within the total, so none
+overflows after that check.
 """
 
 from __future__ import annotations
@@ -44,6 +50,18 @@ def check_mode(mode: str) -> str:
         raise StoryboardError(
             f"unknown timing mode {mode!r}; valid modes are " + ", ".join(MODES))
     return mode
+
+
+class DurationOverflow(StoryboardError):
+    """The durations along one path add up past the largest float (about 1.8e308 s).
+
+    ``segments`` holds the indices of that path's segments, in order, so that the
+    :class:`~kinegraph.storyboard.Storyboard` can name them.
+    """
+
+    def __init__(self, message: str, segments):
+        super().__init__(message)
+        self.segments = [int(e) for e in segments]
 
 
 @dataclass(frozen=True)
@@ -150,6 +168,7 @@ def critical_path_method(source, target, duration, n_events: int,
             "segments must not lead back to an earlier event")
     topo, indptr, order = shape.topological, shape.indptr, shape.order
     t, via = _kernels.forward_pass(topo, indptr, order, target, duration, n_events)
+    _check_overflow(t, via, topo, source, duration)
     T = _kernels.backward_pass(topo, indptr, order, target, duration, t)
     first, sink = int(shape.sources[0]), int(shape.sinks[0])
     total = float(t[sink])
@@ -162,9 +181,27 @@ def critical_path_method(source, target, duration, n_events: int,
     slack[np.abs(slack) <= tolerance] = 0.0
     slack[path_segments] = 0.0
     critical = slack == 0.0
-    return CriticalPath(t=t, T=T, tm=0.5 * (t + T), slack=slack, critical=critical,
+    # 0.5 t + 0.5 T equals 0.5 (t + T) (halving is exact), but t + T may overflow
+    return CriticalPath(t=t, T=T, tm=0.5 * t + 0.5 * T, slack=slack, critical=critical,
                         path=path, path_segments=path_segments, topological=topo,
                         source=first, sink=sink, total=total)
+
+
+def _check_overflow(t, via, topo, source, duration) -> None:
+    """Raise :class:`DurationOverflow` when an earliest time is not finite; durations
+    are finite, so only a sum past the largest float can make one so."""
+    finite = np.isfinite(t)
+    if finite.all():
+        return
+    from kinegraph.storyboard import _kernels
+
+    first = int(topo[np.flatnonzero(~finite[topo])[0]])  # first in topological order
+    path = _kernels.trace_back(first, via, source)
+    parts = " + ".join(f"{float(duration[e]):g}" for e in path)
+    raise DurationOverflow(
+        f"the durations of segments {', '.join(str(int(e)) for e in path)} in series "
+        f"({parts} s) overflow: their sum is more than the largest number, "
+        f"{np.finfo(np.float64).max:.4g} s; use shorter durations", path)
 
 
 def intervals(cp: CriticalPath, source, target, duration, mode: str):

@@ -32,7 +32,14 @@ import numpy as np
 
 from kinegraph.errors import StoryboardError
 from kinegraph.storyboard import toml_io
-from kinegraph.storyboard.cpm import MODES, check_mode, critical_path_method, intervals, structure
+from kinegraph.storyboard.cpm import (
+    MODES,
+    DurationOverflow,
+    check_mode,
+    critical_path_method,
+    intervals,
+    structure,
+)
 from kinegraph.storyboard.subtiming import check_subtiming
 from kinegraph.storyboard.timeline import EventTimes, ScheduledSegment, Timeline
 
@@ -223,8 +230,24 @@ class Storyboard:
         self._check_structure(shape, events, source, target, problems)
         if not problems:
             self._check_actors(shape, source, target, problems)
+        if not problems and not isfinite(sum(durations)):
+            self._check_overflow(events, source, target, durations, shape, problems)
         self._raise(problems)
         return events, source, target, np.array(durations, float), inners, shape
+
+    def _check_overflow(self, events, source, target, durations, shape, problems):
+        """Name the path whose durations add up past the largest float, if any (the
+        total of all durations overflowing does not mean that one path's does)."""
+        try:
+            critical_path_method(source, target, np.array(durations, float),
+                                 len(events), shape)
+        except DurationOverflow as exc:
+            segs = [self._segments[e] for e in exc.segments]
+            parts = " + ".join(f"{durations[e]:g}" for e in exc.segments)
+            problems.append(
+                "the durations of " + ", ".join(s.label for s in segs) + f" in series "
+                f"({parts} s) overflow: their sum is more than the largest number, "
+                f"{np.finfo(np.float64).max:.4g} s; use shorter durations")
 
     def _raise(self, problems: list[str]) -> None:
         if not problems:
@@ -282,7 +305,10 @@ class Storyboard:
             problems.append(f"{seg.label} has duration {d!r}, which is not a number; "
                             "give seconds ≥ 0")
             return 0.0
-        d = float(d)
+        try:
+            d = float(d)
+        except OverflowError:  # an int beyond float range: 10**400
+            d = float("inf")
         if not isfinite(d):
             problems.append(f"{seg.label} has duration {d!r}; give a finite number of "
                             "seconds ≥ 0")

@@ -122,15 +122,21 @@ class Timeline:
                     leaves.append(segment)
                 continue
             span = segment.end - segment.start
-            scale = span / segment.inner.total if segment.inner.total > 0 else 0.0
+            total = segment.inner.total
+
+            def scaled(x, span=span, total=total):
+                # a fraction of the inner total times the span: never overflows, as
+                # span / total might (a span of 1e300 s around an inner 1e-10 s)
+                return x / total * span if total > 0 else 0.0
+
             for leaf in segment.inner.flatten(dummies):
                 leaves.append(replace(
                     leaf,
                     name=f"{segment.name}/{leaf.name}",
-                    start=segment.start + leaf.start * scale,
-                    end=segment.start + leaf.end * scale,
-                    duration=leaf.duration * scale,
-                    slack=leaf.slack * scale,
+                    start=segment.start + scaled(leaf.start),
+                    end=segment.start + scaled(leaf.end),
+                    duration=scaled(leaf.duration),
+                    slack=scaled(leaf.slack),
                     critical=segment.critical and leaf.critical,
                     actor=leaf.actor if leaf.actor is not None else segment.actor))
         return leaves
