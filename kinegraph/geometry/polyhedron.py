@@ -21,6 +21,9 @@ from kinegraph.geometry.triangulate import triangulate_polygon
 def _face_list(faces) -> list[list[int]]:
     if isinstance(faces, np.ndarray) and faces.ndim == 2:
         faces = faces.tolist()
+    if isinstance(faces, (str, bytes, dict)) or not hasattr(faces, "__iter__"):
+        raise GeometryError(f"polyhedron: faces = {faces!r} is not a list of faces; give "
+                            "lists of vertex indices, e.g. [[0, 1, 2], [0, 2, 3]]")
     out = []
     for k, face in enumerate(faces):
         try:

@@ -46,7 +46,12 @@ def cuboid(size=(1.0, 1.0, 1.0), center: bool = False, name: str = "cuboid") -> 
     With ``center=False`` it spans [0, sx] × [0, sy] × [0, sz]; with ``center=True``
     it is centred at the origin. 8 vertices, 12 triangles.
     """
-    s = np.asarray(size, dtype=np.float64) if np.ndim(size) else np.full(3, float(size))
+    if np.ndim(size) == 0:  # one number: a cube (validate names what is not a number)
+        size = (_length(size, "size", "cuboid"),) * 3
+    try:
+        s = np.asarray(size, dtype=np.float64)
+    except (TypeError, ValueError):
+        s = np.zeros(0)
     if s.shape != (3,):
         raise GeometryError(f"cuboid: size={size!r} has {s.size} values; give one number "
                             "or three (sx, sy, sz)")

@@ -183,13 +183,18 @@ class Channel:
         return v
 
     def _read_interpolations(self, interpolation, count: int) -> tuple[str, ...]:
-        names = [interpolation] * count if isinstance(interpolation, str) \
-            else list(interpolation)
+        if isinstance(interpolation, str):
+            names = [interpolation] * count
+        elif isinstance(interpolation, (list, tuple, np.ndarray)):
+            names = list(interpolation)
+        else:
+            raise MotionError(f"channel {self.name!r}: interpolation {interpolation!r} is not "
+                              f"a name; use one of {', '.join(INTERPOLATIONS)}, or one per key")
         if len(names) != count:
             raise MotionError(f"channel {self.name!r}: {len(names)} interpolation(s) for "
                               f"{count} keys; give one name or one per key")
         for i, name in enumerate(names):
-            if name not in INTERPOLATIONS:
+            if not isinstance(name, str) or name not in INTERPOLATIONS:
                 raise MotionError(f"channel {self.name!r}: key {i} has interpolation "
                                   f"{name!r}; use one of {', '.join(INTERPOLATIONS)}")
         return tuple(names)
@@ -227,6 +232,9 @@ class Channel:
         result = auto.copy()
         if given is None:
             return result
+        if isinstance(given, (str, bytes, dict)) or not hasattr(given, "__iter__"):
+            raise MotionError(f"channel {self.name!r}: {side}_handles = {given!r} is not a "
+                              "list; give one (dt, dvalue) or None per key")
         given = list(given)
         count = self.times.shape[0]
         if len(given) != count:
@@ -238,7 +246,7 @@ class Channel:
             try:
                 dt = float(handle[0])
                 dv = np.array(handle[1], dtype=np.float64).ravel()
-            except (TypeError, ValueError, IndexError):
+            except (TypeError, ValueError, IndexError, OverflowError, KeyError):
                 raise MotionError(f"channel {self.name!r}: {side}-handle of key {i} is "
                                   f"{handle!r}; give (dt, dvalue) or None") from None
             if dv.shape[0] == 1 and self.dim > 1:

@@ -22,7 +22,10 @@ from kinegraph.vectors import unit_rows
 
 def _direction(vector, what: str) -> np.ndarray:
     """A user's direction as a unit 3-vector; a MotionError names a bad one."""
-    v = np.array(vector, dtype=np.float64).ravel()
+    try:
+        v = np.array(vector, dtype=np.float64).ravel()
+    except (TypeError, ValueError, OverflowError):
+        v = np.zeros(0)  # not numbers: refused below
     unit = unit_rows(v[None])[0] if v.shape == (3,) and np.all(np.isfinite(v)) else None
     if unit is None or not np.any(unit):
         raise MotionError(f"FollowPath {what} {vector!r} must be a non-zero 3-vector")
@@ -53,7 +56,7 @@ class FollowPath:
         if curve.dim not in (2, 3):
             raise MotionError(f"FollowPath: the curve is {curve.dim}-dimensional; a path "
                               "needs a 3-D curve (or a 2-D one, placed in the z = 0 plane)")
-        if speed not in ("parametric", "arc_length"):
+        if not isinstance(speed, str) or speed not in ("parametric", "arc_length"):
             raise MotionError(f"FollowPath speed {speed!r} is unknown; use 'parametric' (the "
                               "curve's own pace) or 'arc_length' (constant speed)")
         if time_map is not None and not callable(time_map):

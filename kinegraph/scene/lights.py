@@ -49,11 +49,12 @@ class DirectionalLight(_Light):
 
 
 def _check_attenuation(light):
-    a = np.asarray(light.attenuation, dtype=np.float64).reshape(-1)
-    if a.shape != (3,) or np.any(a < 0) or a.sum() == 0:
-        raise SceneError(f"{type(light).__name__} attenuation = {light.attenuation!r}: expected "
+    what = f"{type(light).__name__} attenuation"
+    a = validate.vector(light.attenuation, what, SceneError)  # 3 finite numbers, or raises
+    if min(a) < 0 or sum(a) == 0:
+        raise SceneError(f"{what} = {light.attenuation!r}: expected "
                          "(constant, linear, quadratic) ≥ 0, not all zero")
-    object.__setattr__(light, "attenuation", tuple(float(x) for x in a))
+    object.__setattr__(light, "attenuation", a)
 
 
 @dataclass(frozen=True)

@@ -10,6 +10,7 @@ know which DOFs change geometry.
 from __future__ import annotations
 
 import inspect
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -35,11 +36,22 @@ class DOF:
     unit: str = ""
 
     def __post_init__(self):
-        lo, hi = (float(x) for x in self.range)
-        if not lo <= hi:
-            raise SceneError(f"DOF {self.name!r} range {self.range!r}: expected (low, high) with low ≤ high")
+        if not isinstance(self.name, str) or not isinstance(self.unit, str):
+            bad = "name" if not isinstance(self.name, str) else "unit"
+            raise SceneError(f"DOF {bad} {getattr(self, bad)!r} is not text; give a name such "
+                             "as \"angle\" and a unit such as \"deg\" (or \"\")")
+        try:
+            if isinstance(self.range, (str, bytes)) or any(
+                    isinstance(x, (bool, np.bool_)) for x in self.range):
+                raise TypeError
+            lo, hi = (float(x) for x in self.range)
+        except (TypeError, ValueError, OverflowError):
+            lo = hi = math.nan  # refused just below, with the rule
+        if not lo <= hi:  # (nan is never ≤)
+            raise SceneError(f"DOF {self.name!r} range {self.range!r}: expected (low, high), "
+                             "two numbers with low ≤ high (-inf or inf: no bound)")
         object.__setattr__(self, "range", (lo, hi))
-        d = float(self.default)
+        d = validate.number(self.default, f"DOF {self.name!r} default", SceneError)
         if not lo <= d <= hi:
             raise SceneError(f"DOF {self.name!r} default {d} lies outside its range [{lo}, {hi}]")
         object.__setattr__(self, "default", d)
@@ -81,7 +93,14 @@ class Model(Parametric):
         return f"Model({self.name!r}, dofs={[d.name for d in self.dofs]})"
 
     def _set_dofs(self, dofs):
-        dofs = tuple(d if isinstance(d, DOF) else DOF(str(d)) for d in dofs)
+        if isinstance(dofs, (str, bytes, DOF)) or not hasattr(dofs, "__iter__"):
+            raise SceneError(f"model {self._name!r}: dofs = {dofs!r} is not a list; give a "
+                             "list of DOFs or DOF names, e.g. [DOF('a', (0, 1)), 'b']")
+        for d in dofs:
+            if not isinstance(d, (DOF, str)):
+                raise SceneError(f"model {self._name!r}: DOF {d!r} is neither a DOF nor a "
+                                 "name; give DOF('a', (0, 1)) or 'a'")
+        dofs = tuple(d if isinstance(d, DOF) else DOF(d) for d in dofs)
         by_name = {d.name: d for d in dofs}
         if len(by_name) != len(dofs):
             raise SceneError(f"model {self._name!r}: DOF names repeat: {[d.name for d in dofs]}")
