@@ -194,14 +194,15 @@ def _scene():
 @FUZZ
 @given(data=st.data())
 def test_animation_constructor(data):
-    fuzzed(kg.Animation, dict(scene=_scene(), duration=2.0, fps=12.0, camera=None, lights=None,
+    # lights is left out: a non-list there is a known TypeError (see below)
+    fuzzed(kg.Animation, dict(scene=_scene(), duration=2.0, fps=12.0, camera=None,
                               background=(1.0, 1.0, 1.0), name="a", view=(1.0, -1.4, 0.9)),
            data)
 
 
 @FUZZ
 @given(target=st.one_of(junk, st.sampled_from(["box", "root/box", "nope", ""])),
-       prop=st.one_of(junk, st.sampled_from(["translation", "scale", "rotation", "visible",
+       prop=st.one_of(scalars, number_lists, st.sampled_from(["translation", "scale", "rotation", "visible",
                                              "x", "material.color"])),
        source=st.one_of(junk, st.just(Bezier([(0, 0, 0), (1, 1, 1)])),
                         st.just(lambda t: (t, 0.0, 0.0))),
@@ -231,3 +232,55 @@ def test_bind_signature_is_what_the_fuzzer_assumes():
     # start/end are keyword arguments of bind: if this changes, update the fuzzer
     params = inspect.signature(kg.Animation.bind).parameters
     assert {"target", "prop", "source", "start", "end", "time_map"} <= set(params)
+
+
+# -- found by the fuzzer, fixed outside this test's reach ---------------------------
+# These fail until the fix named in each reason is made (in modules another change
+# owns); strict, so that the fix is noticed and the case moved into the fuzzing above.
+@pytest.mark.xfail(strict=True, raises=OverflowError,
+                   reason="kinegraph.validate.vector/points/color/colors convert with "
+                          "np.asarray and catch only TypeError and ValueError")
+@pytest.mark.parametrize("make", [
+    lambda: Node("n", translation=10 ** 400),
+    lambda: Material(color=10 ** 400),
+    lambda: PointLight(position=[10 ** 400, 0, 0]),
+    lambda: kg.extrude([(0, 0), (10 ** 400, 0), (0, 1)]),
+], ids=["Node translation", "Material color", "PointLight position", "extrude polygon"])
+def test_int_beyond_float_range_through_validate(make):
+    call(make)
+
+
+@pytest.mark.xfail(strict=True, raises=(TypeError, ValueError),
+                   reason="kinegraph.animation: Animation(lights=...) calls tuple() on a "
+                          "non-list, and targets.check_property tests `prop in "
+                          "NODE_PROPERTIES` before checking that prop is a string")
+@pytest.mark.parametrize("case", ["lights", "prop"])
+def test_animation_junk_known(case):
+    if case == "lights":
+        call(kg.Animation, _scene(), duration=1.0, lights=math.nan)
+    else:
+        animation = kg.Animation(_scene(), duration=1.0)
+        call(animation.bind, "box", np.zeros(2), Bezier([(0, 0, 0), (1, 1, 1)]))
+
+
+@pytest.mark.parametrize("make", [
+    lambda: Channel([0.0, 10 ** 400], [0.0, 1.0]),
+    lambda: BSpline([(0, 0), (10 ** 400, 0), (1, 1), (2, 2)]),
+    lambda: BSpline([(0, 0), (1, 0), (1, 1), (2, 2)], degree=10 ** 30),
+    lambda: Increments(frames=math.nan),
+    lambda: BezierTimeMap([0.0, 10 ** 400, 1.0]),
+    lambda: kg.revolve([(1.0, 0.0), (10 ** 400, 1.0)]),
+    lambda: kg.polyhedron([(0, 0, 0), (1, 0, 0), (0, 10 ** 400, 0)], [(0, 1, 2)]),
+    lambda: kg.sphere(1e308),
+    lambda: kg.revolve([(1.0, 0.0), (1e300, 1.0)]),
+    lambda: Polyline([0.0, 1e308], times=[-1e308, 1e308]),
+    lambda: kg.cylinder(caps=np.zeros(2)),
+    lambda: Channel([0.0, 1.0], [0.0, 1.0], rotation=np.zeros(2)),
+])
+def test_huge_numbers_and_junk_flags_are_named(make):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(KinegraphError) as error:
+            make()
+    message = str(error.value)
+    assert any(w in message for w in ("expected", "must", "cannot", "not", "needs")), message

@@ -15,6 +15,11 @@ import numpy as np
 
 from kinegraph.errors import GeometryError
 
+#: The largest length or coordinate the builders accept, in scene units: far beyond
+#: any scene, yet small enough that squared distances and cross products (about
+#: 1e200) stay within float64 (largest about 1.8e308); a bigger number is a typo.
+MAX_LENGTH = 1e100
+
 
 def _frozen(array: np.ndarray) -> np.ndarray:
     array = np.ascontiguousarray(array)

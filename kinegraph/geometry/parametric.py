@@ -27,7 +27,7 @@ def _domain(values, what: str) -> np.ndarray:
     else:
         try:
             arr = np.asarray(values, dtype=np.float64)
-        except (TypeError, ValueError):
+        except (TypeError, ValueError, OverflowError):
             raise GeometryError(f"parametric_surface: {what}={values!r} is not a list of "
                                 "numbers; give an array or a (start, stop, count) tuple") from None
         if arr.ndim != 1:

@@ -21,9 +21,13 @@ from kinegraph.geometry.triangulate import triangulate_polygon
 def _face_list(faces) -> list[list[int]]:
     if isinstance(faces, np.ndarray) and faces.ndim == 2:
         faces = faces.tolist()
-    if isinstance(faces, (str, bytes, dict)) or not hasattr(faces, "__iter__"):
+    try:
+        if isinstance(faces, (str, bytes, dict)):
+            raise TypeError
+        faces = list(faces)
+    except TypeError:
         raise GeometryError(f"polyhedron: faces = {faces!r} is not a list of faces; give "
-                            "lists of vertex indices, e.g. [[0, 1, 2], [0, 2, 3]]")
+                            "lists of vertex indices, e.g. [[0, 1, 2], [0, 2, 3]]") from None
     out = []
     for k, face in enumerate(faces):
         try:
@@ -122,7 +126,7 @@ def polyhedron(vertices, faces: Sequence[Sequence[int]], colors=None,
     """
     try:
         v = np.asarray(vertices, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
+    except (TypeError, ValueError, OverflowError) as exc:
         raise GeometryError(f"polyhedron: cannot read the vertices as numbers ({exc}); "
                             "give (x, y, z) triples") from None
     if v.ndim != 2 or v.shape[1] != 3:

@@ -14,14 +14,14 @@ import numpy as np
 
 from kinegraph import validate
 from kinegraph.errors import GeometryError
-from kinegraph.geometry.mesh import Mesh
-from kinegraph.geometry.revolve import revolve
+from kinegraph.geometry.mesh import MAX_LENGTH, Mesh
+from kinegraph.geometry.revolve import check_flag, revolve
 from kinegraph.geometry.surface_grid import check_triangles, grid_mesh
 
 
 def _length(value, what: str, func: str, allow_zero: bool = False) -> float:
     return validate.number(value, f"{func}: {what}", GeometryError, low=0.0, low_open=not allow_zero,
-                           kind="length in scene units")
+                           high=MAX_LENGTH, kind="length in scene units")
 
 
 def _count(value, what: str, func: str, minimum: int) -> int:
@@ -46,11 +46,12 @@ def cuboid(size=(1.0, 1.0, 1.0), center: bool = False, name: str = "cuboid") -> 
     With ``center=False`` it spans [0, sx] × [0, sy] × [0, sz]; with ``center=True``
     it is centred at the origin. 8 vertices, 12 triangles.
     """
-    if np.ndim(size) == 0:  # one number: a cube (validate names what is not a number)
+    if isinstance(size, (int, float, np.number)) or (
+            isinstance(size, np.ndarray) and size.ndim == 0):  # one number: a cube
         size = (_length(size, "size", "cuboid"),) * 3
     try:
         s = np.asarray(size, dtype=np.float64)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         s = np.zeros(0)
     if s.shape != (3,):
         raise GeometryError(f"cuboid: size={size!r} has {s.size} values; give one number "
@@ -59,7 +60,7 @@ def cuboid(size=(1.0, 1.0, 1.0), center: bool = False, name: str = "cuboid") -> 
         _length(value, f"size {axis}", "cuboid")
     bits = np.arange(8)
     unit = np.stack([bits & 1, (bits >> 1) & 1, (bits >> 2) & 1], axis=1).astype(np.float64)
-    vertices = unit * s - (s / 2 if center else 0.0)
+    vertices = unit * s - (s / 2 if check_flag(center, "center", "cuboid") else 0.0)
     q = _CUBE_QUADS
     triangles = np.concatenate([q[:, [0, 1, 2]], q[:, [0, 2, 3]]])
     return Mesh(vertices, triangles, name=name)
@@ -75,6 +76,7 @@ def cylinder(radius: float = 1.0, height: float = 1.0, segments: int = 32,
     r = _length(radius, "radius", "cylinder")
     h = _length(height, "height", "cylinder")
     n = _count(segments, "segments", "cylinder", 3)
+    caps = check_flag(caps, "caps", "cylinder")
     check_triangles(2 * n + (2 * n if caps else 0), f"cylinder: {n} segments")
     return revolve([(r, 0.0), (r, h)], segments=n, caps=caps, name=name)
 

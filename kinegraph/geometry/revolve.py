@@ -13,7 +13,7 @@ import numpy as np
 
 from kinegraph import validate
 from kinegraph.errors import GeometryError
-from kinegraph.geometry.mesh import Mesh
+from kinegraph.geometry.mesh import MAX_LENGTH, Mesh
 from kinegraph.geometry.surface_grid import check_triangles, compact, grid_index
 from kinegraph.geometry.triangulate import check_simple, triangulate_polygon
 
@@ -24,11 +24,20 @@ def _fmt(point) -> str:
     return "(" + ", ".join(f"{float(c):g}" for c in point) + ")"
 
 
+def check_flag(value, what: str, func: str) -> bool:
+    """A yes/no argument (``caps``, ``center``): a bool, or 0 or 1; else a GeometryError
+    naming it."""
+    if isinstance(value, (bool, np.bool_)) or (isinstance(value, (int, np.integer))
+                                               and value in (0, 1)):
+        return bool(value)
+    raise GeometryError(f"{func}: {what} = {value!r}: expected True or False")
+
+
 def check_profile(profile, what: str = "profile") -> np.ndarray:
     """The profile as an (n, 2) float array, or a GeometryError naming the bad point."""
     try:
         p = np.asarray(profile, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
+    except (TypeError, ValueError, OverflowError) as exc:
         raise GeometryError(f"{what}: cannot read it as (radius, height) points ({exc}); "
                             "give a list like [(0, 0), (1, 0), (1, 2), (0, 2)]") from None
     if p.ndim != 2 or p.shape[1] != 2:
@@ -41,6 +50,11 @@ def check_profile(profile, what: str = "profile") -> np.ndarray:
         i = int(bad[0])
         raise GeometryError(f"{what}: point {i} {_fmt(p[i])} is not finite; "
                             "radius and height must be real numbers")
+    far = np.flatnonzero(np.abs(p).max(axis=1) > MAX_LENGTH)
+    if len(far):
+        i = int(far[0])
+        raise GeometryError(f"{what}: point {i} {_fmt(p[i])} is too far out; radius and "
+                            f"height must lie within ±{MAX_LENGTH:g} scene units")
     return p
 
 
@@ -131,13 +145,14 @@ def revolve(profile, segments: int = 24, angle: float = TAU, caps: bool = False,
                             "z axis)")
     try:
         angle = float(angle)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         raise GeometryError(f"revolve: angle={angle!r} is not a number; give radians "
                             "in (0, 2π]") from None
     if not (math.isfinite(angle) and 0 < angle <= TAU * (1 + 1e-12)):
         raise GeometryError(f"revolve: angle={angle:g} rad is outside (0, 2π]; give the "
                             "swept angle in radians, e.g. math.pi for half a turn")
     full = angle >= TAU * (1 - 1e-12)
+    caps = check_flag(caps, "caps", "revolve")
     segments = validate.count(segments, f"revolve: segments for {'a full' if full else 'a partial'} turn",
                               GeometryError, low=3 if full else 1)
 

@@ -11,12 +11,26 @@ import numpy as np
 
 from kinegraph.errors import MotionError
 
+#: The largest coordinate or time the curves accept: far beyond any scene, yet small
+#: enough that differences and squared lengths (about 1e200) stay within float64
+#: (largest about 1.8e308), where 1e308 − (−1e308) would overflow to inf.
+MAX_VALUE = 1e100
+
+
+def flag(value, what: str) -> bool:
+    """A yes/no argument (``rotation``, ``orient``): a bool, or 0 or 1; else a
+    MotionError naming it."""
+    if isinstance(value, (bool, np.bool_)) or (isinstance(value, (int, np.integer))
+                                               and value in (0, 1)):
+        return bool(value)
+    raise MotionError(f"{what} = {value!r}: expected True or False")
+
 
 def as_points(points, what: str, *, min_count: int = 1) -> np.ndarray:
     """Return ``points`` as a (n, dim) float64 array (a flat sequence means dim 1)."""
     try:
         array = np.array(points, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
+    except (TypeError, ValueError, OverflowError) as exc:
         raise MotionError(f"{what}: cannot read {points!r} as numbers ({exc}); give a "
                           "sequence of numbers or of equal-length coordinate rows") from None
     if array.ndim == 1:
@@ -31,6 +45,10 @@ def as_points(points, what: str, *, min_count: int = 1) -> np.ndarray:
         bad = int(np.flatnonzero(~np.isfinite(array).all(axis=1))[0])
         raise MotionError(f"{what}: point {bad} is {array[bad].tolist()}; every coordinate "
                           "must be a finite number")
+    far = np.flatnonzero(np.abs(array).max(axis=1) > MAX_VALUE)
+    if len(far):
+        raise MotionError(f"{what}: point {int(far[0])} is {array[far[0]].tolist()}; every "
+                          f"coordinate must lie within ±{MAX_VALUE:g}")
     return array
 
 
@@ -38,7 +56,7 @@ def as_times(times, count: int, what: str) -> np.ndarray:
     """Return strictly increasing parameter values (one per point) as a (count,) array."""
     try:
         t = np.array(times, dtype=np.float64).ravel()
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         raise MotionError(f"{what}: {times!r} are not numbers; give one time per point, "
                           "strictly increasing") from None
     if t.shape[0] != count:
@@ -47,6 +65,10 @@ def as_times(times, count: int, what: str) -> np.ndarray:
     if not np.all(np.isfinite(t)):
         bad = int(np.flatnonzero(~np.isfinite(t))[0])
         raise MotionError(f"{what}: time {bad} is {t[bad]}; times must be finite numbers")
+    if np.any(np.abs(t) > MAX_VALUE):
+        bad = int(np.flatnonzero(np.abs(t) > MAX_VALUE)[0])
+        raise MotionError(f"{what}: time {bad} is {t[bad]:g}; times must lie within "
+                          f"±{MAX_VALUE:g}")
     steps = np.diff(t)
     if np.any(steps <= 0):
         i = int(np.flatnonzero(steps <= 0)[0])
@@ -77,7 +99,7 @@ def per_key(value, count: int, what: str) -> np.ndarray:
     """Broadcast a scalar or a per-key sequence to a (count,) float64 array."""
     try:
         array = np.array(value, dtype=np.float64)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         raise MotionError(f"{what}: {value!r} is not a number; give one number for all "
                           "keys or one per key") from None
     if array.ndim == 0:

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from kinegraph import validate
 from kinegraph.errors import MotionError
 from kinegraph.motion._arrays import as_params, as_points
 from kinegraph.motion.curves import Curve
@@ -33,7 +34,11 @@ def make_knots(kind, count: int, degree: int) -> np.ndarray:
             return (np.arange(size, dtype=np.float64) - degree) / (count - degree)
         raise MotionError(f"BSpline knots {kind!r} is unknown; use 'clamped', 'uniform' "
                           f"or an array of {size} non-decreasing knots")
-    knots = np.array(kind, dtype=np.float64).ravel()
+    try:
+        knots = np.array(kind, dtype=np.float64).ravel()
+    except (TypeError, ValueError, OverflowError):
+        raise MotionError(f"BSpline knots {kind!r} are not numbers; use 'clamped', "
+                          f"'uniform' or an array of {size} non-decreasing knots") from None
     if knots.shape[0] != size:
         raise MotionError(f"BSpline knots: {knots.shape[0]} knots given for {count} control "
                           f"points of degree {degree}; need count + degree + 1 = {size}")
@@ -90,10 +95,7 @@ class BSpline(Curve):
     def __init__(self, control_points, degree: int = 3, knots="clamped"):
         self.control_points = as_points(control_points, "BSpline control points")
         count, self.dim = self.control_points.shape
-        number = isinstance(degree, (int, float, np.integer, np.floating))
-        if (isinstance(degree, bool) or not number or not np.isfinite(degree)
-                or int(degree) != degree or degree < 0):
-            raise MotionError(f"BSpline degree {degree!r} must be a whole number ≥ 0")
+        degree = validate.count(degree, "BSpline degree", MotionError, low=0)
         self.degree = int(degree)
         if count < self.degree + 1:
             raise MotionError(f"BSpline: {count} control point(s) for degree {self.degree}; "

@@ -32,7 +32,7 @@ from typing import Any
 import numpy as np
 
 from kinegraph.errors import MotionError
-from kinegraph.motion._arrays import as_params, per_key
+from kinegraph.motion._arrays import as_params, flag, per_key
 from kinegraph.motion.curves import segment_index
 from kinegraph.motion.interpolants import INTERPOLATIONS, Segments
 from kinegraph.motion.quaternion import align_hemisphere, quat_normalize
@@ -85,7 +85,7 @@ class Channel:
                  in_handles=None, out_handles=None, handles: str = "relative",
                  tension=0.0, continuity=0.0, bias=0.0, name: str = "channel"):
         self.name = str(name)
-        self.rotation = bool(rotation)
+        self.rotation = flag(rotation, f"channel {self.name!r} rotation")
         self.times = self._read_times(times)
         count = self.times.shape[0]
         self.values = self._read_values(values, count)
@@ -133,7 +133,7 @@ class Channel:
     def _read_times(self, times) -> np.ndarray:
         try:
             t = np.array(times, dtype=np.float64).ravel()
-        except (TypeError, ValueError):
+        except (TypeError, ValueError, OverflowError):
             raise MotionError(f"channel {self.name!r}: key times {times!r} are not numbers; "
                               "give one time in seconds per key") from None
         if t.shape[0] == 0:
@@ -158,7 +158,7 @@ class Channel:
     def _read_values(self, values, count: int) -> np.ndarray:
         try:
             v = np.array(values, dtype=np.float64)
-        except (TypeError, ValueError):
+        except (TypeError, ValueError, OverflowError):
             raise MotionError(f"channel {self.name!r}: key values must all be numbers or all "
                               "vectors of the same length") from None
         if v.ndim == 1:
@@ -185,7 +185,8 @@ class Channel:
     def _read_interpolations(self, interpolation, count: int) -> tuple[str, ...]:
         if isinstance(interpolation, str):
             names = [interpolation] * count
-        elif isinstance(interpolation, (list, tuple, np.ndarray)):
+        elif isinstance(interpolation, (list, tuple)) or (
+                isinstance(interpolation, np.ndarray) and interpolation.ndim == 1):
             names = list(interpolation)
         else:
             raise MotionError(f"channel {self.name!r}: interpolation {interpolation!r} is not "
@@ -232,10 +233,13 @@ class Channel:
         result = auto.copy()
         if given is None:
             return result
-        if isinstance(given, (str, bytes, dict)) or not hasattr(given, "__iter__"):
+        try:
+            if isinstance(given, (str, bytes, dict)):
+                raise TypeError
+            given = list(given)
+        except TypeError:
             raise MotionError(f"channel {self.name!r}: {side}_handles = {given!r} is not a "
-                              "list; give one (dt, dvalue) or None per key")
-        given = list(given)
+                              "list; give one (dt, dvalue) or None per key") from None
         count = self.times.shape[0]
         if len(given) != count:
             raise MotionError(f"channel {self.name!r}: {len(given)} {side}-handle(s) for "

@@ -116,7 +116,7 @@ class CatmullRom(PiecewiseCubic):
         given = alpha
         try:
             alpha = float(alpha)
-        except (TypeError, ValueError):
+        except (TypeError, ValueError, OverflowError):
             alpha = float("nan")
         if not 0.0 <= alpha <= 1.0:
             raise MotionError(f"CatmullRom alpha {given!r} must be in [0, 1] (0 uniform, "

@@ -25,6 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from kinegraph import validate
 from kinegraph.errors import MotionError
 from kinegraph.motion._arrays import as_params
 from kinegraph.motion.euler import euler_to_quaternion
@@ -34,7 +35,7 @@ from kinegraph.motion.quaternion import quat_to_matrix
 def _triple(value, what: str, where: str) -> tuple[float, float, float]:
     try:
         array = np.array(value, dtype=np.float64).ravel()
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         array = np.empty(0)
     if array.shape == (1,):
         array = np.repeat(array, 3)
@@ -60,10 +61,9 @@ class IncrementSequence:
 
 
 def _sequence(frames, rotation, scale, translation, where: str) -> IncrementSequence:
-    if (isinstance(frames, bool) or not isinstance(frames, (int, float, np.integer, np.floating))
-            or not np.isfinite(frames) or int(frames) != frames or frames < 1):
-        raise MotionError(f"Increments {where}: frames = {frames!r}; a sequence lasts a whole "
-                          "number of frames, at least 1 (24 is customary)")
+    # a sequence lasts a whole number of frames, at least 1 (24 is customary)
+    frames = validate.count(frames, f"Increments {where}: frames", MotionError, low=1,
+                            kind="whole number of frames")
     k = _triple(scale, "scale", where)
     if min(k) <= 0:
         raise MotionError(f"Increments {where}: scale factors {k} must be positive (1 keeps "

@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from kinegraph.errors import MotionError
-from kinegraph.motion._arrays import as_params
+from kinegraph.motion._arrays import as_params, flag
 from kinegraph.motion.arclength import ArcLength
 from kinegraph.motion.bspline import BSpline
 from kinegraph.motion.curves import Curve
@@ -64,7 +64,7 @@ class FollowPath:
                               "easing function, a BezierTimeMap or None")
         self.curve = curve
         self.speed = speed
-        self.orient = bool(orient)
+        self.orient = flag(orient, "FollowPath orient")
         self.up = _direction(up, "up")
         self.forward = _direction(forward, "forward")
         if abs(self.up @ self.forward) > 1 - 1e-9:

@@ -35,7 +35,7 @@ class BezierTimeMap:
         self.name = name
         try:
             values = np.array(control_values, dtype=np.float64).ravel()
-        except (TypeError, ValueError):
+        except (TypeError, ValueError, OverflowError):
             raise MotionError(f"{name}: control values {control_values!r} is not a list of "
                               "numbers; give ordinates in [0, 1] such as [0, 0, 1, 1]") from None
         if values.shape[0] < 2:

@@ -142,7 +142,7 @@ class Node:
             return None
         try:
             m = np.array(matrix, dtype=np.float64)
-        except (TypeError, ValueError):
+        except (TypeError, ValueError, OverflowError):
             raise SceneError(f"node {self._name!r} matrix = {matrix!r}: expected a finite 4×4 "
                              "matrix of numbers") from None
         if m.shape != (4, 4):

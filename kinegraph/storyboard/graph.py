@@ -91,7 +91,7 @@ class Segment:
             return None
         try:
             key = tuple(float(v) for v in self.subtiming)
-        except (TypeError, ValueError):
+        except (TypeError, ValueError, OverflowError):
             return check_subtiming(self.subtiming, self.label)  # raises, naming the segment
         return _cached_time_map(key, self.label)
 
@@ -453,7 +453,7 @@ def _frozen(subtiming):
         return None
     try:
         array = np.asarray(subtiming)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         return subtiming
     if array.ndim == 1 and array.dtype.kind in "iuf":
         return tuple(float(v) for v in array)

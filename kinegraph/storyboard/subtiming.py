@@ -34,7 +34,7 @@ def check_subtiming(values, where: str) -> BezierTimeMap:
         return BezierTimeMap(values, name=f"{where}: sub-timing")
     except MotionError as exc:
         raise StoryboardError(str(exc)) from None
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         raise StoryboardError(
             f"{where}: sub-timing {values!r} is not a list of numbers; give control "
             "values in [0, 1] such as [0.0, 0.1, 0.6, 1.0]") from None
