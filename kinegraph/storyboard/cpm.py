@@ -193,7 +193,7 @@ def _check_overflow(t, via, topo, source, duration) -> None:
     finite = np.isfinite(t)
     if finite.all():
         return
-    from kinegraph.storyboard import _kernels
+    from kinegraph.storyboard import _kernels  # numba, compiled on first use: start-up speed
 
     first = int(topo[np.flatnonzero(~finite[topo])[0]])  # first in topological order
     path = _kernels.trace_back(first, via, source)
