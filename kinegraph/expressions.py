@@ -406,6 +406,10 @@ class _Builder:
         (which evaluates constant subexpressions numerically) expensive."""
         if not isinstance(value, sp.Basic):
             return
+        if value.has(sp.zoo, sp.nan, sp.oo, -sp.oo) or value.has(sp.AccumBounds):
+            # 1/0, log(0), 0^-1: no finite value anywhere, which a motion or surface needs
+            raise self.fail(f"{self.token(n)!r} has no finite value (a division by zero or a "
+                            "pole)", hint=False)
         if any(number_too_large(x) for x in value.atoms(sp.Number)) or (
                 isinstance(value, sp.Expr) and not value.free_symbols
                 and constant_too_large(value)):

@@ -126,7 +126,7 @@ def vector(value, what: str, error: type[KinegraphError] = KinegraphError, *,
     scales the result to length 1."""
     try:
         a = np.asarray(value, dtype=np.float64).reshape(-1)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         a = np.zeros(0)
     if a.shape != (length,) or not np.all(np.isfinite(a)):
         raise error(f"{what} = {_shown(value)}: expected {length} finite numbers")
@@ -146,7 +146,7 @@ def points(value, what: str, error: type[KinegraphError] = KinegraphError, *,
     message names the first bad point."""
     try:
         a = np.asarray(value, dtype=np.float64)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         raise error(f"{what}: expected an (N, {dim}) array of numbers") from None
     if a.ndim != 2 or a.shape[1] != dim:
         if a.size == 0:
@@ -174,7 +174,7 @@ def color(value, what: str, error: type[KinegraphError] = KinegraphError) -> tup
         return rgb
     try:
         a = np.asarray(value, dtype=np.float64).reshape(-1)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         a = np.zeros(0)
     if a.shape != (3,) or not np.all(np.isfinite(a)) or a.min() < 0 or a.max() > 1:
         raise error(f"{what} = {_shown(value)}: expected {_COLOR_RULE}")
@@ -191,7 +191,7 @@ def colors(value, what: str, count: int, error: type[KinegraphError] = Kinegraph
         return np.tile(color(value, what, error), (count, 1))
     try:
         a = np.asarray(value, dtype=np.float64)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         a = None  # names among the colours, or ragged rows: check them one by one
     if a is not None and a.shape == (3,):
         return np.tile(color(value, what, error), (count, 1))
@@ -226,7 +226,7 @@ def size(value, what: str = "size", error: type[KinegraphError] = KinegraphError
         if int(wf) != wf or int(hf) != hf:
             raise ValueError
         w, h = int(wf), int(hf)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         raise error(f"{what} = {_shown(value)}: expected (width, height) in whole pixels, "
                     "e.g. (640, 480)") from None
     if w <= 0 or h <= 0:

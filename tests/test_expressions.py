@@ -227,6 +227,10 @@ def test_valid_expressions_evaluate_as_the_sympy_reference(text):
         with pytest.raises(ExpressionError, match="has no value"):
             parse(text)
         return
+    if ref.has(sp.zoo, sp.nan, sp.oo, -sp.oo) or ref.has(sp.AccumBounds):
+        with pytest.raises(ExpressionError, match="no finite value"):   # e.g. atan(1/0)
+            parse(text)
+        return
     ours = parse(text)
     assert ours == ref
     f = sp.lambdify((u, v, t), ours, modules="math")
@@ -278,3 +282,9 @@ def test_powers_that_combine_beyond_the_bound_are_refused(text):
 def test_powers_within_the_bound_still_parse():
     power = parse("(t+1)^64")
     assert power.is_Pow and power.exp == 64
+
+
+@pytest.mark.parametrize("text", ["1/0", "t/0", "log(0)", "atan(-((0)^-1))", "0^-1 + t"])
+def test_expressions_without_a_finite_value_are_refused(text):
+    with pytest.raises(ExpressionError, match="no finite value"):
+        parse(text)

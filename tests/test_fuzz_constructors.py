@@ -234,12 +234,7 @@ def test_bind_signature_is_what_the_fuzzer_assumes():
     assert {"target", "prop", "source", "start", "end", "time_map"} <= set(params)
 
 
-# -- found by the fuzzer, fixed outside this test's reach ---------------------------
-# These fail until the fix named in each reason is made (in modules another change
-# owns); strict, so that the fix is noticed and the case moved into the fuzzing above.
-@pytest.mark.xfail(strict=True, raises=OverflowError,
-                   reason="kinegraph.validate.vector/points/color/colors convert with "
-                          "np.asarray and catch only TypeError and ValueError")
+# -- found by the fuzzer: integers beyond float64, junk lights and property names ----
 @pytest.mark.parametrize("make", [
     lambda: Node("n", translation=10 ** 400),
     lambda: Material(color=10 ** 400),
@@ -250,10 +245,6 @@ def test_int_beyond_float_range_through_validate(make):
     call(make)
 
 
-@pytest.mark.xfail(strict=True, raises=(TypeError, ValueError),
-                   reason="kinegraph.animation: Animation(lights=...) calls tuple() on a "
-                          "non-list, and targets.check_property tests `prop in "
-                          "NODE_PROPERTIES` before checking that prop is a string")
 @pytest.mark.parametrize("case", ["lights", "prop"])
 def test_animation_junk_known(case):
     if case == "lights":

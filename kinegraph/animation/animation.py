@@ -84,6 +84,9 @@ class Animation:
         self._view_direction(view)  # refused here, not at the first render
         self._camera = None
         self.camera = camera  # a view name sets the view
+        if lights is not None and (isinstance(lights, (str, bytes)) or not hasattr(lights, "__iter__")):
+            raise AnimationError(f"animation {name!r}: lights = {lights!r:.40}: expected a list of "
+                                 "lights, or None for the default lights")
         self.lights = tuple(default_lights() if lights is None else lights)
         self.background = background
         self.bindings: list[Binding] = []

@@ -105,12 +105,12 @@ def check_property(animation, target, prop):
     """An AnimationError unless ``prop`` is an animatable property of ``target``."""
     def check_fields(obj_type, key, what):
         known = {f.name for f in fields(obj_type)} - {"name"}
-        if key not in known:
+        if not isinstance(key, str) or key not in known:
             raise AnimationError(f"{what} has no animatable property {key!r}; "
                                  f"valid: {', '.join(sorted(known))}")
 
     if isinstance(target, Node):
-        if prop in NODE_PROPERTIES:
+        if isinstance(prop, str) and prop in NODE_PROPERTIES:
             return
         if isinstance(prop, str) and prop.startswith("material."):
             check_fields(Material, prop[9:], f"node {target.name!r} material")
