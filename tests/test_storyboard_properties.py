@@ -144,7 +144,9 @@ def test_earliest_and_latest_agree_on_critical_segments_and_fluid_equals_earlies
         for mode in ("latest", "fluid", "average"):
             other = timelines[mode].segments[k]
             assert (other.start, other.end) == (earliest.start, earliest.end), mode
-        assert earliest.end - earliest.start == pytest.approx(earliest.duration, abs=1e-9)
+        # the solver snaps event times that rounding alone separates (relative tolerance)
+        slack_free = TOL * max(1.0, timelines["earliest"].total)
+        assert earliest.end - earliest.start == pytest.approx(earliest.duration, abs=slack_free)
 
 
 @common

@@ -105,7 +105,8 @@ def bezier_controls(times: np.ndarray, values: np.ndarray, out_handles: np.ndarr
     out_h, in_h = out_handles[:-1].copy(), in_handles[1:].copy()
     h = np.diff(times)
     reach = out_h[:, 0] - in_h[:, 0]
-    shrink = np.where(reach > h, h / np.where(reach > 0, reach, 1.0), 1.0)
+    with np.errstate(over="ignore", divide="ignore"):   # only where reach > h is it kept
+        shrink = np.where(reach > h, h / np.where(reach > 0, reach, 1.0), 1.0)
     out_h *= shrink[:, None]
     in_h *= shrink[:, None]
     x = np.column_stack([times[:-1], times[:-1] + out_h[:, 0], times[1:] + in_h[:, 0],

@@ -181,8 +181,12 @@ def critical_path_method(source, target, duration, n_events: int,
     slack[np.abs(slack) <= tolerance] = 0.0
     slack[path_segments] = 0.0
     critical = slack == 0.0
-    # 0.5 t + 0.5 T equals 0.5 (t + T) (halving is exact), but t + T may overflow
-    return CriticalPath(t=t, T=T, tm=0.5 * t + 0.5 * T, slack=slack, critical=critical,
+    # 0.5 (t + T) as the timing modes define it; where t + T overflows (durations near
+    # the float limit) 0.5 t + 0.5 T instead, which differs only for subnormal halves
+    with np.errstate(over="ignore"):
+        both = t + T
+    tm = np.where(np.isfinite(both), 0.5 * both, 0.5 * t + 0.5 * T)
+    return CriticalPath(t=t, T=T, tm=tm, slack=slack, critical=critical,
                         path=path, path_segments=path_segments, topological=topo,
                         source=first, sink=sink, total=total)
 
