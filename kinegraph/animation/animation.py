@@ -29,7 +29,7 @@ from typing import Any
 import numpy as np
 
 from kinegraph import validate
-from kinegraph.animation import pose, targets
+from kinegraph.animation import look_at, pose, targets
 from kinegraph.animation.binding import Binding, label
 from kinegraph.animation.frame import Frame
 from kinegraph.animation.plan import PackedChannels
@@ -134,6 +134,8 @@ class Animation:
         """
         target, paths = targets.resolve(self, target)
         targets.check_property(self, target, prop)
+        if prop == "look_at":  # a node to face (see kinegraph.animation.look_at)
+            source = targets.look_at_source(self, target, source)
         source = targets.checked_source(target, prop, source)
         what = f"binding of {label(target) if target != 'camera' else 'the camera'}.{prop}"
         start = validate.number(start, f"{what}: start", AnimationError, kind="time in seconds")
@@ -329,8 +331,16 @@ class Animation:
         light_changes: dict[int, dict] = {}
         camera_changes: dict = {}
         node_values: dict[int, dict] = {}
+        node_looks: list = []    # (looker node, its paths, LookAt)
+        camera_looks: list = []  # LookAt of the camera
         for b in active.values():
             target, prop = b.target, b.prop
+            if prop == "look_at":
+                if isinstance(target, Node):
+                    node_looks.append((target, b.paths, b.source))
+                else:
+                    camera_looks.append(b.source)
+                continue
             if isinstance(target, Model):
                 value = np.asarray(b.value_at(t, duration), dtype=np.float64).reshape(-1)
                 names = prop if isinstance(prop, tuple) else (prop,)
@@ -392,6 +402,9 @@ class Animation:
                     base = values.get("material") or inst.materials[r] or DEFAULT_MATERIAL
                     material_override[r] = base.with_(**fields_) if fields_ else base
         world = inst.world_matrices(local)
+        aim = None
+        if node_looks or camera_looks:
+            world, aim = self._look(inst, rows, local, world, node_looks, camera_looks)
 
         changed = {mid: c for mid, c in material_changes.items()}
         if inst is self._static and not (visibility or meshes_override or material_override or changed):
@@ -408,10 +421,23 @@ class Animation:
         cam = None
         if camera:
             cam = self.camera
+            if aim is not None:
+                camera_changes["target"] = aim
             if camera_changes:
                 cam = cam.with_(**camera_changes)
         return Frame(t, index, paths, matrices, meshes, materials, nodes, cam, lights,
                      self.background, instance_paths=inst.paths, world_matrices=world)
+
+    def _look(self, inst, rows, local, world, node_looks, camera_looks):
+        """Turn the nodes bound to ``look_at`` (rows of ``local``, in place) and aim the
+        camera; returns the world matrices after it, and the camera's target or None."""
+        nodes = []
+        for node, paths, look in node_looks:
+            node_rows = rows.get(id(node)) or [r for p in paths for r in rows.get(("path", p), ())]
+            target = look_at.target_row(look, inst, rows, f"node {node.name!r}")
+            nodes.append((node_rows, target, node.name))
+        cams = [look_at.target_row(look, inst, rows, "the camera") for look in camera_looks]
+        return look_at.apply(inst, local, world, nodes, cams)
 
     # ------------------------------------------------ cached structure
     def _static_draw_list(self):

@@ -20,6 +20,8 @@ from kinegraph.scene.transform import compose
 TRS = ("translation", "rotation", "scale")
 # properties whose values are composed into the local matrix in one place with the rest
 COMPOSED = ("matrix", "increments", "path")
+# properties that turn a node after its local matrix is made (its rotation is theirs)
+CONSTRAINTS = ("look_at",)
 
 
 def node_properties(bindings) -> dict[int, set]:
@@ -37,7 +39,7 @@ def packable(group, node_props: dict[int, set]) -> bool:
     binding (several switch between each other), without a time map, of a Node's
     translation, rotation or scale, on a node with no explicit matrix and whose
     transform is not also composed from a ``matrix``, ``increments`` or ``path``
-    binding. ``node_props`` is :func:`node_properties` of all the bindings.
+    binding nor turned by a ``look_at``. ``node_props`` is :func:`node_properties` of all the bindings.
 
     The packed evaluation takes such a binding when its source is a keyframe channel
     played to its natural end; the exporters write its keys as they are when the
@@ -47,7 +49,7 @@ def packable(group, node_props: dict[int, set]) -> bool:
     b = group[0]
     return (isinstance(b.target, Node) and b.prop in TRS and b.time_map is None
             and b.target.matrix is None
-            and not node_props.get(id(b.target), set()) & set(COMPOSED))
+            and not node_props.get(id(b.target), set()) & {*COMPOSED, *CONSTRAINTS})
 
 
 class PackedChannels:
@@ -80,7 +82,7 @@ class PackedChannels:
         # (a curve, a switch between bindings…) is composed in one place, not packed.
         loose_nodes = {id(g[0].target) for g in groups.values()
                        if not plays_keys(g) and isinstance(g[0].target, Node)
-                       and g[0].prop in (*TRS, *COMPOSED)}
+                       and g[0].prop in (*TRS, *COMPOSED, *CONSTRAINTS)}
         candidates = [b for b in candidates if id(b.target) not in loose_nodes and id(b.target) in rows]
         plan = cls(candidates)
         if not candidates:

@@ -10,6 +10,7 @@ from dataclasses import fields
 import numpy as np
 
 from kinegraph.animation.binding import Motion, label
+from kinegraph.animation.look_at import LookAt
 from kinegraph.errors import AnimationError, SceneError
 from kinegraph.motion.curves import Curve
 from kinegraph.motion.increments import Increments
@@ -21,7 +22,7 @@ from kinegraph.scene.model import Model
 from kinegraph.scene.node import Node, flatten
 
 NODE_PROPERTIES = ("translation", "rotation", "scale", "matrix", "increments", "path",
-                   "visible", "mesh", "material")
+                   "visible", "mesh", "material", "look_at")
 
 CAMERA_TYPES = (PerspectiveCamera, OrthographicCamera)
 LIGHT_CLASSES = tuple(LIGHT_TYPES.values())
@@ -101,6 +102,41 @@ def checked_source(target, prop, source):
                              "of time giving them)")
     return source
 
+def look_at_source(animation, target, source) -> LookAt:
+    """The node a ``look_at`` binding of ``target`` (a Node or ``"camera"``) faces:
+    ``source`` is a Node or a node's name or path. A node looking at itself or at one
+    of its own descendants is refused (it would turn what it aims at)."""
+    who = "the camera" if target == "camera" else f"node {target.name!r}"
+    if not isinstance(source, (Node, str)):
+        raise AnimationError(f"{who} look_at: the source is a {type(source).__name__}; "
+                             "expected the Node to face, or its name or path")
+    node, paths = resolve(animation, source) if isinstance(source, str) else (source, ())
+    if not isinstance(node, Node):
+        raise AnimationError(f"{who} look_at: {source!r} is not a node of the scene; "
+                             "expected the Node to face, or its name or path")
+    if node is target:
+        raise AnimationError(f"node {target.name!r} cannot look at itself; bind look_at to "
+                             "another node")
+    if isinstance(target, Node) and _holds(target, node):
+        raise AnimationError(f"node {target.name!r} cannot look at {node.name!r}, which it "
+                             f"carries (a descendant turns with it); look at a node outside "
+                             f"{target.name!r}'s subtree")
+    return LookAt(node, paths)
+
+
+def _holds(parent: Node, node: Node) -> bool:
+    """Whether ``node`` stands somewhere below ``parent`` (outside Models' builds)."""
+    seen, stack = set(), list(parent.children)
+    while stack:
+        child = stack.pop()
+        if child is node:
+            return True
+        if id(child) not in seen and isinstance(child, Node):
+            seen.add(id(child))
+            stack.extend(child.children)
+    return False
+
+
 def check_property(animation, target, prop):
     """An AnimationError unless ``prop`` is an animatable property of ``target``."""
     def check_fields(obj_type, key, what):
@@ -122,6 +158,8 @@ def check_property(animation, target, prop):
             target.dof(name)  # raises naming the valid DOFs
         return
     if isinstance(target, str) and target == "camera":
+        if prop == "look_at":
+            return
         check_fields(type(animation._camera) if animation._camera is not None else PerspectiveCamera,
                      prop, "the camera")
         return
