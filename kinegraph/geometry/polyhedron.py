@@ -116,6 +116,15 @@ def polyhedron(vertices, faces: Sequence[Sequence[int]], colors=None,
 
     Triangles come out in polygon order (polygon k → ``len(faces[k]) − 2``
     triangles); see :func:`polygon_of_triangle`.
+
+    Both sides of every polygon are drawn: its back (seen from inside) is lit as if
+    turned towards the camera, unless the renderer culls back faces
+    (``render(..., cull=True)``). A surface may also be modelled with both windings —
+    each polygon given twice, once each way, perhaps in two colours — and then every
+    pixel shows the copy whose front faces the camera, culled or not: where a back
+    side and a front side lie at the same depth the front is drawn (the back sides get
+    a small depth offset, :data:`kinegraph.render.clip.BACK_OFFSET_FACTOR`), the same
+    on the CPU and GL backends whatever order the copies come in.
     """
     try:
         v = np.asarray(vertices, dtype=np.float64)

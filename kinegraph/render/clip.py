@@ -97,6 +97,15 @@ def _offsets(pieces):
     return row, cut_row, total, cuts
 
 
+# Where a triangle's back and another's front coincide (a face modelled with both
+# windings, drawn without culling), the front is drawn: the back sides are pushed
+# away by a polygon offset of this slope factor and these units of window depth (the
+# 24-bit depth buffer's step is 2⁻²⁴). The slope term covers the two copies being
+# split along different diagonals (their corners snap to the same 1/256-pixel grid);
+# the GL backend applies the same offset in its fragment shader.
+BACK_OFFSET_FACTOR = 1.0
+BACK_OFFSET_UNITS = 4.0 * 2.0 ** -24
+
 SUBPIXEL = 256.0   # corners snap to 1/256 pixel, as GPUs do: edge sums become exact
 
 
@@ -180,7 +189,7 @@ def _setup(r, x, y, z, width, height, bias_factor, bias_units, coef, box):
 
 @njit(parallel=True, cache=True, error_model="numpy")
 def _fill(clip, tris, first, pieces, rows, cut_rows, width, height, bias_factor, bias_units,
-          x, y, z, inv_w, source, cut, bary, coef, box):
+          front, x, y, z, inv_w, source, cut, bary, coef, box):
     """Write the screen triangles into the given arrays (long enough, reused from
     frame to frame: fresh ones would cost page faults every frame)."""
     for q in prange(len(pieces)):
@@ -190,12 +199,16 @@ def _fill(clip, tris, first, pieces, rows, cut_rows, width, height, bias_factor,
         r = rows[q]
         k = cut_rows[q]
         t = first + q
+        if not front[t]:  # a back side loses a depth tie with a front side
+            bf, bu = bias_factor + BACK_OFFSET_FACTOR, bias_units + BACK_OFFSET_UNITS
+        else:
+            bf, bu = bias_factor, bias_units
         if p == 1:
             for c in range(3):
                 _store(clip[tris[t, c]], width, height, r, c, x, y, z, inv_w, False)
             source[r] = t
             cut[r] = -1
-            _setup(r, x, y, z, width, height, bias_factor, bias_units, coef, box)
+            _setup(r, x, y, z, width, height, bf, bu, coef, box)
             continue
         corners = np.empty((3, 4))     # rare: only triangles crossing the near plane
         d = np.empty(3)
@@ -219,14 +232,14 @@ def _fill(clip, tris, first, pieces, rows, cut_rows, width, height, bias_factor,
         if n_in == 1:       # the tip a, p_ab, p_ac
             pts = ((a, ia, -1, 0.0), (p_ab, ia, ib, t_ab), (p_ac, ia, ic, t_ac))
             _emit(pts, width, height, r, k, t, x, y, z, inv_w, source, cut, bary)
-            _setup(r, x, y, z, width, height, bias_factor, bias_units, coef, box)
+            _setup(r, x, y, z, width, height, bf, bu, coef, box)
         else:               # the quad p_ab, b, c, p_ac as two triangles
             pts = ((p_ab, ia, ib, t_ab), (b, ib, -1, 0.0), (cc, ic, -1, 0.0))
             _emit(pts, width, height, r, k, t, x, y, z, inv_w, source, cut, bary)
             pts = ((p_ab, ia, ib, t_ab), (cc, ic, -1, 0.0), (p_ac, ia, ic, t_ac))
             _emit(pts, width, height, r + 1, k + 1, t, x, y, z, inv_w, source, cut, bary)
-            _setup(r, x, y, z, width, height, bias_factor, bias_units, coef, box)
-            _setup(r + 1, x, y, z, width, height, bias_factor, bias_units, coef, box)
+            _setup(r, x, y, z, width, height, bf, bu, coef, box)
+            _setup(r + 1, x, y, z, width, height, bf, bu, coef, box)
 
 
 
@@ -282,5 +295,5 @@ def screen_triangles(prep, first: int, end: int, cull: bool = False, bias_factor
     rows, cut_rows, total, cuts = _offsets(pieces)
     arrays = (buffers or ScreenBuffers()).get(total, cuts)
     _fill(prep.clip, prep.triangles, first, pieces, rows, cut_rows, prep.width, prep.height,
-          bias_factor, bias_units, *arrays)
+          bias_factor, bias_units, prep.front, *arrays)
     return ScreenTriangles(*arrays)

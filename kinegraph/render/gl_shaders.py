@@ -8,6 +8,8 @@ line, so the GL and CPU backends agree; each shader is specialised by constants
 
 from __future__ import annotations
 
+from kinegraph.render.clip import BACK_OFFSET_FACTOR, BACK_OFFSET_UNITS
+
 MAX_LIGHTS = 16
 
 _UNIFORMS = """
@@ -159,7 +161,13 @@ in vec3 v_fd; in vec3 v_fs; in vec3 v_bd; in vec3 v_bs;
 flat in vec3 g_color;
 #endif
 out vec4 f_color;
+// a back side loses a depth tie with a front side: the polygon offset of
+// clip.BACK_OFFSET_FACTOR and BACK_OFFSET_UNITS, as the CPU backend applies it
+layout(depth_greater) out float gl_FragDepth;
 void main() {
+    float slope = max(abs(dFdx(gl_FragCoord.z)), abs(dFdy(gl_FragCoord.z)));
+    gl_FragDepth = gl_FragCoord.z
+        + (gl_FrontFacing ? 0.0 : BACK_OFFSET_FACTOR_VALUE * slope + BACK_OFFSET_UNITS_VALUE);
 #ifdef FLAT
     vec3 col = g_color;
 #else
@@ -178,7 +186,8 @@ void main() {
 #endif
     f_color = vec4(col, opacity);
 }
-"""
+""".replace("BACK_OFFSET_FACTOR_VALUE", repr(BACK_OFFSET_FACTOR)).replace(
+    "BACK_OFFSET_UNITS_VALUE", repr(BACK_OFFSET_UNITS))
 
 LINE_VERTEX = """
 #version 430
