@@ -8,7 +8,7 @@ from render_scenes import box
 
 from kinegraph.animation import Animation
 from kinegraph.errors import AnimationError, KinegraphError
-from kinegraph.io.gltf import load_gltf, save_gltf
+from kinegraph.io.gltf import load_gltf, read_gltf, save_gltf
 from kinegraph.io.sampling import sample
 from kinegraph.motion import Channel, euler_to_quaternion
 from kinegraph.render import render
@@ -194,3 +194,18 @@ def test_exported_motion_carries_the_constrained_rotation(tmp_path):
     back = load_gltf(save_gltf(anim, tmp_path / "look.glb"))
     for t in (0.0, 0.5, 1.0, 1.5):  # sample times of 24 samples over 2 s fall on these
         assert aims_at(back.evaluate(t), "root/rig/eye", "root/cart/ball") < 1e-6, t
+
+
+def test_exported_camera_motion_follows_the_node(tmp_path):
+    ball = Node("ball", mesh=box((0.3, 0.3, 0.3)))
+    anim = Animation(Node("root", children=[ball]), duration=1.0,
+                     camera=PerspectiveCamera(position=(0, -8, 3)))
+    anim.bind(ball, "translation", lambda t: (2 * t, 0.0, t))
+    anim.bind("camera", "look_at", ball)
+    sampled = sample(anim, samples=4)
+    for t, cam in zip(sampled.times, sampled.cameras):
+        assert np.allclose(cam.target, (2 * t, 0.0, t))
+    doc, _ = read_gltf(save_gltf(anim, tmp_path / "cam.gltf"))
+    camera = next(i for i, n in enumerate(doc["nodes"]) if "camera" in n)
+    assert {"node": camera, "path": "rotation"} in [c["target"] for a in doc["animations"]
+                                                    for c in a["channels"]]

@@ -11,6 +11,8 @@ The package keeps data apart from evaluation:
   (:func:`packable`), and the packed evaluation;
 * :mod:`~kinegraph.animation.pose` — animated values turned into local matrices,
   visibility, materials and the draw list;
+* :mod:`~kinegraph.animation.look_at` — the look-at constraint (a node or the camera
+  facing a node), resolved after the other motion of each pose;
 * :mod:`~kinegraph.animation.animation` — the :class:`Animation` document and its
   :meth:`~Animation.evaluate` (and how edits to the scene are seen).
 
@@ -26,14 +28,18 @@ Node (or its name/path)     ``translation`` (3), ``rotation`` (quaternion wxyz),
                             or a curve, followed as FollowPath(curve): sets the
                             translation, and the heading when oriented),
                             ``visible`` (bool), ``mesh`` (time-varying geometry),
-                            ``material`` (a Material) or ``material.<field>``
+                            ``material`` (a Material) or ``material.<field>``,
+                            ``look_at`` (a Node, or its name/path, to face: the
+                            node's −Y axis points at it, +Z kept up; replaces
+                            the rotation — see :mod:`~kinegraph.animation.look_at`)
 Model (or its name)         any of its DOF names, or a tuple of names bound to
                             one curve in configuration space (one coordinate each)
 Material                    any field (``color``, ``opacity``, ``emissive``, …)
 light (or its name)         any field (``intensity``, ``position``, ``color``, …);
                             one of ``animation.lights``
 camera (or its name, or     any field (``fov``, ``position``, ``target``, …) of
-``"camera"``)               the animation's camera
+``"camera"``)               the animation's camera; ``look_at`` (a node whose
+                            world position the target follows)
 =========================  ===================================================
 
 A source of the wrong kind for ``path``, ``increments`` or ``visible``, a light or
