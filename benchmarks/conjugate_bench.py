@@ -17,6 +17,7 @@ import time
 import numpy as np
 from scipy.optimize import brentq
 
+from kinegraph import budgets
 from kinegraph.conjugate.cutter import GenericCutter
 from kinegraph.conjugate.envelope import solve_envelope
 from kinegraph.conjugate.symbolic import Motion, derive
@@ -66,7 +67,9 @@ def main():
     sizes = [64, 256] + ([] if args.quick else [1024])
     rows = []
     for n in sizes:
-        secs, res = best_of(lambda: solve_envelope(CUTTER, MOTION, grid=(n, n)), 7 if n < 1024 else 2)
+        # 1024² is past the default grid budget (1,000,000 points): raised, as a user would
+        with budgets.raised(grid=n * n):
+            secs, res = best_of(lambda: solve_envelope(CUTTER, MOTION, grid=(n, n)), 7 if n < 1024 else 2)
         tm = res.timings
         rows.append((n, secs, tm["solve"], tm["mesh"], res.diagnostics()["roots_found"],
                      res.mesh.triangle_count, res.mesh.is_watertight))
