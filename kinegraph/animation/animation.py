@@ -31,7 +31,7 @@ import numpy as np
 from kinegraph import validate
 from kinegraph.animation import look_at, pose, targets
 from kinegraph.animation.binding import Binding, label
-from kinegraph.animation.frame import Frame
+from kinegraph.animation.frame import Frame, check_framable
 from kinegraph.animation.plan import PackedChannels
 from kinegraph.animation.targets import CAMERA_TYPES, LIGHT_CLASSES
 from kinegraph.errors import AnimationError
@@ -253,7 +253,7 @@ class Animation:
         if self._auto_camera is None:
             frames = [self._evaluate(t, None, camera=False) for t in np.linspace(0, self.duration, 9)]
             for frame in frames:
-                _check_framable(frame)
+                check_framable(frame)
             clouds = [frame.sample_points() for frame in frames]
             points = np.concatenate(clouds) if clouds else np.zeros((0, 3))
             if len(points) == 0 or np.ptp(points, axis=0).max() == 0:
@@ -526,21 +526,3 @@ class Animation:
             "triangles": frame.triangle_count, "dofs": dofs, "bindings": len(self.bindings),
             "segments": self.segments,
         }
-
-
-# Farther out than this (scene units), float64 cannot place a unit-sized part and a
-# camera framing it apart: the automatic camera refuses rather than fail obscurely.
-FRAMABLE_EXTENT = 1e12
-
-
-def _check_framable(frame) -> None:
-    """An AnimationError naming the outermost node whose world position is not finite
-    or lies beyond ±FRAMABLE_EXTENT, for the automatic camera."""
-    bad = [(path, m) for path, m in zip(frame.instance_paths, frame.world_matrices, strict=True)
-           if not np.all(np.isfinite(m)) or np.abs(m[:3, 3]).max() > FRAMABLE_EXTENT]
-    if bad:
-        path, m = min(bad, key=lambda item: item[0].count("/"))
-        where = ", ".join(f"{v:.3g}" for v in m[:3, 3])
-        raise AnimationError(f"node {path!r} reaches ({where}): too far out to frame; its "
-                             f"translation (or a parent's) must keep it within "
-                             f"±{FRAMABLE_EXTENT:g} scene units")

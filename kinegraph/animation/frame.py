@@ -129,3 +129,21 @@ class Frame:
         if not np.all(np.isfinite(lo)):
             return np.zeros((2, 3))
         return np.stack([lo, hi])
+
+
+# Farther out than this (scene units), float64 cannot place a unit-sized part and a
+# camera framing it apart: the automatic camera refuses rather than fail obscurely.
+FRAMABLE_EXTENT = 1e12
+
+
+def check_framable(frame: Frame) -> None:
+    """An AnimationError naming the outermost node whose world position is not finite
+    or lies beyond ±FRAMABLE_EXTENT, for the automatic camera."""
+    bad = [(path, m) for path, m in zip(frame.instance_paths, frame.world_matrices, strict=True)
+           if not np.all(np.isfinite(m)) or np.abs(m[:3, 3]).max() > FRAMABLE_EXTENT]
+    if bad:
+        path, m = min(bad, key=lambda item: item[0].count("/"))
+        where = ", ".join(f"{v:.3g}" for v in m[:3, 3])
+        raise AnimationError(f"node {path!r} reaches ({where}): too far out to frame; its "
+                             f"translation (or a parent's) must keep it within "
+                             f"±{FRAMABLE_EXTENT:g} scene units")
