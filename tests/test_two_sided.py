@@ -86,3 +86,30 @@ def test_from_inside_the_inward_copy_is_seen():
 @pytest.mark.parametrize("cull", [True, False])
 def test_each_face_shows_its_own_front_on_gl(camera, reversed_first, cull, gl):
     _check_outside_only("gl", CAMERAS[camera], reversed_first, cull)
+
+
+def test_cull_is_a_render_setting_and_a_command_line_option(tmp_path):
+    """`--cull back` (or the script's cull=True) reaches the renderer: a ground plane
+    whose triangles face down, seen from above, disappears when back faces are culled."""
+    import numpy as np
+    from PIL import Image
+
+    from kinegraph.cli.main import main
+
+    script = tmp_path / "inside_out.py"
+    script.write_text(
+        "import kinegraph as kg\n"
+        "ground = kg.grid(4, 4)\n"
+        "down = kg.Mesh(ground.vertices, ground.triangles[:, ::-1])\n"
+        "scene = kg.Node('root', children=[kg.Node('ground', mesh=down)])\n"
+        "animation = kg.Animation(scene, duration=1, background=(1, 1, 1))\n", encoding="utf-8")
+    shown = {}
+    for option in ("none", "back"):
+        out = tmp_path / f"{option}.png"
+        assert main(["still", str(script), "--size", "64x48", "--backend", "cpu", "--aa", "1",
+                     "--cull", option, "-o", str(out)]) == 0
+        shown[option] = (np.asarray(Image.open(out))[..., :3] < 250).any(axis=2).mean()
+    assert shown["none"] > 0.05 and shown["back"] < 0.01
+    from kinegraph.render.settings import RenderSettings
+
+    assert RenderSettings(cull=True).cull is True

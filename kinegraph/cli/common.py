@@ -53,6 +53,9 @@ def add_lines(parser):
                         help="edges of wireframe and hidden-line drawings: feature (polygon "
                              "edges, not those between coplanar triangles) or all (every "
                              "triangle edge) (default: the script's, else feature)")
+    parser.add_argument("--cull", default=None, choices=("none", "back"),
+                        help="back: skip triangles whose back faces the camera, for models "
+                             "that give both windings (default: the script's, else none)")
     parser.add_argument("--line-color", default=None,
                         help="colour of the lines: R,G,B in 0–1 or a name such as black "
                              "(default: the script's, else black or white against the background)")
@@ -89,6 +92,7 @@ def given_look(args, aa: int = 1) -> dict:
         "backend": None if getattr(args, "backend", None) is None else parse_backend(args.backend),
         "edges": parse_edges(getattr(args, "edges", None)),
         "line_color": parse_color(getattr(args, "line_color", None), "--line-color"),
+        "cull": None if getattr(args, "cull", None) is None else args.cull == "back",
     }
     if given["size"] is not None:
         check_pixels(given["size"], given["aa"] or aa)  # before the script loads

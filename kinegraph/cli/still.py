@@ -54,7 +54,7 @@ def _run(args) -> int:
 
         image = render_still(animation, args.time, size=size, shading=shading, aa=aa,
                              backend=backend, edges=look["edges"], line_color=look["line_color"],
-                             matte=look["matte"])
+                             matte=look["matte"], cull=look["cull"])
     common.prepare_output(output)
     write_image(output, image)
     print(output)

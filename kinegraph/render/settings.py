@@ -17,6 +17,8 @@ import dataclasses
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
+
 from kinegraph import validate
 from kinegraph.errors import RenderError
 from kinegraph.render.api import BACKENDS, EDGE_MODES, SHADING_MODES
@@ -25,7 +27,7 @@ from kinegraph.render.image import AA_FACTORS
 #: The built-in values of the settings neither the caller nor the script gives.
 DEFAULTS = {"size": (640, 480), "shading": "phong", "aa": 1, "backend": "auto",
             "edges": "feature", "line_color": None, "fade_in": 0, "fade_out": 0,
-            "fade_color": (0.0, 0.0, 0.0), "matte": None}
+            "fade_color": (0.0, 0.0, 0.0), "matte": None, "cull": False}
 
 
 @dataclass(frozen=True)
@@ -44,6 +46,8 @@ class RenderSettings:
     matte : a picture or video file (path) the film is composited over: frames are
         rendered with a transparent background and laid over it (a video shorter than
         the film loops). Relative paths are taken from the current folder.
+    cull : True skips triangles whose back faces the camera (for models that give both
+        windings of a face and want each seen from its own side only).
 
     ``what`` (not a field) names the owner in messages, e.g. "animation 'arm'".
     """
@@ -58,6 +62,7 @@ class RenderSettings:
     fade_out: int | None = None
     fade_color: tuple | None = None
     matte: str | None = None
+    cull: bool | None = None
     what: str = dataclasses.field(default="render settings", compare=False, repr=False)
 
     def __post_init__(self):
@@ -119,6 +124,10 @@ def checked(what: str, **values) -> dict:
         elif name in ("fade_in", "fade_out"):
             out[name] = validate.count(value, f"{label} (in frames)", RenderError,
                                        kind="whole number of frames")
+        elif name == "cull":
+            if not isinstance(value, (bool, np.bool_)):
+                raise RenderError(f"{label} = {value!r}: expected True or False")
+            out[name] = bool(value)
         elif name == "matte":
             if not isinstance(value, (str, Path)) or not str(value):
                 raise RenderError(f"{label} = {value!r}: expected the path of a picture or "
