@@ -26,11 +26,12 @@ def test_gl_starts_under_ci_or_auto_falls_back(capfd):
         assert "using the CPU renderer" in capfd.readouterr().err
 
 
-def test_forcing_gl_without_it_says_why():
-    if gl_unavailable() is None:
+def test_forcing_gl_without_it_says_why(monkeypatch):
+    import kinegraph.render.gl_backend as gl_backend
+
+    if gl_unavailable() is None:   # GL starts here: take EGL away, as a machine without it
         assert gl_unavailable_reason() is None
-        pytest.skip("GL starts here, so there is no reason to report; "
-                    "test_without_gl_auto_notes_the_fallback_and_gl_says_why covers the message")
+        monkeypatch.setattr(gl_backend, "gl_unavailable_reason", lambda: "libEGL is not installed")
     with pytest.raises(RenderError, match="GL renderer cannot start"):
         Renderer((8, 8), backend="gl")
 

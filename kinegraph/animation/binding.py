@@ -21,6 +21,7 @@ ChannelMotion)``), never a string label.
 
 from __future__ import annotations
 
+from abc import ABC, abstractmethod
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
@@ -34,7 +35,7 @@ from kinegraph.scene.node import Node
 SECONDS, FRACTION = "seconds", "fraction"
 
 
-class Motion:
+class Motion(ABC):
     """How a binding reads its source: the protocol every adapter below follows.
 
     ``clock`` is :data:`SECONDS` (local time = seconds since the binding's start,
@@ -57,14 +58,14 @@ class Motion:
         """The source's own parameter for local times ``u`` (array, on the clock)."""
         return u
 
+    @abstractmethod
     def value(self, x: float):
         """The value at one parameter."""
-        raise NotImplementedError
 
+    @abstractmethod
     def values(self, x: np.ndarray):
         """The values at an array of parameters: an array (one row per parameter) or a
         list."""
-        raise NotImplementedError
 
     def key_times(self) -> tuple:
         """Seconds after the binding's start worth drawing (keys); none by default."""

@@ -19,7 +19,7 @@ Three shapes of output:
   folder that becomes the target folder (renamed into place when there is none yet,
   its frames moved in one by one when there is).
 
-Temporaries are hidden names ``.kinegraph-HOST-PID-XXXXXXXX.ext`` (folders without
+Temporaries are hidden names ``.kinegraph-<host>-<pid>-<random>.ext`` (folders without
 the extension): never the target's name, so a leftover can't be taken for the film.
 A write into a folder first removes leftovers there whose process has died on this
 host (what a SIGKILLed run leaves behind).

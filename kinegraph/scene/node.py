@@ -19,6 +19,7 @@ of editing them in place.
 
 from __future__ import annotations
 
+from abc import ABC, abstractmethod
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 
@@ -71,7 +72,7 @@ def _check_name(name) -> str:
     return name
 
 
-class Parametric:
+class Parametric(ABC):
     """A scene item that builds its subtree from named degrees of freedom — the base
     of :class:`kinegraph.scene.Model`, declared here so that nodes can hold one and
     :func:`flatten` can build one without this module importing the model module.
@@ -81,8 +82,9 @@ class Parametric:
 
     name: str
 
+    @abstractmethod
     def build(self, *args, **values) -> Node:
-        raise NotImplementedError
+        """The Node tree for a configuration of the degrees of freedom."""
 
 
 class Node:
