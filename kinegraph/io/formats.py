@@ -26,7 +26,7 @@ from kinegraph.animation import Animation
 from kinegraph.errors import FormatError
 from kinegraph.geometry.meshio import FORMATS as MESH_FORMATS
 from kinegraph.geometry.meshio import save_mesh
-from kinegraph.io.atomic import AtomicFile, AtomicFiles, ensure_folder
+from kinegraph.io.atomic import ensure_folder
 from kinegraph.io.gltf import save_gltf
 from kinegraph.io.inventor import save_inventor
 from kinegraph.io.meshfiles import frame_mesh
@@ -38,15 +38,14 @@ class ExportFormat(NamedTuple):
 
     description: str
     animated: bool   # keeps the motion (else a still of one time)
-    sidecars: bool   # writes files beside the target (staged with it)
 
 
 FORMATS: dict[str, ExportFormat] = {
-    ".glb": ExportFormat("glTF 2.0 binary", True, False),
-    ".gltf": ExportFormat("glTF 2.0 JSON + .bin", True, True),
-    ".wrl": ExportFormat("VRML97", True, True),
-    ".iv": ExportFormat("Open Inventor 2.1", True, True),
-    **{ext: ExportFormat(text, False, ext == ".obj") for ext, text in MESH_FORMATS.items()},
+    ".glb": ExportFormat("glTF 2.0 binary", True),
+    ".gltf": ExportFormat("glTF 2.0 JSON + .bin", True),
+    ".wrl": ExportFormat("VRML97", True),
+    ".iv": ExportFormat("Open Inventor 2.1", True),
+    **{ext: ExportFormat(text, False) for ext, text in MESH_FORMATS.items()},
 }
 
 
@@ -97,9 +96,10 @@ def export(animation_or_scene, path, *, time: float | None = None,
             raise FormatError(f"cannot write {str(target)!r}: it is a folder")
         ensure_folder(target.parent, target)
         return save_mesh(frame_mesh(animation, time or 0.0), target, ascii=ascii)
-    output = AtomicFiles(target) if FORMATS[ext].sidecars else AtomicFile(target)
-    with output as staged:  # the writers write the staged path; it is moved into place
-        _write(animation, staged, ext, time, samples)
+    if target.is_dir():
+        raise FormatError(f"cannot write {str(target)!r}: it is a folder")
+    ensure_folder(target.parent, target)
+    _write(animation, target, ext, time, samples)   # each writer is atomic itself
     return target
 
 

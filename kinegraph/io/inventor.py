@@ -44,6 +44,7 @@ from kinegraph.io._text import (
     vec,
     write_text,
 )
+from kinegraph.io.atomic import atomic_path
 from kinegraph.io.sampling import Sampled, decompose_many, mesh_key, sample
 from kinegraph.io.vrml import save_motion_files
 from kinegraph.scene.camera import OrthographicCamera
@@ -241,7 +242,9 @@ def save_inventor(animation, path, samples: float | None = None, time: float | N
     engines, with the ``.motion`` files beside it)."""
     path = output_path(path, (".iv",), "an Open Inventor file")
     text, _ = to_inventor(animation, samples, time)
-    write_text(path, text)
-    if motion_files and time is None:
-        save_motion_files(animation, path, samples)
+    # atomic: the .iv and its .motion files replace the old ones together, when whole
+    with atomic_path(path, sidecars=True, make_folder=False) as staged:
+        write_text(staged, text)
+        if motion_files and time is None:
+            save_motion_files(animation, staged, samples)
     return path

@@ -64,6 +64,7 @@ from kinegraph.io._text import (
     vec,
     write_text,
 )
+from kinegraph.io.atomic import atomic_path
 from kinegraph.io.sampling import Sampled, decompose_many, direct_tracks, mesh_key, sample, sample_times
 from kinegraph.scene.lights import AmbientLight, DirectionalLight, PointLight, SpotLight
 
@@ -288,9 +289,12 @@ def save_vrml(animation, path, samples: float | None = None, time: float | None 
     """Write a ``.wrl`` file (and, for an animated export, the ``.motion`` files beside
     it, see :func:`save_motion_files`)."""
     path = output_path(path, (".wrl",), "a VRML97 file")
-    write_text(path, to_vrml(animation, samples, time))
-    if motion_files and time is None:
-        save_motion_files(animation, path, samples)
+    text = to_vrml(animation, samples, time)
+    # atomic: the .wrl and its .motion files replace the old ones together, when whole
+    with atomic_path(path, sidecars=True, make_folder=False) as staged:
+        write_text(staged, text)
+        if motion_files and time is None:
+            save_motion_files(animation, staged, samples)
     return path
 
 

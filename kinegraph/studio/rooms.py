@@ -24,7 +24,6 @@ from pycrdt import Map
 from pycrdt.store import SQLiteYStore, YDocNotFound
 from pycrdt.websocket import YRoom, exception_logger
 
-from kinegraph.io.atomic import atomic_path
 from kinegraph.io.gltf import save_gltf
 from kinegraph.studio import ydoc as Y
 from kinegraph.studio.builder import Builder
@@ -61,8 +60,7 @@ def export_scene(builder: Builder, doc: dict, glb: Path) -> dict:
     result = builder.build(doc)
     errors = dict(result.errors)
     try:
-        with atomic_path(glb) as tmp:   # the last good scene stays until a new one is whole
-            save_gltf(result.animation, tmp)
+        save_gltf(result.animation, glb)   # atomic: the last good scene stays until a new one is whole
     except Exception as exc:  # keep the last good scene; say why on the status line
         errors["export"] = " ".join(f"glTF export failed: {exc}".split())[:500]
     return errors

@@ -12,6 +12,7 @@ import numpy as np
 
 from kinegraph.errors import FormatError
 from kinegraph.io._text import output_path
+from kinegraph.io.atomic import atomic_path
 from kinegraph.io.gltf.common import UP_NODE, Z_TO_Y, xyzw
 from kinegraph.io.gltf.look import fit_light_levels, light_color, light_level, material_factors, seen_surfaces
 from kinegraph.io.sampling import (
@@ -427,14 +428,16 @@ def save_gltf(animation, path, samples: float | None = None, time: float | None 
     path = output_path(path, (".glb", ".gltf"), "a glTF file")
     doc, blob = to_gltf(animation, samples, time)
     try:
-        if path.suffix.lower() == ".glb":
-            _write_glb(path, doc, blob)
-        else:
-            if blob:
-                bin_path = path.with_suffix(".bin")
-                doc["buffers"][0]["uri"] = quote(bin_path.name)  # a URI: spaces etc. escaped
-                bin_path.write_bytes(blob)
-            path.write_text(json.dumps(doc, indent=1))
+        # atomic: a .gltf and its .bin replace the old ones together, when whole
+        with atomic_path(path, sidecars=True, make_folder=False) as staged:
+            if path.suffix.lower() == ".glb":
+                _write_glb(staged, doc, blob)
+            else:
+                if blob:
+                    bin_path = staged.with_suffix(".bin")
+                    doc["buffers"][0]["uri"] = quote(bin_path.name)  # a URI: spaces etc. escaped
+                    bin_path.write_bytes(blob)
+                staged.write_text(json.dumps(doc, indent=1))
     except OSError as exc:
         raise FormatError(f"cannot write {str(path)!r}: {exc.strerror or exc}") from None
     return path
