@@ -34,6 +34,11 @@ class RenderError(KinegraphError):
     """Bad render input: a zero size, an unknown shading mode or backend."""
 
 
+class FarmError(RenderError):
+    """A render farm (a Dask cluster) that cannot be used: Dask missing, a scheduler
+    that does not answer, workers with other package versions, a lost cluster."""
+
+
 class StoryboardError(KinegraphError):
     """Bad storyboard: several sources or sinks, a cycle, a missing duration."""
 

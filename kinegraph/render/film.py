@@ -129,7 +129,8 @@ def render_film(animation, path, frames=None, fps=None, size=None, shading: str 
                 aa: int | None = None, backend: str | None = None, fade_in: int | None = None,
                 fade_out: int | None = None, fade_color=None, progress: bool | None = True,
                 renderer=None, include_end: bool = False, edges: str | None = None,
-                line_color=None, matte=None, cull: bool | None = None, **writer_options) -> Path:
+                line_color=None, matte=None, cull: bool | None = None, client=None,
+                chunk: int | None = None, **writer_options) -> Path:
     """Render ``animation`` to ``path`` and return the path.
 
     frames : None for the whole film, ``(a, b)`` or ``"A:B"`` — frames a ≤ i < b.
@@ -148,6 +149,10 @@ def render_film(animation, path, frames=None, fps=None, size=None, shading: str 
     progress : True shows a bar on a terminal's stderr (frames/s, time left), False
         never, None only when stderr is a terminal — True does the same here, so that
         tests and pipes stay quiet.
+    client : a ``dask.distributed.Client``: the frames are rendered on its workers
+        (in chunks of ``chunk`` consecutive frames, one task each; see
+        :mod:`kinegraph.farm`) and written here in order. The film is the one a
+        serial render makes. Not with ``renderer``.
     writer_options : codec, quality, options, loop … for :class:`VideoWriter`.
 
     Each look argument (size … matte) left None takes the animation's
@@ -172,14 +177,17 @@ def render_film(animation, path, frames=None, fps=None, size=None, shading: str 
     # Open the output first: a bad path fails before minutes of rendering, not after.
     # The writer puts the frames in a temporary beside ``path``; the film replaces
     # ``path`` only when the writer closes without an error.
+    if client is not None and renderer is not None:
+        raise RenderError("render_film: give a Dask client or a renderer, not both (the "
+                          "workers make their own renderers)")
+    options = dict(size=look["size"], shading=look["shading"], aa=look["aa"],
+                   backend=look["backend"], edges=look["edges"], line_color=look["line_color"],
+                   alpha=look["matte"] is not None, cull=look["cull"])
     writer = VideoWriter(path, fps=rate, **writer_options)
-    own_renderer = renderer is None
+    own_renderer = renderer is None and client is None
     if own_renderer:
         try:
-            renderer = Renderer(size=look["size"], shading=look["shading"], aa=look["aa"],
-                                backend=look["backend"], edges=look["edges"],
-                                line_color=look["line_color"], alpha=look["matte"] is not None,
-                                cull=look["cull"])
+            renderer = Renderer(**options)
         except BaseException as exc:
             writer.close(_failing=exc)  # no temporary left behind
             raise
@@ -192,7 +200,14 @@ def render_film(animation, path, frames=None, fps=None, size=None, shading: str 
             # the closing frame of include_end shows the duration itself, not a bit past it
             yield renderer.render(evaluate_at(animation, min(float(i / rate), duration), index=i))
 
-    images = pictures()
+    if client is None:
+        images = pictures()
+    else:
+        from kinegraph.farm.frames import farm_pictures
+
+        images = progress_bar(farm_pictures(client, animation, options, first, stop, rate, chunk=chunk),
+                              total=stop - first, label=writer.path.name,
+                              force=None if progress else False)
     if under is not None:
         images = under(images)
     if fade_in:
@@ -204,6 +219,9 @@ def render_film(animation, path, frames=None, fps=None, size=None, shading: str 
             for image in images:
                 writer.write(image)
     finally:
+        close = getattr(images, "close", None)
+        if close is not None:
+            close()  # a farm's generator cancels the chunks still on the cluster
         if own_renderer:
             renderer.close()  # a GL context is let go now, not at garbage collection
     return writer.path

@@ -1,0 +1,177 @@
+"""The frames of a film rendered on a Dask cluster, streamed back in frame order.
+
+The animation travels to the workers once per task as cloudpickle bytes (a few
+hundred kilobytes for the Luxo film; carrying it in every task, instead of scattering
+it once, means a worker that replaces a lost one needs nothing from it). Functions of
+the user's own modules (a script and the neighbours it imports, which the workers
+cannot import) travel by value. Each worker unpickles an animation once and keeps
+one renderer per look, so compiled kernels are reused from chunk to chunk.
+
+The film is cut into chunks of consecutive frames, one task each; at most
+``in_flight`` chunks are submitted or finished-but-unwritten at a time, so memory stays
+flat however long the film is. Dask re-runs the chunks of a worker that dies; a chunk
+that fails in the scene's own code stops the render with that error (its frame and
+message), and the caller's writer leaves no partial film.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import sys
+import sysconfig
+from collections import deque
+from collections.abc import Iterator
+from pathlib import Path
+
+import kinegraph
+from kinegraph.errors import FarmError
+
+# Largest chunk chosen automatically (frames): long enough that Dask's per-task cost
+# (about a millisecond) is lost in the rendering, short enough that the last chunks
+# do not leave workers idle and that a lost worker costs little work.
+MAX_AUTO_CHUNK = 24
+
+
+def chunk_size(frames: int, workers: int) -> int:
+    """Frames per task when none is given: about four chunks per worker, at most
+    :data:`MAX_AUTO_CHUNK` frames, at least one."""
+    return max(1, min(MAX_AUTO_CHUNK, -(-frames // (4 * max(1, workers)))))
+
+
+def ship(animation) -> bytes:
+    """``animation`` as cloudpickle bytes a worker can load, the user's own modules
+    (not kinegraph, the standard library or installed packages) by value."""
+    import cloudpickle
+
+    own = _user_modules()
+    for module in own:
+        cloudpickle.register_pickle_by_value(module)
+    try:
+        return cloudpickle.dumps(animation)
+    finally:
+        for module in own:
+            cloudpickle.unregister_pickle_by_value(module)
+
+
+def _user_modules() -> list:
+    """Modules loaded from files outside kinegraph, the standard library and
+    site-packages: the user's script folder, which the workers need by value."""
+    skip = {str(Path(kinegraph.__file__).resolve().parent)}
+    for key in ("stdlib", "platstdlib", "purelib", "platlib"):
+        folder = sysconfig.get_paths().get(key)
+        if folder:
+            skip.add(str(Path(folder).resolve()))
+    skip.add(str(Path(sys.prefix).resolve()))
+    skip.add(str(Path(sys.base_prefix).resolve()))
+    found = []
+    for name, module in list(sys.modules.items()):
+        file = getattr(module, "__file__", None)
+        if not file or name == "__main__" or name.startswith("_"):
+            continue
+        resolved = str(Path(file).resolve())
+        if not any(resolved.startswith(folder + os.sep) for folder in skip):
+            found.append(module)
+    return found
+
+
+# --- on the worker ---------------------------------------------------------------
+
+_ANIMATIONS: dict = {}   # payload hash → animation (one per worker process)
+_RENDERERS: dict = {}    # (payload hash, look) → Renderer
+
+
+def render_chunk(key: str, payload: bytes, look: tuple, rate: float, duration: float,
+                 first: int, stop: int) -> list:
+    """Frames ``first`` ≤ i < ``stop`` of the animation in ``payload`` as H×W×3 (or
+    ×4 with alpha) uint8 arrays: the pictures :func:`kinegraph.render.film.render_film`
+    makes for them in one process (time i / rate, the last capped at the duration)."""
+    import cloudpickle
+
+    from kinegraph.render.api import Renderer
+    from kinegraph.render.film import evaluate_at
+
+    animation = _ANIMATIONS.get(key)
+    if animation is None:
+        _ANIMATIONS.clear()  # one film at a time per worker: drop the last one's
+        _RENDERERS.clear()
+        animation = _ANIMATIONS[key] = cloudpickle.loads(payload)
+    renderer = _RENDERERS.get((key, look))
+    if renderer is None:
+        renderer = _RENDERERS[(key, look)] = Renderer(**dict(look))
+    return [renderer.render(evaluate_at(animation, min(float(i / rate), duration), index=i))
+            for i in range(first, stop)]
+
+
+# --- here ------------------------------------------------------------------------
+
+def farm_pictures(client, animation, renderer_options: dict, first: int, stop: int,
+                  rate, chunk: int | None = None, in_flight: int | None = None,
+                  on_chunk=None) -> Iterator:
+    """The rendered frames ``first`` ≤ i < ``stop`` of ``animation``, in order, from the
+    workers of ``client``.
+
+    renderer_options : the keyword arguments of :class:`~kinegraph.render.api.Renderer`.
+    chunk : frames per task (default :func:`chunk_size`).
+    in_flight : chunks submitted but not yet written, at most (default twice the
+        workers, at least two).
+    on_chunk : called with the number of frames of each chunk as Dask reports it
+        done, in any order (a progress bar).
+
+    Closing the generator early (an error downstream, Ctrl-C) cancels what is left.
+    """
+    distributed = sys.modules.get("distributed") or __import__("distributed")
+    workers = max(1, len(client.scheduler_info(n_workers=-1).get("workers", {})))
+    size = chunk_size(stop - first, workers) if chunk is None else int(chunk)
+    if size < 1:
+        raise FarmError(f"--chunk {chunk!r}: give a whole number of frames per task, at least 1")
+    limit = max(2, 2 * workers) if in_flight is None else max(1, int(in_flight))
+    payload = ship(animation)
+    key = hashlib.sha256(payload).hexdigest()[:16]
+    look = tuple(sorted(renderer_options.items()))
+    duration = float(animation.duration)
+    starts = iter(range(first, stop, size))
+    pending: deque = deque()
+    counted: set = set()
+
+    def submit() -> bool:
+        start = next(starts, None)
+        if start is None:
+            return False
+        end = min(stop, start + size)
+        future = client.submit(render_chunk, key, payload, look, float(rate), duration,
+                               start, end, pure=False)
+        pending.append((future, end - start))
+        return True
+
+    try:
+        while len(pending) < limit and submit():
+            pass
+        while pending:
+            head, _ = pending[0]
+            while not head.done():
+                # report chunks as Dask finishes them, in any order, while waiting for the next in line
+                try:
+                    distributed.wait([f for f, _ in pending if f.key not in counted], timeout=0.5,
+                                     return_when="FIRST_COMPLETED")
+                except TimeoutError:
+                    pass
+                _count_done(pending, counted, on_chunk)
+            _count_done(pending, counted, on_chunk)
+            future, _ = pending.popleft()
+            images = future.result()   # re-raises the chunk's error (its frame and message)
+            counted.discard(future.key)
+            future.release()
+            submit()
+            yield from images
+    finally:
+        if pending:
+            client.cancel([f for f, _ in pending])
+
+
+def _count_done(pending, counted: set, on_chunk) -> None:
+    for future, frames in pending:
+        if future.key not in counted and future.status == "finished":
+            counted.add(future.key)
+            if on_chunk is not None:
+                on_chunk(frames)
