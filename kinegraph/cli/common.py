@@ -275,3 +275,67 @@ def json_text(value, what: str, *, null_for_nonfinite: bool = False,
         return str(v)
 
     return json.dumps(plain(value, ""), indent=indent, allow_nan=False)
+
+
+def add_farm(parser) -> None:
+    """``--workers``, ``--threads-per-worker``, ``--scheduler``, ``--chunk`` and
+    ``--dashboard``: render on a Dask cluster (see :mod:`kinegraph.farm`)."""
+    group = parser.add_argument_group("render farm (Dask)")
+    group.add_argument("--workers", default=None, metavar="N",
+                       help="render on a local Dask cluster of N worker processes")
+    group.add_argument("--threads-per-worker", default=None, metavar="T",
+                       help="render threads of each local worker (default 1)")
+    group.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
+                       help="render on a running Dask cluster (started with `dask scheduler` "
+                            "and `dask worker`)")
+    group.add_argument("--chunk", default=None, metavar="FRAMES",
+                       help="consecutive frames per task (default: about four tasks per worker, "
+                            "at most 24 frames)")
+    group.add_argument("--dashboard", action="store_true", help="print the Dask dashboard's link")
+
+
+def farm_options(args) -> dict | None:
+    """The farm options of ``args``, checked, or None when no farm was asked for
+    (then Dask is never imported)."""
+    given = [name for name in ("workers", "threads_per_worker", "scheduler", "chunk")
+             if getattr(args, name, None) is not None] + (["dashboard"] if args.dashboard else [])
+    if not given:
+        return None
+    if args.workers is None and args.scheduler is None:
+        option = "--" + given[0].replace("_", "-")
+        raise RenderError(f"{option} needs --workers N (a local cluster) or --scheduler "
+                          "tcp://HOST:PORT (a running one)")
+    if args.workers is not None and args.scheduler is not None:
+        raise RenderError("--workers and --scheduler: give one (a new local cluster, or a "
+                          "running one)")
+    if args.scheduler is not None and args.threads_per_worker is not None:
+        raise RenderError("--threads-per-worker is for a local cluster (--workers); a running "
+                          "cluster's workers were started with their own --nthreads")
+    workers = None if args.workers is None else parse_count(args.workers, "--workers")
+    threads = 1 if args.threads_per_worker is None else parse_count(args.threads_per_worker,
+                                                                   "--threads-per-worker")
+    chunk = None if args.chunk is None else parse_count(args.chunk, "--chunk")
+    for option, value in (("--workers", workers), ("--threads-per-worker", threads), ("--chunk", chunk)):
+        if value is not None and not 1 <= value <= 256 * (100 if option == "--chunk" else 1):
+            top = 25600 if option == "--chunk" else 256
+            raise RenderError(f"{option} {value}: give a whole number from 1 to {top}")
+    scheduler = args.scheduler
+    if scheduler is not None and not re.fullmatch(r"(tcp|tls|ws|wss|inproc)://[^\s/]+(:\d+)?/?", scheduler):
+        raise RenderError(f"--scheduler {scheduler!r}: give a Dask scheduler address such as "
+                          "tcp://10.0.0.5:8786")
+    return {"workers": workers, "threads": threads, "scheduler": scheduler, "chunk": chunk,
+            "dashboard": bool(args.dashboard)}
+
+
+@contextlib.contextmanager
+def farm_client(options: dict | None):
+    """A Dask client for ``options`` (from :func:`farm_options`) while the block runs,
+    or None without a farm."""
+    if options is None:
+        yield None
+        return
+    from kinegraph.farm.cluster import open_client
+
+    with open_client(workers=options["workers"], scheduler=options["scheduler"],
+                     threads=options["threads"], dashboard=options["dashboard"]) as client:
+        yield client

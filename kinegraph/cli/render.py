@@ -29,6 +29,7 @@ def add_arguments(parser):
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     common.add_budget(parser, "pixels")
     common.add_budget(parser, "frames")
+    common.add_farm(parser)
 
 
 def run(args) -> int:
@@ -43,6 +44,7 @@ def _run(args) -> int:
     given.update(fade_in=args.fade_in, fade_out=args.fade_out, matte=args.matte,
                  fade_color=common.parse_color(args.fade_color, "--fade-color"))
     fps = common.parse_fps(args.fps)
+    farm = common.farm_options(args)
     animation = load_animation(args.script, args.name)
     look = common.look(animation, given)  # the command line, else the script's settings
     from kinegraph.render.film import film_frame_count, render_film
@@ -57,7 +59,9 @@ def _run(args) -> int:
     output_kind(output)  # a bad extension is an error before any folder is made
     common.prepare_output(output)
 
-    path = render_film(animation, output, frames=frames, fps=fps, progress=not args.quiet,
-                       include_end=args.include_end, **look)
+    with common.farm_client(farm) as client:
+        path = render_film(animation, output, frames=frames, fps=fps, progress=not args.quiet,
+                           include_end=args.include_end, client=client,
+                           chunk=None if farm is None else farm["chunk"], **look)
     print(path)
     return 0

@@ -70,7 +70,7 @@ def open_client(workers: int | None = None, scheduler: str | None = None, thread
         else:
             cluster = distributed.LocalCluster(
                 n_workers=workers, threads_per_worker=1, processes=True,
-                dashboard_address=":0" if dashboard else None,
+                dashboard_address=":0",  # a free port: never a clash with another cluster
                 env={"NUMBA_NUM_THREADS": str(threads)},
                 silence_logs=logging.WARNING if quiet else logging.INFO)
             client = distributed.Client(cluster)
@@ -104,7 +104,7 @@ def check_versions(client) -> None:
         for package, version in here.items():
             if there.get(package) != version:
                 raise FarmError(f"worker {address} runs {package} {there.get(package) or 'missing'}"
-                                f", this machine {version}: install the same {package} version "
+                                f", this machine {version or 'missing'}: install the same {package} version "
                                 f"on every worker")
 
 

@@ -25,7 +25,7 @@ from collections.abc import Iterator
 from pathlib import Path
 
 import kinegraph
-from kinegraph.errors import FarmError
+from kinegraph.errors import FarmError, KinegraphError
 
 # Largest chunk chosen automatically (frames): long enough that Dask's per-task cost
 # (about a millisecond) is lost in the rendering, short enough that the last chunks
@@ -77,6 +77,16 @@ def _user_modules() -> list:
 
 # --- on the worker ---------------------------------------------------------------
 
+class FrameFailed(Exception):
+    """A frame whose evaluation raised in the scene's own code on a worker: its
+    ``index`` and the exception as text. (cloudpickle ships the user's functions
+    without their file names, so the one-line error naming the file and line is
+    made here, by evaluating that frame again: :func:`_frame_error`.)"""
+
+    def __init__(self, index: int, text: str):
+        super().__init__(index, text)
+        self.index, self.text = index, text
+
 _ANIMATIONS: dict = {}   # payload hash → animation (one per worker process)
 _RENDERERS: dict = {}    # (payload hash, look) → Renderer
 
@@ -99,8 +109,30 @@ def render_chunk(key: str, payload: bytes, look: tuple, rate: float, duration: f
     renderer = _RENDERERS.get((key, look))
     if renderer is None:
         renderer = _RENDERERS[(key, look)] = Renderer(**dict(look))
-    return [renderer.render(evaluate_at(animation, min(float(i / rate), duration), index=i))
-            for i in range(first, stop)]
+    images = []
+    for i in range(first, stop):
+        try:
+            frame = evaluate_at(animation, min(float(i / rate), duration), index=i)
+        except KinegraphError:
+            raise
+        except Exception as exc:
+            raise FrameFailed(i, f"{type(exc).__name__}: {' '.join(str(exc).split())}") from None
+        images.append(renderer.render(frame))
+    return images
+
+
+def _frame_error(animation, failed: FrameFailed, rate, duration: float) -> Exception:
+    """The error to show for a frame that failed on a worker: the one evaluating it
+    here gives (it names the user's file and line), else one from the worker's text."""
+    from kinegraph.errors import ScriptError
+    from kinegraph.render.film import evaluate_at
+
+    t = min(float(failed.index / rate), duration)
+    try:
+        evaluate_at(animation, t, index=failed.index)
+    except Exception as exc:  # the same failure, now with the file and line
+        return exc
+    return ScriptError(f"t = {t:.4g} s (frame {failed.index}): {failed.text} (raised on a worker)")
 
 
 # --- here ------------------------------------------------------------------------
@@ -159,7 +191,10 @@ def farm_pictures(client, animation, renderer_options: dict, first: int, stop: i
                 _count_done(pending, counted, on_chunk)
             _count_done(pending, counted, on_chunk)
             future, _ = pending.popleft()
-            images = future.result()   # re-raises the chunk's error (its frame and message)
+            try:
+                images = future.result()   # re-raises the chunk's error (its frame and message)
+            except FrameFailed as failed:
+                raise _frame_error(animation, failed, rate, duration) from None
             counted.discard(future.key)
             future.release()
             submit()
