@@ -16,6 +16,7 @@ message), and the caller's writer leaves no partial film.
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import os
 import sys
@@ -138,8 +139,7 @@ def _frame_error(animation, failed: FrameFailed, rate, duration: float) -> Excep
 # --- here ------------------------------------------------------------------------
 
 def farm_pictures(client, animation, renderer_options: dict, first: int, stop: int,
-                  rate, chunk: int | None = None, in_flight: int | None = None,
-                  on_chunk=None) -> Iterator:
+                  rate, chunk: int | None = None, in_flight: int | None = None) -> Iterator:
     """The rendered frames ``first`` ≤ i < ``stop`` of ``animation``, in order, from the
     workers of ``client``.
 
@@ -147,12 +147,12 @@ def farm_pictures(client, animation, renderer_options: dict, first: int, stop: i
     chunk : frames per task (default :func:`chunk_size`).
     in_flight : chunks submitted but not yet written, at most (default twice the
         workers, at least two).
-    on_chunk : called with the number of frames of each chunk as Dask reports it
-        done, in any order (a progress bar).
 
     Closing the generator early (an error downstream, Ctrl-C) cancels what is left.
     """
-    distributed = sys.modules.get("distributed") or __import__("distributed")
+    from kinegraph.farm.cluster import import_distributed
+
+    distributed = import_distributed()
     workers = max(1, len(client.scheduler_info(n_workers=-1).get("workers", {})))
     size = chunk_size(stop - first, workers) if chunk is None else int(chunk)
     if size < 1:
@@ -164,7 +164,6 @@ def farm_pictures(client, animation, renderer_options: dict, first: int, stop: i
     duration = float(animation.duration)
     starts = iter(range(first, stop, size))
     pending: deque = deque()
-    counted: set = set()
 
     def submit() -> bool:
         start = next(starts, None)
@@ -173,40 +172,27 @@ def farm_pictures(client, animation, renderer_options: dict, first: int, stop: i
         end = min(stop, start + size)
         future = client.submit(render_chunk, key, payload, look, float(rate), duration,
                                start, end, pure=False)
-        pending.append((future, end - start))
+        pending.append(future)
         return True
 
     try:
         while len(pending) < limit and submit():
             pass
         while pending:
-            head, _ = pending[0]
+            head = pending[0]
             while not head.done():
-                # report chunks as Dask finishes them, in any order, while waiting for the next in line
-                try:
-                    distributed.wait([f for f, _ in pending if f.key not in counted], timeout=0.5,
-                                     return_when="FIRST_COMPLETED")
-                except TimeoutError:
-                    pass
-                _count_done(pending, counted, on_chunk)
-            _count_done(pending, counted, on_chunk)
-            future, _ = pending.popleft()
+                # short waits: Ctrl-C is seen at once, not when the chunk is done
+                with contextlib.suppress(TimeoutError):
+                    distributed.wait([head], timeout=0.5)
+            future = pending.popleft()
             try:
                 images = future.result()   # re-raises the chunk's error (its frame and message)
             except FrameFailed as failed:
                 raise _frame_error(animation, failed, rate, duration) from None
-            counted.discard(future.key)
             future.release()
             submit()
             yield from images
     finally:
         if pending:
-            client.cancel([f for f, _ in pending])
+            client.cancel(list(pending))
 
-
-def _count_done(pending, counted: set, on_chunk) -> None:
-    for future, frames in pending:
-        if future.key not in counted and future.status == "finished":
-            counted.add(future.key)
-            if on_chunk is not None:
-                on_chunk(frames)
