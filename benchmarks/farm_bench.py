@@ -5,9 +5,10 @@
 
 The Luxo film (examples/luxo.py) on the CPU backend: first serially in this process,
 with one render thread (and, for reference, with all of numba's threads), then on a
-local Dask cluster of each given number of worker processes (one render thread each), every film to MP4 through the one encoder here. Each run renders the
-same frame range after a warm-up chunk (numba's kernels are compiled in every new
-process), so the ratios compare rendering, not start-up. Printed per run: frames/s,
+local Dask cluster of each given number of worker processes (one render thread each),
+every film to MP4 through the one encoder here. Each run renders the same frame range
+after a warm-up chunk (numba's kernels are compiled in every new process), so the
+ratios compare rendering, not start-up. Printed per run: frames/s,
 speed-up against serial, and for one worker the farm's overhead per frame.
 
 Then the numbers that decide how far a farm scales (docs/farm.md): the bytes a frame
