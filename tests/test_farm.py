@@ -126,7 +126,7 @@ def test_a_failing_frame_stops_the_render_and_leaves_no_film(client, tmp_path):
 
 def test_cli_farm_film_matches_the_serial_one(tmp_path):
     path = script(tmp_path)
-    assert main(["render", str(path), "-o", str(tmp_path / "serial/"), "--size", "96x64",
+    assert main(["render", str(path), "-o", str(tmp_path) + "/serial/", "--size", "96x64",
                  "--backend", "cpu", "--quiet"]) == 0
     assert main(["render", str(path), "-o", str(tmp_path / "farm/"), "--size", "96x64",
                  "--backend", "cpu", "--quiet", "--workers", "2", "--chunk", "5"]) == 0
@@ -213,3 +213,33 @@ def test_ctrl_c_cancels_and_leaves_no_worker_behind(tmp_path):
     gone, alive = psutil.wait_procs(children, timeout=20)
     assert not alive, [p.pid for p in alive]
     assert not out.exists()
+
+
+def test_a_batch_of_stills_on_the_farm_matches_render_still(client, tmp_path):
+    from kinegraph.render.film import render_still, render_stills
+
+    animation = load_animation(ROOT / "examples" / "luxo.py")
+    look = dict(size=(96, 64), backend="cpu", aa=4)
+    times = [0.0, 1.5, 7.25, 20.0]
+    farmed = list(render_stills(animation, times, client=client, chunk=1, **look))
+    assert len(farmed) == 4
+    for t, image in zip(times, farmed):
+        assert np.array_equal(image, render_still(animation, t, **look))
+    assert not np.array_equal(farmed[0], farmed[2])
+
+
+def test_cli_still_batch_with_workers(tmp_path, capsys):
+    path = script(tmp_path)
+    assert main(["still", str(path), "--times", "0,0.5,1.75", "-o", str(tmp_path / "s_%02d.png"),
+                 "--size", "64x48", "--backend", "cpu", "--workers", "1"]) == 0
+    written = capsys.readouterr().out.split()
+    assert written == [str(tmp_path / f"s_{k:02d}.png") for k in range(3)]
+    assert main(["still", str(path), "--times", "0,0.5,1.75", "-o", str(tmp_path) + "/serial/",
+                 "--size", "64x48", "--backend", "cpu"]) == 0
+    for k in range(3):
+        assert filecmp.cmp(tmp_path / f"s_{k:02d}.png", tmp_path / "serial" / f"scene_{k:03d}.png",
+                           shallow=False)
+    assert main(["still", str(path), "--times", "0,3", "-o", str(tmp_path) + "/x/"]) == 2
+    assert "3 s is outside the animation" in capsys.readouterr().err
+    assert main(["still", str(path), "--workers", "2"]) == 2
+    assert "give --times" in capsys.readouterr().err

@@ -80,23 +80,22 @@ def _user_modules() -> list:
 
 class FrameFailed(Exception):
     """A frame whose evaluation raised in the scene's own code on a worker: its
-    ``index`` and the exception as text. (cloudpickle ships the user's functions
+    ``index`` (None for a still), ``time`` (s) and the exception as text. (cloudpickle ships the user's functions
     without their file names, so the one-line error naming the file and line is
     made here, by evaluating that frame again: :func:`_frame_error`.)"""
 
-    def __init__(self, index: int, text: str):
-        super().__init__(index, text)
-        self.index, self.text = index, text
+    def __init__(self, index: int | None, time: float, text: str):
+        super().__init__(index, time, text)
+        self.index, self.time, self.text = index, time, text
 
 _ANIMATIONS: dict = {}   # payload hash → animation (one per worker process)
 _RENDERERS: dict = {}    # (payload hash, look) → Renderer
 
 
-def render_chunk(key: str, payload: bytes, look: tuple, rate: float, duration: float,
-                 first: int, stop: int) -> list:
-    """Frames ``first`` ≤ i < ``stop`` of the animation in ``payload`` as H×W×3 (or
-    ×4 with alpha) uint8 arrays: the pictures :func:`kinegraph.render.film.render_film`
-    makes for them in one process (time i / rate, the last capped at the duration)."""
+def render_chunk(key: str, payload: bytes, look: tuple, shots: list) -> list:
+    """The pictures of ``shots`` — (frame index or None, time in seconds) pairs — of
+    the animation in ``payload``, as H×W×3 (or ×4 with alpha) uint8 arrays: the ones
+    one process makes for them (:func:`kinegraph.render.film.render_film`)."""
     import cloudpickle
 
     from kinegraph.render.api import Renderer
@@ -111,41 +110,48 @@ def render_chunk(key: str, payload: bytes, look: tuple, rate: float, duration: f
     if renderer is None:
         renderer = _RENDERERS[(key, look)] = Renderer(**dict(look))
     images = []
-    for i in range(first, stop):
+    for index, time in shots:
         try:
-            frame = evaluate_at(animation, min(float(i / rate), duration), index=i)
+            frame = evaluate_at(animation, time, index=index)
         except KinegraphError:
             raise
         except Exception as exc:
-            raise FrameFailed(i, f"{type(exc).__name__}: {' '.join(str(exc).split())}") from None
+            raise FrameFailed(index, time, f"{type(exc).__name__}: {' '.join(str(exc).split())}") from None
         images.append(renderer.render(frame))
     return images
 
 
-def _frame_error(animation, failed: FrameFailed, rate, duration: float) -> Exception:
+def _frame_error(animation, failed: FrameFailed) -> Exception:
     """The error to show for a frame that failed on a worker: the one evaluating it
     here gives (it names the user's file and line), else one from the worker's text."""
     from kinegraph.errors import ScriptError
     from kinegraph.render.film import evaluate_at
 
-    t = min(float(failed.index / rate), duration)
     try:
-        evaluate_at(animation, t, index=failed.index)
+        evaluate_at(animation, failed.time, index=failed.index)
     except Exception as exc:  # the same failure, now with the file and line
         return exc
-    return ScriptError(f"t = {t:.4g} s (frame {failed.index}): {failed.text} (raised on a worker)")
+    frame = "" if failed.index is None else f" (frame {failed.index})"
+    return ScriptError(f"t = {failed.time:.4g} s{frame}: {failed.text} (raised on a worker)")
 
 
 # --- here ------------------------------------------------------------------------
 
-def farm_pictures(client, animation, renderer_options: dict, first: int, stop: int,
-                  rate, chunk: int | None = None, in_flight: int | None = None) -> Iterator:
-    """The rendered frames ``first`` ≤ i < ``stop`` of ``animation``, in order, from the
-    workers of ``client``.
+def film_shots(first: int, stop: int, rate, duration: float) -> list:
+    """(index, time) of frames ``first`` ≤ i < ``stop`` at ``rate`` frames/s: time
+    i / rate, the closing frame of a film that includes its end capped at ``duration``
+    (as :func:`kinegraph.render.film.render_film` draws them)."""
+    return [(i, min(float(i / rate), duration)) for i in range(first, stop)]
+
+
+def farm_pictures(client, animation, renderer_options: dict, shots: list,
+                  chunk: int | None = None, in_flight: int | None = None) -> Iterator:
+    """The rendered pictures of ``shots`` ((frame index or None, time in s) pairs,
+    e.g. :func:`film_shots`), in order, from the workers of ``client``.
 
     renderer_options : the keyword arguments of :class:`~kinegraph.render.api.Renderer`.
-    chunk : frames per task (default :func:`chunk_size`).
-    in_flight : chunks submitted but not yet written, at most (default twice the
+    chunk : shots per task (default :func:`chunk_size`).
+    in_flight : chunks submitted but not yet handed on, at most (default twice the
         workers, at least two).
 
     Closing the generator early (an error downstream, Ctrl-C) cancels what is left.
@@ -154,25 +160,22 @@ def farm_pictures(client, animation, renderer_options: dict, first: int, stop: i
 
     distributed = import_distributed()
     workers = max(1, len(client.scheduler_info(n_workers=-1).get("workers", {})))
-    size = chunk_size(stop - first, workers) if chunk is None else int(chunk)
+    size = chunk_size(len(shots), workers) if chunk is None else int(chunk)
     if size < 1:
         raise FarmError(f"--chunk {chunk!r}: give a whole number of frames per task, at least 1")
     limit = max(2, 2 * workers) if in_flight is None else max(1, int(in_flight))
     payload = ship(animation)
     key = hashlib.sha256(payload).hexdigest()[:16]
     look = tuple(sorted(renderer_options.items()))
-    duration = float(animation.duration)
-    starts = iter(range(first, stop, size))
+    starts = iter(range(0, len(shots), size))
     pending: deque = deque()
 
     def submit() -> bool:
         start = next(starts, None)
         if start is None:
             return False
-        end = min(stop, start + size)
-        future = client.submit(render_chunk, key, payload, look, float(rate), duration,
-                               start, end, pure=False)
-        pending.append(future)
+        pending.append(client.submit(render_chunk, key, payload, look, shots[start:start + size],
+                                     pure=False))
         return True
 
     try:
@@ -188,11 +191,10 @@ def farm_pictures(client, animation, renderer_options: dict, first: int, stop: i
             try:
                 images = future.result()   # re-raises the chunk's error (its frame and message)
             except FrameFailed as failed:
-                raise _frame_error(animation, failed, rate, duration) from None
+                raise _frame_error(animation, failed) from None
             future.release()
             submit()
             yield from images
     finally:
         if pending:
             client.cancel(list(pending))
-

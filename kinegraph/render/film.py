@@ -203,9 +203,10 @@ def render_film(animation, path, frames=None, fps=None, size=None, shading: str 
     if client is None:
         images = pictures()
     else:
-        from kinegraph.farm.frames import farm_pictures
+        from kinegraph.farm.frames import farm_pictures, film_shots
 
-        images = progress_bar(farm_pictures(client, animation, options, first, stop, rate, chunk=chunk),
+        shots = film_shots(first, stop, rate, duration)
+        images = progress_bar(farm_pictures(client, animation, options, shots, chunk=chunk),
                               total=stop - first, label=writer.path.name,
                               force=None if progress else False)
     if under is not None:
@@ -281,3 +282,44 @@ def render_still(animation, time: float, path=None, size=None, shading: str | No
     if path is None:
         return image
     return write_image(path, image)
+
+
+def render_stills(animation, times, size=None, shading: str | None = None, aa: int | None = None,
+                  backend: str | None = None, alpha: bool = False, edges: str | None = None,
+                  line_color=None, matte=None, cull: bool | None = None, client=None,
+                  chunk: int | None = None):
+    """The pictures of the animation at each of ``times`` (seconds), in order, each
+    the one :func:`render_still` makes; one renderer draws them all. With a Dask
+    ``client`` they are rendered on its workers, ``chunk`` times per task (see
+    :mod:`kinegraph.farm`). Every time is checked before anything renders."""
+    checked = []
+    for k, time in enumerate(times):
+        t = validate.number(time, f"still time {k + 1}", RenderError, kind="number of seconds")
+        if not (0.0 <= t <= float(animation.duration)):
+            raise RenderError(f"still time {time!r} s is outside the animation, which runs from 0 "
+                              f"to {float(animation.duration):g} s")
+        checked.append(t)
+    look = settings_of(animation).resolved(size=size, shading=shading, aa=aa, backend=backend,
+                                           edges=edges, line_color=line_color, matte=matte,
+                                           cull=cull)
+    under = None if alpha else _matte(look["matte"])
+    options = dict(size=look["size"], shading=look["shading"], aa=look["aa"], backend=look["backend"],
+                   edges=look["edges"], line_color=look["line_color"],
+                   alpha=alpha or under is not None, cull=look["cull"])
+    if client is not None:
+        from kinegraph.farm.frames import farm_pictures
+
+        images = farm_pictures(client, animation, options, [(None, t) for t in checked], chunk=chunk)
+    else:
+        def drawn():
+            renderer = Renderer(**options)
+            try:
+                for t in checked:
+                    yield renderer.render(evaluate_at(animation, t))
+            finally:
+                renderer.close()
+
+        images = drawn()
+    if under is not None:
+        images = under(images)
+    return images
