@@ -70,11 +70,14 @@ class Builder:
 
     ``meshes`` maps recipe hashes to meshes; ``last_good`` maps node ids to the last
     mesh that built for them (kept when a later recipe fails); ``mesh_builds``
-    counts recipes actually built (cache misses).
+    counts recipes actually built (cache misses). ``assets``: where ``mesh_asset``
+    recipes find their meshes (a :class:`kinegraph.studio.assets.AssetStore` or its
+    folder; None: such recipes are status errors naming the asset).
     """
 
-    def __init__(self, max_cached: int = 4096):
+    def __init__(self, max_cached: int = 4096, assets=None):
         self.meshes: dict = {}
+        self.assets = assets
         self._cached_triangles = 0   # of every mesh in self.meshes
         self.last_good: dict = {}
         self.mesh_builds = 0
@@ -248,7 +251,7 @@ class Builder:
         if mesh is None:
             try:
                 self.mesh_builds += 1
-                mesh = build_recipe(recipe, f"node {nid!r} recipe")
+                mesh = build_recipe(recipe, f"node {nid!r} recipe", assets=self.assets)
             except Exception as exc:
                 errors.add(nid, _message(exc))
                 return self.last_good.get(nid)

@@ -4,7 +4,8 @@ A recipe is an object with a ``type`` and that type's parameters (see
 ``docs/studio.md``): the primitives ``cuboid``, ``sphere``, ``cylinder``, ``cone``,
 ``torus``, ``disc``, ``grid``; ``revolve`` (a (radius, height) profile turned about
 z); ``polyhedron`` (vertices and 3- or 4-vertex faces with a colour each);
-``extrude`` (a 2-D outline lifted along z). ``mesh_asset``, ``plasm`` and
+``extrude`` (a 2-D outline lifted along z); ``mesh_asset`` (an uploaded mesh, by the
+SHA-256 of its file, see :mod:`kinegraph.studio.assets`). ``plasm`` and
 ``conjugate`` are part of the schema but not built yet: they give a clear error.
 
 :func:`recipe_key` is a stable hash of a recipe's JSON, so a mesh is rebuilt only
@@ -38,7 +39,7 @@ from kinegraph.studio.schema import (
 PRIMITIVES = ("cuboid", "sphere", "cylinder", "cone", "torus", "disc", "grid")
 RECIPE_TYPES = PRIMITIVES + ("revolve", "polyhedron", "extrude", "mesh_asset", "plasm",
                              "conjugate")
-NOT_SUPPORTED = ("mesh_asset", "plasm", "conjugate")
+NOT_SUPPORTED = ("plasm", "conjugate")
 _POSITIVE = (1e-9, MAX_COORD)
 
 
@@ -57,9 +58,11 @@ def _segments(r: dict, key: str, default: int, where: str, minimum: int = 3,
     return integer(get(r, key, default), f"{where}.{key}", minimum, maximum)
 
 
-def build_recipe(recipe, where: str = "recipe"):
+def build_recipe(recipe, where: str = "recipe", assets=None):
     """The :class:`kinegraph.geometry.Mesh` of a recipe; raises DocumentError (or a
-    kinegraph GeometryError from the geometry builders) naming the field."""
+    kinegraph GeometryError from the geometry builders) naming the field. ``assets``:
+    the :class:`kinegraph.studio.assets.AssetStore` (or its folder) of ``mesh_asset``
+    recipes."""
     if not isinstance(recipe, dict):
         raise DocumentError(f"{where} = {recipe!r:.60}: expected an object with a 'type'")
     kind = recipe.get("type")
@@ -71,6 +74,8 @@ def build_recipe(recipe, where: str = "recipe"):
                             "(use a primitive, revolve, polyhedron or extrude)")
     w = f"{where}"
     r = recipe
+    if kind == "mesh_asset":
+        return _asset(r, w, assets)
     if kind == "cuboid":
         size = get(r, "size", [1.0, 1.0, 1.0])
         size = vector(size, 3, f"{w}.size", *_POSITIVE)
@@ -107,6 +112,17 @@ def build_recipe(recipe, where: str = "recipe"):
     # extrude
     outline = points(r.get("outline"), 2, f"{w}.outline", 3)
     return geo.extrude(outline, height=_length(r, "height", 1.0, w))
+
+
+def _asset(r: dict, w: str, assets):
+    from kinegraph.studio.assets import AssetStore  # only documents with assets need it
+
+    if assets is None:
+        raise DocumentError(f"{w}.asset {str(r.get('asset'))[:70]!r}: uploaded meshes are "
+                            "only found by the studio server (no asset folder here)")
+    if not isinstance(assets, AssetStore):
+        assets = AssetStore(assets)
+    return assets.mesh(r.get("asset"), f"{w}.asset")
 
 
 def _polyhedron(r: dict, w: str):

@@ -1,0 +1,161 @@
+"""Uploaded mesh assets: OBJ, STL, PLY and glTF files, stored once by content hash.
+
+``DIR/assets/HASH.EXT`` is the uploaded file (HASH: the SHA-256 of its bytes, 64
+hex digits; EXT its format) and ``DIR/assets/HASH.json`` what was read from it
+(``asset``, ``name``, ``format``, ``vertices``, ``faces``). The same file uploaded
+twice, to one project or several, is stored once. Which projects use which asset is
+a table of each project's database, ``kinegraph_assets`` (``asset``, ``name``,
+``added``). Files are parsed with kinegraph's loaders (:func:`load_mesh`,
+:func:`load_gltf`; a glTF scene is merged into one mesh at t = 0); a file that does
+not parse is not kept.
+
+A recipe ``{"type": "mesh_asset", "asset": HASH}`` builds that mesh
+(:meth:`AssetStore.mesh`).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import re
+import sqlite3
+import time
+from pathlib import Path
+
+from kinegraph.errors import KinegraphError
+
+FORMATS = ("obj", "stl", "ply", "glb", "gltf")
+MAX_ASSET_BYTES = 32 * 1024 * 1024
+HASH = re.compile(r"[0-9a-f]{64}")
+MAX_NAME = 200
+
+
+class AssetError(KinegraphError):
+    """An asset that cannot be stored or found."""
+
+
+def check_hash(value, where: str = "asset") -> str:
+    if not isinstance(value, str) or not HASH.fullmatch(value):
+        raise AssetError(f"{where} = {str(value)[:70]!r}: expected the SHA-256 of an uploaded "
+                         "file (64 lower-case hex digits)")
+    return value
+
+
+def asset_format(name) -> str:
+    """The format of an uploaded file, from its name's extension."""
+    if not isinstance(name, str) or not name.strip() or len(name) > MAX_NAME \
+            or any(ord(c) < 32 for c in name):
+        raise AssetError(f"name = {str(name)[:40]!r}: expected a file name such as part.obj "
+                         f"(1–{MAX_NAME} printable characters)")
+    ext = Path(name).suffix.lower().lstrip(".")
+    if ext not in FORMATS:
+        raise AssetError(f"name = {name[:60]!r}: unknown mesh format {ext or '(none)'!r}; "
+                         "valid: ." + ", .".join(FORMATS))
+    return ext
+
+
+def _read(path: Path, fmt: str):
+    """The mesh in a file (parsed by kinegraph's loaders)."""
+    if fmt in ("glb", "gltf"):
+        from kinegraph.io.gltf import load_gltf
+        from kinegraph.io.meshfiles import frame_mesh
+
+        return frame_mesh(load_gltf(path), 0.0)
+    from kinegraph.geometry.meshio import load_mesh
+
+    return load_mesh(path)
+
+
+class AssetStore:
+    """The assets under ``folder`` (created when missing)."""
+
+    def __init__(self, folder):
+        self.folder = Path(folder)
+        self._meshes: dict = {}
+
+    def info(self, asset: str) -> dict | None:
+        check_hash(asset)
+        try:
+            return json.loads((self.folder / f"{asset}.json").read_text(encoding="utf-8"))
+        except (OSError, ValueError):
+            return None
+
+    def add(self, name: str, data: bytes) -> dict:
+        """Store and parse an uploaded file; what was read from it (see the module's
+        docstring). Raises AssetError when it is too large or does not parse."""
+        fmt = asset_format(name)
+        if len(data) > MAX_ASSET_BYTES:
+            raise AssetError(f"{name[:60]!r}: {len(data)} bytes; at most {MAX_ASSET_BYTES} are "
+                             "accepted")
+        asset = hashlib.sha256(data).hexdigest()
+        known = self.info(asset)
+        if known is not None:
+            return {**known, "name": name}
+        self.folder.mkdir(parents=True, exist_ok=True)
+        staged = self.folder / f".{asset}.{os.getpid()}.{fmt}"
+        staged.write_bytes(data)
+        try:
+            mesh = _read(staged, fmt)
+        except KinegraphError as exc:
+            staged.unlink(missing_ok=True)
+            raise AssetError(f"{name[:60]!r}: {exc.one_line()}") from None
+        except Exception as exc:  # a loader's own error on a hostile file: still one line
+            staged.unlink(missing_ok=True)
+            raise AssetError(f"{name[:60]!r}: not a readable {fmt.upper()} file "
+                             f"({' '.join(str(exc).split())[:200]})") from None
+        info = {"asset": asset, "name": name, "format": fmt,
+                "vertices": int(len(mesh.vertices)), "faces": int(len(mesh.triangles))}
+        os.replace(staged, self.folder / f"{asset}.{fmt}")
+        meta = self.folder / f".{asset}.json.tmp"
+        meta.write_text(json.dumps(info), encoding="utf-8")
+        os.replace(meta, self.folder / f"{asset}.json")
+        return info
+
+    def mesh(self, asset, where: str = "recipe.asset"):
+        """The mesh of an uploaded asset; AssetError naming the hash when missing."""
+        asset = check_hash(asset, where)
+        if asset in self._meshes:
+            return self._meshes[asset]
+        info = self.info(asset)
+        if info is None or not (self.folder / f"{asset}.{info['format']}").is_file():
+            raise AssetError(f"{where} {asset!r}: no such asset in this studio; upload the file "
+                             "first (POST /api/projects/ID/assets?name=FILE)")
+        mesh = _read(self.folder / f"{asset}.{info['format']}", info["format"])
+        if len(self._meshes) > 64:
+            self._meshes.clear()
+        self._meshes[asset] = mesh
+        return mesh
+
+    # ------------------------------------------------------------ per project
+    @staticmethod
+    def _table(db: sqlite3.Connection) -> None:
+        db.execute("CREATE TABLE IF NOT EXISTS kinegraph_assets "
+                   "(asset TEXT PRIMARY KEY, name TEXT, added REAL)")
+
+    def link(self, db_path, info: dict) -> None:
+        """Record that the project of database ``db_path`` uses an asset."""
+        db = sqlite3.connect(db_path, timeout=10)
+        try:
+            with db:
+                self._table(db)
+                db.execute("INSERT OR REPLACE INTO kinegraph_assets VALUES (?, ?, ?)",
+                           (info["asset"], info["name"], time.time()))
+        finally:
+            db.close()
+
+    def of_project(self, db_path) -> list[dict]:
+        """The assets uploaded to a project, newest first."""
+        db = sqlite3.connect(db_path, timeout=10)
+        try:
+            self._table(db)
+            rows = db.execute("SELECT asset, name, added FROM kinegraph_assets "
+                              "ORDER BY added DESC").fetchall()
+        finally:
+            db.close()
+        out = []
+        for asset, name, added in rows:
+            info = self.info(asset)
+            if info is not None:
+                out.append({**info, "name": name, "added": added})
+        return out

@@ -1,0 +1,141 @@
+"""The render job's worker process: one job folder in, one film out.
+
+:func:`render_job` runs in a process of its own (started by
+:class:`kinegraph.studio.jobs.JobRunner` with the ``spawn`` method, so it shares
+nothing with the server's threads and can be stopped by terminating it). It reads
+``job.json`` (the settings) and ``document.json`` (the document as it was when the
+job was submitted) from the job folder, builds the animation with the studio's
+builder, renders it with :func:`kinegraph.render.film.render_film`, and writes:
+
+- ``progress.json`` — ``{"frames_done", "frames_total", "fps", "eta"}`` (frames,
+  frames per second, seconds left), replaced atomically at most ten times a second;
+- ``result.mp4`` / ``result.gif`` / ``result.zip`` (PNG frames) when it succeeds,
+  each appearing whole (written under a temporary name, then renamed);
+- ``error.json`` — ``{"error": "one line"}`` when it fails (exit status 1).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import time
+import zipfile
+from pathlib import Path
+
+RESULT_NAMES = {"mp4": "result.mp4", "gif": "result.gif", "png": "result.zip"}
+PROGRESS_EVERY = 0.1   # seconds between progress files
+
+
+def _write_json(path: Path, data: dict) -> None:
+    temporary = path.with_name(f".{path.name}.tmp")
+    temporary.write_text(json.dumps(data), encoding="utf-8")
+    os.replace(temporary, path)
+
+
+class _Progress:
+    """Counts rendered frames and writes ``progress.json``."""
+
+    def __init__(self, folder: Path, total: int):
+        self.path = folder / "progress.json"
+        self.total = total
+        self.done = 0
+        self.start = time.monotonic()
+        self.written = 0.0
+        self.write(force=True)
+
+    def frame(self) -> None:
+        self.done += 1
+        self.write(force=self.done == self.total)
+
+    def write(self, force: bool = False) -> None:
+        now = time.monotonic()
+        if not force and now - self.written < PROGRESS_EVERY:
+            return
+        self.written = now
+        elapsed = now - self.start
+        rate = self.done / elapsed if self.done and elapsed > 0 else 0.0
+        eta = (self.total - self.done) / rate if rate > 0 else None
+        _write_json(self.path, {"frames_done": self.done, "frames_total": self.total,
+                                "fps": round(rate, 3), "eta": None if eta is None else round(eta, 2)})
+
+
+class _CountingRenderer:
+    """A :class:`kinegraph.render.Renderer` that reports each frame it draws."""
+
+    def __init__(self, renderer, progress: _Progress):
+        self._renderer = renderer
+        self._progress = progress
+
+    def render(self, frame):
+        image = self._renderer.render(frame)
+        self._progress.frame()
+        return image
+
+    def close(self):
+        self._renderer.close()
+
+
+def plan(animation, settings: dict) -> tuple[int, int, float]:
+    """``(first, stop, fps)``: the half-open frame range a job renders and its rate.
+    ``settings["frames"]`` is ``[first, last]`` (both included) or None (the film)."""
+    from kinegraph.errors import RenderError
+    from kinegraph.render.film import film_frame_count
+
+    fps = settings["fps"] if settings.get("fps") is not None else float(animation.fps)
+    count = film_frame_count(animation, fps)
+    frames = settings.get("frames")
+    if frames is None:
+        return 0, count, fps
+    first, last = frames
+    if last >= count:
+        raise RenderError(f"frames [{first}, {last}]: the film has frames 0–{count - 1} at "
+                          f"{fps:g} fps; give a last frame ≤ {count - 1}")
+    return first, last + 1, fps
+
+
+def render_job(folder, assets_folder=None) -> None:
+    """Render the job in ``folder`` (see the module's docstring). Never raises: a
+    failure is written to ``error.json`` and the process exits with status 1."""
+    folder = Path(folder)
+    try:
+        _render(folder, assets_folder)
+    except BaseException as exc:  # noqa: BLE001 - everything is reported, then exit 1
+        from kinegraph.errors import KinegraphError
+
+        message = exc.one_line() if isinstance(exc, KinegraphError) else \
+            " ".join(f"{type(exc).__name__}: {exc}".split())
+        _write_json(folder / "error.json", {"error": message[:1000]})
+        os._exit(1)
+
+
+def _render(folder: Path, assets_folder) -> None:
+    from kinegraph.render import Renderer
+    from kinegraph.render.film import render_film
+    from kinegraph.studio.builder import Builder
+
+    settings = json.loads((folder / "job.json").read_text(encoding="utf-8"))["settings"]
+    doc = json.loads((folder / "document.json").read_text(encoding="utf-8"))
+    result = Builder(assets=assets_folder).build(doc)
+    animation = result.animation
+    first, stop, fps = plan(animation, settings)
+    size = tuple(settings["size"]) if settings.get("size") else result.size
+    progress = _Progress(folder, stop - first)
+    renderer = _CountingRenderer(
+        Renderer(size=size, shading=settings.get("shading") or "phong",
+                 aa=settings.get("aa") or 1), progress)
+    fmt = settings["format"]
+    target = folder / RESULT_NAMES[fmt]
+    film = folder / ("frames" if fmt == "png" else f"film.{fmt}")
+    render_film(animation, film, frames=(first, stop), fps=fps,
+                fade_in=settings.get("fade_in") or 0, fade_out=settings.get("fade_out") or 0,
+                progress=False, renderer=renderer)
+    if fmt == "png":
+        staged = folder / ".result.zip.tmp"
+        with zipfile.ZipFile(staged, "w", zipfile.ZIP_STORED) as archive:  # PNGs are compressed
+            for png in sorted(film.glob("*.png")):
+                archive.write(png, png.name)
+        shutil.rmtree(film)
+        os.replace(staged, target)
+    else:
+        os.replace(film, target)
