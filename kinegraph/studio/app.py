@@ -29,6 +29,7 @@ import hmac
 import json
 import logging
 from http.cookies import SimpleCookie
+from types import SimpleNamespace
 from urllib.parse import parse_qs
 
 import anyio
@@ -39,8 +40,9 @@ from starlette.routing import Route, WebSocketRoute
 from starlette.websockets import WebSocket, WebSocketDisconnect
 
 from kinegraph.errors import KinegraphError
+from kinegraph.studio import project_routes, render_routes
 from kinegraph.studio.document import dumps, loads
-from kinegraph.studio.rooms import Rooms
+from kinegraph.studio.services import Services
 from kinegraph.studio.store import (
     ProjectError,
     ProjectStore,
@@ -168,10 +170,13 @@ class _Channel:
             await self._ws.close(1012)  # "service restart": the client should reconnect
 
 
-def create_app(root, token: str | None = None, allowed_origins=(), debounce: float = 0.05):
-    """The Starlette application serving the projects under ``root``."""
+def create_app(root, token: str | None = None, allowed_origins=(), debounce: float = 0.05,
+               render_workers: int = 2):
+    """The Starlette application serving the projects under ``root``; render jobs run
+    on ``render_workers`` processes."""
     projects = ProjectStore(root)
-    rooms = Rooms(projects, debounce=debounce)
+    services = Services(projects, workers=render_workers)
+    rooms = services.make_rooms(debounce=debounce)
     allowed = frozenset(allowed_origins)
 
     async def blocking(fn, *args):
@@ -328,11 +333,13 @@ def create_app(root, token: str | None = None, allowed_origins=(), debounce: flo
     async def lifespan(app):
         async with anyio.create_task_group() as tg:
             rooms.attach(tg)
+            services.start(tg)
             try:
                 yield
             finally:
                 with anyio.CancelScope(shield=True):
                     await rooms.close_all()
+                services.stop()   # the render processes are terminated, their jobs failed
                 tg.cancel_scope.cancel()
 
     routes = [
@@ -348,9 +355,15 @@ def create_app(root, token: str | None = None, allowed_origins=(), debounce: flo
         Route("/api/projects/{pid}/project.kgproj", handled(download), methods=["GET"]),
         WebSocketRoute("/yjs/{pid}", yjs),
     ]
+    # exports, assets, history, storyboard, samples and render jobs
+    helpers = SimpleNamespace(services=services, handled=handled, project_id=project_id,
+                              body_json=body_json, read_body=_read_body, blocking=blocking,
+                              HTTPError=HTTPError)
+    routes += project_routes.routes(helpers) + render_routes.routes(helpers)
     app = Starlette(routes=routes, lifespan=lifespan)
     app.state.projects = projects
     app.state.rooms = rooms
+    app.state.services = services
     return TokenGuard(app, token) if token else app
 
 

@@ -94,6 +94,20 @@ class Builder:
             errors.add("document", f"the document could not be built: {_message(exc)}")
             return BuildResult(readers.empty_animation(), dict(errors))
 
+    def storyboard(self, doc) -> tuple:
+        """``(timeline, errors)``: the document's storyboard scheduled alone (no mesh is
+        built); ``timeline`` is None when there are no segments or it cannot be
+        scheduled, ``errors`` as for :meth:`build` (``storyboard`` and segment ids)."""
+        errors = _Errors()
+        try:
+            doc = migrate(doc) if isinstance(doc, dict) else {}
+        except KinegraphError as exc:
+            return None, {"meta": _message(exc)}
+        meta = self._meta(doc.get("meta"), errors)
+        scale_t = 1.0 / meta["fps"] if meta["timing"] == "frames" else 1.0
+        timeline, _ = self._storyboard(doc.get("storyboard"), errors, scale_t)
+        return timeline, dict(errors)
+
     def _build(self, doc, errors: _Errors) -> BuildResult:
         if not isinstance(doc, dict):
             errors.add("document", f"the document is {type(doc).__name__}; expected an object "

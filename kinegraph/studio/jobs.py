@@ -275,7 +275,7 @@ class JobRunner:
     def shutdown(self) -> None:
         """Terminate every worker; their jobs are failed ("interrupted")."""
         self._queue.clear()
-        for job, process in list(self._processes.items()):
+        for process in list(self._processes.values()):
             process.terminate()
         for job, process in list(self._processes.items()):
             process.join(5)

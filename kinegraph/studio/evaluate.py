@@ -1,0 +1,135 @@
+"""What the server evaluates for the browser: storyboard timing and node transforms.
+
+:func:`storyboard_timing` schedules a document's storyboard (critical path method)
+and returns it as JSON; :func:`node_samples` evaluates one node's local transform at
+a list of times. All times are seconds (a document timed in frames is converted).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from kinegraph.errors import KinegraphError
+
+MAX_TIMES = 2000
+
+
+class EvaluationError(KinegraphError):
+    """A storyboard that cannot be scheduled, or a bad sampling request."""
+
+
+def _number(x) -> float:
+    return float(x)
+
+
+def storyboard_timing(doc: dict, builder=None) -> dict:
+    """``{"mode", "total", "critical_path", "events", "segments"}`` of the document's
+    storyboard (seconds). ``events``: ``[{"id", "earliest", "latest", "average",
+    "slack"}]``; ``segments``: ``[{"id", "from", "to", "duration", "start", "end",
+    "slack", "critical", "actor"}]``. Raises EvaluationError naming the segment (or
+    the storyboard) when it cannot be scheduled: a cycle, a disconnected part, a bad
+    field."""
+    from kinegraph.studio.builder import Builder
+
+    timeline, errors = (builder or Builder()).storyboard(doc)
+    problems = {k: v for k, v in errors.items() if k != "meta"}
+    if problems:
+        raise EvaluationError("; ".join(problems[k] for k in sorted(problems)))
+    board = doc.get("storyboard") if isinstance(doc.get("storyboard"), dict) else {}
+    mode = board.get("mode") or "average"
+    if timeline is None:
+        return {"mode": mode, "total": 0.0, "critical_path": [], "events": [], "segments": []}
+    return {
+        "mode": timeline.mode,
+        "total": _number(timeline.total),
+        "critical_path": list(timeline.critical_path),
+        "events": [{"id": k, "earliest": _number(v.t), "latest": _number(v.T),
+                    "average": _number(v.tm), "slack": _number(v.T - v.t)}
+                   for k, v in timeline.events.items()],
+        "segments": [{"id": s.name, "from": s.source, "to": s.target,
+                      "duration": _number(s.duration), "start": _number(s.start),
+                      "end": _number(s.end), "slack": _number(s.slack),
+                      "critical": bool(s.critical), "actor": s.actor}
+                     for s in timeline.segments],
+    }
+
+
+def parse_times(text) -> list[float]:
+    """``"0,0.5,1"`` → ``[0.0, 0.5, 1.0]`` (1–2000 finite numbers)."""
+    if not isinstance(text, str) or not text.strip():
+        raise EvaluationError("times: missing; give times=0,0.5,1 (seconds, comma-separated)")
+    parts = text.split(",")
+    if len(parts) > MAX_TIMES:
+        raise EvaluationError(f"times: {len(parts)} given; at most {MAX_TIMES} per request")
+    out = []
+    for i, part in enumerate(parts):
+        try:
+            value = float(part)
+        except ValueError:
+            raise EvaluationError(f"times[{i}] = {part.strip()[:20]!r}: not a number of "
+                                  "seconds") from None
+        if not np.isfinite(value) or abs(value) > 1e7:
+            raise EvaluationError(f"times[{i}] = {part.strip()[:20]!r}: expected a finite "
+                                  "number of seconds")
+        out.append(value)
+    return out
+
+
+def _trs(m: np.ndarray):
+    """Translation, rotation (w, x, y, z) and scale of an affine 4×4 matrix."""
+    from kinegraph.motion.quaternion import quat_from_matrix
+
+    linear = m[:3, :3]
+    scale = np.linalg.norm(linear, axis=0)
+    if np.linalg.det(linear) < 0:
+        scale[0] = -scale[0]  # a mirror: kept in the scale, so the rotation is proper
+    safe = np.where(np.abs(scale) > 1e-300, scale, 1.0)
+    rotation = quat_from_matrix(linear / safe)
+    return m[:3, 3], rotation, scale
+
+
+def _flag(animation, node, t: float) -> bool:
+    """A node's own visible flag at ``t`` (its track's value when one drives it)."""
+    try:
+        return bool(animation.sample(node, "visible", [t])[0])
+    except KinegraphError:   # nothing drives it
+        return bool(node.visible)
+
+
+def node_samples(result, target, times) -> dict:
+    """The local transform of node ``target`` of a :class:`BuildResult` at ``times``
+    (seconds): ``{"times", "translation", "rotation", "scale", "visible"}``. The
+    transform is the node's world matrix relative to its parent's, so keyframes,
+    paths and increments all count."""
+    if not isinstance(target, str) or target not in result.nodes:
+        raise EvaluationError(f"target {str(target)[:70]!r}: not a node that builds; give the "
+                              "id of a node of this document")
+    node = result.nodes[target]
+    animation = result.animation
+    out = {"times": [], "translation": [], "rotation": [], "scale": [], "visible": []}
+    for t in times:
+        frame = animation.evaluate(float(t))
+        paths = list(frame.instance_paths)
+        rows = [i for i, p in enumerate(paths) if p.rsplit("/", 1)[-1] == target]
+        if not rows:
+            raise EvaluationError(f"target {target!r}: the node is not in the scene at "
+                                  f"t = {t:g} s")
+        row = rows[0]
+        world = np.asarray(frame.world_matrices[row], dtype=np.float64)
+        parent_path = paths[row].rsplit("/", 1)[0]
+        parent = paths.index(parent_path) if parent_path in paths else None
+        local = world if parent is None else \
+            np.linalg.solve(np.asarray(frame.world_matrices[parent], dtype=np.float64), world)
+        translation, rotation, scale = _trs(local)
+        visible = paths[row] in set(frame.paths) if node.mesh is not None else \
+            _flag(animation, node, t)
+        out["times"].append(float(t))
+        out["translation"].append([float(v) for v in translation])
+        out["rotation"].append([float(v) for v in rotation])
+        out["scale"].append([float(v) for v in scale])
+        out["visible"].append(bool(visible))
+    return out
+
+
+__all__ = ["EvaluationError", "node_samples", "parse_times",
+           "storyboard_timing"]
