@@ -1,6 +1,6 @@
 """Documents a new studio project can start from (``POST /api/projects`` "template").
 
-``TEMPLATES`` maps a template name to a function returning a fresh document (its JSON
+``TEMPLATES`` (empty, vase, luxo, arm) maps a template name to a function returning a fresh document (its JSON
 form). ``None`` (no template) is an empty document.
 """
 
@@ -195,8 +195,39 @@ def luxo() -> Document:
     return doc
 
 
+# ------------------------------------------------------------------------- arm
+# The planar arm of examples/arm_plasm.py: four 2 × 18 × 1 rods hanging down −y, joined
+# by three joints turning about z (a1, a2, a3, degrees), moved along the script's cubic
+# Bézier in [0, 20 s] × configuration space, sampled 19 times (its Sampling(18)) with
+# slerp between samples.
+ARM_MOTION = [[0, 0, 0, 0], [10, 150, -120, 90], [15, -90, 160, -150], [20, 60, 45, 135]]
+ARM_COLOURS = ([1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [1.0, 1.0, 1.0])
+ARM_SAMPLES = 18
+
+
+def arm() -> Document:
+    """The PLaSM++ paper's planar arm: links as cuboids in a parent chain, one rotation
+    track per joint."""
+    doc = Document("arm", fps=24)
+    parent = doc.node("arm", id="arm")
+    samples = Bezier(ARM_MOTION)(np.linspace(0.0, 1.0, ARM_SAMPLES + 1))
+    times = samples[:, 0]
+    for n, rgb in enumerate(ARM_COLOURS):
+        if n:
+            parent = doc.node(f"joint{n}", parent=parent, id=f"joint{n}",
+                              translation=(0.0, -18.0, 0.0))
+            doc.track(parent, "rotation", [dict(k, time=float(t)) for k, t in
+                                           zip(_quaternion_keys(times, samples[:, n], "z"), times)],
+                      id=f"a{n}")
+        doc.node(f"rod{n}", {"type": "cuboid", "size": [2.0, 18.0, 1.0]}, parent=parent,
+                 id=f"rod{n}", translation=(-1.0, -18.0, 0.0), material={"color": rgb})
+    doc.node("camera", kind="camera", id="camera", translation=(19.0, -75.0, 120.0),
+             camera={"fov": float(np.degrees(0.7)), "target": [19.0, -36.0, 0.0]})
+    return doc
+
+
 TEMPLATES = {"empty": lambda: empty_document(), "vase": lambda: vase().to_json(),
-             "luxo": lambda: luxo().to_json()}
+             "luxo": lambda: luxo().to_json(), "arm": lambda: arm().to_json()}
 
 
 def template(name: str | None) -> dict:
