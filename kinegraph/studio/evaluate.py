@@ -34,7 +34,12 @@ def storyboard_timing(doc: dict, builder=None) -> dict:
     timeline, errors = (builder or Builder()).storyboard(doc)
     problems = {k: v for k, v in errors.items() if k != "meta"}
     if problems:
-        raise EvaluationError("; ".join(problems[k] for k in sorted(problems)))
+        message = "; ".join(problems[k] for k in sorted(problems))
+        if "storyboard" in problems:
+            involved = offending_segments(doc)
+            if involved:
+                message = f"segments {', '.join(involved)}: {message}"
+        raise EvaluationError(message)
     board = doc.get("storyboard") if isinstance(doc.get("storyboard"), dict) else {}
     mode = board.get("mode") or "average"
     if timeline is None:
@@ -52,6 +57,40 @@ def storyboard_timing(doc: dict, builder=None) -> dict:
                       "critical": bool(s.critical), "actor": s.actor}
                      for s in timeline.segments],
     }
+
+
+def offending_segments(doc: dict) -> list[str]:
+    """The ids of the segments that keep a storyboard from being scheduled: those on a
+    cycle, and, when there are several start (or end) events, those leaving the starts
+    (entering the ends)."""
+    board = doc.get("storyboard") if isinstance(doc.get("storyboard"), dict) else {}
+    segments = board.get("segments") if isinstance(board.get("segments"), dict) else {}
+    edges = {sid: (str(seg.get("from")), str(seg.get("to"))) for sid, seg in segments.items()
+             if isinstance(seg, dict)}
+    after: dict = {}
+    for source, target in edges.values():
+        after.setdefault(source, set()).add(target)
+
+    def reaches(start, goal) -> bool:
+        stack, seen = [start], set()
+        while stack:
+            event = stack.pop()
+            if event == goal:
+                return True
+            if event not in seen:
+                seen.add(event)
+                stack.extend(after.get(event, ()))
+        return False
+
+    involved = {sid for sid, (source, target) in edges.items() if reaches(target, source)}
+    events = {e for edge in edges.values() for e in edge}
+    starts = events - {t for _, t in edges.values()}
+    ends = events - {s for s, _ in edges.values()}
+    if len(starts) > 1:
+        involved |= {sid for sid, (source, _) in edges.items() if source in starts}
+    if len(ends) > 1:
+        involved |= {sid for sid, (_, target) in edges.items() if target in ends}
+    return sorted(involved)
 
 
 def parse_times(text) -> list[float]:

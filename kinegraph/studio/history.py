@@ -111,7 +111,7 @@ def _merge_map(ymap, target: dict, nested: bool) -> None:
     for key, value in target.items():
         current = ymap.get(key)
         plain = current.to_py() if isinstance(current, Map) else current
-        if plain == value:
+        if plain == value and key in ymap:   # a missing key reads as None too
             continue
         if nested and isinstance(current, Map) and isinstance(value, dict):
             _merge_map(current, value, nested=False)
@@ -149,8 +149,7 @@ def apply_difference(ydoc, doc: dict) -> None:
 
 def _merge_map_plain(ymap, target: dict) -> None:
     for key, value in target.items():
-        current = ymap.get(key)
-        if current != value:
+        if ymap.get(key) != value or key not in ymap:
             ymap[key] = value
 
 
@@ -161,6 +160,7 @@ class Counter:
         self.every = int(every)
         self.counts: dict[str, int] = {}
         self._watched: dict[str, object] = {}
+        self._subscriptions: dict[str, list] = {}
 
     def watch(self, pid: str, ydoc, due) -> None:
         """Count the edits of ``ydoc`` (once per document object); call ``due(pid,
@@ -171,14 +171,15 @@ class Counter:
             return
         self._watched[pid] = ydoc
 
-        def edited(events, pid=pid):
+        def edited(events):   # one argument: pycrdt passes the transaction to a second
             self.counts[pid] = self.counts.get(pid, 0) + 1
             if self.counts[pid] >= self.every:
                 count, self.counts[pid] = self.counts[pid], 0
                 due(pid, count)
 
-        for top in CONTENT:
-            ydoc.get(top, type=Map).observe_deep(edited)
+        # the subscriptions are kept: pycrdt drops an observer whose handle is collected
+        self._subscriptions[pid] = [ydoc.get(top, type=Map).observe_deep(edited)
+                                    for top in CONTENT]
 
     def taken(self, pid: str) -> int:
         """A snapshot was taken on demand: the edits since the previous one (reset)."""
