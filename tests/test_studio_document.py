@@ -51,7 +51,7 @@ def test_every_recipe_builds_the_same_mesh_as_kinegraph(recipe, hand):
     np.testing.assert_array_equal(mesh.triangles, expected.triangles)
 
 
-@pytest.mark.parametrize("kind", ["plasm", "conjugate"])
+@pytest.mark.parametrize("kind", ["plasm"])
 def test_recipes_not_built_yet_say_so(kind):
     result = build(one_node({"type": kind}))
     assert "not supported yet" in result.errors["a"]

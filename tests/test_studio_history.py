@@ -209,3 +209,21 @@ def test_samples_give_a_nodes_local_transform(server):
     assert [b.status_code for b in bad] == [400] * 4
     assert [b.json()["error"].split(" ")[0] for b in bad] == ["target", "target:", "times[0]",
                                                               "times:"]
+
+
+def test_the_server_snapshots_every_200_edits(server):
+    pid = new_project(server, "busy")
+
+    async def main():
+        async with client(server, pid) as doc:
+            nodes = doc.get("nodes", type=Map)
+            nodes["a"] = mesh_node({"type": "cuboid"})
+            for k in range(history.EVERY):
+                nodes["a"]["translation"] = [float(k), 0.0, 0.0]
+            await until(lambda: kgproj(server, pid)["nodes"].get("a", {}).get("translation",
+                                                                              [0])[0]
+                        == history.EVERY - 1)
+            with server.http() as http:
+                return await until(lambda: http.get(f"/api/projects/{pid}/history").json())
+    listed = asyncio.run(main())
+    assert [s["author"] for s in listed] == ["auto"] and listed[0]["updates"] == history.EVERY

@@ -5,8 +5,9 @@ A recipe is an object with a ``type`` and that type's parameters (see
 ``torus``, ``disc``, ``grid``; ``revolve`` (a (radius, height) profile turned about
 z); ``polyhedron`` (vertices and 3- or 4-vertex faces with a colour each);
 ``extrude`` (a 2-D outline lifted along z); ``mesh_asset`` (an uploaded mesh, by the
-SHA-256 of its file, see :mod:`kinegraph.studio.assets`). ``plasm`` and
-``conjugate`` are part of the schema but not built yet: they give a clear error.
+SHA-256 of its file, see :mod:`kinegraph.studio.assets`); ``conjugate`` (the
+envelope of a conjugate-surface problem, the tables of a TOML problem file). ``plasm``
+is part of the schema but not built yet: it gives a clear error.
 
 :func:`recipe_key` is a stable hash of a recipe's JSON, so a mesh is rebuilt only
 when its recipe changes. Every count is bounded (see :mod:`kinegraph.studio.schema`).
@@ -20,6 +21,7 @@ import json
 import numpy as np
 
 import kinegraph.geometry as geo
+from kinegraph.errors import KinegraphError
 from kinegraph.studio.schema import (
     MAX_COORD,
     MAX_GRID,
@@ -39,7 +41,7 @@ from kinegraph.studio.schema import (
 PRIMITIVES = ("cuboid", "sphere", "cylinder", "cone", "torus", "disc", "grid")
 RECIPE_TYPES = PRIMITIVES + ("revolve", "polyhedron", "extrude", "mesh_asset", "plasm",
                              "conjugate")
-NOT_SUPPORTED = ("plasm", "conjugate")
+NOT_SUPPORTED = ("plasm",)
 _POSITIVE = (1e-9, MAX_COORD)
 
 
@@ -76,6 +78,8 @@ def build_recipe(recipe, where: str = "recipe", assets=None):
     r = recipe
     if kind == "mesh_asset":
         return _asset(r, w, assets)
+    if kind == "conjugate":
+        return _conjugate(r, w)
     if kind == "cuboid":
         size = get(r, "size", [1.0, 1.0, 1.0])
         size = vector(size, 3, f"{w}.size", *_POSITIVE)
@@ -123,6 +127,36 @@ def _asset(r: dict, w: str, assets):
     if not isinstance(assets, AssetStore):
         assets = AssetStore(assets)
     return assets.mesh(r.get("asset"), f"{w}.asset")
+
+
+def _whole(value):
+    """Whole floats as ints, in a table (Yjs numbers are doubles; the problem reader
+    wants whole numbers for counts)."""
+    if isinstance(value, dict):
+        return {k: _whole(v) for k, v in value.items()}
+    if isinstance(value, float) and value.is_integer():
+        return int(value)
+    return value
+
+
+def _conjugate(r: dict, w: str):
+    """The envelope mesh of a conjugate-surface problem: the recipe holds the tables of
+    a TOML problem file (cutter, motion, time, grid, solver, name)."""
+    # SymPy and the envelope solver load only for documents with such recipes
+    from kinegraph.conjugate.envelope.options import EnvelopeOptions
+    from kinegraph.conjugate.problem import Problem
+
+    data = {k: _whole(v) if k in ("grid", "solver") else v for k, v in r.items() if k != "type"}
+    problem = Problem.from_dict(data, w)
+    try:
+        EnvelopeOptions(grid=problem.grid, scan=problem.scan)   # the grid budget, before solving
+    except KinegraphError as exc:
+        raise DocumentError(f"{w} [grid]: {exc.one_line()}") from None
+    mesh = problem.solve().mesh
+    if mesh.triangle_count == 0:
+        raise DocumentError(f"{w}: the cutter generates no surface (every contact is sliding "
+                            "or missing)")
+    return mesh
 
 
 def _polyhedron(r: dict, w: str):
