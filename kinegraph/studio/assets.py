@@ -58,11 +58,11 @@ def asset_format(name) -> str:
 def _read(path: Path, fmt: str):
     """The mesh in a file (parsed by kinegraph's loaders)."""
     if fmt in ("glb", "gltf"):
-        from kinegraph.io.gltf import load_gltf
-        from kinegraph.io.meshfiles import frame_mesh
+        from kinegraph.io.gltf import load_gltf  # readers on first use: start-up speed
+        from kinegraph.io.meshfiles import frame_mesh  # readers on first use: start-up speed
 
         return frame_mesh(load_gltf(path), 0.0)
-    from kinegraph.geometry.meshio import load_mesh
+    from kinegraph.geometry.meshio import load_mesh  # trimesh on first use: start-up speed
 
     return load_mesh(path)
 

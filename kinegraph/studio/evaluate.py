@@ -10,6 +10,8 @@ from __future__ import annotations
 import numpy as np
 
 from kinegraph.errors import KinegraphError
+from kinegraph.motion.quaternion import quat_from_matrix
+from kinegraph.studio.builder import Builder
 
 MAX_TIMES = 2000
 
@@ -29,8 +31,6 @@ def storyboard_timing(doc: dict, builder=None) -> dict:
     "slack", "critical", "actor"}]``. Raises EvaluationError naming the segment (or
     the storyboard) when it cannot be scheduled: a cycle, a disconnected part, a bad
     field."""
-    from kinegraph.studio.builder import Builder
-
     timeline, errors = (builder or Builder()).storyboard(doc)
     problems = {k: v for k, v in errors.items() if k != "meta"}
     if problems:
@@ -116,8 +116,6 @@ def parse_times(text) -> list[float]:
 
 def _trs(m: np.ndarray):
     """Translation, rotation (w, x, y, z) and scale of an affine 4×4 matrix."""
-    from kinegraph.motion.quaternion import quat_from_matrix
-
     linear = m[:3, :3]
     scale = np.linalg.norm(linear, axis=0)
     if np.linalg.det(linear) < 0:

@@ -17,8 +17,12 @@ import json
 import shutil
 import tempfile
 from pathlib import Path
+from urllib.parse import unquote
 
 from kinegraph.errors import FormatError
+from kinegraph.io import export
+from kinegraph.studio.builder import Builder
+from kinegraph.studio.document import dumps
 
 #: format → media type of the download
 MEDIA_TYPES = {
@@ -47,8 +51,6 @@ def _embed_buffers(path: Path) -> bytes:
     for buffer in doc.get("buffers", []):
         uri = buffer.get("uri")
         if uri and not uri.startswith("data:"):
-            from urllib.parse import unquote
-
             blob = (path.parent / unquote(uri)).read_bytes()
             buffer["uri"] = "data:application/octet-stream;base64," + base64.b64encode(blob).decode()
     return json.dumps(doc, separators=(",", ":")).encode("utf-8")
@@ -60,10 +62,6 @@ def export_document(doc: dict, fmt: str, builder=None, scratch=None) -> bytes:
     build with (its mesh cache and asset store); ``scratch``: the folder for the
     temporary files (default: the system's). Raises a KinegraphError when the
     exporter refuses the scene."""
-    from kinegraph.io import export
-    from kinegraph.studio.builder import Builder
-    from kinegraph.studio.document import dumps
-
     check_format(fmt)
     if fmt == "kgproj":
         return dumps(doc).encode("utf-8")

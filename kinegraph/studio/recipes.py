@@ -22,6 +22,7 @@ import numpy as np
 
 import kinegraph.geometry as geo
 from kinegraph.errors import KinegraphError
+from kinegraph.studio.assets import AssetStore
 from kinegraph.studio.schema import (
     MAX_COORD,
     MAX_GRID,
@@ -119,8 +120,6 @@ def build_recipe(recipe, where: str = "recipe", assets=None):
 
 
 def _asset(r: dict, w: str, assets):
-    from kinegraph.studio.assets import AssetStore  # only documents with assets need it
-
     if assets is None:
         raise DocumentError(f"{w}.asset {str(r.get('asset'))[:70]!r}: uploaded meshes are "
                             "only found by the studio server (no asset folder here)")
@@ -143,8 +142,8 @@ def _conjugate(r: dict, w: str):
     """The envelope mesh of a conjugate-surface problem: the recipe holds the tables of
     a TOML problem file (cutter, motion, time, grid, solver, name)."""
     # SymPy and the envelope solver load only for documents with such recipes
-    from kinegraph.conjugate.envelope.options import EnvelopeOptions
-    from kinegraph.conjugate.problem import Problem
+    from kinegraph.conjugate.envelope.options import EnvelopeOptions  # SymPy: start-up speed
+    from kinegraph.conjugate.problem import Problem  # SymPy on first use: start-up speed
 
     data = {k: _whole(v) if k in ("grid", "solver") else v for k, v in r.items() if k != "type"}
     problem = Problem.from_dict(data, w)

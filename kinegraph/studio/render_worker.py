@@ -23,6 +23,9 @@ import time
 import zipfile
 from pathlib import Path
 
+from kinegraph.errors import KinegraphError, RenderError
+from kinegraph.studio.builder import Builder
+
 RESULT_NAMES = {"mp4": "result.mp4", "gif": "result.gif", "png": "result.zip"}
 PROGRESS_EVERY = 0.1   # seconds between progress files
 
@@ -79,8 +82,7 @@ class _CountingRenderer:
 def plan(animation, settings: dict) -> tuple[int, int, float]:
     """``(first, stop, fps)``: the half-open frame range a job renders and its rate.
     ``settings["frames"]`` is ``[first, last]`` (both included) or None (the film)."""
-    from kinegraph.errors import RenderError
-    from kinegraph.render.film import film_frame_count
+    from kinegraph.render.film import film_frame_count  # the worker's own: server start-up speed
 
     fps = settings["fps"] if settings.get("fps") is not None else float(animation.fps)
     count = film_frame_count(animation, fps)
@@ -101,8 +103,6 @@ def render_job(folder, assets_folder=None) -> None:
     try:
         _render(folder, assets_folder)
     except BaseException as exc:  # noqa: BLE001 - everything is reported, then exit 1
-        from kinegraph.errors import KinegraphError
-
         message = exc.one_line() if isinstance(exc, KinegraphError) else \
             " ".join(f"{type(exc).__name__}: {exc}".split())
         _write_json(folder / "error.json", {"error": message[:1000]})
@@ -110,9 +110,8 @@ def render_job(folder, assets_folder=None) -> None:
 
 
 def _render(folder: Path, assets_folder) -> None:
-    from kinegraph.render import Renderer
-    from kinegraph.render.film import render_film
-    from kinegraph.studio.builder import Builder
+    from kinegraph.render import Renderer  # worker only: server start-up speed
+    from kinegraph.render.film import render_film  # worker only: server start-up speed
 
     settings = json.loads((folder / "job.json").read_text(encoding="utf-8"))["settings"]
     doc = json.loads((folder / "document.json").read_text(encoding="utf-8"))
