@@ -87,7 +87,7 @@ def test_uploaded_meshes_are_stored_once_and_build_as_mesh_asset(server):
     ("?name=part.ply", b"\x00garbage\xff" * 10, 400, "part.ply"),
     ("?name=part.stl", b"", 400, "empty"),
     ("?name=big.stl", bytes(32 * 1024 * 1024 + 1), 413, "request body"),
-])
+], ids=["no name", "unknown format", "garbage", "empty", "too large"])
 def test_bad_uploads_are_refused_naming_the_problem(server, query, body, code, field):
     pid = new_project(server, "uploads")
     with server.http() as http:

@@ -4,7 +4,7 @@ Routes (JSON unless said otherwise; errors are ``{"error": "one line"}`` with 4x
 
 =======================================  ===============================================
 ``GET /api/projects``                    ``[{"id", "name", "created", "updated", "bytes"}]``
-``POST /api/projects``                   ``{"name", "template": null | "vase" | "luxo"}`` → ``{"id"}``
+``POST /api/projects``                   ``{"name", "template": null | "vase" | "luxo" | "arm"}`` → ``{"id"}``
 ``GET /api/projects/{id}``               one project's entry
 ``PATCH /api/projects/{id}``             ``{"name"}`` renames (also ``meta.name``)
 ``POST /api/projects/{id}/duplicate``    ``{"name"?}`` → ``{"id"}``
@@ -14,6 +14,10 @@ Routes (JSON unless said otherwise; errors are ``{"error": "one line"}`` with 4x
 ``POST /api/projects/import``            a ``.kgproj`` body (``?name=``) → ``{"id"}``
 ``WS /yjs/{id}``                         the Yjs sync + awareness protocol
 =======================================  ===============================================
+
+Exports, assets, history, storyboard timing and samples are routed by
+:mod:`kinegraph.studio.project_routes`, render jobs by
+:mod:`kinegraph.studio.render_routes` (see ``docs/studio.md``).
 
 Security: with a token every request must carry it (``Authorization: Bearer T``,
 ``X-Kinegraph-Token: T``, the ``kinegraph_token`` cookie, or ``?token=T`` on a page
