@@ -1,13 +1,16 @@
 """The studio's render jobs and exports, end to end: a real `kinegraph studio` process
 on loopback, real HTTP, the films opened with PyAV."""
 
+import contextlib
 import io
 import json
+import threading
 import time
 import zipfile
 from pathlib import Path
 
 import av
+import httpx
 import pytest
 from test_studio_server import glb_json, new_project, studio
 
@@ -48,6 +51,14 @@ def render_children(server) -> list[int]:
         if b"spawn_main" in cmdline:
             out.append(int(child))
     return out
+
+
+def alive(pid: int) -> bool:
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except OSError:
+        return False
+    return state != "Z"
 
 
 FORMATS = {"glb": "model/gltf-binary", "gltf": "model/gltf+json", "wrl": "model/vrml",
@@ -159,7 +170,7 @@ def test_a_frame_range_beyond_the_film_fails_the_job(server):
 
 
 def test_cancel_stops_the_process_and_a_restart_fails_unfinished_jobs(tmp_path):
-    long_job = {"format": "mp4", "size": [640, 360], "aa": 16}
+    long_job = {"format": "mp4", "size": [1280, 720], "aa": 16}   # minutes of rendering
     with studio(tmp_path) as s:
         pid = new_project(s, "long", "vase")
         with s.http() as http:
@@ -173,10 +184,25 @@ def test_cancel_stops_the_process_and_a_restart_fails_unfinished_jobs(tmp_path):
             assert render_children(s) == []
             # nothing partial is left: only the job's status file
             assert [p.name for p in (tmp_path / "renders" / job).iterdir()] == ["job.json"]
-            # a job running when the server stops
+            # a job running when the server stops, its progress stream open
             other = http.post(f"/api/projects/{pid}/renders", json=long_job).json()["job"]
             wait_for(http, other, lambda st: st["state"] == "running")
+            seen = []
+
+            def follow():
+                with contextlib.suppress(httpx.HTTPError), s.http() as h, \
+                        h.stream("GET", f"/api/renders/{other}/events") as stream:
+                    seen.extend(line for line in stream.iter_lines() if line.startswith("data: "))
+            reader = threading.Thread(target=follow, daemon=True)
+            reader.start()
+            wait_for(http, other, lambda st: seen)
+            workers = render_children(s)
+            assert len(workers) == 1
+        # the open stream does not hold the server up: it stops (exit 0), not killed
         assert s.stop() == 0
+        reader.join(20)
+        assert not reader.is_alive() and json.loads(seen[0][6:])["state"] == "running"
+        assert not alive(workers[0])   # the server's shutdown ended its worker
     with studio(tmp_path) as s, s.http() as http:
         status = http.get(f"/api/renders/{other}").json()
         assert status["state"] == "failed" and "interrupted" in status["error"]

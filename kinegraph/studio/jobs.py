@@ -48,6 +48,7 @@ JOB_ID = re.compile(r"[0-9a-f]{16}")
 MAX_SIDE = 8192            # pixels
 MAX_FADE = 100_000         # frames
 POLL = 0.1                 # seconds between looks at the workers
+WATCH_POLL = 0.25          # seconds between a watcher's looks at the server stopping
 
 
 class JobError(KinegraphError):
@@ -294,13 +295,24 @@ class JobRunner:
                               "the job started")
                 self._save(status)
 
-    async def watch(self, job: str):
-        """The job's status now and after each change, until a final state."""
+    async def watch(self, job: str, stopping=lambda: False, keep_alive: float = 15.0):
+        """The job's status now and after each change, until a final state or until
+        ``stopping()`` is true (the server is shutting down); None after
+        ``keep_alive`` seconds without a change (the caller sends a keep-alive)."""
         status = self.get(job)
+        last, quiet = None, 0.0
         while True:
-            event = self._changed.setdefault(job, anyio.Event())
-            yield dict(status)
-            if status["state"] in FINAL:
+            now = json.dumps(status, sort_keys=True)
+            if now != last:
+                last, quiet = now, 0.0
+                yield dict(status)
+            elif quiet >= keep_alive:
+                quiet = 0.0
+                yield None
+            if status["state"] in FINAL or stopping():
                 return
-            with anyio.move_on_after(15):   # a keep-alive: the caller re-sends
+            event = self._changed.setdefault(job, anyio.Event())
+            # woken by a change, or after a short while to look at ``stopping``
+            with anyio.move_on_after(WATCH_POLL):
                 await event.wait()
+            quiet += WATCH_POLL

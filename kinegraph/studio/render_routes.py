@@ -39,8 +39,11 @@ def routes(ctx) -> list[Route]:
         jobs.get(job)   # a missing job is a 404 before the stream starts
 
         async def stream():
-            async for state in jobs.watch(job):
-                yield f"data: {json.dumps(state)}\n\n"
+            # ``retry``: a browser's EventSource reconnects after 1 s when the stream
+            # ends early (the server stopping); it ends for good at a final state
+            yield "retry: 1000\n\n"
+            async for state in jobs.watch(job, services.stopping):
+                yield ": keep-alive\n\n" if state is None else f"data: {json.dumps(state)}\n\n"
 
         return StreamingResponse(stream(), media_type="text/event-stream",
                                  headers={"Cache-Control": "no-store", "X-Accel-Buffering": "no"})

@@ -9,6 +9,7 @@ the room registry that gives every room it opens the asset store (for
 from __future__ import annotations
 
 import logging
+import signal
 import threading
 
 import anyio
@@ -47,6 +48,7 @@ class Services:
         self.rooms: StudioRooms | None = None
         self._builders: dict[str, tuple[threading.Lock, Builder]] = {}
         self._tg = None
+        self._stopping = False
 
     def make_rooms(self, **kwargs) -> StudioRooms:
         self.rooms = StudioRooms(self.projects, self.attach, **kwargs)
@@ -60,10 +62,35 @@ class Services:
     # ------------------------------------------------------------ lifespan
     def start(self, tg) -> None:
         self._tg = tg
+        self._stopping = False
+        self._watch_signals()
         tg.start_soon(self.jobs.run)
 
     def stop(self) -> None:
+        self._stopping = True
         self.jobs.shutdown()
+
+    def stopping(self) -> bool:
+        """Whether the server is shutting down (a SIGINT or SIGTERM came), so that
+        endless responses (progress streams) end and the server can stop."""
+        return self._stopping
+
+    def _watch_signals(self) -> None:
+        """Note SIGINT and SIGTERM, then pass them on to the handler in place (the
+        server's, which stops it only once every response has ended)."""
+        if threading.current_thread() is not threading.main_thread():
+            return   # signals reach the main thread only: nothing to note here
+
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            previous = signal.getsignal(sig)
+            if not callable(previous):
+                continue   # the default or ignored: the process ends anyway
+
+            def noted(signum, frame, previous=previous):
+                self._stopping = True   # only a flag: safe in a signal handler
+                previous(signum, frame)
+
+            signal.signal(sig, noted)
 
     # ------------------------------------------------------------ documents
     async def document(self, pid: str) -> dict:
