@@ -141,6 +141,7 @@ def test_films_render_to_mp4_gif_and_png_zip_with_progress(server):
     ({"format": "mp4", "frames": [5, 2]}, "frames[1]"),
     ({"format": "mp4", "fade_in": -1}, "fade_in"),
     ({"format": "mp4", "colour": "red"}, "colour"),
+    ({"format": "mp4", "size": [8192, 8192], "aa": 16}, "size"),   # the pixels budget
 ])
 def test_bad_render_settings_are_400_naming_the_field(server, body, field):
     pid = new_project(server, "bad")

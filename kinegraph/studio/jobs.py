@@ -36,7 +36,7 @@ from pathlib import Path
 import anyio
 
 from kinegraph.errors import KinegraphError
-from kinegraph.render.api import SHADING_MODES
+from kinegraph.render.api import SHADING_MODES, check_pixels
 from kinegraph.studio.render_worker import RESULT_NAMES, render_job
 
 log = logging.getLogger("kinegraph.studio")
@@ -104,6 +104,11 @@ def check_settings(data: dict) -> dict:
     for key in ("fade_in", "fade_out"):
         if data.get(key) is not None:
             out[key] = _whole(data[key], key, 0, MAX_FADE)
+    if out["size"] is not None:
+        try:   # the pixels budget, counting the supersampling, before anything starts
+            check_pixels(out["size"], out["aa"], "size")
+        except KinegraphError as exc:
+            raise JobError(exc.one_line()) from None
     return out
 
 
