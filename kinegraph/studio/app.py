@@ -346,6 +346,10 @@ def create_app(root, token: str | None = None, allowed_origins=(), debounce: flo
                 services.stop()   # the render processes are terminated, their jobs failed
                 tg.cancel_scope.cancel()
 
+    # exports, assets, history, storyboard, samples and render jobs (their own modules)
+    helpers = SimpleNamespace(services=services, handled=handled, project_id=project_id,
+                              body_json=body_json, read_body=_read_body, blocking=blocking,
+                              HTTPError=HTTPError)
     routes = [
         Route("/", handled(index)),
         Route("/api/projects", handled(list_projects), methods=["GET"]),
@@ -357,13 +361,10 @@ def create_app(root, token: str | None = None, allowed_origins=(), debounce: flo
         Route("/api/projects/{pid}/duplicate", handled(duplicate_project), methods=["POST"]),
         Route("/api/projects/{pid}/scene.glb", handled(scene), methods=["GET"]),
         Route("/api/projects/{pid}/project.kgproj", handled(download), methods=["GET"]),
+        *project_routes.routes(helpers),
+        *render_routes.routes(helpers),
         WebSocketRoute("/yjs/{pid}", yjs),
     ]
-    # exports, assets, history, storyboard, samples and render jobs
-    helpers = SimpleNamespace(services=services, handled=handled, project_id=project_id,
-                              body_json=body_json, read_body=_read_body, blocking=blocking,
-                              HTTPError=HTTPError)
-    routes += project_routes.routes(helpers) + render_routes.routes(helpers)
     app = Starlette(routes=routes, lifespan=lifespan)
     app.state.projects = projects
     app.state.rooms = rooms
