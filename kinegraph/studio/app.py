@@ -4,7 +4,7 @@ Routes (JSON unless said otherwise; errors are ``{"error": "one line"}`` with 4x
 
 =======================================  ===============================================
 ``GET /api/projects``                    ``[{"id", "name", "created", "updated", "bytes"}]``
-``POST /api/projects``                   ``{"name", "template": null | "vase" | "luxo"}`` → ``{"id"}``
+``POST /api/projects``                   ``{"name", "template": null | "vase" | "luxo" | "arm"}`` → ``{"id"}``
 ``GET /api/projects/{id}``               one project's entry
 ``PATCH /api/projects/{id}``             ``{"name"}`` renames (also ``meta.name``)
 ``POST /api/projects/{id}/duplicate``    ``{"name"?}`` → ``{"id"}``
@@ -14,6 +14,10 @@ Routes (JSON unless said otherwise; errors are ``{"error": "one line"}`` with 4x
 ``POST /api/projects/import``            a ``.kgproj`` body (``?name=``) → ``{"id"}``
 ``WS /yjs/{id}``                         the Yjs sync + awareness protocol
 =======================================  ===============================================
+
+Exports, assets, history, storyboard timing and samples are routed by
+:mod:`kinegraph.studio.project_routes`, render jobs by
+:mod:`kinegraph.studio.render_routes` (see ``docs/studio.md``).
 
 Security: with a token every request must carry it (``Authorization: Bearer T``,
 ``X-Kinegraph-Token: T``, the ``kinegraph_token`` cookie, or ``?token=T`` on a page
@@ -29,6 +33,7 @@ import hmac
 import json
 import logging
 from http.cookies import SimpleCookie
+from types import SimpleNamespace
 from urllib.parse import parse_qs
 
 import anyio
@@ -39,8 +44,9 @@ from starlette.routing import Route, WebSocketRoute
 from starlette.websockets import WebSocket, WebSocketDisconnect
 
 from kinegraph.errors import KinegraphError
+from kinegraph.studio import project_routes, render_routes
 from kinegraph.studio.document import dumps, loads
-from kinegraph.studio.rooms import Rooms
+from kinegraph.studio.services import Services
 from kinegraph.studio.store import (
     ProjectError,
     ProjectStore,
@@ -168,10 +174,13 @@ class _Channel:
             await self._ws.close(1012)  # "service restart": the client should reconnect
 
 
-def create_app(root, token: str | None = None, allowed_origins=(), debounce: float = 0.05):
-    """The Starlette application serving the projects under ``root``."""
+def create_app(root, token: str | None = None, allowed_origins=(), debounce: float = 0.05,
+               render_workers: int = 2):
+    """The Starlette application serving the projects under ``root``; render jobs run
+    on ``render_workers`` processes."""
     projects = ProjectStore(root)
-    rooms = Rooms(projects, debounce=debounce)
+    services = Services(projects, workers=render_workers)
+    rooms = services.make_rooms(debounce=debounce)
     allowed = frozenset(allowed_origins)
 
     async def blocking(fn, *args):
@@ -328,13 +337,19 @@ def create_app(root, token: str | None = None, allowed_origins=(), debounce: flo
     async def lifespan(app):
         async with anyio.create_task_group() as tg:
             rooms.attach(tg)
+            services.start(tg)
             try:
                 yield
             finally:
                 with anyio.CancelScope(shield=True):
                     await rooms.close_all()
+                services.stop()   # the render processes are terminated, their jobs failed
                 tg.cancel_scope.cancel()
 
+    # exports, assets, history, storyboard, samples and render jobs (their own modules)
+    helpers = SimpleNamespace(services=services, handled=handled, project_id=project_id,
+                              body_json=body_json, read_body=_read_body, blocking=blocking,
+                              HTTPError=HTTPError)
     routes = [
         Route("/", handled(index)),
         Route("/api/projects", handled(list_projects), methods=["GET"]),
@@ -346,11 +361,14 @@ def create_app(root, token: str | None = None, allowed_origins=(), debounce: flo
         Route("/api/projects/{pid}/duplicate", handled(duplicate_project), methods=["POST"]),
         Route("/api/projects/{pid}/scene.glb", handled(scene), methods=["GET"]),
         Route("/api/projects/{pid}/project.kgproj", handled(download), methods=["GET"]),
+        *project_routes.routes(helpers),
+        *render_routes.routes(helpers),
         WebSocketRoute("/yjs/{pid}", yjs),
     ]
     app = Starlette(routes=routes, lifespan=lifespan)
     app.state.projects = projects
     app.state.rooms = rooms
+    app.state.services = services
     return TokenGuard(app, token) if token else app
 
 

@@ -70,11 +70,14 @@ class Builder:
 
     ``meshes`` maps recipe hashes to meshes; ``last_good`` maps node ids to the last
     mesh that built for them (kept when a later recipe fails); ``mesh_builds``
-    counts recipes actually built (cache misses).
+    counts recipes actually built (cache misses). ``assets``: where ``mesh_asset``
+    recipes find their meshes (a :class:`kinegraph.studio.assets.AssetStore` or its
+    folder; None: such recipes are status errors naming the asset).
     """
 
-    def __init__(self, max_cached: int = 4096):
+    def __init__(self, max_cached: int = 4096, assets=None):
         self.meshes: dict = {}
+        self.assets = assets
         self._cached_triangles = 0   # of every mesh in self.meshes
         self.last_good: dict = {}
         self.mesh_builds = 0
@@ -90,6 +93,20 @@ class Builder:
         except Exception as exc:  # a bug, not a document problem: still never raise
             errors.add("document", f"the document could not be built: {_message(exc)}")
             return BuildResult(readers.empty_animation(), dict(errors))
+
+    def storyboard(self, doc) -> tuple:
+        """``(timeline, errors)``: the document's storyboard scheduled alone (no mesh is
+        built); ``timeline`` is None when there are no segments or it cannot be
+        scheduled, ``errors`` as for :meth:`build` (``storyboard`` and segment ids)."""
+        errors = _Errors()
+        try:
+            doc = migrate(doc) if isinstance(doc, dict) else {}
+        except KinegraphError as exc:
+            return None, {"meta": _message(exc)}
+        meta = self._meta(doc.get("meta"), errors)
+        scale_t = 1.0 / meta["fps"] if meta["timing"] == "frames" else 1.0
+        timeline, _ = self._storyboard(doc.get("storyboard"), errors, scale_t)
+        return timeline, dict(errors)
 
     def _build(self, doc, errors: _Errors) -> BuildResult:
         if not isinstance(doc, dict):
@@ -248,7 +265,7 @@ class Builder:
         if mesh is None:
             try:
                 self.mesh_builds += 1
-                mesh = build_recipe(recipe, f"node {nid!r} recipe")
+                mesh = build_recipe(recipe, f"node {nid!r} recipe", assets=self.assets)
             except Exception as exc:
                 errors.add(nid, _message(exc))
                 return self.last_good.get(nid)

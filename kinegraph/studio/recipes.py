@@ -4,8 +4,10 @@ A recipe is an object with a ``type`` and that type's parameters (see
 ``docs/studio.md``): the primitives ``cuboid``, ``sphere``, ``cylinder``, ``cone``,
 ``torus``, ``disc``, ``grid``; ``revolve`` (a (radius, height) profile turned about
 z); ``polyhedron`` (vertices and 3- or 4-vertex faces with a colour each);
-``extrude`` (a 2-D outline lifted along z). ``mesh_asset``, ``plasm`` and
-``conjugate`` are part of the schema but not built yet: they give a clear error.
+``extrude`` (a 2-D outline lifted along z); ``mesh_asset`` (an uploaded mesh, by the
+SHA-256 of its file, see :mod:`kinegraph.studio.assets`); ``conjugate`` (the
+envelope of a conjugate-surface problem, the tables of a TOML problem file). ``plasm``
+is part of the schema but not built yet: it gives a clear error.
 
 :func:`recipe_key` is a stable hash of a recipe's JSON, so a mesh is rebuilt only
 when its recipe changes. Every count is bounded (see :mod:`kinegraph.studio.schema`).
@@ -19,6 +21,8 @@ import json
 import numpy as np
 
 import kinegraph.geometry as geo
+from kinegraph.errors import KinegraphError
+from kinegraph.studio.assets import AssetStore
 from kinegraph.studio.schema import (
     MAX_COORD,
     MAX_GRID,
@@ -38,7 +42,7 @@ from kinegraph.studio.schema import (
 PRIMITIVES = ("cuboid", "sphere", "cylinder", "cone", "torus", "disc", "grid")
 RECIPE_TYPES = PRIMITIVES + ("revolve", "polyhedron", "extrude", "mesh_asset", "plasm",
                              "conjugate")
-NOT_SUPPORTED = ("mesh_asset", "plasm", "conjugate")
+NOT_SUPPORTED = ("plasm",)
 _POSITIVE = (1e-9, MAX_COORD)
 
 
@@ -57,9 +61,11 @@ def _segments(r: dict, key: str, default: int, where: str, minimum: int = 3,
     return integer(get(r, key, default), f"{where}.{key}", minimum, maximum)
 
 
-def build_recipe(recipe, where: str = "recipe"):
+def build_recipe(recipe, where: str = "recipe", assets=None):
     """The :class:`kinegraph.geometry.Mesh` of a recipe; raises DocumentError (or a
-    kinegraph GeometryError from the geometry builders) naming the field."""
+    kinegraph GeometryError from the geometry builders) naming the field. ``assets``:
+    the :class:`kinegraph.studio.assets.AssetStore` (or its folder) of ``mesh_asset``
+    recipes."""
     if not isinstance(recipe, dict):
         raise DocumentError(f"{where} = {recipe!r:.60}: expected an object with a 'type'")
     kind = recipe.get("type")
@@ -71,6 +77,10 @@ def build_recipe(recipe, where: str = "recipe"):
                             "(use a primitive, revolve, polyhedron or extrude)")
     w = f"{where}"
     r = recipe
+    if kind == "mesh_asset":
+        return _asset(r, w, assets)
+    if kind == "conjugate":
+        return _conjugate(r, w)
     if kind == "cuboid":
         size = get(r, "size", [1.0, 1.0, 1.0])
         size = vector(size, 3, f"{w}.size", *_POSITIVE)
@@ -107,6 +117,45 @@ def build_recipe(recipe, where: str = "recipe"):
     # extrude
     outline = points(r.get("outline"), 2, f"{w}.outline", 3)
     return geo.extrude(outline, height=_length(r, "height", 1.0, w))
+
+
+def _asset(r: dict, w: str, assets):
+    if assets is None:
+        raise DocumentError(f"{w}.asset {str(r.get('asset'))[:70]!r}: uploaded meshes are "
+                            "only found by the studio server (no asset folder here)")
+    if not isinstance(assets, AssetStore):
+        assets = AssetStore(assets)
+    return assets.mesh(r.get("asset"), f"{w}.asset")
+
+
+def _whole(value):
+    """Whole floats as ints, in a table (Yjs numbers are doubles; the problem reader
+    wants whole numbers for counts)."""
+    if isinstance(value, dict):
+        return {k: _whole(v) for k, v in value.items()}
+    if isinstance(value, float) and value.is_integer():
+        return int(value)
+    return value
+
+
+def _conjugate(r: dict, w: str):
+    """The envelope mesh of a conjugate-surface problem: the recipe holds the tables of
+    a TOML problem file (cutter, motion, time, grid, solver, name)."""
+    # SymPy and the envelope solver load only for documents with such recipes
+    from kinegraph.conjugate.envelope.options import EnvelopeOptions  # SymPy: start-up speed
+    from kinegraph.conjugate.problem import Problem  # SymPy on first use: start-up speed
+
+    data = {k: _whole(v) if k in ("grid", "solver") else v for k, v in r.items() if k != "type"}
+    problem = Problem.from_dict(data, w)
+    try:
+        EnvelopeOptions(grid=problem.grid, scan=problem.scan)   # the grid budget, before solving
+    except KinegraphError as exc:
+        raise DocumentError(f"{w} [grid]: {exc.one_line()}") from None
+    mesh = problem.solve().mesh
+    if mesh.triangle_count == 0:
+        raise DocumentError(f"{w}: the cutter generates no surface (every contact is sliding "
+                            "or missing)")
+    return mesh
 
 
 def _polyhedron(r: dict, w: str):
