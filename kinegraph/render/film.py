@@ -130,7 +130,7 @@ def render_film(animation, path, frames=None, fps=None, size=None, shading: str 
                 fade_out: int | None = None, fade_color=None, progress: bool | None = True,
                 renderer=None, include_end: bool = False, edges: str | None = None,
                 line_color=None, matte=None, cull: bool | None = None, client=None,
-                chunk: int | None = None, **writer_options) -> Path:
+                chunk: int | None = None, on_frame=None, **writer_options) -> Path:
     """Render ``animation`` to ``path`` and return the path.
 
     frames : None for the whole film, ``(a, b)`` or ``"A:B"`` — frames a ≤ i < b.
@@ -153,6 +153,7 @@ def render_film(animation, path, frames=None, fps=None, size=None, shading: str 
         (in chunks of ``chunk`` consecutive frames, one task each; see
         :mod:`kinegraph.farm`) and written here in order. The film is the one a
         serial render makes. Not with ``renderer``.
+    on_frame : called with no argument after each frame is written (a job's progress).
     writer_options : codec, quality, options, loop … for :class:`VideoWriter`.
 
     Each look argument (size … matte) left None takes the animation's
@@ -205,6 +206,7 @@ def render_film(animation, path, frames=None, fps=None, size=None, shading: str 
     else:
         from kinegraph.farm.frames import farm_pictures, film_shots
 
+        _ = animation.camera  # framed once here, not by every worker, and shipped framed
         shots = film_shots(first, stop, rate, duration)
         images = progress_bar(farm_pictures(client, animation, options, shots, chunk=chunk),
                               total=stop - first, label=writer.path.name,
@@ -219,6 +221,8 @@ def render_film(animation, path, frames=None, fps=None, size=None, shading: str 
         with writer:
             for image in images:
                 writer.write(image)
+                if on_frame is not None:
+                    on_frame()
     finally:
         close = getattr(images, "close", None)
         if close is not None:

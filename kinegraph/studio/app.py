@@ -175,11 +175,12 @@ class _Channel:
 
 
 def create_app(root, token: str | None = None, allowed_origins=(), debounce: float = 0.05,
-               render_workers: int = 2):
+               render_workers: int = 2, scheduler: str | None = None):
     """The Starlette application serving the projects under ``root``; render jobs run
-    on ``render_workers`` processes."""
+    on ``render_workers`` processes (their frames on the Dask cluster at ``scheduler``
+    when one is given)."""
     projects = ProjectStore(root)
-    services = Services(projects, workers=render_workers)
+    services = Services(projects, workers=render_workers, scheduler=scheduler)
     rooms = services.make_rooms(debounce=debounce)
     allowed = frozenset(allowed_origins)
 

@@ -133,13 +133,16 @@ def _read_json(path: Path) -> dict | None:
 
 class JobRunner:
     """The render jobs under ``root / "renders"``, run by at most ``workers`` processes.
-    ``assets``: the folder of uploaded meshes the worker's builder reads."""
+    ``assets``: the folder of uploaded meshes the worker's builder reads;
+    ``scheduler``: a Dask scheduler's address, whose cluster renders each job's frames
+    (:mod:`kinegraph.farm`), or None to render in the job's own process."""
 
-    def __init__(self, root, workers: int = 2, assets=None):
+    def __init__(self, root, workers: int = 2, assets=None, scheduler: str | None = None):
         self.folder = Path(root) / "renders"
         self.folder.mkdir(parents=True, exist_ok=True)
         self.workers = max(1, int(workers))
         self.assets = None if assets is None else str(assets)
+        self.scheduler = scheduler  # a Dask scheduler's address: jobs render on its cluster
         self.jobs: dict[str, dict] = {}
         self._processes: dict[str, multiprocessing.Process] = {}
         self._queue: list[str] = []
@@ -249,7 +252,8 @@ class JobRunner:
         while self._queue and len(self._processes) < self.workers:
             job = self._queue.pop(0)
             process = self._context.Process(target=render_job, daemon=True,
-                                            args=(str(self.folder / job), self.assets),
+                                            args=(str(self.folder / job), self.assets,
+                                                  self.scheduler),
                                             name=f"kinegraph-render-{job}")
             process.start()
             self._processes[job] = process

@@ -63,22 +63,6 @@ class _Progress:
                                 "fps": round(rate, 3), "eta": None if eta is None else round(eta, 2)})
 
 
-class _CountingRenderer:
-    """A :class:`kinegraph.render.Renderer` that reports each frame it draws."""
-
-    def __init__(self, renderer, progress: _Progress):
-        self._renderer = renderer
-        self._progress = progress
-
-    def render(self, frame):
-        image = self._renderer.render(frame)
-        self._progress.frame()
-        return image
-
-    def close(self):
-        self._renderer.close()
-
-
 def plan(animation, settings: dict) -> tuple[int, int, float]:
     """``(first, stop, fps)``: the half-open frame range a job renders and its rate.
     ``settings["frames"]`` is ``[first, last]`` (both included) or None (the film)."""
@@ -96,12 +80,13 @@ def plan(animation, settings: dict) -> tuple[int, int, float]:
     return first, last + 1, fps
 
 
-def render_job(folder, assets_folder=None) -> None:
-    """Render the job in ``folder`` (see the module's docstring). Never raises: a
-    failure is written to ``error.json`` and the process exits with status 1."""
+def render_job(folder, assets_folder=None, scheduler: str | None = None) -> None:
+    """Render the job in ``folder`` (see the module's docstring), on the Dask cluster
+    at ``scheduler`` when one is given (``kinegraph studio --scheduler``). Never
+    raises: a failure is written to ``error.json`` and the process exits with status 1."""
     folder = Path(folder)
     try:
-        _render(folder, assets_folder)
+        _render(folder, assets_folder, scheduler)
     except BaseException as exc:  # noqa: BLE001 - everything is reported, then exit 1
         message = exc.one_line() if isinstance(exc, KinegraphError) else \
             " ".join(f"{type(exc).__name__}: {exc}".split())
@@ -109,8 +94,7 @@ def render_job(folder, assets_folder=None) -> None:
         os._exit(1)
 
 
-def _render(folder: Path, assets_folder) -> None:
-    from kinegraph.render import Renderer  # worker only: server start-up speed
+def _render(folder: Path, assets_folder, scheduler: str | None) -> None:
     from kinegraph.render.film import render_film  # worker only: server start-up speed
 
     settings = json.loads((folder / "job.json").read_text(encoding="utf-8"))["settings"]
@@ -120,15 +104,19 @@ def _render(folder: Path, assets_folder) -> None:
     first, stop, fps = plan(animation, settings)
     size = tuple(settings["size"]) if settings.get("size") else result.size
     progress = _Progress(folder, stop - first)
-    renderer = _CountingRenderer(
-        Renderer(size=size, shading=settings.get("shading") or "phong",
-                 aa=settings.get("aa") or 1), progress)
     fmt = settings["format"]
     target = folder / RESULT_NAMES[fmt]
     film = folder / ("frames" if fmt == "png" else f"film.{fmt}")
-    render_film(animation, film, frames=(first, stop), fps=fps,
-                fade_in=settings.get("fade_in") or 0, fade_out=settings.get("fade_out") or 0,
-                progress=False, renderer=renderer)
+    look = dict(frames=(first, stop), fps=fps, size=size, shading=settings.get("shading") or "phong",
+                aa=settings.get("aa") or 1, fade_in=settings.get("fade_in") or 0,
+                fade_out=settings.get("fade_out") or 0, progress=False, on_frame=progress.frame)
+    if scheduler is None:
+        render_film(animation, film, **look)
+    else:
+        from kinegraph.farm.cluster import open_client  # a farm only when asked: start-up speed
+
+        with open_client(scheduler=scheduler) as client:
+            render_film(animation, film, client=client, **look)
     if fmt == "png":
         staged = folder / ".result.zip.tmp"
         with zipfile.ZipFile(staged, "w", zipfile.ZIP_STORED) as archive:  # PNGs are compressed

@@ -40,10 +40,12 @@ class Services:
     """Render jobs (``jobs``), uploaded meshes (``assets``), history snapshots and a
     cached builder per project for evaluations, for the projects of ``projects``."""
 
-    def __init__(self, projects, workers: int = 2, snapshot_every: int = history.EVERY):
+    def __init__(self, projects, workers: int = 2, snapshot_every: int = history.EVERY,
+                 scheduler: str | None = None):
         self.projects = projects
         self.assets = AssetStore(projects.root / "assets")
-        self.jobs = JobRunner(projects.root, workers=workers, assets=self.assets.folder)
+        self.jobs = JobRunner(projects.root, workers=workers, assets=self.assets.folder,
+                              scheduler=scheduler)
         self.counter = history.Counter(snapshot_every)
         self.rooms: StudioRooms | None = None
         self._builders: dict[str, tuple[threading.Lock, Builder]] = {}
