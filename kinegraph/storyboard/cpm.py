@@ -208,26 +208,37 @@ def _check_overflow(t, via, topo, source, duration) -> None:
         f"{np.finfo(np.float64).max:.4g} s; use shorter durations", path)
 
 
-def intervals(cp: CriticalPath, source, target, duration, mode: str):
+def intervals(cp: CriticalPath, source, target, duration, mode):
     """Start and end times (seconds) of every segment under a timing mode.
+
+    ``mode`` is one timing mode for all segments, or a sequence of one per segment
+    (a segment's own choice overriding the storyboard's).
 
     A critical segment has t_i = T_i and t_j = T_j = t_i + T_ij, so every mode gives it
     the same interval (t_i, t_j); it is set so exactly, free of rounding.
     """
-    check_mode(mode)
     source = np.asarray(source, dtype=np.int64)
     target = np.asarray(target, dtype=np.int64)
     duration = np.asarray(duration, dtype=np.float64)
-    if mode == "earliest":
-        start = cp.t[source]
-        end = start + duration
-    elif mode == "latest":
-        end = cp.T[target]
-        start = end - duration
-    elif mode == "fluid":
-        start, end = cp.t[source], cp.T[target]
-    else:
-        start, end = cp.tm[source], cp.tm[target]
+    modes = [mode] * source.size if isinstance(mode, str) else list(mode)
+    if len(modes) != source.size:
+        raise StoryboardError(f"{len(modes)} timing modes for {source.size} segments")
+    for m in set(modes):
+        check_mode(m)
+    chosen = np.array([MODES.index(m) for m in modes], dtype=np.int64)
+    by_mode = {
+        "earliest": (cp.t[source], cp.t[source] + duration),
+        "latest": (cp.T[target] - duration, cp.T[target]),
+        "fluid": (cp.t[source], cp.T[target]),
+        "average": (cp.tm[source], cp.tm[target]),
+    }
+    start = np.empty(source.size)
+    end = np.empty(source.size)
+    for k, m in enumerate(MODES):
+        where = chosen == k
+        if where.any():
+            start[where] = by_mode[m][0][where]
+            end[where] = by_mode[m][1][where]
     start = np.where(cp.critical, cp.t[source], start)
     end = np.where(cp.critical, cp.t[target], end)
     return start, end

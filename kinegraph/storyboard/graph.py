@@ -63,6 +63,7 @@ class Segment:
 
     ``duration`` in seconds (``None`` only when ``storyboard`` gives it);
     ``subtiming`` the control values of its Bézier time map (or ``None``: linear);
+    ``timing`` its own timing mode (``None``: the storyboard's);
     ``behaviour`` and ``payload`` are carried through to the timeline untouched.
     """
 
@@ -76,6 +77,7 @@ class Segment:
     storyboard: Storyboard | None = None
     payload: Any = None
     named: bool = False  # True when the user chose the name
+    timing: str | None = None
 
     @property
     def label(self) -> str:
@@ -122,14 +124,18 @@ class Storyboard:
     # -- building ------------------------------------------------------------------
     def segment(self, source, target, duration=None, *, name: str | None = None,
                 actor: str | None = None, subtiming=None, behaviour=None,
-                storyboard: Storyboard | None = None, payload=None) -> Segment:
+                storyboard: Storyboard | None = None, payload=None,
+                timing: str | None = None) -> Segment:
         """Add the segment ``source → target`` lasting ``duration`` seconds.
 
         ``duration`` 0 makes a dummy (a pure ordering constraint). ``subtiming``:
         control values of the Bézier time map, e.g. ``[0.0, 0.1, 0.6, 1.0]``.
         ``storyboard``: a nested storyboard played inside this segment (its total is
-        the default duration). Durations and sub-timings are checked by
-        :meth:`validate`, so that all mistakes are reported at once.
+        the default duration). ``timing``: this segment's own timing mode
+        (``"earliest"``, ``"latest"``, ``"fluid"`` or ``"average"``), overriding the
+        storyboard's — scheduled at its earliest start, its latest end, or stretched
+        between them. Durations and sub-timings are checked by :meth:`validate`, so
+        that all mistakes are reported at once.
         """
         source = check_event_id(source, "source event")
         target = check_event_id(target, "target event")
@@ -151,8 +157,12 @@ class Storyboard:
             while name in self._names:
                 name = f"{base}#{k}"
                 k += 1
+        if timing is not None and timing not in MODES:
+            raise StoryboardError(f"segment {_arrow(source, target)}: unknown timing {timing!r}; "
+                                  "valid timings are " + ", ".join(MODES)
+                                  + " (or none: the storyboard's mode)")
         seg = Segment(source, target, duration, name, actor, _frozen(subtiming),
-                      behaviour, storyboard, payload, named)
+                      behaviour, storyboard, payload, named, timing)
         self._segments.append(seg)
         self._names.add(name)
         return seg
@@ -195,8 +205,10 @@ class Storyboard:
 
     # -- checking ------------------------------------------------------------------
     def validate(self) -> Storyboard:
-        """Raise :class:`StoryboardError` naming every violation; return self if valid."""
-        self._prepare()
+        """Raise :class:`StoryboardError` naming every violation; return self if valid
+        (scheduled in the storyboard's mode, so that segments' own timings that make
+        an actor's segments overlap are found too)."""
+        self.schedule()
         return self
 
     def _prepare(self):
@@ -403,27 +415,56 @@ class Storyboard:
         """Validate, run the critical path method and place every segment.
 
         ``mode`` overrides the storyboard's own timing mode (nested storyboards keep
-        theirs). Times are seconds from the source event (t = 0).
+        theirs); a segment with its own ``timing`` keeps it. Times are seconds from
+        the source event (t = 0). An actor whose consecutive segments overlap under
+        these timings is an error naming both segments.
         """
         if mode is not None:
             check_mode(mode)
         events, source, target, duration, inners, shape = self._prepare()
         mode = mode or self.mode
         cp = critical_path_method(source, target, duration, len(events), shape)
-        start, end = intervals(cp, source, target, duration, mode)
+        timings = [seg.timing or mode for seg in self._segments]
+        start, end = intervals(cp, source, target, duration, timings)
+        self._check_overlaps(start, end, cp.total, timings)
         scheduled = [
             ScheduledSegment(
                 name=seg.name, source=seg.source, target=seg.target,
                 duration=float(duration[e]), slack=float(cp.slack[e]),
                 critical=bool(cp.critical[e]), start=float(start[e]), end=float(end[e]),
                 time_map=seg.time_map, actor=seg.actor, behaviour=seg.behaviour,
-                payload=seg.payload, inner=inners[e])
+                payload=seg.payload, inner=inners[e], timing=timings[e])
             for e, seg in enumerate(self._segments)]
         times = {event: EventTimes(float(cp.t[k]), float(cp.T[k]), float(cp.tm[k]))
                  for k, event in enumerate(events)}
         return Timeline(total=cp.total, mode=mode,
                         critical_path=[events[k] for k in cp.path.tolist()],
                         events=times, segments=scheduled, actors=self.actors)
+
+    def _check_overlaps(self, start, end, total: float, timings: list) -> None:
+        """An actor's segments, in order along its chain, must not overlap where a
+        segment's own timing placed one of them: that choice can break the order the
+        storyboard's mode keeps (one at its latest end, the next at its earliest
+        start). The fluid mode itself stretches segments over their slack and may
+        overlap them, as it always has; that is the mode's meaning, not an error."""
+        tolerance = 1e-12 * max(1.0, abs(total))
+        by_actor: dict[str, list[int]] = defaultdict(list)
+        for e, seg in enumerate(self._segments):
+            if seg.actor is not None and not (seg.duration == 0 and seg.storyboard is None):
+                by_actor[seg.actor].append(e)
+        problems = []
+        for actor, chain in by_actor.items():
+            chain.sort(key=lambda e: (start[e], end[e]))
+            for a, b in zip(chain, chain[1:]):
+                chosen = self._segments[a].timing is not None or self._segments[b].timing is not None
+                if chosen and start[b] < end[a] - tolerance:
+                    first, second = self._segments[a], self._segments[b]
+                    problems.append(
+                        f"actor {actor!r}: {second.label} (timing {timings[b]!r}, from "
+                        f"{start[b]:g} s) overlaps {first.label} (timing {timings[a]!r}, "
+                        f"until {end[a]:g} s); choose timings that keep the actor's "
+                        "segments in sequence, e.g. the same for both")
+        self._raise(problems)
 
     # -- files ---------------------------------------------------------------------
     @classmethod

@@ -52,6 +52,7 @@ class ScheduledSegment:
     behaviour: Any = None
     payload: Any = None
     inner: Timeline | None = field(default=None, repr=False)
+    timing: str | None = None  # the timing mode that placed it (its own, or the storyboard's)
 
     def local_time(self, t) -> np.ndarray:
         """The behaviour parameter u ∈ [0, 1] at global times ``t`` (seconds, array).
@@ -101,9 +102,10 @@ class Timeline:
             "critical_path": list(self.critical_path),
             "events": {str(k): {"t": v.t, "T": v.T, "tm": v.tm}
                        for k, v in self.events.items()},
-            "segments": [{"from": s.source, "to": s.target, "duration": s.duration,
-                          "slack": s.slack, "critical": s.critical,
-                          "start": s.start, "end": s.end} for s in self.segments],
+            "segments": [{"name": s.name, "from": s.source, "to": s.target,
+                          "duration": s.duration, "slack": s.slack, "critical": s.critical,
+                          "timing": s.timing or self.mode, "start": s.start, "end": s.end}
+                         for s in self.segments],
         }
 
     def flatten(self, dummies: bool = False) -> list[ScheduledSegment]:

@@ -12,6 +12,7 @@ The file::
     name = "jump"               # optional
     actor = "luxo"              # optional
     subtiming = [0.0, 0.1, 0.6, 1.0]   # optional Bézier time map control values
+    timing = "earliest"         # optional: this segment's own mode (default: the file's)
     payload = { pose = "crouch" }      # optional free-form table, kept as a dict
 
 A segment may hold a nested storyboard, inline (``[segment.storyboard]`` with its own
@@ -33,7 +34,7 @@ from kinegraph.errors import FormatError, StoryboardError
 from kinegraph.storyboard.cpm import MODES
 
 TOP_KEYS = ("name", "mode", "segment")
-SEGMENT_KEYS = ("from", "to", "duration", "name", "actor", "subtiming", "storyboard",
+SEGMENT_KEYS = ("from", "to", "duration", "name", "actor", "subtiming", "timing", "storyboard",
                 "payload")
 
 
@@ -109,6 +110,11 @@ def _storyboard_from_table(data: dict, where: str, folder: Path, seen: tuple, bo
         if subtiming is not None and not isinstance(subtiming, list):
             raise FormatError(f"{label}: subtiming = {subtiming!r} is not a list such as "
                               "[0.0, 0.1, 0.6, 1.0]")
+        timing = table.get("timing")
+        if timing is not None and timing not in MODES:
+            raise FormatError(f"{label}: unknown timing = {timing!r}; valid timings are "
+                              + ", ".join(f'"{m}"' for m in MODES)
+                              + " (or leave it out: the storyboard's mode)")
         payload = table.get("payload")
         if payload is not None and not isinstance(payload, dict):
             raise FormatError(f"{label}: payload must be a table, e.g. payload = "
@@ -116,7 +122,8 @@ def _storyboard_from_table(data: dict, where: str, folder: Path, seen: tuple, bo
         try:
             board.segment(table["from"], table["to"], table.get("duration"),
                           name=table.get("name"), actor=table.get("actor"),
-                          subtiming=subtiming, storyboard=nested, payload=payload)
+                          subtiming=subtiming, storyboard=nested, payload=payload,
+                          timing=timing)
         except StoryboardError as exc:
             raise FormatError(f"{label}: {exc.one_line()}") from None
     return board
@@ -172,6 +179,8 @@ def _write_board(board, prefix: str, lines: list[str]) -> None:
             lines.append(f"actor = {_value(seg.actor)}")
         if seg.subtiming is not None:
             lines.append(f"subtiming = {_value(list(seg.subtiming))}")
+        if seg.timing is not None:
+            lines.append(f"timing = {_value(seg.timing)}")
         if seg.payload is not None:
             lines.append(f"payload = {_value(seg.payload)}")
         if seg.storyboard is not None:
