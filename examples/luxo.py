@@ -16,6 +16,7 @@ Lengths are in decimetres of a desk lamp; angles in degrees.
 
 from pathlib import Path
 
+from kinegraph.animation import Framed
 from kinegraph.plasm import (
     ANIMATION,
     BEZIER,
@@ -49,7 +50,6 @@ from kinegraph.plasm import (
     behaviour,
     keyframe_times,
 )
-from kinegraph.scene import PerspectiveCamera
 from kinegraph.storyboard import Storyboard
 
 DEG = PI / 180
@@ -165,7 +165,9 @@ moves = [
     MOVE(friend, behaviour([0, 1], CSpath_6_7, samples), name="friend circles luxo"),
     MOVE(friend, behaviour([0, 1], CSpath_7_8, samples), name="friend bounces away"),
 ]
-camera = PerspectiveCamera(fov=0.7, position=(8.0, -56.0, 26.0), target=(0.0, 0.0, 8.0))
+# The camera keeps the lamp and the ball in the picture at every frame, jumps included:
+# the union of their bounds over the whole film, seen from in front and a little above.
+camera = Framed(["luxo/luxo", "luxo/friend"], samples=97, view=(0.14, -1.0, 0.32), margin=1.0)
 animation = ANIMATION(moves, timeline, static=[COLOR([0.8, 0.78, 0.72]), floor], camera=camera,
                       name="luxo")
 animation.background = ((0.75, 0.85, 0.95), (1.0, 1.0, 1.0))

@@ -37,6 +37,7 @@ _EXPORTS = {
     # animation
     "Animation": "kinegraph.animation",
     "Frame": "kinegraph.animation",
+    "Framed": "kinegraph.animation",
     # errors
     **{name: "kinegraph.errors" for name in (
         "KinegraphError", "GeometryError", "MotionError", "SceneError", "AnimationError",

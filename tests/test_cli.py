@@ -209,7 +209,8 @@ def test_an_unwritable_target_fails_before_the_first_frame(tmp_path):
 
 def test_an_error_in_a_bound_function_is_one_line_with_time_frame_and_line(tmp_path):
     script = tmp_path / "bug.py"
-    # at 10 fps (frame 3: t = 0.3 s), off the 9 times the automatic camera samples
+    # at 10 fps (frame 3: t = 0.3 s); the automatic camera, framing every frame, leaves
+    # out the times that fail, so the error is the film's own, at frame 3
     script.write_text(TINY.replace("fps=8", "fps=10") + "def z(t):\n    if abs(t - 0.3) < 1e-9:\n"
                       "        raise KeyError('wing')\n    return [0, 0, t]\n"
                       "animation.bind(box, 'translation', z)\n")

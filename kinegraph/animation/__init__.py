@@ -11,6 +11,8 @@ The package keeps data apart from evaluation:
   (:func:`packable`), and the packed evaluation;
 * :mod:`~kinegraph.animation.pose` — animated values turned into local matrices,
   visibility, materials and the draw list;
+* :mod:`~kinegraph.animation.framing` — cameras that keep the action in frame
+  (the whole film's bounds, :class:`Framed`; following a node, :class:`FollowCamera`);
 * :mod:`~kinegraph.animation.look_at` — the look-at constraint (a node or the camera
   facing a node), resolved after the other motion of each pose;
 * :mod:`~kinegraph.animation.animation` — the :class:`Animation` document and its
@@ -67,8 +69,9 @@ is in force — so consecutive segments (MOVE chains, storyboards) hand over cle
 from kinegraph.animation.animation import Animation
 from kinegraph.animation.binding import Binding, Motion, motion_of
 from kinegraph.animation.frame import DrawItem, Frame
+from kinegraph.animation.framing import FollowCamera, Framed
 from kinegraph.animation.plan import packable
 from kinegraph.animation.targets import NODE_PROPERTIES
 
-__all__ = ["Animation", "Binding", "DrawItem", "Frame", "Motion", "NODE_PROPERTIES", "motion_of",
-           "packable"]
+__all__ = ["Animation", "Binding", "DrawItem", "FollowCamera", "Frame", "Framed", "Motion",
+           "NODE_PROPERTIES", "motion_of", "packable"]

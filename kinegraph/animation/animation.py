@@ -29,7 +29,7 @@ from typing import Any
 import numpy as np
 
 from kinegraph import validate
-from kinegraph.animation import look_at, pose, targets
+from kinegraph.animation import framing, look_at, pose, targets
 from kinegraph.animation.binding import Binding, label
 from kinegraph.animation.frame import Frame, check_framable
 from kinegraph.animation.plan import PackedChannels
@@ -83,6 +83,7 @@ class Animation:
         self._view = view
         self._view_direction(view)  # refused here, not at the first render
         self._camera = None
+        self._follow = None  # a FollowCamera (camera_follow) or a Framed camera
         self.camera = camera  # a view name sets the view
         if lights is not None and (isinstance(lights, (str, bytes)) or not hasattr(lights, "__iter__")):
             raise AnimationError(f"animation {name!r}: lights = {lights!r:.40}: expected a list of "
@@ -246,36 +247,67 @@ class Animation:
     # -------------------------------------------------------------- camera
     @property
     def camera(self):
-        """The camera given, or one framing the whole motion (sampled at 9 times)."""
+        """The camera given, or the one of :meth:`camera_follow` (at time 0), or a
+        :class:`~kinegraph.animation.framing.Framed` one, or one framing the whole
+        motion (:meth:`framing`)."""
         if self._camera is not None:
             return self._camera
         self._fresh()
         if self._auto_camera is None:
-            frames = [self._evaluate(t, None, camera=False) for t in np.linspace(0, self.duration, 9)]
-            for frame in frames:
-                check_framable(frame)
-            clouds = [frame.sample_points() for frame in frames]
-            points = np.concatenate(clouds) if clouds else np.zeros((0, 3))
-            if len(points) == 0 or np.ptp(points, axis=0).max() == 0:
-                base = points[0] if len(points) else np.zeros(3)
-                points = np.stack([base - 0.5, base + 0.5])
-            direction, up = self._view_direction(self.view)
-            self._auto_camera = framing_camera(points, direction=direction, up=up)
+            if self._follow is not None:  # follows a node, or frames some
+                self._auto_camera = self._follow.camera(self)
+            else:
+                frames = framing.sample_frames(self, framing.sample_times(self, None),
+                                               skip_failures=True)
+                for frame in frames:
+                    check_framable(frame)
+                if all(framing.frame_box(f) is None for f in frames):  # nothing drawn: the unit cube
+                    direction, up = self._view_direction(self.view)
+                    self._auto_camera = framing_camera(np.zeros(3), direction=direction, up=up)
+                else:
+                    self._auto_camera = framing.frame_film(self, frames=frames)
         return self._auto_camera
+
+    def framing(self, nodes=None, samples: int | None = None, view=None, margin: float = 1.15,
+                aspect: float | None = None):
+        """A camera that keeps ``nodes`` (Nodes or instance paths such as
+        ``"luxo/friend"``; default everything drawn) in the picture at every sampled
+        time of the film: the union of their bounds over ``samples`` evenly spread
+        times (default every frame, at most 61), seen from ``view`` (default the
+        animation's) at width/height ``aspect`` (default the render size's, else
+        4:3) with ``margin`` to spare. Assign it: ``animation.camera =
+        animation.framing(["luxo/luxo"])``."""
+        return framing.frame_film(self, nodes, samples, view, margin=margin, aspect=aspect)
+
+    def camera_follow(self, node, smoothing: float = 0.5, distance: float | None = None,
+                      view=None, fov: float = np.radians(35.0)):
+        """Let the camera follow ``node`` (a Node or instance path): it aims at the
+        centre of the node's bounds, which it tracks with a critically damped spring
+        of time constant ``smoothing`` seconds (0: rigidly), from a fixed ``view``
+        direction (default the animation's) at ``distance`` (default: room for the
+        node three times over). Replaces the camera; assigning one ends following.
+        Returns the :class:`~kinegraph.animation.framing.FollowCamera`."""
+        follow = framing.FollowCamera(self, node, smoothing, distance, view, fov)
+        self._camera, self._follow, self._auto_camera = None, follow, None
+        return follow
 
     @camera.setter
     def camera(self, value):
+        if isinstance(value, framing.Framed):
+            self._camera, self._follow, self._auto_camera = None, value, None
+            return
         if isinstance(value, str):  # a named view of the auto-framed scene
             view_direction(value, f"animation {self.name!r}: camera", AnimationError)
             self.view = value
             self._camera = None
             return
         if value is not None and not isinstance(value, CAMERA_TYPES):
-            raise AnimationError(f"animation {self.name!r}: camera = {value!r} is a "
+            raise AnimationError(f"animation {self.name!r}: camera = {value!r:.60} is a "
                                  f"{type(value).__name__}; expected a PerspectiveCamera, an "
                                  f"OrthographicCamera, None (auto-framed) or a view name "
                                  f"({', '.join(VIEWS)})")
         self._camera = value
+        self._follow = None
 
     # ---------------------------------------------------------- evaluation
     def evaluate(self, t: float, index: int | None = None) -> Frame:
@@ -431,6 +463,8 @@ class Animation:
         cam = None
         if camera:
             cam = self.camera
+            if isinstance(self._follow, framing.FollowCamera) and self._camera is None:
+                camera_changes.update(self._follow.at(self, t))
             if aim is not None:
                 camera_changes["target"] = aim
             if camera_changes:
