@@ -47,6 +47,14 @@ def add_look(parser, shading="phong", size="640x480", aa="1"):
     add_lines(parser)
 
 
+def add_show_paths(parser) -> None:
+    """``--show-paths``: draw the motion paths, their control points and a tick per
+    frame over the pictures."""
+    parser.add_argument("--show-paths", action="store_true",
+                        help="draw every motion path over the picture: the curve, its control "
+                             "points and polygon, and a tick where the node is at each frame")
+
+
 def add_lines(parser):
     """``--edges`` and ``--line-color``, for the wireframe and hidden-line modes."""
     parser.add_argument("--edges", default=None,

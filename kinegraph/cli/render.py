@@ -26,6 +26,7 @@ def add_arguments(parser):
     parser.add_argument("--matte", default=None, metavar="PICTURE|VIDEO",
                         help="composite the film over this picture or video (default: the "
                              "script's, else none)")
+    common.add_show_paths(parser)
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     common.add_budget(parser, "pixels")
     common.add_budget(parser, "frames")
@@ -58,6 +59,6 @@ def _run(args) -> int:
     common.prepare_output(output)
 
     path = render_film(animation, output, frames=frames, fps=fps, progress=not args.quiet,
-                       include_end=args.include_end, **look)
+                       include_end=args.include_end, show_paths=args.show_paths, **look)
     print(path)
     return 0

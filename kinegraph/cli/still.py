@@ -20,6 +20,7 @@ def add_arguments(parser):
     parser.add_argument("--matte", default=None, metavar="PICTURE|VIDEO",
                         help="composite the still over this picture (or a video's first frame) "
                              "(default: the script's, else none)")
+    common.add_show_paths(parser)
     common.add_budget(parser, "pixels")
 
 
@@ -45,7 +46,7 @@ def _run(args) -> int:
 
         # the script's own `keyframes` list, else the animation's key times
         image = superimpose(animation, namespace.get("keyframes"), size=size,
-                            shading=shading, aa=aa, backend=backend)
+                            shading=shading, aa=aa, backend=backend, show_paths=args.show_paths)
     else:
         if not 0 <= args.time <= animation.duration:
             raise AnimationError(f"--time {args.time:g}: the animation runs from 0 to "
@@ -54,7 +55,7 @@ def _run(args) -> int:
 
         image = render_still(animation, args.time, size=size, shading=shading, aa=aa,
                              backend=backend, edges=look["edges"], line_color=look["line_color"],
-                             matte=look["matte"], cull=look["cull"])
+                             matte=look["matte"], cull=look["cull"], show_paths=args.show_paths)
     common.prepare_output(output)
     write_image(output, image)
     print(output)

@@ -129,6 +129,8 @@ class Renderer:
     edges : which edges the line modes draw: "feature" (the default) every polygon
         edge but not those between coplanar triangles (a quad's diagonal, the grid of
         a flat subdivided face), "all" every triangle edge.
+    overlays : motion paths drawn over every picture (a list from
+        :func:`kinegraph.render.overlay.path_overlays`), or None.
 
     Translucent objects (material opacity < 1) are drawn after the opaque ones,
     farthest first by the centre of their bounds; each blends its nearest surface.
@@ -136,7 +138,7 @@ class Renderer:
 
     def __init__(self, size=(640, 480), shading: str = "phong", aa: int = 1,
                  backend: str = "auto", alpha: bool = False, cull: bool = False,
-                 line_color=None, edges: str = "feature"):
+                 line_color=None, edges: str = "feature", overlays=None):
         self.line_color = _check_options(shading, aa, backend, line_color)
         self.edges = _check_edges(edges)
         self.size = _check_size(size, aa)
@@ -147,6 +149,7 @@ class Renderer:
         self._auto = backend == "auto"
         self._backend = _open_backend(backend)
         self._cpu = None   # auto's CPU backend for frames GL cannot draw, opened when needed
+        self.overlays = overlays  # motion paths drawn on top (kinegraph.render.overlay)
 
     @property
     def backend(self) -> str:
@@ -162,8 +165,13 @@ class Renderer:
             if self._cpu is None:
                 self._cpu = _open_backend("cpu")
             impl = self._cpu
-        return impl.draw(frame, w, h, AA_FACTORS[self.aa], self.shading, self.alpha,
-                         self.cull, self.line_color, self.edges)
+        image = impl.draw(frame, w, h, AA_FACTORS[self.aa], self.shading, self.alpha,
+                          self.cull, self.line_color, self.edges)
+        if self.overlays:
+            from kinegraph.render.overlay import draw_paths  # only with --show-paths
+
+            image = draw_paths(np.array(image), frame, self.overlays, scale=max(1, w // 640))
+        return image
 
     def close(self):
         """Release the GL context (if any) now rather than at garbage collection."""

@@ -129,7 +129,8 @@ def render_film(animation, path, frames=None, fps=None, size=None, shading: str 
                 aa: int | None = None, backend: str | None = None, fade_in: int | None = None,
                 fade_out: int | None = None, fade_color=None, progress: bool | None = True,
                 renderer=None, include_end: bool = False, edges: str | None = None,
-                line_color=None, matte=None, cull: bool | None = None, **writer_options) -> Path:
+                line_color=None, matte=None, cull: bool | None = None, show_paths: bool = False,
+                **writer_options) -> Path:
     """Render ``animation`` to ``path`` and return the path.
 
     frames : None for the whole film, ``(a, b)`` or ``"A:B"`` — frames a ≤ i < b.
@@ -145,6 +146,9 @@ def render_film(animation, path, frames=None, fps=None, size=None, shading: str 
         at the start / end of the rendered range; neither longer than the range.
     matte : a picture or video file the frames are composited over (rendered with a
         transparent background; a shorter video loops).
+    show_paths : draw every motion path over the film: the curve, its control points
+        and polygon, and a tick where the node is at each frame
+        (:mod:`kinegraph.render.overlay`).
     progress : True shows a bar on a terminal's stderr (frames/s, time left), False
         never, None only when stderr is a terminal — True does the same here, so that
         tests and pipes stay quiet.
@@ -179,7 +183,7 @@ def render_film(animation, path, frames=None, fps=None, size=None, shading: str 
             renderer = Renderer(size=look["size"], shading=look["shading"], aa=look["aa"],
                                 backend=look["backend"], edges=look["edges"],
                                 line_color=look["line_color"], alpha=look["matte"] is not None,
-                                cull=look["cull"])
+                                cull=look["cull"], overlays=_overlays(animation, show_paths, rate))
         except BaseException as exc:
             writer.close(_failing=exc)  # no temporary left behind
             raise
@@ -239,14 +243,25 @@ def _read_picture(path):
         raise RenderError(f"matte {str(path)!r} cannot be read as a picture: {exc}") from None
 
 
+def _overlays(animation, show_paths: bool, fps=None):
+    """The motion paths to draw (``show_paths``), or None."""
+    if not show_paths:
+        return None
+    from kinegraph.render.overlay import path_overlays  # only with --show-paths
+
+    return path_overlays(animation, fps=fps)
+
+
 def render_still(animation, time: float, path=None, size=None, shading: str | None = None,
                  aa: int | None = None, backend: str | None = None, alpha: bool = False,
-                 edges: str | None = None, line_color=None, matte=None, cull: bool | None = None):
+                 edges: str | None = None, line_color=None, matte=None, cull: bool | None = None,
+                 show_paths: bool = False):
     """The animation at ``time`` seconds as an image; saved as a PNG when ``path`` is
     given (then the path is returned, else the H×W×3 (×4 with ``alpha``) array).
     The look arguments left None take the animation's ``render_settings``, as in
     :func:`render_film`; a matte (picture, or the first frame of a video) goes under
-    the picture unless ``alpha`` is asked for."""
+    the picture unless ``alpha`` is asked for; ``show_paths`` draws the motion paths
+    over it (as :func:`render_film`)."""
     t = validate.number(time, "still time", RenderError, kind="number of seconds")
     if not (0.0 <= t <= float(animation.duration)):
         raise RenderError(f"still time {time!r} s is outside the animation, which runs from 0 to "
@@ -255,9 +270,15 @@ def render_still(animation, time: float, path=None, size=None, shading: str | No
                                            edges=edges, line_color=line_color, matte=matte,
                                            cull=cull)
     under = None if alpha else _matte(look["matte"])
-    image = render(evaluate_at(animation, t), size=look["size"], shading=look["shading"],
+    frame = evaluate_at(animation, t)
+    image = render(frame, size=look["size"], shading=look["shading"],
                    aa=look["aa"], backend=look["backend"], alpha=alpha or under is not None,
                    edges=look["edges"], line_color=look["line_color"], cull=look["cull"])
+    if show_paths:
+        from kinegraph.render.overlay import draw_paths  # only with --show-paths
+
+        image = draw_paths(np.array(image), frame, _overlays(animation, True),
+                           scale=max(1, look["size"][0] // 640))
     if under is not None:
         image = next(iter(under([image])))
     if path is None:

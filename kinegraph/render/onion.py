@@ -108,7 +108,7 @@ def _times(times) -> np.ndarray:
 
 def superimpose(animation, times=None, size=(640, 480), shading: str = "phong", fade: float = 0.6,
                 aa: int = 1, backend: str = "auto", min_opacity: float = 0.15,
-                renderer=None) -> np.ndarray:
+                renderer=None, show_paths: bool = False) -> np.ndarray:
     """An H×W×3 uint8 picture of the animation at several ``times`` (s) at once.
 
     ``animation`` is an :class:`~kinegraph.animation.Animation` (evaluated at ``times``;
@@ -118,6 +118,8 @@ def superimpose(animation, times=None, size=(640, 480), shading: str = "phong", 
     but never below ``min_opacity``; scenery that does not move is drawn once, solid.
     ``size``, ``shading``, ``aa`` and ``backend`` are the renderer's; a ready
     ``renderer`` (a :class:`~kinegraph.render.api.Renderer`) may be passed instead.
+    ``show_paths`` draws the animation's motion paths over the picture, with a tick
+    per frame (:mod:`kinegraph.render.overlay`).
     """
     fade = _check_fade(fade)
     if isinstance(animation, Sequence) and not isinstance(animation, (str, bytes)):
@@ -139,5 +141,12 @@ def superimpose(animation, times=None, size=(640, 480), shading: str = "phong", 
     merged = merge_frames(frames, fade=fade, min_opacity=min_opacity)
     if renderer is not None:
         image = renderer.render(merged)
-        return image[:, :, :3] if image.shape[2] == 4 else image
-    return render(merged, size=size, shading=shading, aa=aa, backend=backend)
+        image = image[:, :, :3] if image.shape[2] == 4 else image
+    else:
+        image = render(merged, size=size, shading=shading, aa=aa, backend=backend)
+    if show_paths and hasattr(animation, "bindings"):
+        from kinegraph.render.overlay import draw_paths, path_overlays  # only when asked
+
+        image = draw_paths(np.array(image), frames[-1], path_overlays(animation),
+                           scale=max(1, image.shape[1] // 640))
+    return image
