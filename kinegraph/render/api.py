@@ -20,6 +20,7 @@ import numpy as np
 from kinegraph import budgets, validate
 from kinegraph.errors import RenderError
 from kinegraph.render.image import AA_FACTORS
+from kinegraph.render.overlay import draw_paths
 
 SHADING_MODES = ("flat", "gouraud", "phong", "wireframe", "hidden-line")
 BACKENDS = ("auto", "cpu", "gl")
@@ -168,8 +169,6 @@ class Renderer:
         image = impl.draw(frame, w, h, AA_FACTORS[self.aa], self.shading, self.alpha,
                           self.cull, self.line_color, self.edges)
         if self.overlays:
-            from kinegraph.render.overlay import draw_paths  # only with --show-paths
-
             image = draw_paths(np.array(image), frame, self.overlays, scale=max(1, w // 640))
         return image
 

@@ -29,6 +29,7 @@ from kinegraph.io.progress import progress as progress_bar
 from kinegraph.io.video import VideoWriter, frame_rate, write_image
 from kinegraph.render import effects
 from kinegraph.render.api import Renderer, render
+from kinegraph.render.overlay import draw_paths, path_overlays
 from kinegraph.render.settings import settings_of
 
 
@@ -247,8 +248,6 @@ def _overlays(animation, show_paths: bool, fps=None):
     """The motion paths to draw (``show_paths``), or None."""
     if not show_paths:
         return None
-    from kinegraph.render.overlay import path_overlays  # only with --show-paths
-
     return path_overlays(animation, fps=fps)
 
 
@@ -275,8 +274,6 @@ def render_still(animation, time: float, path=None, size=None, shading: str | No
                    aa=look["aa"], backend=look["backend"], alpha=alpha or under is not None,
                    edges=look["edges"], line_color=look["line_color"], cull=look["cull"])
     if show_paths:
-        from kinegraph.render.overlay import draw_paths  # only with --show-paths
-
         image = draw_paths(np.array(image), frame, _overlays(animation, True),
                            scale=max(1, look["size"][0] // 640))
     if under is not None:

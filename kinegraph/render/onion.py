@@ -25,6 +25,7 @@ from kinegraph import validate
 from kinegraph.animation import Frame
 from kinegraph.errors import RenderError
 from kinegraph.render.api import render
+from kinegraph.render.overlay import draw_paths, path_overlays
 
 
 def _check_fade(fade) -> float:
@@ -145,8 +146,6 @@ def superimpose(animation, times=None, size=(640, 480), shading: str = "phong", 
     else:
         image = render(merged, size=size, shading=shading, aa=aa, backend=backend)
     if show_paths and hasattr(animation, "bindings"):
-        from kinegraph.render.overlay import draw_paths, path_overlays  # only when asked
-
         image = draw_paths(np.array(image), frames[-1], path_overlays(animation),
                            scale=max(1, image.shape[1] // 640))
     return image

@@ -19,6 +19,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from kinegraph.animation.framing import prefixes
+
 CURVE_COLOR = (235, 120, 20)     # the path: orange
 POLYGON_COLOR = (120, 120, 130)  # the control polygon: grey
 POINT_COLOR = (30, 60, 200)      # control points: blue squares
@@ -44,8 +46,6 @@ class PathOverlay:
 def path_overlays(animation, fps=None, samples: int = 400) -> list[PathOverlay]:
     """The :class:`PathOverlay` of every node bound to a ``path`` (a FollowPath) in
     ``animation``, with a tick per frame at ``fps`` (default the animation's)."""
-    from kinegraph.animation.framing import prefixes  # the animation package: import rules
-
     rate = float(animation.fps if fps is None else fps)
     duration = float(animation.duration)
     times = np.arange(0, int(round(duration * rate)) + 1) / rate
