@@ -92,7 +92,7 @@ def draw_paths(image: np.ndarray, frame, overlays: list[PathOverlay], scale: int
             _polyline(image, _project(place, overlay.control), POLYGON_COLOR, scale)
             _polyline(image, _project(place, overlay.curve), CURVE_COLOR, 2 * scale)
             for p in _project(place, overlay.ticks):
-                _dot(image, p, 1 * scale + 1, TICK_COLOR)
+                _dot(image, p, scale, TICK_COLOR)
             for p in _project(place, overlay.control):
                 _dot(image, p, 2 * scale + 1, POINT_COLOR)
     return image
