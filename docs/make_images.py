@@ -28,6 +28,7 @@ PICTURES = [
     ("teapot.png", ["still", EX / "teapot.py", "--time", "1", "--size", "480x270"]),
     ("bird.png", ["still", EX / "bird.py", "--time", "1.3", "--size", "480x270"]),
     ("scissors.png", ["still", EX / "scissors.py", "--time", "1.1", "--size", "480x270", "--show-paths"]),
+    ("arm-cs.png", ["still", EX / "arm_cs.py", "--time", "1.5", "--size", "480x270"]),
     ("puppet.png", ["still", EX / "puppet.py", "--time", "0.75", "--size", "480x270"]),
     ("cam2d.png", ["still", EX / "cam2d.py", "--time", "1.0", "--size", "480x360"]),
     ("barrel_cam.png", ["still", EX / "barrel_cam.py", "--time", "1.0", "--size", "480x360"]),

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from conftest import EXAMPLES
 
-from kinegraph.cli.script import load_animation
+from kinegraph.cli.script import load_animation, run_script
 from kinegraph.render.film import render_still
 
 
@@ -80,3 +80,15 @@ def test_each_scene_renders(name):
     image = render_still(animation, animation.duration / 2, size=(96, 64), backend="cpu")
     background = image[0, 0].astype(int)
     assert (np.abs(image.astype(int) - background).sum(axis=2) > 60).mean() > 0.02
+
+
+def test_the_arms_configuration_point_follows_its_behaviour():
+    names = run_script(EXAMPLES / "arm_cs.py")   # it imports its neighbour arm.py
+    animation, path_in_cs, to_cube = names["animation"], names["path_in_cs"], names["to_cube"]
+    for t in (0.0, 1.2, 3.0):
+        config = path_in_cs(np.array([t / 3.0]))[0]
+        frame = animation.evaluate(t)
+        assert frame.position("configuration") == pytest.approx(to_cube(config))
+        # the arm takes the same configuration: its first joint turns by a1 about z
+        joint = frame.world("joint1")[:3, :3]
+        assert np.degrees(np.arctan2(joint[1, 0], joint[0, 0])) == pytest.approx(config[0], abs=1e-6)
