@@ -26,6 +26,7 @@ def add_arguments(parser):
     parser.add_argument("--matte", default=None, metavar="PICTURE|VIDEO",
                         help="composite the film over this picture or video (default: the "
                              "script's, else none)")
+    common.add_show_paths(parser)
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     common.add_budget(parser, "pixels")
     common.add_budget(parser, "frames")
@@ -61,7 +62,7 @@ def _run(args) -> int:
 
     with common.farm_client(farm) as client:
         path = render_film(animation, output, frames=frames, fps=fps, progress=not args.quiet,
-                           include_end=args.include_end, client=client,
+                           include_end=args.include_end, show_paths=args.show_paths, client=client,
                            chunk=None if farm is None else farm["chunk"], **look)
     print(path)
     return 0

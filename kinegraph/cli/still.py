@@ -26,6 +26,7 @@ def add_arguments(parser):
     parser.add_argument("--matte", default=None, metavar="PICTURE|VIDEO",
                         help="composite the still over this picture (or a video's first frame) "
                              "(default: the script's, else none)")
+    common.add_show_paths(parser)
     common.add_budget(parser, "pixels")
     common.add_farm(parser)
 
@@ -58,7 +59,7 @@ def _run(args) -> int:
 
         # the script's own `keyframes` list, else the animation's key times
         image = superimpose(animation, namespace.get("keyframes"), size=size,
-                            shading=shading, aa=aa, backend=backend)
+                            shading=shading, aa=aa, backend=backend, show_paths=args.show_paths)
     else:
         time = 0.0 if args.time is None else args.time
         if not 0 <= time <= animation.duration:
@@ -68,7 +69,7 @@ def _run(args) -> int:
 
         image = render_still(animation, time, size=size, shading=shading, aa=aa,
                              backend=backend, edges=look["edges"], line_color=look["line_color"],
-                             matte=look["matte"], cull=look["cull"])
+                             matte=look["matte"], cull=look["cull"], show_paths=args.show_paths)
     common.prepare_output(output)
     write_image(output, image)
     print(output)
@@ -155,7 +156,8 @@ def _batch(args, given: dict, farm) -> int:
         images = render_stills(animation, times, size=look["size"], shading=look["shading"],
                                aa=look["aa"], backend=look["backend"], edges=look["edges"],
                                line_color=look["line_color"], matte=look["matte"], cull=look["cull"],
-                               client=client, chunk=None if farm is None else farm["chunk"])
+                               client=client, chunk=None if farm is None else farm["chunk"],
+                               show_paths=args.show_paths)
         for path, image in zip(paths, images):
             write_image(path, image)
             print(path)

@@ -92,10 +92,11 @@ _ANIMATIONS: dict = {}   # payload hash → animation (one per worker process)
 _RENDERERS: dict = {}    # (payload hash, look) → Renderer
 
 
-def render_chunk(key: str, payload: bytes, look: tuple, shots: list) -> list:
+def render_chunk(key: str, payload: bytes, look: tuple, shots: list, overlays=None) -> list:
     """The pictures of ``shots`` — (frame index or None, time in seconds) pairs — of
     the animation in ``payload``, as H×W×3 (or ×4 with alpha) uint8 arrays: the ones
-    one process makes for them (:func:`kinegraph.render.film.render_film`)."""
+    one process makes for them (:func:`kinegraph.render.film.render_film`), with the
+    motion-path ``overlays`` drawn over them when given."""
     import cloudpickle
 
     from kinegraph.render.api import Renderer
@@ -109,6 +110,7 @@ def render_chunk(key: str, payload: bytes, look: tuple, shots: list) -> list:
     renderer = _RENDERERS.get((key, look))
     if renderer is None:
         renderer = _RENDERERS[(key, look)] = Renderer(**dict(look))
+    renderer.overlays = overlays
     images = []
     for index, time in shots:
         try:
@@ -166,7 +168,9 @@ def farm_pictures(client, animation, renderer_options: dict, shots: list,
     limit = max(2, 2 * workers) if in_flight is None else max(1, int(in_flight))
     payload = ship(animation)
     key = hashlib.sha256(payload).hexdigest()[:16]
-    look = tuple(sorted(renderer_options.items()))
+    options = dict(renderer_options)
+    overlays = options.pop("overlays", None)  # arrays: not part of the renderer's cache key
+    look = tuple(sorted(options.items()))
     starts = iter(range(0, len(shots), size))
     pending: deque = deque()
 
@@ -175,7 +179,7 @@ def farm_pictures(client, animation, renderer_options: dict, shots: list,
         if start is None:
             return False
         pending.append(client.submit(render_chunk, key, payload, look, shots[start:start + size],
-                                     pure=False))
+                                     overlays, pure=False))
         return True
 
     try:

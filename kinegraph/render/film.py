@@ -29,6 +29,7 @@ from kinegraph.io.progress import progress as progress_bar
 from kinegraph.io.video import VideoWriter, frame_rate, write_image
 from kinegraph.render import effects
 from kinegraph.render.api import Renderer, render
+from kinegraph.render.overlay import draw_paths, path_overlays
 from kinegraph.render.settings import settings_of
 
 
@@ -129,8 +130,8 @@ def render_film(animation, path, frames=None, fps=None, size=None, shading: str 
                 aa: int | None = None, backend: str | None = None, fade_in: int | None = None,
                 fade_out: int | None = None, fade_color=None, progress: bool | None = True,
                 renderer=None, include_end: bool = False, edges: str | None = None,
-                line_color=None, matte=None, cull: bool | None = None, client=None,
-                chunk: int | None = None, on_frame=None, **writer_options) -> Path:
+                line_color=None, matte=None, cull: bool | None = None, show_paths: bool = False,
+                client=None, chunk: int | None = None, on_frame=None, **writer_options) -> Path:
     """Render ``animation`` to ``path`` and return the path.
 
     frames : None for the whole film, ``(a, b)`` or ``"A:B"`` — frames a ≤ i < b.
@@ -146,6 +147,9 @@ def render_film(animation, path, frames=None, fps=None, size=None, shading: str 
         at the start / end of the rendered range; neither longer than the range.
     matte : a picture or video file the frames are composited over (rendered with a
         transparent background; a shorter video loops).
+    show_paths : draw every motion path over the film: the curve, its control points
+        and polygon, and a tick where the node is at each frame
+        (:mod:`kinegraph.render.overlay`).
     progress : True shows a bar on a terminal's stderr (frames/s, time left), False
         never, None only when stderr is a terminal — True does the same here, so that
         tests and pipes stay quiet.
@@ -183,7 +187,8 @@ def render_film(animation, path, frames=None, fps=None, size=None, shading: str 
                           "workers make their own renderers)")
     options = dict(size=look["size"], shading=look["shading"], aa=look["aa"],
                    backend=look["backend"], edges=look["edges"], line_color=look["line_color"],
-                   alpha=look["matte"] is not None, cull=look["cull"])
+                   alpha=look["matte"] is not None, cull=look["cull"],
+                   overlays=_overlays(animation, show_paths, rate))
     writer = VideoWriter(path, fps=rate, **writer_options)
     own_renderer = renderer is None and client is None
     if own_renderer:
@@ -262,14 +267,23 @@ def _read_picture(path):
         raise RenderError(f"matte {str(path)!r} cannot be read as a picture: {exc}") from None
 
 
+def _overlays(animation, show_paths: bool, fps=None):
+    """The motion paths to draw (``show_paths``), or None."""
+    if not show_paths:
+        return None
+    return path_overlays(animation, fps=fps)
+
+
 def render_still(animation, time: float, path=None, size=None, shading: str | None = None,
                  aa: int | None = None, backend: str | None = None, alpha: bool = False,
-                 edges: str | None = None, line_color=None, matte=None, cull: bool | None = None):
+                 edges: str | None = None, line_color=None, matte=None, cull: bool | None = None,
+                 show_paths: bool = False):
     """The animation at ``time`` seconds as an image; saved as a PNG when ``path`` is
     given (then the path is returned, else the H×W×3 (×4 with ``alpha``) array).
     The look arguments left None take the animation's ``render_settings``, as in
     :func:`render_film`; a matte (picture, or the first frame of a video) goes under
-    the picture unless ``alpha`` is asked for."""
+    the picture unless ``alpha`` is asked for; ``show_paths`` draws the motion paths
+    over it (as :func:`render_film`)."""
     t = validate.number(time, "still time", RenderError, kind="number of seconds")
     if not (0.0 <= t <= float(animation.duration)):
         raise RenderError(f"still time {time!r} s is outside the animation, which runs from 0 to "
@@ -278,9 +292,13 @@ def render_still(animation, time: float, path=None, size=None, shading: str | No
                                            edges=edges, line_color=line_color, matte=matte,
                                            cull=cull)
     under = None if alpha else _matte(look["matte"])
-    image = render(evaluate_at(animation, t), size=look["size"], shading=look["shading"],
+    frame = evaluate_at(animation, t)
+    image = render(frame, size=look["size"], shading=look["shading"],
                    aa=look["aa"], backend=look["backend"], alpha=alpha or under is not None,
                    edges=look["edges"], line_color=look["line_color"], cull=look["cull"])
+    if show_paths:
+        image = draw_paths(np.array(image), frame, _overlays(animation, True),
+                           scale=max(1, look["size"][0] // 640))
     if under is not None:
         image = next(iter(under([image])))
     if path is None:
@@ -291,9 +309,9 @@ def render_still(animation, time: float, path=None, size=None, shading: str | No
 def render_stills(animation, times, size=None, shading: str | None = None, aa: int | None = None,
                   backend: str | None = None, alpha: bool = False, edges: str | None = None,
                   line_color=None, matte=None, cull: bool | None = None, client=None,
-                  chunk: int | None = None):
+                  chunk: int | None = None, show_paths: bool = False):
     """The pictures of the animation at each of ``times`` (seconds), in order, each
-    the one :func:`render_still` makes; one renderer draws them all. With a Dask
+    the one :func:`render_still` makes (``show_paths`` as there); one renderer draws them all. With a Dask
     ``client`` they are rendered on its workers, ``chunk`` times per task (see
     :mod:`kinegraph.farm`). Every time is checked before anything renders."""
     checked = []
@@ -309,7 +327,8 @@ def render_stills(animation, times, size=None, shading: str | None = None, aa: i
     under = None if alpha else _matte(look["matte"])
     options = dict(size=look["size"], shading=look["shading"], aa=look["aa"], backend=look["backend"],
                    edges=look["edges"], line_color=look["line_color"],
-                   alpha=alpha or under is not None, cull=look["cull"])
+                   alpha=alpha or under is not None, cull=look["cull"],
+                   overlays=_overlays(animation, show_paths))
     if client is not None:
         from kinegraph.farm.frames import farm_pictures
 
