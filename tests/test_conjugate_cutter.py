@@ -24,7 +24,8 @@ def test_generic_fillet_solves_tangency_with_angles():
     c = GenericCutter.from_degrees(12, 1.5, alpha=10, beta=8, h=15)
     a, b = math.radians(10), math.radians(8)
     assert c.f * math.cos(a) - c.e * math.sin(a) == pytest.approx(1.5)
-    assert (6 - c.e) * math.cos(b) + c.f * math.sin(b) == pytest.approx(1.5)
+    # d is measured at R = (d/2, (d/2)·tan α), where the bottom line meets the side line
+    assert (6 - c.e) * math.cos(b) + (c.f - 6 * math.tan(a)) * math.sin(b) == pytest.approx(1.5)
     # arc-length parametrization is continuous: each segment starts where the last ends
     for s, t in zip(c.segments, c.segments[1:]):
         assert s.u1 == pytest.approx(t.u0)
@@ -45,7 +46,7 @@ def test_named_constructors():
     (dict(d=10, r=6, h=10), "valid corner radii for d = 10, alpha = 0°, beta = 0° are 0 ≤ r ≤ 5"),
     (dict(d=10, r=1, h=-2), "h (height) = -2 is not positive"),
     (dict(d=10, r=1, h=5, h1=-1), "h1 (shank height) = -1 is negative"),
-    (dict(d=10, r=1, alpha=math.radians(95), h=5), "0 ≤ alpha < π/2"),
+    (dict(d=10, r=1, alpha=math.radians(95), h=5), "−π/2 < alpha < π/2"),
     (dict(d=10, r=1, beta=math.radians(-91), h=5), "−π/2 < beta < π/2"),
     (dict(d=10, r=1, e=2, f=1, h=5), "needs e = 4, f = 1"),
     (dict(d=10, r=4, h=2), "valid: h ≥ 4"),

@@ -1,20 +1,30 @@
 """The generic cutter of nine parameters (the APT ``CUTTER/`` statement).
 
 The profile lies in the (x, z) half-plane of the cutter frame — x the radius, z the
-height, the tool tip at the origin — and is revolved about z. Going from the tip
+height, the tool tip Oc at the origin — and is revolved about z. Going from the tip
 outwards and up, it is made of
 
-* ``bottom``: the line through the origin at angle α above the x axis;
-* ``corner``: the arc of centre (e, f) and radius r;
-* ``side``: the line at angle β from the z axis through (d/2, 0), up to height h;
-* ``shank``: a line parallel to the axis, of height h1, above the side line;
+* ``bottom`` OcP: the line z = x·tan α through the origin;
+* ``corner`` PQ: the arc of centre A = (e, f) and radius |r|; r > 0 is a convex arc
+  (turning counter-clockwise, towards +z), r < 0 a concave one (turning clockwise);
+* ``side`` QS: the line at angle β from the z axis through R, the point where it meets
+  the bottom line: **d is the diameter measured at R**, so R = (d/2, (d/2)·tan α) and
+  QS is x = d/2 + (z − (d/2)·tan α)·tan β, up to the non-parallel height h (z_S = h);
+* ``shank`` ST: a line parallel to the axis, of height h1 (the parallel height);
 * ``top``: the flat end of the shank back to the axis, which closes the tool.
 
-With ``fillet=True`` the arc is tangent to both lines and e, f follow from
-f·cos α − e·sin α = r and (d/2 − e)·cos β + f·sin β = r. The profile is
-parametrized by arc length u from the tip; each segment of non-zero length is one
-patch of the cutter surface, x = ρ(u) cos v, y = ρ(u) sin v, z = ζ(u), v ∈ [0, 2π).
-Lengths in scene units, angles in radians (``from_degrees`` takes degrees).
+With ``fillet=True`` (is-fillet-radius) the arc is tangent to both lines: e and f
+follow from f·cos α − e·sin α = r and (d/2 − e)·cos β + (f − (d/2)·tan α)·sin β = r,
+that is e = d/2 − r·(cos α − sin β)/cos(α + β) and f = (r + e·sin α)/cos α. Without it,
+P is the first meeting of the corner circle with the bottom line going out from the
+tip, and Q the last meeting with the side line going up. When the fillet is set and
+β = 0, h may be left out: it is then z_Q (the side segment has no length). The
+profile is parametrized by arc length u from the tip, with segment lengths
+s1 = |OcP|, s2 = |r|·(turn from P to Q), s3 = |QS|, s4 = h1; each segment of non-zero
+length is one patch of the cutter surface, x = ρ(u) cos v, y = ρ(u) sin v, z = ζ(u),
+v ∈ [0, 2π). −π/2 < α, β < π/2; a convex fillet needs α + β < π/2, a concave one
+α + β > π/2. Lengths in scene units, angles in radians (``from_degrees`` takes
+degrees).
 """
 
 from __future__ import annotations
@@ -32,8 +42,8 @@ from kinegraph.geometry.revolve import revolve
 _EPS = 1e-9  # relative tolerance on lengths when checking tangency and order
 # the profile segments, from the tip outwards and up (see the module docstring)
 SEGMENT_KINDS = ("bottom", "corner", "side", "shank", "top")
-
-
+_NAMES = {"bottom": "bottom line OcP", "corner": "corner arc PQ", "side": "side line QS",
+          "shank": "shank ST", "top": "top", "axis": "axis"}
 @dataclass(frozen=True)
 class ProfileSegment:
     """One piece of the profile: ``kind`` (bottom, corner, side, shank, top),
@@ -72,13 +82,14 @@ class GenericCutter:
 
     Parameters
     ----------
-    d : diameter where the extended side line meets the tip plane (> 0).
-    r : corner radius (≥ 0).
-    e, f : corner centre (radius, height); computed when ``fillet`` is true (given
+    d : diameter measured at R, where the bottom line meets the side line (> 0).
+    r : corner radius; > 0 convex, < 0 concave, 0 a sharp corner at R.
+    e, f : corner centre A (radius, height); computed when ``fillet`` is true (given
         values are then checked against the tangent ones).
-    alpha : bottom angle above the x axis, radians, 0 ≤ α < π/2.
-    beta : side angle from the z axis, radians, −π/2 < β < π/2, with α + β < π/2.
-    h : height of the side line's top (> 0); h1 : shank height above it (≥ 0).
+    alpha : bottom angle above the x axis, radians, −π/2 < α < π/2.
+    beta : side angle from the z axis, radians, −π/2 < β < π/2.
+    h : height of S, the top of the side line (> 0); derived (z_Q) when left out with
+        the fillet set and β = 0. h1 : shank height above it (≥ 0).
     fillet : the arc is tangent to both lines (APT's is-fillet-radius).
     """
 
@@ -86,29 +97,36 @@ class GenericCutter:
                  fillet: bool = True, name: str = "cutter"):
         self.name = name
         self.d = _positive(d, "d (diameter)", strict=True)
-        self.r = _positive(r, "r (corner radius)", strict=False)
-        if h is None:
-            raise ConjugateError(f"cutter {name!r}: the height h is missing; give h > 0, the "
-                                 "height of the top of the side line")
-        self.h = _positive(h, "h (height)", strict=True)
+        self.r = _finite(r, "r (corner radius)")
         self.h1 = _positive(h1, "h1 (shank height)", strict=False)
         self.alpha = _finite(alpha, "alpha")
         self.beta = _finite(beta, "beta")
         self.fillet = bool(fillet)
-        if not 0.0 <= self.alpha < math.pi / 2:
-            raise ConjugateError(
-                f"cutter {name!r}: alpha = {self.alpha:.6g} rad ({math.degrees(self.alpha):.4g}°) "
-                "is out of range; the bottom angle must satisfy 0 ≤ alpha < π/2 (0° to 90°)")
-        if not -math.pi / 2 < self.beta < math.pi / 2:
-            raise ConjugateError(
-                f"cutter {name!r}: beta = {self.beta:.6g} rad ({math.degrees(self.beta):.4g}°) "
-                "is out of range; the side angle must satisfy −π/2 < beta < π/2 (±90°)")
-        if self.alpha + self.beta >= math.pi / 2 - 1e-12:
+        for label, x in (("alpha", self.alpha), ("beta", self.beta)):
+            if not -math.pi / 2 < x < math.pi / 2:
+                raise ConjugateError(
+                    f"cutter {name!r}: {label} = {x:.6g} rad ({math.degrees(x):.4g}°) is out "
+                    f"of range; valid: −π/2 < {label} < π/2 (−90° to 90°, exclusive)")
+        if abs(math.cos(self.alpha + self.beta)) < 1e-12:
             raise ConjugateError(
                 f"cutter {name!r}: alpha + beta = {math.degrees(self.alpha + self.beta):.4g}° "
-                "makes the bottom and side lines parallel or crossed; valid: alpha + beta < 90°")
+                "makes the bottom and side lines parallel, so they do not meet at R; "
+                "valid: alpha + beta ≠ ±90°")
+        half = self.d / 2.0
+        self.R = (half, half * math.tan(self.alpha))
         self.e, self.f = self._corner_centre(e, f)
+        self.P, self.Q, self._theta_p, self._sweep = self._corner_points()
+        if h is None:
+            if not (self.fillet and self.beta == 0.0):
+                raise ConjugateError(
+                    f"cutter {name!r}: the height h is missing; give h > 0, the height of "
+                    "the top of the side line (it is derived only with fillet = true and "
+                    "beta = 0)")
+            h = self.Q[1]
+        self.h = _positive(h, "h (height)", strict=True)
+        self._check_heights()
         self.segments = self._build_segments()
+        self._check_simple()
 
     # ------------------------------------------------------------ constructors
     @classmethod
@@ -154,14 +172,19 @@ class GenericCutter:
 
     # ----------------------------------------------------------------- checks
     def _corner_centre(self, e, f) -> tuple[float, float]:
-        ca, sa = math.cos(self.alpha), math.sin(self.alpha)
-        cb, sb = math.cos(self.beta), math.sin(self.beta)
-        half = self.d / 2.0
+        a, b, r, half = self.alpha, self.beta, self.r, self.d / 2.0
         if self.fillet:
-            # f·cos α − e·sin α = r and (d/2 − e)·cos β + f·sin β = r
-            mat = np.array([[-sa, ca], [-cb, sb]])
-            rhs = np.array([self.r, self.r - half * cb])
-            ec, fc = (float(x) for x in np.linalg.solve(mat, rhs))
+            turn = math.pi / 2 - a - b      # the turn from the bottom to the side direction
+            if r > 0 and turn < 0 or r < 0 and turn > 0:
+                kind, need = (("convex", "alpha + beta < 90°") if r > 0
+                              else ("concave", "alpha + beta > 90°"))
+                raise ConjugateError(
+                    f"cutter {self.name!r}: a {kind} corner (r = {r:g}) tangent to both "
+                    f"lines needs {need}, but alpha + beta = {math.degrees(a + b):.4g}°: the "
+                    "arc would loop back and the profile would cross itself; valid: "
+                    f"r {'<' if r > 0 else '>'} 0 or r = 0 here")
+            ec = half - r * (math.cos(a) - math.sin(b)) / math.cos(a + b)
+            fc = (r + ec * math.sin(a)) / math.cos(a)
             for given, computed, label in ((e, ec, "e"), (f, fc, "f")):
                 if given is not None and abs(float(given) - computed) > _EPS * max(1.0, self.d):
                     raise ConjugateError(
@@ -169,62 +192,147 @@ class GenericCutter:
                         f"to both lines, which needs e = {ec:.6g}, f = {fc:.6g}; "
                         f"{label} = {float(given):.6g} was given (leave e and f out, or set "
                         "fillet = false)")
-        else:
-            if e is None or f is None:
-                raise ConjugateError(f"cutter {self.name!r}: with fillet = false the corner "
-                                     "centre e and f must be given")
-            ec, fc = _finite(e, "e"), _finite(f, "f")
-        if ec < -_EPS * self.d:
-            raise ConjugateError(
-                f"cutter {self.name!r}: the corner centre (e, f) = ({ec:.6g}, {fc:.6g}) lies on "
-                f"the far side of the axis; valid corner radii for d = {self.d:g}, "
-                f"alpha = {math.degrees(self.alpha):.4g}°, beta = {math.degrees(self.beta):.4g}° "
-                f"are 0 ≤ r ≤ {self._max_radius():.6g}")
-        return max(ec, 0.0), fc
+            return ec, fc
+        if r == 0.0:
+            return (self.R if e is None or f is None else (_finite(e, "e"), _finite(f, "f")))
+        if e is None or f is None:
+            raise ConjugateError(f"cutter {self.name!r}: with fillet = false the corner "
+                                 "centre e and f must be given")
+        return _finite(e, "e"), _finite(f, "f")
 
-    def _max_radius(self) -> float:
-        """The largest fillet radius whose centre stays on the tool's side of the axis."""
-        cb, sb = math.cos(self.beta), math.sin(self.beta)
-        ca, sa = math.cos(self.alpha), math.sin(self.alpha)
-        # e(r) is linear in r; solve e(r) = 0.
-        mat = np.array([[-sa, ca], [-cb, sb]])
-        e0 = np.linalg.solve(mat, [0.0, -self.d / 2 * cb])[0]
-        e1 = np.linalg.solve(mat, [1.0, 1.0 - self.d / 2 * cb])[0] - e0
-        return float(-e0 / e1) if e1 < 0 else float("inf")
+    def _fillet_k(self) -> float:
+        """x_P = d/2 − r·k for the tangent fillet (k from the formulas for e and T1)."""
+        a, b = self.alpha, self.beta
+        return (math.cos(a) - math.sin(b)) / math.cos(a + b) - math.sin(a)
 
-    # --------------------------------------------------------------- profile
-    def _build_segments(self) -> list[ProfileSegment]:
+    def _corner_points(self):
+        """P, Q, the angle of P about A and the arc's turn (radians, ≥ 0)."""
         a, b, r, e, f = self.alpha, self.beta, self.r, self.e, self.f
-        ca, sa, cb, sb = math.cos(a), math.sin(a), math.cos(b), math.sin(b)
-        half, tol = self.d / 2.0, _EPS * max(1.0, self.d)
+        tol = _EPS * max(1.0, self.d)
+        if r == 0.0:
+            return self.R, self.R, 0.0, 0.0
         if self.fillet:
-            t1 = (e + r * sa, f - r * ca)
-            t2 = (e + r * cb, f - r * sb)
-            theta1, theta2 = a - math.pi / 2, -b
+            p = (e + r * math.sin(a), f - r * math.cos(a))
+            q = (e + r * math.cos(b), f - r * math.sin(b))
+            sweep = abs(math.pi / 2 - a - b)
         else:
-            t1, theta1 = self._meet_line((0.0, 0.0), (ca, sa), first=True, label="bottom")
-            t2, theta2 = self._meet_line((half, 0.0), (sb, cb), first=False, label="side")
-        if t1[0] < -tol:
+            p = self._meet_line((0.0, 0.0), (math.cos(a), math.sin(a)), first=True,
+                                label="bottom")
+            q = self._meet_line(self.R, (math.sin(b), math.cos(b)), first=False, label="side")
+            tp, tq = math.atan2(p[1] - f, p[0] - e), math.atan2(q[1] - f, q[0] - e)
+            sweep = ((tq - tp) if r > 0 else (tp - tq)) % (2 * math.pi)
+            if sweep > 2 * math.pi - 1e-12:
+                sweep = 0.0
+        s1 = p[0] * math.cos(a) + p[1] * math.sin(a)
+        if s1 < -tol:
+            if self.fillet and self._fillet_k() * r > 0:
+                bound = self.d / 2 / self._fillet_k()
+                valid = f"0 ≤ r ≤ {bound:.6g}" if bound > 0 else f"{bound:.6g} ≤ r ≤ 0"
+                raise ConjugateError(
+                    f"cutter {self.name!r}: the corner arc would cross the axis (P at x = "
+                    f"{p[0]:.6g}); valid corner radii for d = {self.d:g}, alpha = "
+                    f"{math.degrees(a):.4g}°, beta = {math.degrees(b):.4g}° are {valid}")
             raise ConjugateError(
-                f"cutter {self.name!r}: the corner arc (r = {r:g}) would cross the axis "
-                f"(tangent point T1 at x = {t1[0]:.6g}); valid: 0 ≤ r ≤ {self._max_radius():.6g}")
-        sweep = theta2 - theta1
-        if sweep < -tol or sweep > math.pi + tol:
+                f"cutter {self.name!r}: P = ({p[0]:.6g}, {p[1]:.6g}) lies behind the tip on "
+                "the bottom line, so the profile crosses itself at the axis; valid: a corner "
+                "circle that meets the bottom line at x ≥ 0")
+        return p, q, math.atan2(p[1] - f, p[0] - e), sweep
+
+    def _check_heights(self) -> None:
+        tol = _EPS * max(1.0, self.d)
+        if self.Q[1] > self.h + tol:
             raise ConjugateError(
-                f"cutter {self.name!r}: the corner arc from T1 = ({t1[0]:.6g}, {t1[1]:.6g}) to "
-                f"T2 = ({t2[0]:.6g}, {t2[1]:.6g}) turns the wrong way; the corner centre "
-                f"(e, f) = ({e:.6g}, {f:.6g}) must lie inside the tool, above the bottom line "
-                "and inside the side line")
-        if t2[1] > self.h + tol:
-            raise ConjugateError(
-                f"cutter {self.name!r}: the corner arc ends at height {t2[1]:.6g}, above the "
-                f"height h = {self.h:g}; valid: h ≥ {t2[1]:.6g}")
-        top_radius = half + self.h * math.tan(b)
-        if top_radius <= tol:
+                f"cutter {self.name!r}: the corner arc ends at Q at height {self.Q[1]:.6g}, "
+                f"above the height h = {self.h:g}; valid: h ≥ {self.Q[1]:.6g}")
+        if self.S[0] <= tol:
+            b = self.beta
+            limit = self.R[1] + self.d / 2 / max(-math.tan(b), 1e-300)
             raise ConjugateError(
                 f"cutter {self.name!r}: the side line reaches the axis below the height "
                 f"h = {self.h:g} (beta = {math.degrees(b):.4g}°); valid: "
-                f"h < {half / max(-math.tan(b), 1e-300):.6g} or a larger beta")
+                f"h < {limit:.6g} or a larger beta")
+
+    def _check_simple(self) -> None:
+        """Reject a profile that, closed along the axis, crosses itself or the axis."""
+        pts, kinds = [], []
+        for seg in self.segments:
+            n = 64 if seg.kind == "corner" else 2
+            p = seg.sample(n)
+            pts.append(p[:-1])
+            kinds += [seg.kind] * (len(p) - 1)
+        pts.append(self.segments[-1].sample(2)[-1:])
+        poly = np.concatenate(pts)
+        poly = np.concatenate([poly, poly[:1]])     # the closing edge runs down the axis
+        kinds.append("axis")
+        tol = _EPS * max(1.0, self.d)
+        low = int(np.argmin(poly[:, 0]))
+        if poly[low, 0] < -tol:
+            raise ConjugateError(
+                f"cutter {self.name!r}: the {_NAMES[kinds[min(low, len(kinds) - 1)]]} crosses "
+                f"the axis (x = {poly[low, 0]:.6g} at z = {poly[low, 1]:.6g}); valid: a "
+                "profile with x ≥ 0")
+        a, b = poly[:-1], poly[1:]
+        n = len(a)
+
+        def orient(p, q, s):
+            return ((q[..., 0] - p[..., 0]) * (s[..., 1] - p[..., 1])
+                    - (q[..., 1] - p[..., 1]) * (s[..., 0] - p[..., 0]))
+
+        A, B = a[:, None], b[:, None]
+        C, D = a[None, :], b[None, :]
+        scale = tol * max(1.0, self.d)
+        d1, d2 = orient(A, B, C), orient(A, B, D)
+        d3, d4 = orient(C, D, A), orient(C, D, B)
+        cross = (d1 * d2 < -scale ** 2) & (d3 * d4 < -scale ** 2)
+        idx = np.arange(n)
+        near = np.abs(idx[:, None] - idx[None, :])
+        cross &= (near > 1) & (near < n - 1)
+        if cross.any():
+            i, j = (int(k) for k in np.argwhere(cross)[0])
+            where = (a[i] + b[i]) / 2
+            raise ConjugateError(
+                f"cutter {self.name!r}: the profile is self-intersecting: the "
+                f"{_NAMES[kinds[i]]} crosses the {_NAMES[kinds[j]]} near "
+                f"(x, z) = ({where[0]:.4g}, {where[1]:.4g}); valid: angles, radius and "
+                "heights whose profile goes out from the tip and up without crossing")
+        area = 0.5 * float(np.sum(a[:, 0] * b[:, 1] - b[:, 0] * a[:, 1]))
+        if area <= 0:
+            raise ConjugateError(
+                f"cutter {self.name!r}: the profile encloses no material (signed area "
+                f"{area:.6g}); valid: a profile that goes out from the tip and up")
+
+    # ------------------------------------------------------------- geometry
+    @property
+    def S(self) -> tuple[float, float]:
+        """Top of the side line: (d/2 + (h − (d/2)·tan α)·tan β, h)."""
+        return (self.d / 2 + (self.h - self.R[1]) * math.tan(self.beta), self.h)
+
+    @property
+    def T(self) -> tuple[float, float]:
+        """Top of the shank: (x_S, h + h1)."""
+        return (self.S[0], self.h + self.h1)
+
+    @property
+    def points(self) -> dict[str, tuple[float, float]]:
+        """The thesis's named points Oc, P, Q, R, S, T and the corner centre A, (x, z)."""
+        return {"Oc": (0.0, 0.0), "P": self.P, "Q": self.Q, "R": self.R, "S": self.S,
+                "T": self.T, "A": (self.e, self.f)}
+
+    @property
+    def lengths(self) -> tuple[float, float, float, float]:
+        """s1 = |OcP|, s2 = arc PQ, s3 = |QS|, s4 = h1 (scene units)."""
+        s1 = math.hypot(*self.P)
+        s2 = abs(self.r) * self._sweep
+        s3 = math.hypot(self.S[0] - self.Q[0], self.S[1] - self.Q[1])
+        return (s1, s2, s3, self.h1)
+
+    # --------------------------------------------------------------- profile
+    def _build_segments(self) -> list[ProfileSegment]:
+        b, r, e, f = self.beta, self.r, self.e, self.f
+        sb, cb = math.sin(b), math.cos(b)
+        tol = _EPS * max(1.0, self.d)
+        p, q, (xs, hs) = self.P, self.Q, self.S
+        s1, s2, s3, s4 = self.lengths
         segs: list[ProfileSegment] = []
         pos = 0.0
 
@@ -233,29 +341,26 @@ class GenericCutter:
             if length > tol:
                 segs.append(ProfileSegment(kind, pos, pos + length, sp.nsimplify(0) + rho,
                                            sp.nsimplify(0) + zeta, start, end))
-            pos += max(length, 0.0) if length > tol else 0.0
+                pos += length
 
+        ca, sa = math.cos(self.alpha), math.sin(self.alpha)
+        add("bottom", s1, u * ca, u * sa, (0.0, 0.0), p)
         s = u - sp.Float(pos)
-        l1 = math.hypot(*t1)
-        add("bottom", l1, u * ca, u * sa, (0.0, 0.0), t1)
+        if r != 0.0:
+            # θ(u) = θ_P + (u − s1)/r: counter-clockwise for r > 0, clockwise for r < 0
+            ang = self._theta_p + s / r
+            add("corner", s2, e + abs(r) * sp.cos(ang), f + abs(r) * sp.sin(ang), p, q)
         s = u - sp.Float(pos)
-        arc = r * max(sweep, 0.0)
-        ang = theta1 + s / r if r > 0 else sp.Float(0)
-        add("corner", arc, e + r * sp.cos(ang), f + r * sp.sin(ang), t1, t2)
+        add("side", s3, q[0] + s * sb, q[1] + s * cb, q, (xs, hs))
         s = u - sp.Float(pos)
-        side_len = (self.h - t2[1]) / cb
-        add("side", side_len, t2[0] + s * sb, t2[1] + s * cb, t2, (top_radius, self.h))
+        add("shank", s4, sp.Float(xs) + 0 * s, hs + s, (xs, hs), (xs, hs + s4))
         s = u - sp.Float(pos)
-        add("shank", self.h1, sp.Float(top_radius) + 0 * s, self.h + s,
-            (top_radius, self.h), (top_radius, self.h + self.h1))
-        s = u - sp.Float(pos)
-        add("top", top_radius, top_radius - s, sp.Float(self.h + self.h1) + 0 * s,
-            (top_radius, self.h + self.h1), (0.0, self.h + self.h1))
+        add("top", xs, xs - s, sp.Float(hs + s4) + 0 * s, (xs, hs + s4), (0.0, hs + s4))
         return segs
 
     def _meet_line(self, p0, w, first: bool, label: str):
         """Where a profile line meets the corner circle (no fillet): the first hit
-        going out along the bottom line, the last along the side line."""
+        going out along the bottom line, the last going up along the side line."""
         c = np.array([self.e, self.f])
         p = np.asarray(p0) - c
         bq = float(np.dot(p, w))
@@ -264,14 +369,12 @@ class GenericCutter:
             dist = math.sqrt(max(float(np.dot(p, p)) - bq * bq, 0.0))
             raise ConjugateError(
                 f"cutter {self.name!r}: the corner circle (centre ({self.e:g}, {self.f:g}), "
-                f"r = {self.r:g}) does not reach the {label} line (distance {dist:.6g}); valid: "
-                f"r ≥ {dist:.6g}, or fillet = true to compute e and f")
+                f"r = {self.r:g}) does not reach the {label} line (distance {dist:.6g}), so "
+                f"they do not meet; valid: |r| ≥ {dist:.6g}, or fillet = true to compute e "
+                "and f")
         s = -bq - math.sqrt(disc) if first else -bq + math.sqrt(disc)
-        if first and s < -_EPS:
-            s = -bq + math.sqrt(disc)
         point = np.asarray(p0) + s * np.asarray(w)
-        q = point - c
-        return (float(point[0]), float(point[1])), math.atan2(q[1], q[0])
+        return (float(point[0]), float(point[1]))
 
     # ------------------------------------------------------------- surfaces
     @property
@@ -287,7 +390,7 @@ class GenericCutter:
         """(K, 2) polyline of the profile (ρ, ζ) from the tip to the top centre."""
         pts = []
         for seg in self.segments:
-            count = max(2, int(per_arc * (seg.u1 - seg.u0) / max(self.r, 1e-300)
+            count = max(2, int(per_arc * (seg.u1 - seg.u0) / max(abs(self.r), 1e-300)
                                * 2 / math.pi) + 2) if seg.kind == "corner" else 2
             p = seg.sample(count)
             pts.append(p if not pts else p[1:])
@@ -303,6 +406,8 @@ class GenericCutter:
         return {"d": self.d, "r": self.r, "e": self.e, "f": self.f,
                 "alpha": self.alpha, "beta": self.beta, "h": self.h, "h1": self.h1,
                 "fillet": self.fillet,
+                "points": {k: list(p) for k, p in self.points.items()},
+                "lengths": list(self.lengths),
                 "segments": [{"kind": s.kind, "u": [s.u0, s.u1], "start": list(s.start),
                               "end": list(s.end)} for s in self.segments]}
 

@@ -173,7 +173,7 @@ def _cutter(t: dict, source: str):
     num = {k: _num(t[k], f"{where} {k}") for k in ("d", "r", "e", "f", "alpha", "beta", "h", "h1")
            if k in t}
     name = str(t.get("name", kind))
-    need = {"generic": ("d", "r", "h"), "flat": ("d", "h"), "ball": ("d", "h"),
+    need = {"generic": ("d", "r"), "flat": ("d", "h"), "ball": ("d", "h"),
             "bull-nose": ("d", "r", "h"), "tapered": ("d", "r", "beta", "h"),
             "drill": ("d", "h")}[kind]
     for k in need:
@@ -182,7 +182,7 @@ def _cutter(t: dict, source: str):
     if kind == "generic":
         return GenericCutter.from_degrees(num["d"], num["r"], num.get("e"), num.get("f"),
                                           num.get("alpha", 0.0), num.get("beta", 0.0),
-                                          num["h"], h1,
+                                          num.get("h"), h1,
                                           _bool(t.get("fillet", True), f"{where} fillet"),
                                           name), "v"
     if kind == "flat":
