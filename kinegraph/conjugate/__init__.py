@@ -6,7 +6,8 @@ and meshes the envelope on whole (u, t) grids, with ``roots`` (bracket refinemen
 and closed forms on circles) and ``folds`` (where two contact points merge);
 ``meshing`` welds and orients; ``cams`` the cam case studies;
 ``curves`` turns kinegraph motion curves into piecewise motions; ``animate``
-films the generation; ``problem`` reads TOML problem files. Names are imported on
+films the generation; ``machining`` cuts the swept volume out of a blank;
+``problem`` reads TOML problem files. Names are imported on
 first use.
 """
 
@@ -23,6 +24,8 @@ _EXPORTS = {
     "Problem": "problem", "load_problem": "problem",
     "PiecewiseMotion": "curves",
     "animate_generation": "animate", "animate_cam": "animate",
+    "cut": "machining", "machine": "machining", "MachinedPart": "machining",
+    "cuboid_blank": "machining", "cylinder_blank": "machining",
 }
 __all__ = sorted(_EXPORTS)
 

@@ -65,8 +65,12 @@ def solve_with(cutter, motion, options: EnvelopeOptions,
             ta, tb, motion = motion.pieces[0]
             options = replace(options, t_range=(ta, tb))
         else:
-            return _solve_pieces(cutter, motion, options, progress)
-    return _solve_one(cutter, motion, options, progress)
+            result = _solve_pieces(cutter, motion, options, progress)
+            result.cutter = cutter
+            return result
+    result = _solve_one(cutter, motion, options, progress)
+    result.cutter = cutter
+    return result
 
 
 def _solve_one(cutter, motion, options: EnvelopeOptions,

@@ -45,6 +45,7 @@ class EnvelopeResult:
     timings: dict = field(default_factory=dict)
     trim_samples: int = 16
     trim_ends: tuple = (True, True)
+    cutter: object = None   # the cutter solved for (a tool solid for the cut's fallback)
 
     @property
     def sheets(self) -> list[Sheet]:

@@ -1,0 +1,144 @@
+"""Material removal: the blank with the cut in it.
+
+The envelope solver's trimmed mesh is the boundary of the volume the tool sweeps
+(the sheets plus the trimming surfaces at the start and end of the motion). When it
+is a closed solid, :func:`cut` subtracts it from the blank with manifold3d's
+Boolean difference, which is exact about topology. When it is not (an untrimmed
+result, three or more contact roots, a fold), the swept volume is approximated by the
+union of tool poses sampled along the motion (at most ``max_poses``), and a warning
+says so. Blanks: :func:`cuboid_blank`, :func:`cylinder_blank`, or any closed mesh.
+Lengths in scene units, in the blank frame.
+"""
+
+from __future__ import annotations
+
+import logging
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+
+from kinegraph.conjugate.cutter import GenericCutter
+from kinegraph.errors import ConjugateError, GeometryError
+from kinegraph.geometry.booleans import difference, union
+from kinegraph.geometry.mesh import Mesh
+
+log = logging.getLogger(__name__)
+
+BLANK_COLOR = (0.62, 0.72, 0.86)   # the part's outer faces
+CUT_COLOR = (0.9, 0.55, 0.2)       # faces made by the tool (the generated surface's colour)
+
+
+@dataclass(frozen=True)
+class MachinedPart:
+    """What :func:`machine` returns: the part, how the swept volume was made
+    (``"envelope"`` or ``"poses"``), the number of tool poses (0 for the envelope)
+    and the volume removed (cubic scene units)."""
+
+    mesh: Mesh
+    method: str
+    poses: int
+    removed_volume: float
+
+
+def cuboid_blank(lo, hi, name: str = "blank") -> Mesh:
+    """An axis-aligned box from corner ``lo`` to corner ``hi`` (x, y, z)."""
+    lo, hi = np.asarray(lo, float), np.asarray(hi, float)
+    if lo.shape != (3,) or hi.shape != (3,) or not np.all(np.isfinite(lo + hi)) \
+            or not np.all(hi > lo):
+        raise ConjugateError(f"cuboid blank: min = {lo.tolist()}, max = {hi.tolist()}; valid: "
+                             "three finite numbers each, with max > min on every axis")
+    from kinegraph.conjugate.meshing import box
+
+    return box(hi - lo, (lo + hi) / 2, name=name).with_color(BLANK_COLOR)
+
+
+def cylinder_blank(radius: float, height: float, base=(0.0, 0.0, 0.0), axis: str = "z",
+                   segments: int = 128, name: str = "blank") -> Mesh:
+    """A closed cylinder of ``radius`` and ``height`` along ``axis`` (x, y or z) from
+    ``base``."""
+    from kinegraph.geometry.primitives import cylinder
+
+    if axis not in ("x", "y", "z"):
+        raise ConjugateError(f"cylinder blank: axis = {axis!r}; valid: 'x', 'y' or 'z'")
+    try:
+        mesh = cylinder(radius, height, segments=segments, name=name)
+    except GeometryError as exc:
+        raise ConjugateError(f"cylinder blank: {exc}") from None
+    turn = {"z": np.eye(3), "x": np.array([[0, 0, 1], [0, 1, 0], [-1, 0, 0]], float),
+            "y": np.array([[1, 0, 0], [0, 0, -1], [0, 1, 0]], float)}[axis]
+    m = np.eye(4)
+    m[:3, :3] = turn
+    m[:3, 3] = np.asarray(base, float)
+    return mesh.transformed(m).with_color(BLANK_COLOR)
+
+
+def tool_mesh(result, tool: Mesh | None = None) -> Mesh:
+    """The closed tool solid in its own frame: ``tool``, or the result's generic
+    cutter revolved."""
+    if tool is not None:
+        return tool
+    cutter = getattr(result, "cutter", None)
+    if isinstance(cutter, GenericCutter):
+        return cutter.to_mesh(48, 8)
+    raise ConjugateError("the swept volume is not closed and the cutter is a general "
+                         "surface, so no tool solid is known for the fallback; pass "
+                         "tool= a closed mesh of the cutter, or use a generic cutter")
+
+
+def swept_by_poses(result, tool: Mesh, fraction: float = 1.0, poses: int = 120) -> Mesh:
+    """The union of ``poses`` copies of the closed ``tool`` placed by M21(t) at equal
+    steps of the time range up to ``fraction`` of it: an inner approximation of the
+    swept volume (scallops between poses)."""
+    if int(poses) < 1:
+        raise ConjugateError(f"poses = {poses}; valid: a whole number ≥ 1")
+    t0, t1 = float(result.times[0]), float(result.times[-1])
+    times = np.linspace(t0, t0 + (t1 - t0) * float(np.clip(fraction, 0.0, 1.0)), int(poses))
+    placed = [tool.transformed(result.transform(float(t))) for t in times]
+    return union(*placed, name="swept by poses")
+
+
+def machine(blank: Mesh, result, fraction: float = 1.0, tool: Mesh | None = None,
+            max_poses: int = 120, method: str = "auto") -> MachinedPart:
+    """``blank`` minus the volume the tool swept up to ``fraction`` (0..1) of the
+    motion. ``method``: ``"auto"`` (the envelope solid when it is closed, else the
+    tool poses, with a warning), ``"envelope"`` or ``"poses"``."""
+    if not isinstance(blank, Mesh) or not blank.is_watertight:
+        raise ConjugateError("cut: the blank must be a closed (watertight) Mesh; make it with "
+                             "cuboid_blank, cylinder_blank or a closed mesh file")
+    if method not in ("auto", "envelope", "poses"):
+        raise ConjugateError(f"cut: method = {method!r}; valid: 'auto', 'envelope', 'poses'")
+    fraction = float(np.clip(fraction, 0.0, 1.0))
+    blank = blank if blank.face_colors is not None else blank.with_color(BLANK_COLOR)
+    if method != "poses":
+        solid = result.mesh if fraction >= 1.0 else result.partial_mesh(fraction)
+        why = None
+        if solid.triangle_count == 0:
+            why = "the tool generated no surface"
+        elif not solid.is_watertight:
+            why = "the envelope mesh is open (untrimmed, or a fold or singular points split it)"
+        else:
+            try:
+                part = difference(blank, solid.with_color(CUT_COLOR), name="machined part")
+                return MachinedPart(part, "envelope", 0, blank.volume - part.volume)
+            except GeometryError as exc:
+                why = str(exc)
+        if method == "envelope":
+            raise ConjugateError(f"cut: the envelope solid cannot be subtracted: {why}")
+        msg = (f"cut: {why}; the swept volume is approximated by the union of "
+               f"{max_poses} tool poses instead")
+        warnings.warn(msg, RuntimeWarning, stacklevel=2)
+        log.warning(msg)
+    swept = swept_by_poses(result, tool_mesh(result, tool).with_color(CUT_COLOR), fraction,
+                           max_poses)
+    part = difference(blank, swept, name="machined part")
+    return MachinedPart(part, "poses", int(max_poses), blank.volume - part.volume)
+
+
+def cut(blank: Mesh, result, fraction: float = 1.0, tool: Mesh | None = None,
+        max_poses: int = 120) -> Mesh:
+    """The machined part: ``blank`` minus the volume swept by the tool of ``result``
+    (an :class:`~kinegraph.conjugate.envelope.EnvelopeResult`), through manifold3d's
+    Boolean difference against the closed envelope solid; where that solid is not
+    closed, against the union of at most ``max_poses`` tool poses (with a warning)."""
+    return machine(blank, result, fraction, tool, max_poses).mesh
