@@ -2,7 +2,9 @@
 
 Prints the diagnostics (roots found, sliding and singular regions, max residual),
 or one JSON object with ``--json``; writes the generated surface (blank frame) as
-STL, OBJ or PLY with ``-o``. A progress bar goes to stderr while solving.
+STL, OBJ or PLY with ``-o``; with ``--cut PART`` writes the machined part (the
+problem's ``[blank]`` minus the swept volume), and ``--video`` then films the blank
+being cut. A progress bar goes to stderr while solving.
 """
 
 from __future__ import annotations
@@ -23,6 +25,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="samples of the surface parameter and of time (overrides [grid])")
     parser.add_argument("--json", action="store_true",
                         help="print the diagnostics as one JSON object (null: not measured)")
+    parser.add_argument("--cut", metavar="PART",
+                        help="write the machined part ([blank] minus the swept volume) to this "
+                             ".stl, .obj or .ply file; --video then films the cutting")
     parser.add_argument("--no-trim", action="store_true",
                         help="the envelope sheets alone, without the trimming surfaces")
     from kinegraph.cli.common import add_budget
@@ -56,6 +61,14 @@ def _run(args: argparse.Namespace) -> int:
         mesh_format(out)
         prepare_output(out)
         AtomicFile(out).discard()   # a probe: the folder takes new files
+    cut_out = Path(args.cut) if args.cut else None
+    if cut_out is not None:
+        if problem.blank is None:
+            raise ConjugateError(f"{args.problem}: --cut needs a [blank] table in the problem "
+                                 "file (type = 'cuboid', 'cylinder' or 'mesh')")
+        mesh_format(cut_out)
+        prepare_output(cut_out)
+        AtomicFile(cut_out).discard()
     if args.video:
         film = {"size": parse_size(args.size), "fps": parse_fps(args.fps) or 24.0,
                 "duration": validate.positive(args.duration, "--duration", KinegraphError,
@@ -78,10 +91,25 @@ def _run(args: argparse.Namespace) -> int:
                                  "is sliding or missing); nothing to write")
         _save(result.mesh, out)
         diag["output"] = str(out)
+    if cut_out is not None:
+        import warnings
+
+        from kinegraph.conjugate.machining import machine
+
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            part = machine(problem.blank, result)
+        for w in caught:
+            print(f"warning: {w.message}", file=sys.stderr)
+        _save(part.mesh, cut_out)
+        diag["cut"] = {"output": str(cut_out), "method": part.method, "poses": part.poses,
+                       "removed_volume": part.removed_volume,
+                       "part_volume": part.mesh.volume,
+                       "watertight": bool(part.mesh.is_watertight)}
     if args.video:
         from kinegraph.conjugate.animate import render_generation
 
-        render_generation(problem, result, args.video, **film)
+        render_generation(problem, result, args.video, cut=cut_out is not None, **film)
         diag["video"] = args.video
     if args.json:
         from kinegraph.cli.common import json_text
@@ -138,6 +166,11 @@ def _print(d: dict) -> None:
           f"mesh {t.get('mesh', 0):.3f} s")
     if "output" in d:
         print(f"written          {d['output']}")
+    if "cut" in d:
+        c = d["cut"]
+        how = "envelope solid" if c["method"] == "envelope" else f"{c['poses']} tool poses"
+        print(f"cut              {c['removed_volume']:.6g} removed ({how}), part "
+              f"{c['part_volume']:.6g}, written {c['output']}")
 
 
 def _span(r: dict) -> str:

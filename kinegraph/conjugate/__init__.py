@@ -24,6 +24,7 @@ _EXPORTS = {
     "Problem": "problem", "load_problem": "problem",
     "PiecewiseMotion": "curves",
     "animate_generation": "animate", "animate_cam": "animate",
+    "animate_cutting": "animate",
     "cut": "machining", "machine": "machining", "MachinedPart": "machining",
     "cuboid_blank": "machining", "cylinder_blank": "machining",
 }

@@ -6,7 +6,8 @@ surface grows frame by frame (time-varying geometry: the sheets up to the curren
 instant with the trimming surfaces at the start and at that instant), and the blank
 is a translucent block around the cut. :func:`animate_cam` does the same for the
 cam case studies in the fixed frame: the cam turns carrying its growing profile,
-the follower or roller translates. Film time τ ∈ [0, duration] (seconds) maps
+the follower or roller translates. :func:`animate_cutting` films the blank being
+machined: at each frame the blank minus the volume swept so far. Film time τ ∈ [0, duration] (seconds) maps
 linearly onto the problem's time range.
 """
 
@@ -125,6 +126,54 @@ def animate_generation(result: EnvelopeResult, cutter_mesh: Mesh, duration: floa
     return anim
 
 
+class _CutSoFar:
+    """The blank with the cut made up to film time τ, memoized per frame time."""
+
+    def __init__(self, blank: Mesh, result: EnvelopeResult, duration: float,
+                 max_poses: int):
+        self.blank, self.result, self.duration = blank, result, duration
+        self.max_poses = max_poses
+        self._memo: dict[float, Mesh] = {}
+
+    def __call__(self, tau: float) -> Mesh:
+        from kinegraph.conjugate.machining import machine
+
+        key = round(float(tau), 9)
+        hit = self._memo.get(key)
+        if hit is None:
+            fraction = float(np.clip(tau / self.duration, 0.0, 1.0))
+            hit = machine(self.blank, self.result, fraction, max_poses=self.max_poses).mesh
+            if len(self._memo) < 2048:
+                self._memo[key] = hit
+        return hit
+
+
+def animate_cutting(result: EnvelopeResult, blank: Mesh, cutter_mesh: Mesh,
+                    duration: float = 4.0, fps: float = 24.0, max_poses: int = 40,
+                    view=(0.6, -1.0, 1.1), name: str = "cutting"):
+    """A film of ``blank`` being machined, in the blank frame: at each frame the
+    blank minus the volume swept so far (:func:`~kinegraph.conjugate.machining.machine`
+    up to that fraction of the motion), with the tool placed by M21(t)."""
+    if not result.patches:
+        raise ConjugateError("animate_cutting: the result has no patches to animate")
+    _check_duration(duration, "animate_cutting", fps)
+    growing = _GrowingSurface([result], float(duration))
+    part = _CutSoFar(blank, result, float(duration), max_poses)
+
+    def cutter_matrix(tau: float) -> np.ndarray:
+        return result.transform(growing.problem_time(tau))
+
+    work = Node("part", mesh=part(0.0), material=Material(color=(1, 1, 1), specular=0.3,
+                                                          name="part"))
+    tool = Node("cutter", mesh=cutter_mesh.transformed(_grow_about_centre(cutter_mesh, 1.004)),
+                material=Material(color=CUTTER_COLOR, specular=0.6, shininess=64, name="tool"))
+    anim = Animation(Node("cutting", children=[work, tool]), duration=float(duration),
+                     fps=fps, name=name, view=view)
+    anim.bind("part", "mesh", part)
+    anim.bind("cutter", "matrix", cutter_matrix)
+    return anim
+
+
 def _grow_about_centre(mesh: Mesh, factor: float) -> np.ndarray:
     m = np.eye(4) * factor
     m[3, 3] = 1.0
@@ -166,14 +215,18 @@ def animate_cam(cam, duration: float = 4.0, fps: float = 24.0, name: str | None 
 
 
 def render_generation(problem, result: EnvelopeResult, path, size=(480, 360),
-                      duration: float = 4.0, fps: float = 24.0) -> None:
-    """Render a problem's generation film to a video file (``--video``)."""
+                      duration: float = 4.0, fps: float = 24.0, cut: bool = False) -> None:
+    """Render a problem's generation film to a video file (``--video``); with ``cut``
+    (and the problem's ``[blank]``), the blank being machined instead."""
     cutter = problem.cutter
     if isinstance(cutter, GenericCutter):
         tool = cutter.to_mesh(48, 12)
     else:
         tool = _surface_mesh(result)
-    anim = animate_generation(result, tool, duration=duration, fps=fps)
+    if cut and getattr(problem, "blank", None) is not None:
+        anim = animate_cutting(result, problem.blank, tool, duration=duration, fps=fps)
+    else:
+        anim = animate_generation(result, tool, duration=duration, fps=fps)
     renderer = Renderer(size=size)
     try:
         write_video(path, (renderer.render(f) for f in anim.frames()), fps=fps)

@@ -5,7 +5,10 @@ variants, or any parametric ``surface``), a motion (``[motion.cutter]`` and
 ``[motion.blank]`` with numbers or expressions of t — or 24 start and end values in
 ``[motion.cutter.start]``/``[motion.cutter.end]`` and the same for the blank, or
 curve tables such as ``a = { bspline = [0.0, 8.0, 16.0], degree = 2 }``),
-a time range (``[time]``), a grid (``[grid]``) and solver options (``[solver]``).
+a time range (``[time]``), a grid (``[grid]``), solver options (``[solver]``) and,
+optionally, the blank to cut (``[blank]``: ``type = "cuboid"`` with ``min`` and
+``max`` corners, ``type = "cylinder"`` with ``radius``, ``height``, ``base`` and
+``axis``, or ``type = "mesh"`` with a ``path`` relative to the problem file).
 Angles in files are degrees for cutter parameters; motion rotations are radians
 (they are expressions of t). Lengths in scene units.
 
@@ -28,18 +31,22 @@ from kinegraph.conjugate.cutter import GenericCutter
 from kinegraph.conjugate.envelope import EnvelopeResult, solve_envelope
 from kinegraph.conjugate.symbolic import MOTION_PARAMETERS, Motion, Surface, check_differentiable, parse_expression
 from kinegraph.errors import ConjugateError, MotionError
+from kinegraph.geometry.mesh import Mesh
 from kinegraph.motion import Bezier, BSpline
 from kinegraph.motion.curves import Curve
 
 CUTTER_TYPES = ("generic", "flat", "ball", "bull-nose", "tapered", "drill", "surface")
 # Keys each table may hold: anything else is a misspelling that would silently fall
 # back to a default, so it is reported instead.
-TOP_KEYS = ("name", "cutter", "motion", "time", "grid", "solver")
+TOP_KEYS = ("name", "cutter", "motion", "time", "grid", "solver", "blank")
 CUTTER_KEYS = ("type", "name", "d", "r", "e", "f", "alpha", "beta", "h", "h1", "fillet",
                "point_angle", "x", "y", "z", "u", "v", "solve", "periodic_v", "flip_normal")
 TIME_KEYS = ("start", "end")
 GRID_KEYS = ("u", "v", "t")
 SOLVER_KEYS = ("scan", "trim")
+BLANK_KEYS = {"cuboid": ("type", "min", "max"),
+              "cylinder": ("type", "radius", "height", "base", "axis", "segments"),
+              "mesh": ("type", "path")}
 
 
 @dataclass
@@ -54,6 +61,7 @@ class Problem:
     scan: int = 32
     trim: bool = True
     name: str = "problem"
+    blank: Mesh | None = None  # the closed blank of [blank], in the blank frame
 
     def solve(self, grid: tuple[int, int] | None = None, trim: bool | None = None,
               progress: Callable[[str], None] | None = None) -> EnvelopeResult:
@@ -86,8 +94,9 @@ class Problem:
         _known(solver, SOLVER_KEYS, f"{source} [solver]", "keys")
         scan = _int(solver.get("scan", 32), f"{source} [solver] scan")
         trim = _bool(solver.get("trim", True), f"{source} [solver] trim")
+        blank = _blank(data["blank"], source) if "blank" in data else None
         return cls(cutter, motion, (t0, t1), (ng, nt), solve_for, scan, trim,
-                   name=str(data.get("name", Path(source).stem)))
+                   name=str(data.get("name", Path(source).stem)), blank=blank)
 
 
 def load_problem(path) -> Problem:
@@ -148,6 +157,52 @@ def _int(value, where: str) -> int:
     if isinstance(value, bool) or not isinstance(value, int):
         raise ConjugateError(f"{where} = {value!r} must be a whole number")
     return int(value)
+
+
+def _blank(t, source: str) -> Mesh:
+    """The ``[blank]`` table as a closed mesh (colours of the machined part)."""
+    from kinegraph.conjugate.machining import BLANK_COLOR, cuboid_blank, cylinder_blank
+
+    where = f"{source} [blank]"
+    if not isinstance(t, dict):
+        raise ConjugateError(f"{where} must be a table, not {type(t).__name__}")
+    kind = str(t.get("type", ""))
+    if kind not in BLANK_KEYS:
+        raise ConjugateError(f"{where}: type = {kind!r}; valid: {', '.join(BLANK_KEYS)}")
+    _known(t, BLANK_KEYS[kind], where, "keys")
+
+    def triple(key, default=None):
+        value = t.get(key, default)
+        if value is None:
+            raise ConjugateError(f"{where}: the key {key!r} is missing")
+        if not isinstance(value, list) or len(value) != 3:
+            raise ConjugateError(f"{where} {key} = {value!r} must be three numbers [x, y, z]")
+        return [_num(x, f"{where} {key}") for x in value]
+
+    if kind == "cuboid":
+        return cuboid_blank(triple("min"), triple("max"))
+    if kind == "cylinder":
+        return cylinder_blank(_num(_key(t, "radius", where), f"{where} radius"),
+                              _num(_key(t, "height", where), f"{where} height"),
+                              triple("base", [0.0, 0.0, 0.0]), str(t.get("axis", "z")),
+                              _int(t.get("segments", 128), f"{where} segments"))
+    from kinegraph.errors import KinegraphError
+    from kinegraph.geometry.meshio import load_mesh
+
+    path = Path(source).parent / str(_key(t, "path", where))
+    if not path.is_file():
+        raise ConjugateError(f"{where}: path = {str(path)!r} does not exist; give a .stl, "
+                             ".obj or .ply file relative to the problem file")
+    try:
+        mesh = load_mesh(path)
+    except KinegraphError as exc:
+        raise ConjugateError(f"{where}: {exc}") from None
+    if not mesh.is_watertight:
+        mesh = mesh.welded()
+    if not mesh.is_watertight:
+        raise ConjugateError(f"{where}: the mesh {str(path)!r} is not closed (watertight); a "
+                             "blank must be a solid")
+    return mesh if mesh.face_colors is not None else mesh.with_color(BLANK_COLOR)
 
 
 def _cutter(t: dict, source: str):
