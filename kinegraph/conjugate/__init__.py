@@ -4,7 +4,8 @@
 ``cutter`` holds the nine-parameter generic cutter; ``envelope`` (a package) solves
 and meshes the envelope on whole (u, t) grids, with ``roots`` (bracket refinement
 and closed forms on circles) and ``folds`` (where two contact points merge);
-``meshing`` welds and orients; ``cams`` the cam case studies;
+``meshing`` welds and orients; ``cams`` the cam case studies, ``barrel`` the barrel
+cam's closed form, boundary curves and grooved drum;
 ``curves`` turns kinegraph motion curves into piecewise motions; ``animate``
 films the generation; ``machining`` cuts the swept volume out of a blank;
 ``problem`` reads TOML problem files. Names are imported on

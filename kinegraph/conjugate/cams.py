@@ -7,8 +7,9 @@
   offset k) generates, in the follower frame, the flat face y2 = 0 with contact
   points spanning x2 ∈ [−k, k].
 * :func:`barrel_cam` — a cylindrical cam turning about z, a roller of radius R_r
-  whose axis is the fixed x axis at height s(θ); in a dwell the groove flanks are
-  the planes z = s ± R_r.
+  whose axis is the fixed line y = −a (the offset), z = s(θ), parallel to x; in a
+  dwell the groove flanks are the planes z = s ± R_r (closed form, boundary curves
+  and the grooved drum in :mod:`kinegraph.conjugate.barrel`).
 
 Lift laws (:class:`LiftLaw`) are sequences of rise, return and dwell segments with
 harmonic, cycloidal or 3-4-5 polynomial profiles; each segment is a smooth SymPy
@@ -317,16 +318,25 @@ def eccentric_cam(radius: float, offset: float, thickness: float = 10.0,
 
 
 def barrel_cam(lift: LiftLaw, cam_radius: float, roller_radius: float,
-               roller_length: float | None = None, grid=(8, 360), scan: int = 32) -> CamResult:
-    """A cylindrical (barrel) cam of radius R turning by θ about z with a roller of
-    radius R_r on the fixed x axis at height s(θ), reaching ``roller_length`` into
-    the cam. The generated groove flanks are in the cam frame."""
+               roller_length: float | None = None, grid=(8, 360), scan: int = 32,
+               offset: float = 0.0) -> CamResult:
+    """A cylindrical (barrel) cam of radius R turning by θ about z with a translating
+    roller of radius R_r whose axis is the fixed line y = −a, z = s(θ) parallel to x
+    (a = ``offset``; a = 0 puts the axis on the x axis, through the cam's axis),
+    reaching ``roller_length`` into the cam. The generated groove flanks are in the
+    cam frame; :mod:`kinegraph.conjugate.barrel` has their closed form, the boundary
+    curves on the drum and the grooved drum as a part."""
     big, rr = float(cam_radius), float(roller_radius)
     depth = float(roller_length) if roller_length else 0.3 * big
+    a = float(offset)
     if not (big > 0 and rr > 0 and 0 < depth < big):
         raise ConjugateError(f"barrel cam: need cam radius > 0, roller radius > 0 and "
                              f"0 < roller length < cam radius (got {cam_radius}, "
                              f"{roller_radius}, {roller_length})")
+    if not (math.isfinite(a) and abs(a) + rr < big - depth):
+        raise ConjugateError(f"barrel cam: offset = {offset} puts the roller past the groove's "
+                             f"floor; valid: |offset| + roller radius < cam radius − roller "
+                             f"length ({big - depth - rr:g} here)")
     roller = Surface(sp.Symbol("u", real=True), rr * sp.cos(sp.Symbol("v", real=True)),
                      rr * sp.sin(sp.Symbol("v", real=True)), u_range=(big - depth, big),
                      v_range=(0.0, 2 * math.pi), periodic_v=True,
@@ -336,7 +346,7 @@ def barrel_cam(lift: LiftLaw, cam_radius: float, roller_radius: float,
     n_u, n_t = (int(x) for x in grid)
     results = []
     for seg in lift.segments:
-        motion = Motion.of(cutter={"c": seg.lift()}, blank={"psi": t})
+        motion = Motion.of(cutter={"b": sp.Float(-a), "c": seg.lift()}, blank={"psi": t})
         results.append(solve_envelope(roller, motion, grid=(n_u, _segment_grid(seg, lift, n_t)),
                                       t_range=(seg.start, seg.end), scan=scan, trim=False))
     surface = _surface_of(results, "barrel cam groove")
@@ -344,10 +354,11 @@ def barrel_cam(lift: LiftLaw, cam_radius: float, roller_radius: float,
     lo, hi = float(np.nanmin(s_all)) - 2.5 * rr, float(np.nanmax(s_all)) + 2.5 * rr
     drum = meshing.cylinder(big - depth, hi - lo, 96, name="barrel cam").translated((0, 0, lo))
     roller_mesh = meshing.cylinder(rr, depth * 1.2, 48, name="roller")
-    # the cylinder is along z; turn it onto x, starting at radius R − depth
-    rot = np.array([[0, 0, 1, big - depth], [0, 1, 0, 0], [-1, 0, 0, 0], [0, 0, 0, 1.0]])
+    # the cylinder is along z; turn it onto x, starting at radius R − depth, at y = −a
+    rot = np.array([[0, 0, 1, big - depth], [0, 1, 0, -a], [-1, 0, 0, 0], [0, 0, 0, 1.0]])
     roller_mesh = roller_mesh.transformed(rot).with_color((0.35, 0.4, 0.5))
     frames = {"cam": lambda tt: _rz(tt), "roller": lambda tt: _shift(0, 0, float(lift(tt)))}
     return CamResult("barrel cam", surface, results,
                      {"cam": drum.with_color((0.8, 0.8, 0.82)), "roller": roller_mesh},
-                     {"cam_radius": big, "roller_radius": rr, "lift": lift, "frames": frames})
+                     {"cam_radius": big, "roller_radius": rr, "roller_length": depth,
+                      "offset": a, "lift": lift, "frames": frames})

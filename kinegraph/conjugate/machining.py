@@ -5,8 +5,9 @@ The envelope solver's trimmed mesh is the boundary of the volume the tool sweeps
 is a closed solid, :func:`cut` subtracts it from the blank with manifold3d's
 Boolean difference, which is exact about topology. When it is not (an untrimmed
 result, three or more contact roots, a fold), the swept volume is approximated by the
-union of tool poses sampled along the motion (at most ``max_poses``), and a warning
-says so. Blanks: :func:`cuboid_blank`, :func:`cylinder_blank`, or any closed mesh.
+union of tool poses sampled along the motion (at most ``max_poses``; for a convex tool
+the hulls of consecutive poses), and a warning says so. Blanks: :func:`cuboid_blank`,
+:func:`cylinder_blank`, or any closed mesh.
 Lengths in scene units, in the blank frame.
 """
 
@@ -20,7 +21,7 @@ import numpy as np
 
 from kinegraph.conjugate.cutter import GenericCutter
 from kinegraph.errors import ConjugateError, GeometryError
-from kinegraph.geometry.booleans import difference, union
+from kinegraph.geometry.booleans import difference
 from kinegraph.geometry.mesh import Mesh
 
 log = logging.getLogger(__name__)
@@ -87,15 +88,47 @@ def tool_mesh(result, tool: Mesh | None = None) -> Mesh:
 
 
 def swept_by_poses(result, tool: Mesh, fraction: float = 1.0, poses: int = 120) -> Mesh:
-    """The union of ``poses`` copies of the closed ``tool`` placed by M21(t) at equal
-    steps of the time range up to ``fraction`` of it: an inner approximation of the
-    swept volume (scallops between poses)."""
-    if int(poses) < 1:
-        raise ConjugateError(f"poses = {poses}; valid: a whole number ≥ 1")
+    """The volume ``tool`` (closed, in its own frame) sweeps when placed by M21(t) at
+    ``poses`` equal steps of the time range up to ``fraction`` of it: see
+    :func:`swept_by_matrices`."""
+    if isinstance(poses, bool) or int(poses) < 2:
+        raise ConjugateError(f"poses = {poses}; valid: a whole number ≥ 2")
     t0, t1 = float(result.times[0]), float(result.times[-1])
     times = np.linspace(t0, t0 + (t1 - t0) * float(np.clip(fraction, 0.0, 1.0)), int(poses))
-    placed = [tool.transformed(result.transform(float(t))) for t in times]
-    return union(*placed, name="swept by poses")
+    return swept_by_matrices(tool, [result.transform(float(t)) for t in times])
+
+
+def is_convex(mesh: Mesh, rel: float = 1e-6) -> bool:
+    """Whether a closed mesh fills its convex hull (volumes equal within ``rel``)."""
+    import manifold3d
+
+    hull = manifold3d.Manifold.hull_points(np.asarray(mesh.vertices, np.float64))
+    return abs(hull.volume() - abs(mesh.volume)) <= rel * max(hull.volume(), 1e-300)
+
+
+def swept_by_matrices(tool: Mesh, matrices) -> Mesh:
+    """The union of the tool placed by each 4×4 matrix in turn. A convex tool (every
+    generic cutter with r ≥ 0 and a convex profile, a roller) is swept by the convex
+    hulls of consecutive poses, which leave no scallops between them, only the chord
+    error of the path; any other tool by the poses themselves."""
+    import manifold3d
+
+    mats = [np.asarray(m, float) for m in matrices]
+    verts = np.asarray(tool.vertices, np.float64)
+    placed = [verts @ m[:3, :3].T + m[:3, 3] for m in mats]
+    if len(placed) > 1 and is_convex(tool):
+        solids = [manifold3d.Manifold.hull_points(np.concatenate([a, b]))
+                  for a, b in zip(placed, placed[1:])]
+    else:
+        tris = np.asarray(tool.triangles, np.uint64)
+        flip = tool.volume < 0
+        solids = [manifold3d.Manifold(manifold3d.Mesh64(
+            vert_properties=np.ascontiguousarray(p),
+            tri_verts=np.ascontiguousarray(tris[:, ::-1] if flip else tris))) for p in placed]
+    out = manifold3d.Manifold.batch_boolean(solids, manifold3d.OpType.Add).to_mesh64()
+    mesh = Mesh(np.asarray(out.vert_properties, np.float64)[:, :3],
+                np.asarray(out.tri_verts, np.int64).reshape(-1, 3), name="swept by poses")
+    return mesh.with_color(CUT_COLOR)
 
 
 def machine(blank: Mesh, result, fraction: float = 1.0, tool: Mesh | None = None,
