@@ -5,7 +5,8 @@
 and meshes the envelope on whole (u, t) grids, with ``roots`` (bracket refinement
 and closed forms on circles) and ``folds`` (where two contact points merge);
 ``meshing`` welds and orients; ``cams`` the cam case studies, ``barrel`` the barrel
-cam's closed form, boundary curves and grooved drum;
+cam's closed form, boundary curves and grooved drum; ``inverse`` the tool path of a
+ball cutter that generates a given surface of revolution;
 ``curves`` turns kinegraph motion curves into piecewise motions; ``animate``
 films the generation; ``machining`` cuts the swept volume out of a blank;
 ``problem`` reads TOML problem files. Names are imported on
@@ -28,6 +29,7 @@ _EXPORTS = {
     "animate_cutting": "animate",
     "cut": "machining", "machine": "machining", "MachinedPart": "machining",
     "cuboid_blank": "machining", "cylinder_blank": "machining",
+    "ball_path_over_revolution": "inverse",
 }
 __all__ = sorted(_EXPORTS)
 
