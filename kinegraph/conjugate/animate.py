@@ -181,11 +181,14 @@ def _grow_about_centre(mesh: Mesh, factor: float) -> np.ndarray:
     return m
 
 
-def animate_cam(cam, duration: float = 4.0, fps: float = 24.0, name: str | None = None):
+def animate_cam(cam, duration: float = 4.0, fps: float = 24.0, name: str | None = None,
+                solid: bool = False, view=(0.5, -1.0, 1.6)):
     """A film of a cam case study (:mod:`kinegraph.conjugate.cams`) in the fixed
     frame: the cam turns carrying its growing generated surface; the follower or
     roller moves with the lift. For the eccentric cam the roles swap: the
-    generated flat face rides on the follower."""
+    generated flat face rides on the follower. ``solid`` draws the cam as an opaque
+    part (drawn a hair smaller, so the generated surface shows on its faces)
+    instead of a translucent one; ``view`` is the direction towards the camera."""
 
     _check_duration(duration, "animate_cam", fps)
     frames = cam.params["frames"]
@@ -196,6 +199,9 @@ def animate_cam(cam, duration: float = 4.0, fps: float = 24.0, name: str | None 
     nodes = []
     for part, mesh in cam.parts.items():
         opacity = 0.35 if part == carrier and cam.kind != "eccentric cam" else 1.0
+        if part == carrier and solid and cam.kind != "eccentric cam":
+            opacity = 1.0
+            mesh = mesh.transformed(np.diag([0.997, 0.997, 0.997, 1.0]))
         kids = []
         if part == carrier:
             kids.append(Node(f"{part}_surface", mesh=growing(duration),
@@ -204,7 +210,7 @@ def animate_cam(cam, duration: float = 4.0, fps: float = 24.0, name: str | None 
                           material=Material(color=(0.75, 0.75, 0.8), opacity=opacity, name=part)))
     # seen from high up: a cam's profile reads best from above
     anim = Animation(Node(cam.kind.replace(" ", "_"), children=nodes), duration=float(duration),
-                     fps=fps, name=name or cam.kind, view=(0.5, -1.0, 1.6))
+                     fps=fps, name=name or cam.kind, view=view)
     for part in cam.parts:
         fn = frames.get(part)
         if fn is not None:
