@@ -19,4 +19,5 @@ lift = LiftLaw.rise_dwell_return(15.0, "polynomial345", rise=math.radians(120),
 cam = barrel_cam(lift, cam_radius=50.0, roller_radius=5.0, roller_length=12.0, grid=(6, 240),
                  offset=6.0)
 cam.parts["cam"] = grooved_drum(cam, poses=180)
-animation = animate_cam(cam, duration=4.0, fps=24, solid=True, view=(1.0, -1.4, 0.9))
+animation = animate_cam(cam, duration=4.0, fps=24, solid=True, view=(1.63, -0.55, 0.9))
+animation.render_settings = {"shading": "flat"}   # sharp edges: no smoothing across them

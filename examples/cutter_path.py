@@ -22,3 +22,4 @@ result = solve_envelope(cutter, motion, grid=(96, 48))
 blank = cuboid_blank((-2.0, -22.0, -4.0), (32.0, 22.0, 6.0))
 animation = animate_cutting(result, blank, cutter.to_mesh(48, 12), duration=4.0, fps=24,
                             view=(0.9, -0.5, 1.3))
+animation.render_settings = {"shading": "flat"}   # sharp edges: no smoothing across them

@@ -46,7 +46,7 @@ def draw(path: str) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, (left, right) = plt.subplots(1, 2, figsize=(7.2, 3.4), dpi=80)
+    fig, (left, right) = plt.subplots(1, 2, figsize=(7.2, 3.4), dpi=64)
     pts, _ = circle_from_lines(48)
     s = np.linspace(-16, 16, 2)
     for t in np.linspace(0, 2 * math.pi, 24, endpoint=False):

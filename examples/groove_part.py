@@ -14,3 +14,4 @@ problem = load_problem(Path(__file__).parent / "conjugate" / "bullnose_groove.to
 result = problem.solve(grid=(96, 32))
 animation = animate_cutting(result, problem.blank, problem.cutter.to_mesh(48, 12),
                             duration=4.0, fps=24, view=(-0.7, -1.0, 1.0), name="groove")
+animation.render_settings = {"shading": "flat"}   # sharp edges: no smoothing across them
