@@ -93,6 +93,26 @@ def main():
     base = rows[0]
     for r in rows:
         print(f"scaling: {r[0]}² / 64² points ×{(r[0] / 64) ** 2:.0f}, time ×{r[1] / base[1]:.1f}")
+    cut_cost()
+
+
+def cut_cost():
+    """The machined part: the blank minus the closed envelope solid (manifold3d), and
+    the fallback, the hulls of consecutive tool poses, for the same motion."""
+    from kinegraph.conjugate.machining import cuboid_blank, machine
+
+    blank = cuboid_blank((-10, -12, -4), (32, 16, 3))
+    for n in (64, 256):
+        res = solve_envelope(CUTTER, MOTION, grid=(n, n))
+        secs, part = best_of(lambda: machine(blank, res), 3)
+        print(f"cut {n:4d}²: {secs * 1e3:8.1f} ms ({part.method}, envelope "
+              f"{res.mesh.triangle_count} triangles → part {part.mesh.triangle_count}, "
+              f"removed {part.removed_volume:.2f})")
+    res = solve_envelope(CUTTER, MOTION, grid=(64, 64))
+    for poses in (60, 240):
+        secs, part = best_of(lambda: machine(blank, res, method="poses", max_poses=poses), 1)
+        print(f"cut by {poses} tool-pose hulls: {secs * 1e3:8.1f} ms, removed "
+              f"{part.removed_volume:.2f}")
 
 
 if __name__ == "__main__":
