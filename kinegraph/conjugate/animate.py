@@ -19,6 +19,7 @@ from kinegraph import validate
 from kinegraph.animation import Animation
 from kinegraph.conjugate.cutter import GenericCutter
 from kinegraph.conjugate.envelope import EnvelopeResult
+from kinegraph.conjugate.machining import machine
 from kinegraph.conjugate.meshing import box
 from kinegraph.errors import ConjugateError
 from kinegraph.geometry.mesh import Mesh, merge
@@ -136,8 +137,6 @@ class _CutSoFar:
         self._memo: dict[float, Mesh] = {}
 
     def __call__(self, tau: float) -> Mesh:
-        from kinegraph.conjugate.machining import machine
-
         key = round(float(tau), 9)
         hit = self._memo.get(key)
         if hit is None:

@@ -26,7 +26,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from kinegraph.conjugate.cutter import GenericCutter
+from kinegraph.conjugate.machining import CUT_COLOR, cylinder_blank, swept_by_matrices
 from kinegraph.errors import ConjugateError
+from kinegraph.geometry.booleans import difference
 from kinegraph.geometry.mesh import Mesh
 
 
@@ -169,10 +172,6 @@ def grooved_drum(cam, poses: int = 240, segments: int = 128) -> Mesh:
     The envelope solver's trimmed solid of this tool is open where the roller's end
     disc meets the contact line (|a| < R_r), so the hull sweep is used throughout: its
     error is the chord of the path, R·(Δθ)²/8 (0.017 for R = 50 and 240 poses)."""
-    from kinegraph.conjugate.cutter import GenericCutter
-    from kinegraph.conjugate.machining import CUT_COLOR, cylinder_blank, swept_by_matrices
-    from kinegraph.geometry.booleans import difference
-
     lift, big, rr, depth, _a = _params(cam)
     s_all = lift(np.linspace(lift.start, lift.end, 721))
     lo, hi = float(np.nanmin(s_all)) - 2.5 * rr, float(np.nanmax(s_all)) + 2.5 * rr

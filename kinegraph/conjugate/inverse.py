@@ -19,9 +19,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
 import sympy as sp
 
-from kinegraph.conjugate.symbolic import Motion, t
+from kinegraph.conjugate.envelope import solve_envelope
+from kinegraph.conjugate.symbolic import Motion, Surface, t
 from kinegraph.errors import ConjugateError
 from kinegraph.expressions import parse_expression
 
@@ -45,8 +47,6 @@ class BallPath:
 
     def centre(self, tt):
         """(…, 2) ball centres (x, z) at path parameters ``tt``."""
-        import numpy as np
-
         fa = sp.lambdify(t, self.a, "numpy")
         fc = sp.lambdify(t, self.c + self.radius, "numpy")
         tt = np.asarray(tt, float)
@@ -81,8 +81,6 @@ def ball_surface(radius: float, name: str = "ball"):
     """The ball of ``radius`` resting on the cutter frame's origin (centre at
     (0, 0, ρ_b)), parametrized by latitude u and longitude v, outward normal: its
     meridians v = 0 and v = π lie in the plane y = 0."""
-    from kinegraph.conjugate.symbolic import Surface
-
     rb = float(radius)
     eps = 1e-6   # the poles are singular points of the parametrization
     return Surface.from_expressions(f"{rb}*cos(u)*cos(v)", f"{rb}*cos(u)*sin(v)",
@@ -98,10 +96,6 @@ def regenerate_meridian(path: BallPath, samples: int = 64):
     grid holds v = 0 and v = π exactly, the ball's two meridians in that plane (the
     contact with Σ2 is on v = π where the surface falls away from the axis, on v = 0
     where it rises)."""
-    import numpy as np
-
-    from kinegraph.conjugate.envelope import solve_envelope
-
     res = solve_envelope(ball_surface(path.radius), path.motion, grid=(65, int(samples)),
                          t_range=path.t_range, solve="u", trim=False)
     patch = res.patches[0]
@@ -117,8 +111,6 @@ def _check_no_gouge(g: sp.Expr, rb: float, lo: float, hi: float) -> None:
     """The ball fits every hollow of the meridian: where z = g(x) curves up (g″ > 0,
     the material below), its radius of curvature (1 + g′²)^{3/2}/g″ must exceed ρ_b,
     or the offset path loops and the ball cuts into the surface beside the contact."""
-    import numpy as np
-
     f = sp.lambdify(t, [sp.diff(g, t), sp.diff(g, t, 2)], "numpy")
     xs = np.linspace(lo, hi, 2001)
     d1, d2 = (np.broadcast_to(np.asarray(v, float), xs.shape) for v in f(xs))

@@ -20,9 +20,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from kinegraph.conjugate.cutter import GenericCutter
+from kinegraph.conjugate.meshing import box
 from kinegraph.errors import ConjugateError, GeometryError
 from kinegraph.geometry.booleans import difference
 from kinegraph.geometry.mesh import Mesh
+from kinegraph.geometry.primitives import cylinder
 
 log = logging.getLogger(__name__)
 
@@ -49,8 +51,6 @@ def cuboid_blank(lo, hi, name: str = "blank") -> Mesh:
             or not np.all(hi > lo):
         raise ConjugateError(f"cuboid blank: min = {lo.tolist()}, max = {hi.tolist()}; valid: "
                              "three finite numbers each, with max > min on every axis")
-    from kinegraph.conjugate.meshing import box
-
     return box(hi - lo, (lo + hi) / 2, name=name).with_color(BLANK_COLOR)
 
 
@@ -58,8 +58,6 @@ def cylinder_blank(radius: float, height: float, base=(0.0, 0.0, 0.0), axis: str
                    segments: int = 128, name: str = "blank") -> Mesh:
     """A closed cylinder of ``radius`` and ``height`` along ``axis`` (x, y or z) from
     ``base``."""
-    from kinegraph.geometry.primitives import cylinder
-
     if axis not in ("x", "y", "z"):
         raise ConjugateError(f"cylinder blank: axis = {axis!r}; valid: 'x', 'y' or 'z'")
     try:
@@ -100,7 +98,7 @@ def swept_by_poses(result, tool: Mesh, fraction: float = 1.0, poses: int = 120) 
 
 def is_convex(mesh: Mesh, rel: float = 1e-6) -> bool:
     """Whether a closed mesh fills its convex hull (volumes equal within ``rel``)."""
-    import manifold3d
+    import manifold3d  # imported on first use: start-up speed
 
     hull = manifold3d.Manifold.hull_points(np.asarray(mesh.vertices, np.float64))
     return abs(hull.volume() - abs(mesh.volume)) <= rel * max(hull.volume(), 1e-300)
@@ -111,7 +109,7 @@ def swept_by_matrices(tool: Mesh, matrices) -> Mesh:
     generic cutter with r ≥ 0 and a convex profile, a roller) is swept by the convex
     hulls of consecutive poses, which leave no scallops between them, only the chord
     error of the path; any other tool by the poses themselves."""
-    import manifold3d
+    import manifold3d  # imported on first use: start-up speed
 
     mats = [np.asarray(m, float) for m in matrices]
     verts = np.asarray(tool.vertices, np.float64)

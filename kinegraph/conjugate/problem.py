@@ -29,9 +29,11 @@ from kinegraph import validate
 from kinegraph.conjugate.curves import PiecewiseMotion
 from kinegraph.conjugate.cutter import GenericCutter
 from kinegraph.conjugate.envelope import EnvelopeResult, solve_envelope
+from kinegraph.conjugate.machining import BLANK_COLOR, cuboid_blank, cylinder_blank
 from kinegraph.conjugate.symbolic import MOTION_PARAMETERS, Motion, Surface, check_differentiable, parse_expression
-from kinegraph.errors import ConjugateError, MotionError
+from kinegraph.errors import ConjugateError, KinegraphError, MotionError
 from kinegraph.geometry.mesh import Mesh
+from kinegraph.geometry.meshio import load_mesh
 from kinegraph.motion import Bezier, BSpline
 from kinegraph.motion.curves import Curve
 
@@ -161,8 +163,6 @@ def _int(value, where: str) -> int:
 
 def _blank(t, source: str) -> Mesh:
     """The ``[blank]`` table as a closed mesh (colours of the machined part)."""
-    from kinegraph.conjugate.machining import BLANK_COLOR, cuboid_blank, cylinder_blank
-
     where = f"{source} [blank]"
     if not isinstance(t, dict):
         raise ConjugateError(f"{where} must be a table, not {type(t).__name__}")
@@ -186,9 +186,6 @@ def _blank(t, source: str) -> Mesh:
                               _num(_key(t, "height", where), f"{where} height"),
                               triple("base", [0.0, 0.0, 0.0]), str(t.get("axis", "z")),
                               _int(t.get("segments", 128), f"{where} segments"))
-    from kinegraph.errors import KinegraphError
-    from kinegraph.geometry.meshio import load_mesh
-
     path = Path(source).parent / str(_key(t, "path", where))
     if not path.is_file():
         raise ConjugateError(f"{where}: path = {str(path)!r} does not exist; give a .stl, "
