@@ -13,6 +13,8 @@ linearly onto the problem's time range.
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 
 from kinegraph import validate
@@ -134,6 +136,7 @@ class _CutSoFar:
                  max_poses: int):
         self.blank, self.result, self.duration = blank, result, duration
         self.max_poses = max_poses
+        self.warned = False
         self._memo: dict[float, Mesh] = {}
 
     def __call__(self, tau: float) -> Mesh:
@@ -141,7 +144,13 @@ class _CutSoFar:
         hit = self._memo.get(key)
         if hit is None:
             fraction = float(np.clip(tau / self.duration, 0.0, 1.0))
-            hit = machine(self.blank, self.result, fraction, max_poses=self.max_poses).mesh
+            with warnings.catch_warnings(record=True) as caught:
+                warnings.simplefilter("always")
+                hit = machine(self.blank, self.result, fraction, max_poses=self.max_poses).mesh
+            if caught and not self.warned:   # once per film, not once per frame
+                self.warned = True
+                warnings.warn(f"{caught[0].message} (in some frames of the film)",
+                              RuntimeWarning, stacklevel=2)
             if len(self._memo) < 2048:
                 self._memo[key] = hit
         return hit

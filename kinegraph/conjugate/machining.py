@@ -13,7 +13,7 @@ Lengths in scene units, in the blank frame.
 
 from __future__ import annotations
 
-import logging
+import math
 import warnings
 from dataclasses import dataclass
 
@@ -25,8 +25,6 @@ from kinegraph.errors import ConjugateError, GeometryError
 from kinegraph.geometry.booleans import difference
 from kinegraph.geometry.mesh import Mesh
 from kinegraph.geometry.primitives import cylinder
-
-log = logging.getLogger(__name__)
 
 BLANK_COLOR = (0.62, 0.72, 0.86)   # the part's outer faces
 CUT_COLOR = (0.9, 0.55, 0.2)       # faces made by the tool (the generated surface's colour)
@@ -139,6 +137,8 @@ def machine(blank: Mesh, result, fraction: float = 1.0, tool: Mesh | None = None
                              "cuboid_blank, cylinder_blank or a closed mesh file")
     if method not in ("auto", "envelope", "poses"):
         raise ConjugateError(f"cut: method = {method!r}; valid: 'auto', 'envelope', 'poses'")
+    if isinstance(max_poses, bool) or not isinstance(max_poses, int) or max_poses < 2:
+        raise ConjugateError(f"cut: max_poses = {max_poses!r}; valid: a whole number ≥ 2")
     fraction = float(np.clip(fraction, 0.0, 1.0))
     blank = blank if blank.face_colors is not None else blank.with_color(BLANK_COLOR)
     if method != "poses":
@@ -154,16 +154,18 @@ def machine(blank: Mesh, result, fraction: float = 1.0, tool: Mesh | None = None
                 return MachinedPart(part, "envelope", 0, blank.volume - part.volume)
             except GeometryError as exc:
                 why = str(exc)
+    # part of the motion, part of the poses: the steps stay as fine as for the whole
+    poses = max(2, math.ceil(int(max_poses) * max(fraction, 1e-9)))
+    if method != "poses":
         if method == "envelope":
             raise ConjugateError(f"cut: the envelope solid cannot be subtracted: {why}")
         msg = (f"cut: {why}; the swept volume is approximated by the union of "
-               f"{max_poses} tool poses instead")
+               f"{poses} tool poses instead")
         warnings.warn(msg, RuntimeWarning, stacklevel=2)
-        log.warning(msg)
     swept = swept_by_poses(result, tool_mesh(result, tool).with_color(CUT_COLOR), fraction,
-                           max_poses)
+                           poses)
     part = difference(blank, swept, name="machined part")
-    return MachinedPart(part, "poses", int(max_poses), blank.volume - part.volume)
+    return MachinedPart(part, "poses", poses, blank.volume - part.volume)
 
 
 def cut(blank: Mesh, result, fraction: float = 1.0, tool: Mesh | None = None,
