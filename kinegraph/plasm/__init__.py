@@ -14,7 +14,15 @@ Programming*, ACM TOG 14(3), 1995) with the PLaSM++ animation extensions
   UNION, DIFFERENCE, INTERSECTION;
 * transforms T, S, R (1-based axis selection) and structures STRUCT, XSTRUCT with
   COLOR, MATERIAL, LIGHT, TEXTURE;
-* animation: DEF, Behaviour, behaviour, Sampling, MOVE, ANIMATION, keyframe_times.
+* animation: DEF, Behaviour, behaviour, Sampling, MOVE, ANIMATION, keyframe_times;
+* the rest of pyplasm 3's vocabulary, by theme: predicates and logic
+  (:mod:`~kinegraph.plasm.predicates`), more FL (:mod:`~kinegraph.plasm.sequences`),
+  polymorphic arithmetic, vectors and matrices (:mod:`~kinegraph.plasm.vectors`),
+  ready-made shapes (:mod:`~kinegraph.plasm.polyhedra`), cell operators
+  (:mod:`~kinegraph.plasm.complexes`), affine constructions
+  (:mod:`~kinegraph.plasm.affine`), curves and surfaces
+  (:mod:`~kinegraph.plasm.surfaces`), colours and VIEW (:mod:`~kinegraph.plasm.views`)
+  and XOR. ``from kinegraph.plasm import *`` runs programs written for pyplasm.
 
 Values are :class:`Hpc` complexes, kinegraph Meshes and Nodes; a STRUCT is a Node the
 renderer and exporters take directly, and ``hpc.mesh`` is a complex's Mesh.
@@ -106,3 +114,22 @@ __all__ = [
     "DEF", "PlasmModel", "Behaviour", "behaviour", "Sampling", "MOVE", "Move", "ANIMATION",
     "keyframe_times",
 ]
+
+# the rest of pyplasm's vocabulary, one module per theme; their __all__ lists name it
+from kinegraph.plasm import affine as _affine  # noqa: E402
+from kinegraph.plasm import complexes as _complexes  # noqa: E402
+from kinegraph.plasm import polyhedra as _polyhedra  # noqa: E402
+from kinegraph.plasm import predicates as _predicates  # noqa: E402
+from kinegraph.plasm import sequences as _sequences  # noqa: E402
+from kinegraph.plasm import surfaces as _surfaces  # noqa: E402
+from kinegraph.plasm import vectors as _vectors  # noqa: E402
+from kinegraph.plasm import views as _views  # noqa: E402
+from kinegraph.plasm.booleans import XOR  # noqa: E402
+
+_THEMES = (_predicates, _sequences, _vectors, _polyhedra, _complexes, _affine, _surfaces, _views)
+for _module in _THEMES:
+    # vectors' polymorphic ADD, PROD and DIV replace the numeric folds of fl
+    globals().update({_n: getattr(_module, _n) for _n in _module.__all__})
+__all__ += ["XOR"] + [n for m in _THEMES for n in m.__all__ if n not in __all__]
+
+del _module

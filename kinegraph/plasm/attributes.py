@@ -42,15 +42,25 @@ class Attribute:
     material: object = None
     light: object = None
 
+    def __call__(self, value):
+        """pyplasm's ``COLOR(c)(pol)``: the value in a structure carrying this attribute."""
+        from kinegraph.plasm.structure import XSTRUCT  # structure imports this module
+
+        return XSTRUCT([self, value])
+
 
 @operator
 def COLOR(color) -> Attribute:
     """A colour for what follows in an XSTRUCT: a name or RGB in [0, 1]."""
+    opacity = 1.0
     if isinstance(color, str):
         rgb, label = validate.color(color, "COLOR", PlasmError), color.strip().lower()
     else:
+        if isinstance(color, (list, tuple)) and len(color) == 4:  # pyplasm's RGBA colours
+            opacity = validate.fraction(color[3], "COLOR: alpha", PlasmError)
+            color = list(color)[:3]
         rgb, label = validate.color(color, "COLOR", PlasmError), "rgb"
-    return Attribute("material", f"color_{label}", material=Material(color=rgb, name=label))
+    return Attribute("material", f"color_{label}", material=Material(color=rgb, opacity=opacity, name=label))
 
 
 @operator
@@ -66,6 +76,19 @@ def MATERIAL(spec) -> Attribute:
                              "shininess, opacity, emissive, flat, name") from None
         except KinegraphError as exc:
             raise PlasmError(f"MATERIAL: {exc}") from None
+    elif isinstance(spec, (list, tuple)) and len(spec) == 17:
+        # pyplasm's VRML material: ambient, diffuse, specular, emission (RGBA each), shininess
+        try:
+            v = [float(x) for x in spec]
+            diffuse = v[4:7]
+            peak = max(max(diffuse), 1e-12)
+            material = Material(color=tuple(min(1.0, x) for x in diffuse),
+                                ambient=min(1.0, max(v[0:3]) / peak), diffuse=min(1.0, peak),
+                                specular=min(1.0, max(v[8:11])), emissive=tuple(v[12:15]),
+                                opacity=v[7], shininess=min(1000.0, max(1.0, v[16] * 128)))
+        except (TypeError, ValueError, KinegraphError) as exc:
+            raise PlasmError(f"MATERIAL: {spec!r:.80} must be 17 numbers (ambient, diffuse, "
+                             f"specular, emission as RGBA in 0–1, then shininess in 0–1) ({exc})") from None
     elif isinstance(spec, (list, tuple)) and len(spec) in (3, 4):
         try:
             values = [float(x) for x in spec]

@@ -52,3 +52,14 @@ def DIFFERENCE(args):
 def INTERSECTION(args):
     """``INTERSECTION([a, b, …])``: the solid inside all of them."""
     return _run("INTERSECTION", intersection, _solids(args, "INTERSECTION", 2))
+
+
+@operator
+def XOR(args):
+    """``XOR([a, b, …])``: the solid inside an odd number of them, folded pairwise
+    as (a − b) ∪ (b − a)."""
+    meshes = _solids(args, "XOR", 2)
+    out = meshes[0]
+    for m in meshes[1:]:
+        out = _run("XOR", union, [_run("XOR", difference, [out, m]), _run("XOR", difference, [m, out])])
+    return out

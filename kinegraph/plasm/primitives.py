@@ -48,9 +48,14 @@ def CUBOID(sides) -> Hpc:
 
 @operator
 def SIMPLEX(d: int) -> Hpc:
-    """The standard d-simplex: the origin and the d unit points (one cell)."""
-    if isinstance(d, bool) or not isinstance(d, (int, np.integer)) or not 1 <= d <= 3:
-        raise PlasmError(f"SIMPLEX: dimension {d!r} is not valid; give 1, 2 or 3")
+    """The standard d-simplex: the origin and the d unit points (one cell).
+    ``SIMPLEX(0)`` is the origin as a point with one coordinate (transforms embed it
+    further, as in ``T(3)(h)(SIMPLEX(0))``)."""
+    if isinstance(d, bool) or not isinstance(d, (int, np.integer)) or not 0 <= d <= 3:
+        raise PlasmError(f"SIMPLEX: dimension {d!r} is not valid; give 0, 1, 2 or 3")
+    if d == 0:
+        return Hpc(np.zeros((1, 1)), [CellGroup(SIMPLEX_KIND, np.zeros((1, 1), dtype=np.int64))], 0,
+                   "simplex")
     vertices = np.vstack([np.zeros(d), np.eye(d)])
     return Hpc(vertices, [CellGroup(SIMPLEX_KIND, np.arange(d + 1)[None, :])], int(d), "simplex")
 
