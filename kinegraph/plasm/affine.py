@@ -14,7 +14,6 @@ import numpy as np
 from kinegraph.errors import PlasmError
 from kinegraph.plasm.fl import CONS, Fun, _seq, operator
 from kinegraph.plasm.hpc import Hpc
-from kinegraph.plasm.mapping import MAP
 from kinegraph.plasm.measure import MAX, MED, MIN
 from kinegraph.plasm.primitives import JOIN, MKPOL, QUOTE, UKPOL
 from kinegraph.plasm.structure import STRUCT, Transform
@@ -231,16 +230,23 @@ def POLAR(pol):
     return MKPOL([points, cells, [[1]]])
 
 
+def _projected(name, project):
+    def apply(pol):
+        verts, cells, _ = UKPOL(pol)  # vertices moved, cells kept (and re-measured)
+        return MKPOL([[project(v) for v in verts], cells, [[1]]])
+    return Fun(apply, name)
+
+
 @operator
 def SCHLEGEL2D(d):
-    """``SCHLEGEL2D(d)(pol)``: the central projection [d x / z, d y / z]."""
-    return MAP(lambda p: [d * p[0] / p[2], d * p[1] / p[2]])
+    """``SCHLEGEL2D(d)(pol)``: the central projection [d x / z, d y / z] of pol's vertices."""
+    return _projected("SCHLEGEL2D", lambda p: [d * p[0] / p[2], d * p[1] / p[2]])
 
 
 @operator
 def SCHLEGEL3D(d):
-    """``SCHLEGEL3D(d)(pol)``: the central projection of 4D points [d x/w, d y/w, d z/w]."""
-    return MAP(lambda p: [d * p[0] / p[3], d * p[1] / p[3], d * p[2] / p[3]])
+    """``SCHLEGEL3D(d)(pol)``: the central projection [d x/w, d y/w, d z/w] of 4D vertices."""
+    return _projected("SCHLEGEL3D", lambda p: [d * p[0] / p[3], d * p[1] / p[3], d * p[2] / p[3]])
 
 
 # ------------------------------------------------------------------ xy alignments

@@ -5,7 +5,7 @@ Conventions follow pyplasm:
 
 * the type tests take one value and answer True or False (never raise);
 * ``LT(a)(b)`` asks ``b < a`` (the bound comes first, as in ``FILTER(LT(0))``),
-  ``ISLT([a, b])`` asks ``a < b``;
+  and ``ISLT([a, b])`` is ``LT(a)(b)``, so it too asks ``b < a``;
 * ``AND``/``OR`` fold a sequence, ``NOT`` negates every item of one.
 
 Numbers are Python or NumPy numbers, never ``bool``; sequences are lists or tuples.
@@ -180,10 +180,11 @@ LT = _curried("LT", lambda b, a: b < a)
 LE = _curried("LE", lambda b, a: b <= a)
 GT = _curried("GT", lambda b, a: b > a)
 GE = _curried("GE", lambda b, a: b >= a)
-ISLT = Fun(lambda ab: bool(ab[0] < ab[1]), "ISLT")
-ISLE = Fun(lambda ab: bool(ab[0] <= ab[1]), "ISLE")
-ISGT = Fun(lambda ab: bool(ab[0] > ab[1]), "ISGT")
-ISGE = Fun(lambda ab: bool(ab[0] >= ab[1]), "ISGE")
+# pyplasm's ISLT([a, b]) is LT(a)(b): it asks b < a
+ISLT = Fun(lambda ab: bool(ab[1] < ab[0]), "ISLT")
+ISLE = Fun(lambda ab: bool(ab[1] <= ab[0]), "ISLE")
+ISGT = Fun(lambda ab: bool(ab[1] > ab[0]), "ISGT")
+ISGE = Fun(lambda ab: bool(ab[1] >= ab[0]), "ISGE")
 BIGGER = Fun(lambda ab: ab[0] if ab[0] >= ab[1] else ab[1], "BIGGER")
 SMALLER = Fun(lambda ab: ab[0] if ab[0] <= ab[1] else ab[1], "SMALLER")
 BIGGEST = Fun(lambda seq: max(seq), "BIGGEST")
