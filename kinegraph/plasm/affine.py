@@ -12,9 +12,11 @@ from __future__ import annotations
 import numpy as np
 
 from kinegraph.errors import PlasmError
+from kinegraph.plasm.complexes import SPLITCELLS, UKPOLF
 from kinegraph.plasm.fl import CONS, Fun, _seq, operator
 from kinegraph.plasm.hpc import Hpc
 from kinegraph.plasm.measure import MAX, MED, MIN
+from kinegraph.plasm.polyhedra import MKVERSORK
 from kinegraph.plasm.primitives import JOIN, MKPOL, QUOTE, UKPOL
 from kinegraph.plasm.structure import STRUCT, Transform
 from kinegraph.plasm.transforms import R, S, T
@@ -171,8 +173,6 @@ def EXTRUSION(angle):
 
 
 def _cells(hpc: Hpc):
-    from kinegraph.plasm.complexes import SPLITCELLS
-
     return SPLITCELLS(hpc)
 
 
@@ -220,8 +220,6 @@ def SEX(bounds):
 @operator
 def POLAR(pol):
     """The polar dual: every facet plane h0 + h·x = 0 becomes the point h / −h0."""
-    from kinegraph.plasm.complexes import UKPOLF
-
     planes, cells, _ = UKPOLF(pol)
     points = []
     for p in planes:
@@ -274,8 +272,6 @@ RXMY = _placing("RXMY", MAX, MED)
 def MKVECTOR(p1):
     """``MKVECTOR(p1)(p2)``: an arrow (MKVERSORK) from p1 to p2."""
     def make(p2):
-        from kinegraph.plasm.polyhedra import MKVERSORK
-
         a, b = np.asarray(p1, dtype=np.float64), np.asarray(p2, dtype=np.float64)
         u = b - a
         length = float(np.linalg.norm(u))

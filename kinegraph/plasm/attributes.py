@@ -43,10 +43,14 @@ class Attribute:
     light: object = None
 
     def __call__(self, value):
-        """pyplasm's ``COLOR(c)(pol)``: the value in a structure carrying this attribute."""
-        from kinegraph.plasm.structure import XSTRUCT  # structure imports this module
+        """pyplasm's ``COLOR(c)(pol)``: the value in a structure carrying this attribute
+        (``XSTRUCT([attribute, value])``)."""
+        return WRAP(self, value)
 
-        return XSTRUCT([self, value])
+
+WRAP = None
+"""``WRAP(attribute, value)`` builds the structure; set by
+:mod:`kinegraph.plasm.structure`, which defines XSTRUCT and imports this module."""
 
 
 @operator

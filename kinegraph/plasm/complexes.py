@@ -25,6 +25,7 @@ from kinegraph.plasm.cells import CONVEX, SIMPLEX, CellGroup, affine_frame
 from kinegraph.plasm.fl import Fun, operator
 from kinegraph.plasm.hpc import Hpc
 from kinegraph.plasm.primitives import MKPOL, UKPOL
+from kinegraph.plasm.structure import Transform
 from kinegraph.plasm.values import as_hpc, bounds3, describe
 from kinegraph.scene.node import Node
 
@@ -251,8 +252,6 @@ def BOUNDARY(pol, dim=None) -> list:
 def FLAT(pol) -> list:
     """The leaves of a structure, each a geometric value placed in world coordinates."""
     if isinstance(pol, Node):
-        from kinegraph.plasm.structure import Transform
-
         out = []
         for _, leaf, world in pol.walk():
             value = leaf.hpc if leaf.hpc is not None else leaf.mesh

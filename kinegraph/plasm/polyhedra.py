@@ -11,6 +11,7 @@ OCTAHEDRON is ``CROSSPOLYTOPE(2)``, a square).
 
 from __future__ import annotations
 
+import itertools
 import math
 from functools import reduce
 
@@ -18,6 +19,7 @@ import numpy as np
 
 from kinegraph import validate
 from kinegraph.errors import PlasmError
+from kinegraph.plasm.attributes import COLOR
 from kinegraph.plasm.fl import Fun, _seq, operator
 from kinegraph.plasm.hpc import Hpc
 from kinegraph.plasm.mapping import CYLINDER, MAP
@@ -251,8 +253,6 @@ def CROSSPOLYTOPE(d) -> Hpc:
 def PERMUTAHEDRON(d) -> Hpc:
     """The d-dimensional permutahedron: the hull of the permutations of 1 … d+1,
     centred, turned into the first d coordinates and projected there."""
-    import itertools
-
     d = validate.count(d, "PERMUTAHEDRON: dimension", PlasmError, low=1)
     if d > 3:
         raise PlasmError(f"PERMUTAHEDRON({d}): kinegraph geometry has at most 3 dimensions")
@@ -349,8 +349,6 @@ def POLYMARKER(kind, marker_size=0.1):
 @operator
 def RIF(size):
     """A reference frame: thin red, green and blue bars of the given length along x, y, z."""
-    from kinegraph.plasm.attributes import COLOR
-
     thin = 0.01 * size
     return STRUCT([COLOR([1, 0, 0])(CUBOID([size, thin, thin])),
                    COLOR([0, 1, 0])(CUBOID([thin, size, thin])),

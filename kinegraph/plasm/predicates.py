@@ -20,7 +20,10 @@ from numbers import Complex, Integral, Real
 
 import numpy as np
 
+from kinegraph.geometry.mesh import Mesh
 from kinegraph.plasm.fl import Fun, operator
+from kinegraph.plasm.hpc import Hpc
+from kinegraph.scene.node import Node
 
 __all__ = [
     "AND", "BIGGER", "BIGGEST", "EQ", "FALSE", "GE", "GT", "ISBOOL", "ISCHAR", "ISCOMPLEX",
@@ -88,10 +91,6 @@ def ISSEQOF(test):
 
 
 def _is_pol(x) -> bool:
-    from kinegraph.geometry.mesh import Mesh  # a local import keeps this module light
-    from kinegraph.plasm.hpc import Hpc
-    from kinegraph.scene.node import Node
-
     return isinstance(x, (Hpc, Mesh, Node))
 
 
@@ -105,8 +104,6 @@ def ISPOLDIM(dims):
     d, n = dims
 
     def test(x):
-        from kinegraph.plasm.hpc import Hpc
-
         return isinstance(x, Hpc) and x.dim == d and x.rn == n
 
     return Fun(test, f"ISPOLDIM({list(dims)})")

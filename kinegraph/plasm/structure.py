@@ -25,6 +25,7 @@ import numpy as np
 
 from kinegraph.errors import PlasmError
 from kinegraph.geometry.mesh import Mesh
+from kinegraph.plasm import attributes
 from kinegraph.plasm.attributes import Attribute
 from kinegraph.plasm.fl import Fun, operator
 from kinegraph.plasm.hpc import Hpc
@@ -134,3 +135,6 @@ def STRUCT(items, name: str = "struct"):
 def XSTRUCT(items, name: str = "xstruct"):
     """STRUCT with non-geometric nodes (COLOR, MATERIAL, LIGHT, TEXTURE) allowed."""
     return _build(items, "XSTRUCT", True, name)
+
+
+attributes.WRAP = lambda attribute, value: XSTRUCT([attribute, value])  # COLOR(c)(pol)

@@ -24,9 +24,11 @@ import math
 import numpy as np
 
 from kinegraph.errors import PlasmError
+from kinegraph.plasm.affine import ROTN
 from kinegraph.plasm.curves import BEZIER, BSPLINE
 from kinegraph.plasm.fl import S1, Fun, _seq, operator
 from kinegraph.plasm.mapping import MAP
+from kinegraph.plasm.polyhedra import MK, POLYLINE, POLYMARKER
 from kinegraph.plasm.primitives import CUBOID, INTERVALS, QUOTE
 from kinegraph.plasm.structure import STRUCT
 from kinegraph.plasm.transforms import S, T
@@ -339,8 +341,6 @@ def SPLINE(curve):
 @operator
 def JOINTS(curve):
     """``JOINTS(segment)(points)``: markers at the joints between SPLINE's segments."""
-    from kinegraph.plasm.polyhedra import MK, POLYMARKER
-
     def make(points):
         joints = []
         for i in range(len(points) - 3):
@@ -389,8 +389,6 @@ NURBSPLINE = _sampled("NURBSPLINE", RATIONALBSPLINE)
 
 def _display(name, spline):
     def display(args, marker_size=0.1):
-        from kinegraph.plasm.polyhedra import POLYLINE, POLYMARKER
-
         degree, knots, points = _seq(args, name)
         knot_points = spline(degree, len(knots))(knots)(points).used_vertices().tolist()
         shown = [p[:-1] for p in points] if spline is NURBSPLINE else points
@@ -425,8 +423,6 @@ def ELLIPSE(axes):
 def PLANE(points) -> list:
     """``PLANE([p0, p1, p2])``: ``[normal, p0, patch]``, the patch a rectangle about p0
     in the plane of the three points."""
-    from kinegraph.plasm.affine import ROTN
-
     p0, p1, p2 = (np.asarray(p, dtype=np.float64) for p in _seq(points, "PLANE"))
     v1, v2 = p1 - p0, p2 - p0
     s1, s2 = float(np.linalg.norm(v1)), float(np.linalg.norm(v2))

@@ -21,6 +21,8 @@ from functools import reduce
 import numpy as np
 
 from kinegraph.errors import PlasmError
+from kinegraph.plasm import primitives
+from kinegraph.plasm.booleans import DIFFERENCE, UNION
 from kinegraph.plasm.fl import SEL, Fun, _seq, operator
 from kinegraph.plasm.predicates import ISNUM, ISPOL
 
@@ -80,8 +82,6 @@ def SUM(args):
     items = _items(args, "SUM")
     first = items[0]
     if ISPOL(first):
-        from kinegraph.plasm.booleans import UNION  # booleans import this module's users
-
         return UNION(items)
     if all(callable(x) for x in items):
         return reduce(lambda f, g: f + g if isinstance(f, Fun) else Fun(f) + g, items)
@@ -105,8 +105,6 @@ def DIFF(args):
     items = _items(args, "DIFF")
     first = items[0]
     if ISPOL(first):
-        from kinegraph.plasm.booleans import DIFFERENCE
-
         return DIFFERENCE(items)
     if all(callable(x) for x in items):
         return reduce(lambda f, g: f - g if isinstance(f, Fun) else Fun(f) - g, items)
@@ -121,8 +119,6 @@ def DIFF(args):
 @operator
 def PROD(args):
     """Polymorphic product (see the module docstring)."""
-    from kinegraph.plasm import primitives
-
     if not isinstance(args, (list, tuple)) or not args or ISPOL(args[0]):
         return primitives.PROD(args)
     if all(ISNUM(x) for x in args):
@@ -144,8 +140,6 @@ def POWER(args):
     a, b = items
     if ISNUM(a) and ISNUM(b):
         return float(np.power(float(a), float(b)))
-    from kinegraph.plasm import primitives
-
     return primitives.PROD([a, b])
 
 

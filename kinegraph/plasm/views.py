@@ -23,6 +23,7 @@ import sys
 from kinegraph.errors import PlasmError
 from kinegraph.plasm.attributes import COLOR
 from kinegraph.plasm.fl import Fun, operator
+from kinegraph.plasm.structure import STRUCT
 
 __all__ = [
     "BLACK", "BLUE", "BROWN", "CYAN", "DEFAULT_MAX_NUM_SPLIT", "DEFAULT_TOLERANCE",
@@ -79,14 +80,12 @@ VIEWED: list = []
 
 
 def _scene(values):
-    from kinegraph.plasm.structure import STRUCT
-
     return STRUCT(list(values))
 
 
 def VIEW(obj, Background=True):  # noqa: N803 - pyplasm's keyword name
     """Show a value (see the module docstring) and return it."""
-    from kinegraph.animation import Animation
+    from kinegraph.animation import Animation  # imported on first use: start-up speed
 
     VIEWED.append(obj)
     names = sys._getframe(1).f_globals
@@ -95,7 +94,7 @@ def VIEW(obj, Background=True):  # noqa: N803 - pyplasm's keyword name
         _made["animation"] = names["animation"] = Animation(_scene(VIEWED), duration=1.0)
     target = os.environ.get("KINEGRAPH_VIEW")
     if target and not script:
-        from kinegraph.render.film import render_still
+        from kinegraph.render.film import render_still  # imported on first use: start-up speed
 
         render_still(Animation(_scene([obj]), duration=1.0), 0.0, target)
     return obj
