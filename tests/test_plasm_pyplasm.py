@@ -38,7 +38,7 @@ def _tool():
 
 
 reference = _tool()
-MODES = dict(reference.CASES)
+MODES = dict(reference.CASES) | {"program " + name: mode for name, mode, _ in reference.PROGRAMS}
 
 
 @pytest.fixture(scope="module")
@@ -93,7 +93,7 @@ def differences(expression: str, theirs: dict, mine: dict) -> list[str]:
 
 def _compare(theirs: dict, ours: dict) -> list[str]:
     failures = []
-    for expression, _ in reference.CASES:
+    for expression in [e for e, _ in reference.CASES] + ["program " + n for n, _, _ in reference.PROGRAMS]:
         if expression not in theirs:
             failures.append(f"{expression}: not in pyplasm's results (re-record the fixture)")
             continue

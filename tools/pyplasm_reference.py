@@ -339,6 +339,96 @@ CASES = [
 ]
 
 
+# Programs in pyplasm's own style (after the examples pyplasm ships), run unchanged by
+# both libraries; each leaves its result in `out`. (name, mode, source)
+PROGRAMS = [
+    ("temple", "shape", """
+def column(r, h):
+    plinth = CUBOID([2.4 * r, 2.4 * r, h / 12.0])
+    shaft = CYLINDER([r, (10.0 / 12.0) * h])(16)
+    lintel = S(1)(3)(plinth)
+    return TOP([TOP([TOP([plinth, shaft]), plinth]), lintel])
+
+def gable(r, h, n):
+    width = n * 3 * (2.4 * r)
+    triangle = MKPOL([[[0, 0], [width, 0], [width / 2.0, h / 2]], [[1, 2, 3]], [[1]]])
+    return R([2, 3])(PI / 2)(POWER([triangle, QUOTE([1.2 * r])]))
+
+col = column(1, 12)
+def colrow(n):
+    return INSR(RIGHT)([col for i in range(n)])
+
+front = TOP([colrow(4), gable(1, 12, 4)])
+temple = STRUCT(CAT([[front, T(2)(6)], DOUBLE_DIESIS(3)([colrow(4), T(2)(6)]), [front]]))
+ground = EMBED(1)(BOX([1, 2])(temple))
+beams = POWER([POWER([QUOTE(DOUBLE_DIESIS(10)([0.6, -1.2])), QUOTE(AL([-0.7, DOUBLE_DIESIS(4)([-1, 5])]))]),
+               QUOTE([-13, 0.6])])
+out = STRUCT([temple, beams, ground])
+VIEW(out)
+"""),
+    ("arm", "all", """
+path = BEZIERCURVE([[0, 0, 0], [90, 0, 0], [90, 90, 0], [90, 90, 90]])
+def sampling(n):
+    return [[i / float(n)] for i in range(n + 1)]
+def DOF(alpha):
+    return COMP([T(2)(-18), R([1, 2])((PI / 180) * alpha)])
+rod = T([1, 2])([-1, -19])(CUBOID([2, 20]))
+def arm(angles):
+    a1, a2, a3 = angles
+    return STRUCT([rod, DOF(a1), rod, DOF(a2), rod, DOF(a3), rod])
+out = S([1, 2])([0.1, 0.1])(STRUCT(AA(arm)(AA(path)(sampling(8)))))
+"""),
+    ("ashtray", "shape", """
+bowl = DIFF([CYLINDER([10.0, 3.0])(48), T(3)(0.5)(CYLINDER([8.0, 3.0])(48))])
+bar = CYLINDER([1.5, 30.0])(24)
+notch_x = T([1, 3])([15, 3.0])(R([1, 3])(PI / 2)(bar))
+notch_y = T([2, 3])([15, 3.0])(R([2, 3])(PI / 2)(bar))
+out = DIFF([DIFF([bowl, notch_x]), notch_y])
+VIEW(out)
+"""),
+    ("lathe", "shape", """
+def lathe(section):
+    def map_fn(point):
+        u, v, w = point
+        x, y, z = section([u, v])
+        return [x * math.cos(w), x * math.sin(w), z]
+    return map_fn
+axis = BEZIER(S1)([[0, 0, 0], [0, 0, 3]])
+rim = BEZIER(S1)([[2, 0, 0], [4, 0, 1], [0, 0, 2], [1, 0, 3]])
+section = BEZIER(S2)([rim, axis])
+dom = INTERVALS(1)(12)
+out = MAP(lathe(section))(PROD([PROD([dom, INTERVALS(1)(1)]), S(1)(2 * PI)(INTERVALS(1)(16))]))
+"""),
+    ("colours", "all", """
+point = MKPOL([[[0]], [[1]], [[1]]])
+step = T([1, 2, 3])([1.5, 0, 0])
+items = []
+for shape in [point, CUBOID([1]), CUBOID([1, 1]), CUBOID([1, 1, 1])]:
+    for colour in [RED, GREEN, BLUE]:
+        items += [COLOR(colour)(shape), step]
+out = STRUCT(items[:-1])
+"""),
+    ("tower", "shape", """
+floor = DIFF([CUBOID([6, 6, 3]), T([1, 2, 3])([0.5, 0.5, 0.5])(CUBOID([5, 5, 3]))])
+window = T([1, 3])([2, 1])(CUBOID([2, 1, 1.2]))
+floor = DIFF([floor, window, T(2)(5.5)(window)])
+storeys = STRUCT(DOUBLE_DIESIS(5)([floor, T(3)(3)]))
+roof = T(3)(15)(JOIN([CUBOID([6, 6]), T([1, 2, 3])([3, 3, 4])(MK([0, 0, 0]))]))
+out = STRUCT([storeys, roof])
+"""),
+    ("surfaces", "bbox", """
+def u_dom(n):
+    return INTERVALS(1)(n)
+c1 = BEZIERCURVE([[0, 0, 0], [1, 2, 0], [2, 0, 0]])
+c2 = BEZIERCURVE([[0, 0, 2], [1, 3, 3], [2, 0, 2]])
+band = MAP(BEZIER(S2)([c1, c2]))(PROD([u_dom(8), u_dom(4)]))
+walls = MAP(CYLINDRICALSURFACE([c1, [0, 0, 1]]))(EMBED(1)(PROD([u_dom(8), u_dom(1)])))
+ring = RING([1, 2])([12, 1])
+out = STRUCT([band, T(1)(4)(walls), T(2)(-4)(EMBED(1)(ring))])
+"""),
+]
+
+
 # ------------------------------------------------------------------ summaries
 def _plain(value):
     """Numbers, truth values, strings and (nested) sequences as JSON values, or None."""
@@ -460,12 +550,21 @@ def evaluate(backend, cases=None):
     else:
         exec("from kinegraph.plasm import *", namespace)
         summarise = summary_kinegraph
+    namespace["VIEW"] = lambda obj, *rest: obj  # pyplasm's VIEW opens a window and waits
     out = {}
     for expression, _ in (cases or CASES):
         try:
-            out[expression] = summarise(eval(expression, namespace))
+            out[expression] = summarise(eval(expression, dict(namespace)))
         except Exception as exc:  # noqa: BLE001 - a refusal is a result to record
             out[expression] = {"kind": "error", "error": f"{type(exc).__name__}: {exc}"[:200]}
+    if cases is None:
+        for name, _, source in PROGRAMS:
+            names = dict(namespace)
+            try:
+                exec(source, names)
+                out["program " + name] = summarise(names["out"])
+            except Exception as exc:  # noqa: BLE001 - a failing program is a result to record
+                out["program " + name] = {"kind": "error", "error": f"{type(exc).__name__}: {exc}"[:200]}
     return out
 
 

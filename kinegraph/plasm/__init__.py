@@ -133,3 +133,7 @@ for _module in _THEMES:
 __all__ += ["XOR"] + [n for m in _THEMES for n in m.__all__ if n not in __all__]
 
 del _module
+# pyplasm's star import also gives the math module, which its programs use (math.cos)
+import math  # noqa: E402
+
+__all__ += ["math"]

@@ -137,6 +137,8 @@ def COMP(functions: Sequence[Callable]) -> Fun:
     fs = [_fun(f, "COMP") for f in _seq(functions, "COMP", "list of functions")]
     if not fs:
         raise PlasmError("COMP: the list of functions is empty; give at least one")
+    if len(fs) > 1 and all(hasattr(f, "matrix") and isinstance(f, Fun) for f in fs):
+        return reduce(lambda f, g: f @ g, fs)  # transforms compose into one transform
 
     def composed(*x):
         value = fs[-1](*x)

@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from kinegraph.errors import PlasmError
+from kinegraph.errors import KinegraphError, PlasmError
 from kinegraph.geometry.mesh import Mesh
 from kinegraph.plasm import attributes
 from kinegraph.plasm.attributes import Attribute
@@ -114,8 +114,12 @@ def _build(items, op: str, extended: bool, name: str):
                 current.add(child)
                 current = child
         elif callable(item) and not hasattr(item, "dofs"):
-            raise PlasmError(f"{op}: item {k + 1} is a function ({getattr(item, 'name', item)!r}), "
-                             "not a value; apply it first (e.g. R([1, 2])(angle), not R([1, 2]))")
+            # pyplasm's STRUCT applies any other function to the structure of the items
+            # after it; one that gives no geometric value was meant to be applied first
+            rest = _geometric(item, items[k + 1:], k, op, extended, name)
+            current.add(rest)
+            geometric += 1
+            break
         else:
             current.add(leaf_node(item, k, op))
             geometric += 1
@@ -123,6 +127,20 @@ def _build(items, op: str, extended: bool, name: str):
         raise PlasmError(f"{op}: the sequence has transforms or attributes but no geometry to "
                          "apply them to")
     return root
+
+
+def _geometric(fn, rest, k: int, op: str, extended: bool, name: str):
+    hint = (f"{op}: item {k + 1} is a function ({getattr(fn, 'name', fn)!r}), not a value; apply "
+            "it first (e.g. R([1, 2])(angle), not R([1, 2]))")
+    if not rest:
+        raise PlasmError(hint)
+    try:
+        value = fn(_build(rest, op, extended, f"{k + 1}_{name}"))
+    except (KinegraphError, TypeError, ValueError, IndexError):
+        raise PlasmError(hint) from None
+    if not isinstance(value, (Hpc, Mesh, Node, Model)):
+        raise PlasmError(hint)
+    return leaf_node(value, k, op)
 
 
 @operator
