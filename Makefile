@@ -68,3 +68,34 @@ bench: install system-packages
 
 clean:
 	rm -rf $(VENV) out .pytest_cache tools/node/node_modules
+
+# ---- pyplasm, for comparing kinegraph.plasm with it (optional) --------------------
+# pyplasm publishes wheels for Python 3.10 only. Where a working python3.10 exists,
+# `make test` makes .venv310 with pyplasm, so tests/test_plasm_pyplasm.py also runs
+# pyplasm live (under xvfb-run: pyplasm opens an X display when imported); without
+# it the test compares with tests/fixtures/pyplasm_reference.json. A failed install
+# only prints a note. `make pyplasm-reference` records that fixture again.
+# python3.10 on PATH, else one pyenv installed (its shim may point elsewhere)
+PYTHON310 ?= $(firstword $(shell for p in python3.10 $(wildcard $(HOME)/.pyenv/versions/3.10*/bin/python3.10); do \
+               $$p -c 'import sys; assert sys.version_info[:2] == (3, 10)' 2>/dev/null && echo $$p; done) python3.10)
+VENV310   := .venv310
+PYPLASM_STAMP := $(VENV310)/.installed
+
+.PHONY: pyplasm-venv pyplasm-reference
+
+pyplasm-venv:
+	@if $(PYTHON310) -c 'import sys; assert sys.version_info[:2] == (3, 10)' 2>/dev/null; then \
+	  $(MAKE) --no-print-directory $(PYPLASM_STAMP) || echo "note: pyplasm not installed; the pyplasm test uses its fixture"; \
+	else \
+	  echo "note: no Python 3.10; the pyplasm test compares with its recorded fixture"; \
+	fi
+
+$(PYPLASM_STAMP):
+	test -x $(VENV310)/bin/python || $(PYTHON310) -m venv $(VENV310)
+	$(VENV310)/bin/pip install --quiet pyplasm==3.0.21 numpy scipy
+	touch $@
+
+pyplasm-reference: $(PYPLASM_STAMP) system-packages
+	xvfb-run -a $(VENV310)/bin/python tools/pyplasm_reference.py pyplasm tests/fixtures/pyplasm_reference.json
+
+test: pyplasm-venv
