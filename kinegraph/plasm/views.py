@@ -90,8 +90,10 @@ def VIEW(obj, Background=True):  # noqa: N803 - pyplasm's keyword name
     VIEWED.append(obj)
     names = sys._getframe(1).f_globals
     script = names.get("__name__") == "__kinegraph_script__"
-    if script and ("animation" not in names or names["animation"] is _made.get("animation")):
-        _made["animation"] = names["animation"] = Animation(_scene(VIEWED), duration=1.0)
+    if script and ("animation" not in names or names["animation"] is names.get("__plasm_view__")):
+        shown = names.setdefault("__plasm_viewed__", [])  # this script's views only
+        shown.append(obj)
+        names["animation"] = names["__plasm_view__"] = Animation(_scene(shown), duration=1.0)
     target = os.environ.get("KINEGRAPH_VIEW")
     if target and not script:
         from kinegraph.render.film import render_still  # imported on first use: start-up speed
@@ -99,5 +101,3 @@ def VIEW(obj, Background=True):  # noqa: N803 - pyplasm's keyword name
         render_still(Animation(_scene([obj]), duration=1.0), 0.0, target)
     return obj
 
-
-_made: dict = {}  # the animation VIEW defined, so a later VIEW may replace it
