@@ -65,6 +65,10 @@ def test_tensor_product_patches_interpolate_their_corners():
     assert BEZIERMANIFOLD([1, 1, 1])(cube)([0.25, 0.5, 0.75]) == pytest.approx([0.25, 0.5, 0.75])
     flat = BEZIERSURFACE([[[0, 0, 0], [0, 1, 0]], [[1, 0, 0], [1, 1, 0]]])
     assert THINSOLID(flat)([0.5, 0.5, 0.25]) == pytest.approx([0.5, 0.5, 0.25])
+    bilinear = TENSORPRODSURFACE([BERNSTEINBASIS(S1)(1), BERNSTEINBASIS(S1)(1)])(corners)
+    assert bilinear([0.5, 0.5]) == pytest.approx([0.5, 0.5, 0.25])
+    stripe = BEZIERSTRIPE([[[0, 0], [1, 0], [2, 0]], 0.5, 8])  # a straight stripe 2 × 0.5
+    assert stripe.dim == 2 and stripe.measure == pytest.approx(1.0, rel=1e-4)
     curve = MAP(BEZIERCURVE([[0, 0], [1, 1]]))(INTERVALS(1)(4))
     assert GMAP(lambda p: [2 * p[0], p[1]])(curve).bounds[1] == pytest.approx([2, 1])
 
@@ -79,6 +83,8 @@ def test_shearing_screws_and_projections():
     assert CIRCLE_POINTS(2, 4)[1] == pytest.approx([0, 2])
     assert [S6, S7, S8, S9, S10][4](list(range(10))) == 9
     assert SKEL_3(CUBOID([1, 1, 1])).cell_count == 1 and SKEL_4(CUBOID([1, 1])).dim == 2
+    assert all(k(CUBOID([1, 1, 1])).cell_count == 1 for k in (SKEL_5, SKEL_6, SKEL_7, SKEL_8, SKEL_9))
+    assert SHEARING(2)([1, 0])(CUBOID([1, 1, 1])).bounds[1] == pytest.approx([2, 1, 1])
 
 
 def test_spline_displays_and_joints_are_structures():
