@@ -17,7 +17,7 @@ from kinegraph.plasm import *  # noqa: F403 - the star import is what pyplasm pr
 from kinegraph.scene.node import Node
 
 FIXTURE = Path(__file__).resolve().parent / "fixtures" / "pyplasm_reference.json"
-LEFT_OUT = {"CELLSPERLEVEL", "DOWNCELLS", "UPCELLS", "SOLIDIFY"}
+LEFT_OUT = {"CELLSPERLEVEL", "DOWNCELLS", "UPCELLS"}
 
 
 def test_every_pyplasm_language_name_but_the_documented_four_is_there():
@@ -115,9 +115,22 @@ def test_xor_is_the_symmetric_difference():
     assert SUM([a, b]).volume == pytest.approx(12.0)
 
 
+def test_plane_booleans_give_complexes_with_cells():
+    plate = DIFF([CUBOID([3, 3]), T([1, 2])([1, 1])(CUBOID([1, 1]))])
+    assert plate.dim == 2 and plate.measure == pytest.approx(8.0)
+    assert len(UKPOL(plate)[1]) == plate.cell_count > 0
+    assert PROD([plate, QUOTE([2])]).measure == pytest.approx(16.0)  # extruded: a solid with a hole
+    outline = POLYLINE([[0, 0], [2, 0], [2, 1], [0, 1], [0, 0]])
+    assert SOLIDIFY(outline).measure == pytest.approx(2.0)
+    with pytest.raises(PlasmError, match="SOLIDIFY: .* closed outline in the plane"):
+        SOLIDIFY(CUBOID([1, 1, 1]))
+
+
 def test_booleans_refuse_lower_dimensional_and_open_values():
-    with pytest.raises(PlasmError, match=r"UNION: argument 2 .* is 2-dimensional"):
+    with pytest.raises(PlasmError, match=r"UNION: argument 2 .* is 2-dimensional .* not a mix"):
         UNION([CUBOID([1, 1, 1]), CUBOID([1, 1])])
+    with pytest.raises(PlasmError, match=r"UNION: argument 1 .* is 2-dimensional in 3 coordinates"):
+        UNION([EMBED(1)(CUBOID([1, 1])), CUBOID([1, 1, 1])])
     with pytest.raises(PlasmError, match=r"XOR: argument 1 .*truncone.* is 2-dimensional"):
         XOR([TRUNCONE([1, 1, 1])(8), CUBOID([1, 1, 1])])
 

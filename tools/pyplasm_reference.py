@@ -29,7 +29,8 @@ import sys
 # (expression, what to compare):
 #   "all"     bounding box, measure and cell count (or the plain value);
 #   "shape"   bounding box and measure: the two libraries cut the value into different
-#             cells — booleans (pyplasm's BSP fragments, kinegraph's boundary mesh),
+#             cells — booleans (pyplasm's BSP fragments, kinegraph's boundary mesh
+#             or triangulated plane region),
 #             MAP (pyplasm keeps the domain's cells, kinegraph maps their simplices),
 #             CYLINDER (sectors against one prism), DODECAHEDRON (pyplasm's STRUCT);
 #   "bbox"    bounding box only: pyplasm reports MAPped surfaces (SPHERE, TORUS) as
@@ -42,6 +43,8 @@ DIFFERENCES = {
                          "THINSOLID over them) are the correct point times the number of coordinates",
     "MAP": "a MAP that bends a cell out of its plane: pyplasm's cell is the convex hull of the mapped "
            "vertices (a solid sliver), kinegraph maps the cell's simplices (a surface)",
+    "SOLIDIFY": "pyplasm's float32 BSP loses about 1e-5 against the far point of its shadows "
+                "(the hexagon's corner at x = 0.99999237); kinegraph's is exact",
     "BEZIERSTRIPE": "pyplasm's stripe domain runs to u = 1 + 1e-5 and extrapolates the curve; "
                     "kinegraph's Bezier maps stay on [0, 1]",
 }
@@ -286,6 +289,14 @@ CASES = [
     ("SUM([CUBOID([1, 1, 1]), T(3)(1)(CUBOID([1, 1, 1]))])", "shape"),
     ("UNION([CUBOID([1, 1, 1]), T(1)(0.5)(CUBOID([1, 1, 1])), T(2)(0.5)(CUBOID([1, 1, 1]))])", "shape"),
     ("DIFFERENCE([CUBOID([4, 4, 1]), T([1, 2])([2, 2])(CYLINDER([1, 1])(16))])", "shape"),
+    ("UNION([CUBOID([2, 2]), T(1)(1)(CUBOID([2, 2]))])", "shape"),
+    ("INTERSECTION([CUBOID([2, 2]), T([1, 2])([1, 1])(CUBOID([2, 2]))])", "shape"),
+    ("DIFFERENCE([CUBOID([3, 3]), T([1, 2])([1, 1])(CUBOID([1, 1]))])", "shape"),
+    ("XOR([CUBOID([2, 2]), T(1)(1)(CUBOID([2, 2]))])", "shape"),
+    ("DIFF([CIRCLE(2)([16, 1]), CIRCLE(1)([16, 1])])", "shape"),
+    ("PROD([DIFF([CUBOID([3, 3]), T([1, 2])([1, 1])(CUBOID([1, 1]))]), QUOTE([2])])", "shape"),
+    ("SOLIDIFY(POLYLINE([[0, 0], [2, 0], [2, 1], [0, 1], [0, 0]]))", "shape"),
+    ("SOLIDIFY(NGON(6))", "differs"),
     # ---------------------------------------------------------------- curves and surfaces
     ("MAP(BEZIERCURVE([[0, 0], [1, 2], [2, 0]]))(INTERVALS(1)(8))", "all"),
     ("MAP(BEZIER(S1)([[0, 0, 0], [1, 2, 1], [3, 0, 2]]))(INTERVALS(1)(8))", "all"),

@@ -118,6 +118,7 @@ __all__ = [
 # the rest of pyplasm's vocabulary, one module per theme; their __all__ lists name it
 from kinegraph.plasm import affine as _affine  # noqa: E402
 from kinegraph.plasm import complexes as _complexes  # noqa: E402
+from kinegraph.plasm import planar as _planar  # noqa: E402
 from kinegraph.plasm import polyhedra as _polyhedra  # noqa: E402
 from kinegraph.plasm import predicates as _predicates  # noqa: E402
 from kinegraph.plasm import sequences as _sequences  # noqa: E402
@@ -126,7 +127,7 @@ from kinegraph.plasm import vectors as _vectors  # noqa: E402
 from kinegraph.plasm import views as _views  # noqa: E402
 from kinegraph.plasm.booleans import XOR  # noqa: E402
 
-_THEMES = (_predicates, _sequences, _vectors, _polyhedra, _complexes, _affine, _surfaces, _views)
+_THEMES = (_predicates, _sequences, _vectors, _polyhedra, _complexes, _affine, _surfaces, _views, _planar)
 for _module in _THEMES:
     # vectors' polymorphic ADD, PROD and DIV replace the numeric folds of fl
     globals().update({_n: getattr(_module, _n) for _n in _module.__all__})
