@@ -9,7 +9,7 @@ kinegraph no slower than pyplasm.
 
     .venv/bin/python benchmarks/plasm_bench.py [--floors N]
 
-pyplasm runs where a Python 3.10 with pyplasm exists (``make venv310`` makes
+pyplasm runs where a Python 3.10 with pyplasm exists (``make pyplasm-venv`` makes
 .venv310; ``KINEGRAPH_PYPLASM_PYTHON`` names another) and ``xvfb-run`` is on the
 PATH; otherwise only kinegraph's time is printed. This file runs under both
 Pythons, so it keeps to Python 3.10 and imports neither library at the top.

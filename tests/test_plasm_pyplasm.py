@@ -3,7 +3,7 @@ tools/pyplasm_reference.py, evaluated here and compared with pyplasm's answers.
 
 pyplasm's answers come from the committed fixture tests/fixtures/pyplasm_reference.json
 (recorded with ``make pyplasm-reference``) and, where a Python 3.10 with pyplasm
-exists (``.venv310``, made by ``make venv310``, or ``KINEGRAPH_PYPLASM_PYTHON``),
+exists (``.venv310``, made by ``make pyplasm-venv``, or ``KINEGRAPH_PYPLASM_PYTHON``),
 from pyplasm run live in a separate process under ``xvfb-run``.
 
 Compared: bounding boxes within 1e-6 (relative to the size for coordinates beyond
@@ -127,7 +127,7 @@ def test_kinegraph_agrees_with_pyplasm_run_live(ours, tmp_path):
     python = _pyplasm_python()
     xvfb = shutil.which("xvfb-run")
     if python is None or xvfb is None:
-        pytest.skip("no Python 3.10 with pyplasm (make venv310) or no xvfb-run; the fixture test compares")
+        pytest.skip("no Python 3.10 with pyplasm (make pyplasm-venv) or no xvfb-run; the fixture test compares")
     out = tmp_path / "live.json"
     run = subprocess.run([xvfb, "-a", python, str(TOOL), "pyplasm", str(out)], capture_output=True,
                          text=True, timeout=120)
