@@ -16,8 +16,10 @@ from __future__ import annotations
 
 import difflib
 import math
+import operator
 import sys
 import weakref
+from functools import reduce
 
 import numpy as np
 
@@ -172,8 +174,23 @@ class Interpreter:
                 return self.library[node.key]
             raise self.error(self._unknown(node, env), node, unit) from None
         if isinstance(value, Thunk):
+            if value.state == 1:
+                # `DEF Animation = ANIMATION:…`: names are case-insensitive, so a definition
+                # naming itself means the name it hides (the paper relies on this)
+                outer = self._outer(node, value.env)
+                if outer is not None:
+                    return outer
             return self._force(value, node, unit)
         return value
+
+    def _outer(self, node, env):
+        """The value a definition hides: from an enclosing scope or the library."""
+        while env is not None:
+            hit = env.names.get(node.key)
+            if hit is not None and not (isinstance(hit, Thunk) and hit.state == 1):
+                return self._force(hit, node, None) if isinstance(hit, Thunk) else hit
+            env = env.parent
+        return self.library.get(node.key)
 
     def _force(self, thunk: Thunk, node, unit):
         if thunk.state == 2:
@@ -406,6 +423,13 @@ class Interpreter:
             if not stdlib.is_fun(f):
                 raise self.error(f"`~` composes functions, but item {k + 1} is {describe(f)}",
                                  node, unit)
+        if all(isinstance(f, Fun) and not isinstance(f, Closure) for f in fns):
+            # the vocabulary's own composition: T ~ R of two transforms is one transform,
+            # which STRUCT places
+            try:
+                return reduce(operator.matmul, fns)
+            except Exception:  # noqa: BLE001 - a composition the vocabulary refuses: ours below
+                pass
         interp = self
 
         def composed(*x):
