@@ -33,6 +33,8 @@ COMMANDS = {
     "storyboard": ("kinegraph.cli.storyboard", "time a storyboard by the critical path method"),
     "conjugate": ("kinegraph.cli.conjugate", "solve a conjugate-surface (cutter envelope) problem"),
     "studio": ("kinegraph.cli.studio", "the collaborative studio server (browser, Yjs, glTF)"),
+    # the PLaSM language (kinegraph.plasm.lang)
+    "plasm": ("kinegraph.cli.plasm", "run a PLaSM program (.psm), an expression, or the PLaSM REPL"),
 }
 
 

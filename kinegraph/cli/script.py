@@ -27,6 +27,8 @@ def run_script(path) -> dict:
     path = Path(path)
     if path.suffix.lower() == ".kgproj":
         return _project(path)
+    if path.suffix.lower() == ".psm":
+        return _plasm_program(path)
     _check_script_file(path)
     # Scripts import their neighbours (examples share helpers), as `python script.py` would.
     folder = str(path.resolve().parent)
@@ -101,6 +103,33 @@ def _project(path: Path) -> dict:
     for item, message in names["errors"].items():
         print(f"kinegraph: warning: {path}: {item}: {message}", file=sys.stderr)
     return names
+
+
+def _plasm_program(path: Path) -> dict:
+    """A PLaSM program's names as a script's would be: ``animation`` is the value of its
+    last expression (or last definition) when that is an ANIMATION, else a still
+    animation of that geometry; ``keyframes`` the key-frame times of MOVE segments."""
+    from kinegraph.animation import Animation
+    from kinegraph.plasm.lang import PlasmError, session
+    from kinegraph.plasm.structure import STRUCT
+
+    if path.is_dir() or not path.exists():
+        raise ScriptError(f"program {str(path)!r} not found; expected a PLaSM (.psm) file")
+    s = session()
+    try:
+        value = s.load(path)
+        if value is None and s.last_definition is not None:
+            value = s.value(s.last_definition)
+        if value is None:
+            raise ScriptError(f"{path}: the program has no expression; end it with the scene, "
+                              "e.g. its ANIMATION or a STRUCT")
+        if isinstance(value, Animation):
+            return {"animation": value, "keyframes": value.key_times()}
+        return {"animation": Animation(STRUCT([value], name=path.stem), name=path.stem)}
+    except PlasmError as exc:
+        raise ScriptError(exc.one_line()) from exc
+    except KinegraphError as exc:  # the value is not a scene (a number, a function)
+        raise ScriptError(f"{path}: the program's value cannot be shown: {exc.one_line()}") from exc
 
 
 def load_animation(path, name: str | None = None):
