@@ -11,6 +11,7 @@ prints its place and a caret line under the token (exit 2).
 
 from __future__ import annotations
 
+import contextlib
 import sys
 from pathlib import Path
 
@@ -84,8 +85,9 @@ def repl(s, stdin=None) -> None:
             print()
             buffer = ""
             continue
+        forced = buffer and not line.strip()  # an empty line ends an open input
         buffer = f"{buffer}\n{line}" if buffer else line
-        if not buffer.strip() or _open(buffer):
+        if not buffer.strip() or (_open(buffer) and not forced):
             continue
         try:
             _show(s.run(buffer, "<repl>"))
@@ -97,7 +99,8 @@ def repl(s, stdin=None) -> None:
 
 
 def _open(text: str) -> bool:
-    """True while a bracket or comment is still open (the input goes on)."""
+    """True while a bracket (``(``, ``[``, ``<``) or a comment is still open: the
+    input goes on (an empty line ends it anyway)."""
     depth, k = 0, 0
     while k < len(text):
         c = text[k]
@@ -106,9 +109,9 @@ def _open(text: str) -> bool:
             if end < 0:
                 return c == "%"
             k = end
-        elif c in "([":
+        elif c in "([" or (c == "<" and text[k + 1:k + 2] != "="):
             depth += 1
-        elif c in ")]":
+        elif c in ")]" or (c == ">" and text[k + 1:k + 2] != "="):
             depth -= 1
         k += 1
     return depth > 0
@@ -119,10 +122,8 @@ def _readline() -> None:
         import readline
     except ImportError:  # no readline (Windows): plain input()
         return
-    try:
+    with contextlib.suppress(OSError):
         readline.read_history_file(HISTORY)
-    except OSError:
-        pass
     readline.set_history_length(1000)
 
 

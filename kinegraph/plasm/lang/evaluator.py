@@ -14,6 +14,7 @@ application that called it.
 
 from __future__ import annotations
 
+import contextlib
 import difflib
 import math
 import operator
@@ -294,10 +295,8 @@ class Interpreter:
         finally:
             self.budget.depth -= 1
         if root and stdlib.is_fun(result) and not isinstance(result, Closure):
-            try:
+            with contextlib.suppress(TypeError):  # not every callable takes a weak reference
                 self._roots[result] = root
-            except TypeError:
-                pass
         self._check_size(result, node, unit, self._fname(fn, root))
         problem = self.budget.over_time()
         if problem:

@@ -74,9 +74,9 @@ def binary(interp, op, a, b, node, unit):
 
 def _arith(interp, op, a, b, node, unit):
     try:
-        if op == "**" and isinstance(a, numbers.Integral) and isinstance(b, numbers.Integral):
-            if b < 0 or (abs(a) > 1 and b * math.log2(abs(a)) > 1023):
-                a = float(a)
+        if (op == "**" and isinstance(a, numbers.Integral) and isinstance(b, numbers.Integral)
+                and (b < 0 or (abs(a) > 1 and b * math.log2(abs(a)) > 1023))):
+            a = float(a)  # exact powers stay small; a float overflows to a clear error
         if op == "/" and not isinstance(a, np.ndarray) and not isinstance(b, np.ndarray) and b == 0:
             raise interp.error("division by zero", node, unit)
         with np.errstate(all="ignore"):
