@@ -140,6 +140,9 @@ class Interpreter:
             for item in program.items:
                 if isinstance(item, ast.Definition):
                     self.define(item, self.globals, unit)
+            for item in program.items:  # as PLaSM does, every definition is evaluated
+                if isinstance(item, ast.Definition) and not item.groups:
+                    self._resolve(item.name, self.globals, unit)
             for item in program.items:
                 if not isinstance(item, ast.Definition):
                     value, have = self.eval(item, self.globals, unit), True
