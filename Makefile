@@ -68,3 +68,11 @@ bench: install system-packages
 
 clean:
 	rm -rf $(VENV) out .pytest_cache tools/node/node_modules
+
+# --- PLaSM language fuzzing (not part of `make test`, which runs a short version) ---
+# atheris, coverage-guided, 1,000,000 inputs seeded with the examples and toolboxes;
+# any exception other than a PlasmError, a crash or a hang stops it with the input.
+.PHONY: fuzz
+fuzz: install
+	$(PIP) install --quiet -e '.[fuzz]'
+	$(PY) -m kinegraph.plasm.lang.fuzzing -runs=1000000 -max_len=4000 -timeout=20
