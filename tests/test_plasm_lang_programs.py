@@ -38,6 +38,17 @@ def test_arm_psm_has_the_figures_of_arm_plasm_py():
         assert np.allclose(ours.evaluate(t).bounds(), theirs.evaluate(t).bounds(), atol=1e-9)
 
 
+def test_luxo_psm_has_the_figures_of_luxo_py():
+    from kinegraph.plasm.lang import run
+    ours = run((EXAMPLES / "luxo.psm").read_text(), file="luxo.psm")
+    theirs = runpy.run_path(str(EXAMPLES / "luxo.py"))["animation"]
+    assert ours.duration == pytest.approx(theirs.duration)
+    assert ours.key_times() == pytest.approx(theirs.key_times())
+    assert ours.background == theirs.background
+    for t in np.linspace(0.0, theirs.duration, 10):
+        assert np.allclose(ours.evaluate(t).bounds(), theirs.evaluate(t).bounds(), atol=1e-9)
+
+
 def test_plasm_command(tmp_path, capsys):
     assert main(["plasm", "-c", "<0, 3, 13>"]) == 0
     assert capsys.readouterr().out == "<0, 3, 13>\n"
