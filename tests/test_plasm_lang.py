@@ -195,3 +195,19 @@ def test_geometry_and_motion_toolboxes(toolbox):
     assert disc.dim == 2 and np.isclose(disc.bounds[1, 0], 2)
     rows = toolbox.run("behaviour:<0, 10>:(AA:(Bezier:<<0, 0>, <1, 2>>)):2")
     assert rows == [[0.0, 0.0, 0.0], [5.0, 0.5, 1.0], [10.0, 1.0, 2.0]]
+
+
+@pytest.mark.parametrize("source", [
+    "CAT:(#:100000:(#:100000:0))",
+    "DEF dbl = CAT ~ [ID, ID]; (dbl~dbl~dbl~dbl~dbl~dbl~dbl~dbl~dbl~dbl~dbl~dbl):(#:100:0)",
+    "BEZIER:(#:10000:(#:10000:0))",
+])
+def test_shared_sequences_cannot_blow_up(source):
+    e = error_of(source, max_items=20_000, max_cells=100_000)
+    assert isinstance(e, LimitError)
+
+
+def test_huge_shared_values_print_and_compare_in_bounded_time():
+    big = run("#:100000:(#:100000:0)")
+    assert len(format_value(big)) < 100_000
+    assert "too large to compare" in error_of("(#:100:(#:100000:0)) == (#:100:(#:100000:0))").message

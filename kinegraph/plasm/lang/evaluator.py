@@ -14,12 +14,11 @@ application that called it.
 
 from __future__ import annotations
 
-import contextlib
 import difflib
 import math
 import operator
 import sys
-import weakref
+import types
 from functools import reduce
 
 import numpy as np
@@ -105,6 +104,23 @@ class Closure(Fun):
         return self.interp.invoke(self, arg, None, self.unit)
 
 
+class Guarded(Fun):
+    """A library function as a program sees it: every call, also from inside another
+    library function (a COMP, an AA), goes through :meth:`Interpreter.call` and its
+    size checks. ``root`` is the library name the function came from."""
+
+    def __init__(self, interp, inner, root: str):
+        self.interp, self.inner, self.root = interp, inner, root
+        super().__init__(self._call, getattr(inner, "name", root))
+        self.__doc__ = getattr(inner, "__doc__", None)
+
+    def _call(self, *args):
+        return self.interp.call(self, args, None, None)
+
+
+_PLAIN_FUNCTIONS = (Fun, types.FunctionType, types.BuiltinFunctionType, types.MethodType)
+
+
 class Interpreter:
     """One evaluation context: its standard library, global definitions and budget."""
 
@@ -113,8 +129,7 @@ class Interpreter:
         self.budget = Budget(self.limits)
         self.library = stdlib.standard_library(self._adapters())
         self.globals = Env({}, None)
-        self._roots = weakref.WeakKeyDictionary()
-        self._library_ids = {id(v): k for k, v in self.library.items() if callable(v)}
+        self._guarded: dict = {}
 
     # ------------------------------------------------------------------ errors
     def error(self, message, node, unit, cls=PlasmError):
@@ -175,7 +190,7 @@ class Interpreter:
             value = env.find(node.key)
         except KeyError:
             if node.key in self.library:
-                return self.library[node.key]
+                return self.library_value(node.key)
             raise self.error(self._unknown(node, env), node, unit) from None
         if isinstance(value, Thunk):
             if value.state == 1:
@@ -194,7 +209,7 @@ class Interpreter:
             if hit is not None and not (isinstance(hit, Thunk) and hit.state == 1):
                 return self._force(hit, node, None) if isinstance(hit, Thunk) else hit
             env = env.parent
-        return self.library.get(node.key)
+        return self.library_value(node.key) if node.key in self.library else None
 
     def _force(self, thunk: Thunk, node, unit):
         if thunk.state == 2:
@@ -270,17 +285,27 @@ class Interpreter:
             what = describe(fn)
             raise self.error(f"{what} is not a function, so it cannot be applied to "
                              f"{describe(arg)}", node, unit)
-        root = self._root_name(fn)
+        return self.call(fn, (arg,), node, unit)
+
+    def call(self, fn, args: tuple, node, unit):
+        """Call a library (or built-in) function with the sandbox's checks: counts and
+        sizes before, the result's size after; any exception becomes a PlasmError at
+        ``node`` (or, without one, at the application that reaches this call)."""
+        root = fn.root if isinstance(fn, Guarded) else None
+        target = fn.inner if isinstance(fn, Guarded) else fn
+        arg = args[0] if len(args) == 1 else list(args)
         if root:
             self._check_counts(root, arg, node, unit)
+        if isinstance(arg, (list, tuple)):
+            self._check_argument(arg, node, unit, root)
         self.budget.depth += 1
         try:
             if self.budget.depth > self.limits.max_depth:
                 raise self.error(f"recursion deeper than {self.limits.max_depth} nested "
                                  "applications (max_depth)", node, unit, LimitError)
-            result = fn(arg)
+            result = target(*args)
         except PlasmError as exc:
-            if exc.line:
+            if exc.line or node is None:
                 raise
             raise self.error(exc.message, node, unit, type(exc)) from None
         except RecursionError:
@@ -297,28 +322,31 @@ class Interpreter:
                              node, unit) from None
         finally:
             self.budget.depth -= 1
-        if root and stdlib.is_fun(result) and not isinstance(result, Closure):
-            with contextlib.suppress(TypeError):  # not every callable takes a weak reference
-                self._roots[result] = root
         self._check_size(result, node, unit, self._fname(fn, root))
-        problem = self.budget.over_time()
+        problem = self.budget.step() or self.budget.over_time()
         if problem:
             raise self.error(problem, node, unit, LimitError)
+        if root and type(result) in _PLAIN_FUNCTIONS:
+            # a curried library function (CIRCLE:r is a function of n): checked in turn
+            result = Guarded(self, result, root)
         return result
 
-    def _root_name(self, fn) -> str | None:
-        name = self._library_ids.get(id(fn))
-        if name is None:
-            try:
-                name = self._roots.get(fn)
-            except TypeError:
-                name = None
-        return name
+    def library_value(self, key: str):
+        """The library's value of ``key``, its functions guarded by the sandbox."""
+        value = self.library[key]
+        if type(value) not in _PLAIN_FUNCTIONS:
+            return value
+        guarded = self._guarded.get(key)
+        if guarded is None:
+            guarded = self._guarded[key] = Guarded(self, value, key)
+        return guarded
 
     @staticmethod
     def _fname(fn, root) -> str:
         if root:
             return f"`{root}`"
+        if fn is None:
+            return "the function"
         return f"`{getattr(fn, 'name', getattr(fn, '__name__', 'function'))}`"
 
     def invoke(self, closure: Closure, arg, node, unit):
@@ -383,6 +411,21 @@ class Interpreter:
                                  f"than the limit of {lim.max_dim} (max_dim)", node, unit, LimitError)
         elif root == "PROD" and stdlib.is_seq(arg):
             self._check_product(list(arg), node, unit)
+
+    def _check_argument(self, arg, node, unit, root):
+        """Refuse an argument holding more values than a library function should be
+        given (sequences can share parts: ``#:1000:(#:1000:…)`` is small to build and
+        huge to convert), and a CAT whose result would pass max_items."""
+        cap = 4 * self.limits.max_cells
+        if _deep_count(arg, cap) > cap:
+            raise self.error(f"{self._fname(None, root)} was given a value holding more than {cap:,} "
+                             "numbers and sequences (4 × max_cells)", node, unit, LimitError)
+        if root in ("CAT", "XCAT"):
+            total = sum(len(x) if stdlib.is_seq(x) else 1 for x in arg)
+            if total > self.limits.max_items:
+                raise self.error(f"`{root}` would make a sequence of {total:,} items, more than the "
+                                 f"limit of {self.limits.max_items:,} (max_items)", node, unit,
+                                 LimitError)
 
     def _check_product(self, parts, node, unit):
         from kinegraph.plasm import Hpc
@@ -505,6 +548,45 @@ def _truth(value, node, unit, interp) -> bool:
         return bool(value)
     except (TypeError, ValueError):
         raise interp.error(f"{describe(value)} is not a truth value", node, unit) from None
+
+
+def _deep_count(value, cap: int) -> int:
+    """How many numbers and sequences ``value`` holds, counting a shared part each time
+    it appears (its count is remembered, so sharing costs nothing to walk); stops as
+    soon as the count passes ``cap``."""
+    if isinstance(value, np.ndarray):
+        return value.size
+    if not isinstance(value, (list, tuple)):
+        return 0
+    memo: dict[int, int] = {}
+    stack = [[value, 0, 1 + len(value)]]
+    while stack:
+        frame = stack[-1]
+        item, k = frame[0], frame[1]
+        if k < len(item):
+            frame[1] = k + 1
+            child = item[k]
+            if isinstance(child, np.ndarray):
+                frame[2] += child.size
+            elif isinstance(child, (list, tuple)):
+                known = memo.get(id(child))
+                if known is None:
+                    if len(stack) > 10_000:  # nested deeper than any geometry: count it as huge
+                        return cap + 1
+                    stack.append([child, 0, 1 + len(child)])
+                else:
+                    frame[2] += known
+            if frame[2] > cap:
+                return frame[2]
+            continue
+        stack.pop()
+        memo[id(item)] = frame[2]
+        if not stack:
+            return frame[2]
+        stack[-1][2] += frame[2]
+        if stack[-1][2] > cap:
+            return stack[-1][2]
+    return 0
 
 
 def _flat_numbers(arg, depth=0):

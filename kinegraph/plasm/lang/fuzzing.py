@@ -9,6 +9,7 @@ through :func:`one_input` for a few thousand inputs.
 
 from __future__ import annotations
 
+import contextlib
 import random
 import sys
 from pathlib import Path
@@ -41,10 +42,8 @@ def one_input(data: bytes | str) -> None:
     escapes (that is the bug a fuzzer reports)."""
     source = data.decode("utf-8", "replace") if isinstance(data, bytes) else data
     session = _Session(LIMITS)
-    try:
+    with contextlib.suppress(PlasmError):
         session.run(source, "<fuzz>")
-    except PlasmError:
-        pass
 
 
 def mutate(text: str, rng: random.Random) -> str:

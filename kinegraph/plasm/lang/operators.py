@@ -41,7 +41,10 @@ def _geometric(x) -> bool:
 
 def binary(interp, op, a, b, node, unit):
     if op in ("==", "!="):
-        same = stdlib._equal(a, b)
+        try:
+            same = stdlib._equal(a, b)
+        except (TypeError, RecursionError) as exc:
+            raise interp.error(f"`{op}`: {exc}", node, unit) from None
         return same if op == "==" else not same
     fa, fb = stdlib.is_fun(a), stdlib.is_fun(b)
     if (fa or fb) and op in _ARITH and (fa or _numeric(a)) and (fb or _numeric(b)):

@@ -169,9 +169,26 @@ def fallbacks() -> dict:
     }
 
 
-def _equal(a, b) -> bool:
+class _Budget:
+    """Comparisons left to one ``==`` (shared sequences can be huge to walk)."""
+
+    def __init__(self, n: int):
+        self.n = n
+
+
+def _equal(a, b, budget: _Budget | None = None) -> bool:
+    """Structural equality of PLaSM values; a TypeError past 10⁶ element comparisons."""
+    budget = budget or _Budget(1_000_000)
+    budget.n -= 1
+    if budget.n < 0:
+        raise TypeError("the values are too large to compare (more than 1,000,000 elements)")
+    if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
+        try:
+            return bool(np.array_equal(np.asarray(a), np.asarray(b)))
+        except (TypeError, ValueError):
+            return False
     if is_seq(a) and is_seq(b):
-        return len(a) == len(b) and all(_equal(x, y) for x, y in zip(a, b))
+        return len(a) == len(b) and all(_equal(x, y, budget) for x, y in zip(a, b))
     try:
         return bool(a == b)
     except (TypeError, ValueError):

@@ -63,9 +63,21 @@ def format_number(x) -> str:
     return f"{x:.12g}"
 
 
-def format_value(value, depth: int = 0) -> str:
-    """``value`` as PLaSM writes it: ``<0, 3, 13>``, ``'text'``, a summary of geometry."""
+class _Room:
+    """Items left to print (shared sequences can hold more than can be shown)."""
+
+    def __init__(self, n: int):
+        self.n = n
+
+
+def format_value(value, depth: int = 0, room: _Room | None = None) -> str:
+    """``value`` as PLaSM writes it: ``<0, 3, 13>``, ``'text'``, a summary of geometry;
+    after 10,000 items the rest is ``…``."""
     from kinegraph.plasm.lang.evaluator import Closure
+    room = room or _Room(10_000)
+    room.n -= 1
+    if room.n < 0:
+        return "…"
     if isinstance(value, (numbers.Number, np.bool_)):
         return format_number(value)
     if isinstance(value, str):
@@ -73,11 +85,15 @@ def format_value(value, depth: int = 0) -> str:
     if isinstance(value, np.ndarray):
         value = value.tolist()
     if isinstance(value, (list, tuple)):
-        if depth > 20:
+        if depth > 20 or room.n <= 0:
             return "<…>"
-        items = [format_value(v, depth + 1) for v in value[:1000]]
-        if len(value) > 1000:
-            items.append(f"… {len(value) - 1000} more")
+        items = []
+        for v in value[:1000]:
+            items.append(format_value(v, depth + 1, room))
+            if room.n <= 0:
+                break
+        if len(items) < len(value):
+            items.append(f"… {len(value) - len(items)} more")
         return "<" + ", ".join(items) + ">"
     if isinstance(value, Closure):
         return f"<function {value.name}>"
