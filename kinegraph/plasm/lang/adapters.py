@@ -5,7 +5,8 @@
   the model's degrees of freedom (unbounded, default 0), in order;
 * ``ANIMATION:<MOVE:…, …>`` — the items may also hold a STORYBOARD (its segments
   time the MOVEs, matched by name), ``STATIC:<…>`` background geometry,
-  ``CAMERA:<position, target, fov>`` and ``BACKGROUND:<colour, colour>``;
+  ``CAMERA:<position, target, fov>``, ``BACKGROUND:<colour, colour>`` and a string,
+  the animation's name;
 * ``behaviour:Constraints:CSpath:nSamples`` — the paper's behaviour (curried);
 * ``#:n:x`` (n copies of x) and ``##:n:seq`` (seq repeated n times, concatenated),
   with n checked against max_items before anything is built.
@@ -69,9 +70,11 @@ def make_adapters(interp) -> dict:
         from kinegraph.scene.camera import _Camera as Camera
         from kinegraph.storyboard import Storyboard
         items = list(items) if stdlib.is_seq(items) else [items]
-        moves, timeline, static, camera, background = [], None, [], None, None
+        moves, timeline, static, camera, background, name = [], None, [], None, None, "animation"
         for k, item in enumerate(items, 1):
-            if isinstance(item, Move):
+            if isinstance(item, str):
+                name = item
+            elif isinstance(item, Move):
                 moves.append(item)
             elif isinstance(item, Storyboard):
                 timeline = item.schedule()
@@ -82,8 +85,9 @@ def make_adapters(interp) -> dict:
             elif isinstance(item, stdlib.Background):
                 background = item.colors
             else:
-                raise TypeError(f"item {k} is not a MOVE, STORYBOARD, STATIC, CAMERA or BACKGROUND")
-        anim = vocabulary.ANIMATION(moves, timeline, static=static, camera=camera)
+                raise TypeError(f"item {k} is not a MOVE, STORYBOARD, STATIC, CAMERA, BACKGROUND "
+                                "or a name")
+        anim = vocabulary.ANIMATION(moves, timeline, static=static, camera=camera, name=name)
         if background is not None:
             anim.background = _colors(background)
         return anim
