@@ -19,11 +19,13 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from kinegraph.plasm.lang.errors import PlasmError
-from kinegraph.plasm.lang.evaluator import Closure, Interpreter, LimitError
+from kinegraph.plasm.lang.errors import LimitError, PlasmError
+from kinegraph.plasm.lang.evaluator import Interpreter
 from kinegraph.plasm.lang.limits import Limits
 from kinegraph.plasm.lang.parser import parse
+from kinegraph.plasm.lang.scope import Closure
 from kinegraph.plasm.lang.values import format_value
+from kinegraph.plasm.values import world_mesh
 
 LIB = Path(__file__).with_name("lib")
 
@@ -116,7 +118,6 @@ def build_mesh(source: str, *, budget_s: float | None = None, file: str = "<prog
     The program's last expression (or, without one, its last definition) is the
     geometry: a complex, a STRUCT or a mesh. ``budget_s`` is the wall-time budget
     (seconds). Raises :class:`PlasmError` with the line and column."""
-    from kinegraph.plasm.values import world_mesh
     s = session(timeout=budget_s, **limits)
     value = s.run(source, file)
     if value is None and s.last_definition is not None:

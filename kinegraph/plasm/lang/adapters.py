@@ -16,19 +16,24 @@ from __future__ import annotations
 
 import inspect
 
+import kinegraph.plasm as vocabulary
+from kinegraph.plasm.animation import Move
 from kinegraph.plasm.fl import Fun
 from kinegraph.plasm.lang import stdlib
+from kinegraph.plasm.lang.errors import LimitError
+from kinegraph.plasm.lang.scope import Closure
+from kinegraph.plasm.models import PlasmModel
+from kinegraph.scene.camera import _Camera as Camera
+from kinegraph.scene.model import DOF
+from kinegraph.storyboard import Storyboard
 
 
 def make_adapters(interp) -> dict:
-    import kinegraph.plasm as vocabulary
-    from kinegraph.plasm.lang.evaluator import Closure
 
     def count(n, what):
         if not stdlib.is_int(n) or n < 0:
             raise TypeError(f"{what} needs a whole number ≥ 0 of copies, got {n!r:.40}")
         if n > interp.limits.max_items:
-            from kinegraph.plasm.lang.evaluator import LimitError
             raise LimitError(f"{what}:{int(n):,} asks for more than the limit of "
                              f"{interp.limits.max_items:,} items (max_items)")
         return int(n)
@@ -66,9 +71,6 @@ def make_adapters(interp) -> dict:
         return vocabulary.MOVE(model_of(spec[1]), spec[2], spec[0])
 
     def animation(items):
-        from kinegraph.plasm.animation import Move
-        from kinegraph.scene.camera import _Camera as Camera
-        from kinegraph.storyboard import Storyboard
         items = list(items) if stdlib.is_seq(items) else [items]
         moves, timeline, static, camera, background, name = [], None, [], None, None, "animation"
         for k, item in enumerate(items, 1):
@@ -114,7 +116,6 @@ def _colors(spec):
 
 def _closure_model(closure):
     """A PlasmModel whose DOFs are the closure's parameters."""
-    from kinegraph.plasm.models import PlasmModel
     d = closure.definition
     if len(d.groups) != 1 or closure.group != 0:
         raise TypeError(f"MOVE: `{d.name.text}` must take one group of parameters, its degrees of "
@@ -130,5 +131,4 @@ def _closure_model(closure):
     build.__signature__ = inspect.Signature(
         [inspect.Parameter(n, inspect.Parameter.POSITIONAL_OR_KEYWORD, default=0.0) for n in names])
     build.__name__ = d.name.text
-    from kinegraph.scene.model import DOF
     return PlasmModel(d.name.text, build, [DOF(n, default=0.0) for n in names])

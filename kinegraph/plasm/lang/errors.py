@@ -47,3 +47,7 @@ def _line_of(source: str | None, line: int) -> str:
         return ""
     lines = source.splitlines()
     return lines[line - 1] if line <= len(lines) else ""
+
+
+class LimitError(PlasmError):
+    """A sandbox limit passed (steps, time, recursion, sizes)."""

@@ -18,17 +18,20 @@ import difflib
 import math
 import operator
 import sys
-import types
 from functools import reduce
 
 import numpy as np
 
 from kinegraph.errors import KinegraphError
 from kinegraph.plasm.fl import Fun
+from kinegraph.plasm.hpc import Hpc
 from kinegraph.plasm.lang import stdlib
 from kinegraph.plasm.lang import syntax as ast
-from kinegraph.plasm.lang.errors import PlasmError
+from kinegraph.plasm.lang.adapters import make_adapters
+from kinegraph.plasm.lang.errors import LimitError, PlasmError
 from kinegraph.plasm.lang.limits import Budget, Limits
+from kinegraph.plasm.lang.operators import binary as _binary
+from kinegraph.plasm.lang.scope import _PLAIN_FUNCTIONS, Closure, Env, Guarded, Thunk, Unit
 from kinegraph.plasm.lang.values import describe
 
 # library generators whose (integer) arguments are counts: checked against max_items
@@ -40,85 +43,6 @@ COUNT_FUNCTIONS = frozenset({
 })
 # library functions whose argument fixes a dimension (2^d vertices for a d-cube)
 DIMENSION_FUNCTIONS = frozenset({"CUBOID", "SIMPLEX", "CUBE", "HEXAHEDRON", "EMBED"})
-
-
-class LimitError(PlasmError):
-    """A sandbox limit passed (steps, time, recursion, sizes)."""
-
-
-class Thunk:
-    """A definition without parameters, evaluated on first use."""
-
-    __slots__ = ("definition", "env", "unit", "state", "value")
-
-    def __init__(self, definition, env, unit):
-        self.definition, self.env, self.unit = definition, env, unit
-        self.state = 0  # 0 pending, 1 being evaluated, 2 done
-        self.value = None
-
-
-class Env:
-    __slots__ = ("names", "parent")
-
-    def __init__(self, names=None, parent=None):
-        self.names = names if names is not None else {}
-        self.parent = parent
-
-    def find(self, key):
-        env = self
-        while env is not None:
-            if key in env.names:
-                return env.names[key]
-            env = env.parent
-        raise KeyError(key)
-
-    def keys(self):
-        env, out = self, set()
-        while env is not None:
-            out.update(env.names)
-            env = env.parent
-        return out
-
-
-class Unit:
-    """Where code came from: the file name and its source text (for messages)."""
-
-    __slots__ = ("file", "source")
-
-    def __init__(self, file: str, source: str):
-        self.file, self.source = file, source
-
-
-class Closure(Fun):
-    """A function defined in PLaSM: one parameter group of a ``DEF``; applying it binds
-    the group and gives the next group's closure, or the body's value."""
-
-    def __init__(self, interp, definition, group: int, env, unit):
-        self.interp, self.definition, self.group, self.env, self.unit = (
-            interp, definition, group, env, unit)
-        super().__init__(self._call_from_python, definition.name.text)
-        self._model = None
-
-    def _call_from_python(self, *args):
-        arg = args[0] if len(args) == 1 else list(args)
-        return self.interp.invoke(self, arg, None, self.unit)
-
-
-class Guarded(Fun):
-    """A library function as a program sees it: every call, also from inside another
-    library function (a COMP, an AA), goes through :meth:`Interpreter.call` and its
-    size checks. ``root`` is the library name the function came from."""
-
-    def __init__(self, interp, inner, root: str):
-        self.interp, self.inner, self.root = interp, inner, root
-        super().__init__(self._call, getattr(inner, "name", root))
-        self.__doc__ = getattr(inner, "__doc__", None)
-
-    def _call(self, *args):
-        return self.interp.call(self, args, None, None)
-
-
-_PLAIN_FUNCTIONS = (Fun, types.FunctionType, types.BuiltinFunctionType, types.MethodType)
 
 
 class Interpreter:
@@ -428,7 +352,6 @@ class Interpreter:
                                  LimitError)
 
     def _check_product(self, parts, node, unit):
-        from kinegraph.plasm import Hpc
         hpcs = [p for p in parts if isinstance(p, Hpc)]
         if len(hpcs) != len(parts):
             return
@@ -528,13 +451,11 @@ class Interpreter:
 
     # ------------------------------------------------------------------ arithmetic
     def binary(self, op, a, b, node, unit):
-        from kinegraph.plasm.lang.operators import binary
-        return binary(self, op, a, b, node, unit)
+        return _binary(self, op, a, b, node, unit)
 
     # ------------------------------------------------------------------ PLaSM++ adapters
     def _adapters(self) -> dict:
-        from kinegraph.plasm.lang.operators import adapters
-        return adapters(self)
+        return make_adapters(self)
 
 
 def _prefixed(name: str, text: str) -> str:

@@ -81,7 +81,7 @@ def mutations(count: int, seed: int = 0):
 
 def main(argv=None) -> None:
     """The atheris entry point: ``python -m kinegraph.plasm.lang.fuzzing -runs=1000000``."""
-    import atheris  # the `fuzz` extra
+    import atheris  # the `fuzz` extra, needed only here, not at start-up
 
     argv = list(sys.argv if argv is None else argv)
     corpus = Path("build/plasm-fuzz-corpus")

@@ -15,9 +15,12 @@ import operator
 
 import numpy as np
 
+from kinegraph.geometry.mesh import Mesh
 from kinegraph.plasm.fl import Fun
+from kinegraph.plasm.hpc import Hpc
 from kinegraph.plasm.lang import stdlib
 from kinegraph.plasm.lang.values import describe
+from kinegraph.scene.node import Node
 
 _ARITH = {"+": operator.add, "-": operator.sub, "*": operator.mul, "/": operator.truediv,
           "**": operator.pow}
@@ -33,9 +36,6 @@ def _numeric(x) -> bool:
 
 
 def _geometric(x) -> bool:
-    from kinegraph.geometry.mesh import Mesh
-    from kinegraph.plasm import Hpc
-    from kinegraph.scene.node import Node
     return isinstance(x, (Hpc, Mesh, Node))
 
 
@@ -117,10 +117,3 @@ def _lifted(interp, op, a, b, node, unit):
         return binary(interp, op, part(a, arg), part(b, arg), node, unit)
 
     return Fun(lifted, f"({getattr(a, 'name', a)} {op} {getattr(b, 'name', b)})")
-
-
-# ------------------------------------------------------------------ library adapters
-def adapters(interp) -> dict:
-    """MOVE, ANIMATION, BEHAVIOUR, ``#`` and ``##`` for PLaSM values."""
-    from kinegraph.plasm.lang.adapters import make_adapters
-    return make_adapters(interp)

@@ -19,12 +19,17 @@ Three layers, looked up in this order (names are case-insensitive):
 from __future__ import annotations
 
 import numbers
+import operator as op
 from functools import reduce
 
 import numpy as np
 
 import kinegraph.plasm as vocabulary
+from kinegraph.geometry.mesh import Mesh
 from kinegraph.plasm.fl import Fun
+from kinegraph.scene import PerspectiveCamera
+from kinegraph.scene.node import Node
+from kinegraph.storyboard import Storyboard
 
 # names that would reach the file system or the screen: not part of a sandboxed program
 _DENIED_PARTS = ("SAVE", "EXPORT", "IMPORT", "LOAD", "OPEN", "FILE", "READ", "WRITE", "TEXTURE",
@@ -62,14 +67,12 @@ def _seq_of(pred):
 
 
 def _is_pol(x) -> bool:
-    from kinegraph.geometry.mesh import Mesh
-    from kinegraph.scene.node import Node
     return isinstance(x, (vocabulary.Hpc, Mesh, Node))
 
 
-def _comparison(name, op):
+def _comparison(name, relation):
     # pyplasm's convention: GT:a:b is b > a (``GT:0`` is the predicate "positive")
-    return Fun(lambda a: Fun(lambda b: bool(op(b, a)), f"{name}:{a!r}"), name)
+    return Fun(lambda a: Fun(lambda b: bool(relation(b, a)), f"{name}:{a!r}"), name)
 
 
 def _logical(name, fold):
@@ -95,7 +98,6 @@ class Background:
 
 
 def _camera(spec):
-    from kinegraph.scene import PerspectiveCamera
     if not is_seq(spec) or len(spec) not in (2, 3):
         raise TypeError("CAMERA: give <position, target> or <position, target, fov> "
                         "(points <x, y, z>, fov in radians)")
@@ -109,7 +111,6 @@ def _storyboard(spec):
     """``STORYBOARD:<mode, <segment, …>>`` with segments ``<from, to, duration, 'name',
     'actor', <sub-timing values>>`` (name, actor and sub-timing optional; a sequence
     after the duration is the sub-timing)."""
-    from kinegraph.storyboard import Storyboard
     if not is_seq(spec) or len(spec) != 2 or not isinstance(spec[0], str) or not is_seq(spec[1]):
         raise TypeError("STORYBOARD: give <mode, <segments>>, e.g. STORYBOARD:<'average', "
                         "<<0, 1, 3, 'jump'>, …>>")
@@ -157,7 +158,6 @@ def core(adapters) -> dict:
 
 
 def fallbacks() -> dict:
-    import operator as op
     return {
         "GT": _comparison("GT", op.gt), "LT": _comparison("LT", op.lt),
         "GE": _comparison("GE", op.ge), "LE": _comparison("LE", op.le),

@@ -6,10 +6,17 @@ import numbers
 
 import numpy as np
 
+from kinegraph.animation import Animation
+from kinegraph.geometry.mesh import Mesh
+from kinegraph.plasm.animation import Move
+from kinegraph.plasm.hpc import Hpc
+from kinegraph.plasm.lang.scope import Closure
+from kinegraph.plasm.values import bounds3
+from kinegraph.scene.node import Node
+
 
 def describe(value) -> str:
     """What a value is, in a few words: "a number (3)", "a sequence", "a function"."""
-    from kinegraph.plasm.lang.evaluator import Closure
     if isinstance(value, (bool, np.bool_)):
         return f"a truth value ({'TRUE' if value else 'FALSE'})"
     if isinstance(value, numbers.Number):
@@ -34,11 +41,6 @@ def describe(value) -> str:
 
 
 def _kind(value) -> str:
-    from kinegraph.animation import Animation
-    from kinegraph.geometry.mesh import Mesh
-    from kinegraph.plasm import Hpc
-    from kinegraph.plasm.animation import Move
-    from kinegraph.scene.node import Node
     if isinstance(value, Hpc):
         return "a polyhedral complex"
     if isinstance(value, Mesh):
@@ -73,7 +75,6 @@ class _Room:
 def format_value(value, depth: int = 0, room: _Room | None = None) -> str:
     """``value`` as PLaSM writes it: ``<0, 3, 13>``, ``'text'``, a summary of geometry;
     after 10,000 items the rest is ``…``."""
-    from kinegraph.plasm.lang.evaluator import Closure
     room = room or _Room(10_000)
     room.n -= 1
     if room.n < 0:
@@ -101,11 +102,6 @@ def format_value(value, depth: int = 0, room: _Room | None = None) -> str:
 
 
 def summary(value) -> str:
-    from kinegraph.animation import Animation
-    from kinegraph.geometry.mesh import Mesh
-    from kinegraph.plasm import Hpc
-    from kinegraph.plasm.animation import Move
-    from kinegraph.scene.node import Node
     if isinstance(value, Hpc):
         return (f"<polyhedral complex: dim {value.dim} in R^{value.rn}, {value.vertex_count} vertices, "
                 f"{value.cell_count} cells, box {_box(value)}>")
@@ -124,7 +120,6 @@ def summary(value) -> str:
 
 
 def _box(value) -> str:
-    from kinegraph.plasm.values import bounds3
     try:
         b = bounds3(value, "box")
     except Exception:  # an empty structure has no box; the summary says so
