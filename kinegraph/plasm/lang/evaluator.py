@@ -20,8 +20,6 @@ import operator
 import sys
 from functools import reduce
 
-import numpy as np
-
 from kinegraph.errors import KinegraphError
 from kinegraph.plasm.fl import Fun
 from kinegraph.plasm.hpc import Hpc
@@ -32,17 +30,8 @@ from kinegraph.plasm.lang.errors import LimitError, PlasmError
 from kinegraph.plasm.lang.limits import Budget, Limits
 from kinegraph.plasm.lang.operators import binary as _binary
 from kinegraph.plasm.lang.scope import _PLAIN_FUNCTIONS, Closure, Env, Guarded, Thunk, Unit
+from kinegraph.plasm.lang.sizes import COUNT_FUNCTIONS, DIMENSION_FUNCTIONS, big, deep_count, flat_numbers
 from kinegraph.plasm.lang.values import describe
-
-# library generators whose (integer) arguments are counts: checked against max_items
-# before they allocate
-COUNT_FUNCTIONS = frozenset({
-    "CIRCLE", "CYLINDER", "SPHERE", "TORUS", "TRUNCONE", "INTERVALS", "REPEAT", "INTSTO",
-    "FROMTO", "SAMPLING", "CONE", "DISK", "RING", "TUBE", "CIRCUMFERENCE", "ELLIPSE", "HELIX",
-    "CROSSPOLYTOPE", "GRID", "SIMPLEXGRID", "CUBOIDGRID", "ARC", "ELLIPSOID", "PYRAMID", "PRISM", "STAR", "POLYLINE",
-})
-# library functions whose argument fixes a dimension (2^d vertices for a d-cube)
-DIMENSION_FUNCTIONS = frozenset({"CUBOID", "SIMPLEX", "CUBE", "HEXAHEDRON", "EMBED"})
 
 
 class Interpreter:
@@ -322,16 +311,16 @@ class Interpreter:
     def _check_counts(self, root, arg, node, unit):
         lim = self.limits
         if root in COUNT_FUNCTIONS:
-            counts = [x for x in _flat_numbers(arg) if x > 1]
+            counts = [x for x in flat_numbers(arg) if x > 1]
             total = math.prod(counts) if counts else 0
             if any(x > lim.max_items for x in counts) or total > lim.max_cells:
-                raise self.error(f"`{root}` was asked for {_big(max(counts + [total]))} elements, more "
+                raise self.error(f"`{root}` was asked for {big(max(counts + [total]))} elements, more "
                                  f"than the limit of {lim.max_items:,} items / {lim.max_cells:,} "
                                  "cells (max_items, max_cells)", node, unit, LimitError)
         elif root in DIMENSION_FUNCTIONS:
             dim = len(arg) if stdlib.is_seq(arg) else (arg if stdlib.is_number(arg) else 0)
             if dim > lim.max_dim:
-                raise self.error(f"`{root}` would make a complex of dimension {_big(dim)}, more "
+                raise self.error(f"`{root}` would make a complex of dimension {big(dim)}, more "
                                  f"than the limit of {lim.max_dim} (max_dim)", node, unit, LimitError)
         elif root == "PROD" and stdlib.is_seq(arg):
             self._check_product(list(arg), node, unit)
@@ -341,7 +330,7 @@ class Interpreter:
         given (sequences can share parts: ``#:1000:(#:1000:…)`` is small to build and
         huge to convert), and a CAT whose result would pass max_items."""
         cap = 4 * self.limits.max_cells
-        if _deep_count(arg, cap) > cap:
+        if deep_count(arg, cap) > cap:
             raise self.error(f"{self._fname(None, root)} was given a value holding more than {cap:,} "
                              "numbers and sequences (4 × max_cells)", node, unit, LimitError)
         if root in ("CAT", "XCAT"):
@@ -358,7 +347,7 @@ class Interpreter:
         dim = sum(h.dim for h in hpcs)
         vertices = math.prod(h.vertex_count for h in hpcs)
         if dim > self.limits.max_dim or vertices > self.limits.max_cells:
-            raise self.error(f"the product would have dimension {dim} and {_big(vertices)} vertices, "
+            raise self.error(f"the product would have dimension {dim} and {big(vertices)} vertices, "
                              f"more than the limits ({self.limits.max_dim} dimensions, "
                              f"{self.limits.max_cells:,} cells)", node, unit, LimitError)
 
@@ -381,7 +370,7 @@ class Interpreter:
                 raise self.error(f"`..` needs whole numbers, got {describe(x)}", node, unit)
         low, high = int(low), int(high)
         if high - low + 1 > self.limits.max_items:
-            raise self.error(f"the range {low}..{high} has {_big(high - low + 1)} items, more than "
+            raise self.error(f"the range {low}..{high} has {big(high - low + 1)} items, more than "
                              f"the limit of {self.limits.max_items:,} (max_items)", node, unit,
                              LimitError)
         return list(range(low, high + 1))
@@ -469,60 +458,3 @@ def _truth(value, node, unit, interp) -> bool:
         return bool(value)
     except (TypeError, ValueError):
         raise interp.error(f"{describe(value)} is not a truth value", node, unit) from None
-
-
-def _deep_count(value, cap: int) -> int:
-    """How many numbers and sequences ``value`` holds, counting a shared part each time
-    it appears (its count is remembered, so sharing costs nothing to walk); stops as
-    soon as the count passes ``cap``."""
-    if isinstance(value, np.ndarray):
-        return value.size
-    if not isinstance(value, (list, tuple)):
-        return 0
-    memo: dict[int, int] = {}
-    stack = [[value, 0, 1 + len(value)]]
-    while stack:
-        frame = stack[-1]
-        item, k = frame[0], frame[1]
-        if k < len(item):
-            frame[1] = k + 1
-            child = item[k]
-            if isinstance(child, np.ndarray):
-                frame[2] += child.size
-            elif isinstance(child, (list, tuple)):
-                known = memo.get(id(child))
-                if known is None:
-                    if len(stack) > 10_000:  # nested deeper than any geometry: count it as huge
-                        return cap + 1
-                    stack.append([child, 0, 1 + len(child)])
-                else:
-                    frame[2] += known
-            if frame[2] > cap:
-                return frame[2]
-            continue
-        stack.pop()
-        memo[id(item)] = frame[2]
-        if not stack:
-            return frame[2]
-        stack[-1][2] += frame[2]
-        if stack[-1][2] > cap:
-            return stack[-1][2]
-    return 0
-
-
-def _flat_numbers(arg, depth=0):
-    if stdlib.is_number(arg):
-        return [arg] if stdlib.is_int(arg) or arg > 1e6 else []
-    if stdlib.is_seq(arg) and depth < 2 and not isinstance(arg, np.ndarray):
-        out = []
-        for x in list(arg)[:64]:
-            out.extend(_flat_numbers(x, depth + 1))
-        return out
-    return []
-
-
-def _big(n) -> str:
-    try:
-        return f"{int(n):,}" if abs(n) < 1e18 else f"{float(n):.3g}"
-    except (OverflowError, ValueError):
-        return "infinitely many"
