@@ -49,7 +49,20 @@ class Session:
         self.interpreter = Interpreter(limits)
 
     def run(self, source: str, file: str = "<program>"):
-        """Evaluate ``source``; the value of its last expression (None if it has none)."""
+        """Evaluate ``source``; the value of its last expression (None if it has none).
+        Only PlasmErrors leave it (a fault of the interpreter itself becomes one too)."""
+        try:
+            return self.run_unguarded(source, file)
+        except PlasmError:
+            raise
+        except Exception as exc:  # an interpreter bug: still one line, never a traceback
+            raise PlasmError(f"internal error of the PLaSM interpreter ({type(exc).__name__}: "
+                             f"{' '.join(str(exc).split())[:200]}); please report the program",
+                             file=file) from exc
+
+    def run_unguarded(self, source: str, file: str = "<program>"):
+        """:meth:`run` without turning the interpreter's own faults into PlasmErrors
+        (what the fuzzer calls, so that they show)."""
         program = parse(source, file, max_source=self.interpreter.limits.max_source)
         self.interpreter.budget.__init__(self.interpreter.limits)  # a fresh budget per run
         return self.interpreter.run(program)

@@ -43,7 +43,7 @@ def one_input(data: bytes | str) -> None:
     source = data.decode("utf-8", "replace") if isinstance(data, bytes) else data
     session = _Session(LIMITS)
     with contextlib.suppress(PlasmError):
-        session.run(source, "<fuzz>")
+        session.run_unguarded(source, "<fuzz>")
 
 
 def mutate(text: str, rng: random.Random) -> str:
