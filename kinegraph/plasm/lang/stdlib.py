@@ -32,8 +32,9 @@ from kinegraph.scene.node import Node
 from kinegraph.storyboard import Storyboard
 
 # names that would reach the file system or the screen: not part of a sandboxed program
-_DENIED_PARTS = ("SAVE", "EXPORT", "IMPORT", "LOAD", "OPEN", "FILE", "READ", "WRITE", "TEXTURE",
-                 "VIEW", "PRINT", "URL", "PATH")
+_DENIED = frozenset({"TEXTURE", "VIEW", "PLOT", "SHOW", "PRINT", "EVAL", "EXEC"})
+_DENIED_PREFIXES = ("SAVE", "EXPORT", "IMPORT", "LOAD", "OPEN", "READ", "WRITE", "PRINT")
+_DENIED_SUFFIXES = ("FILE", "_PATH", "URL")
 
 
 def is_number(x) -> bool:
@@ -196,7 +197,9 @@ def _equal(a, b, budget: _Budget | None = None) -> bool:
 
 
 def denied(name: str) -> bool:
-    return any(part in name for part in _DENIED_PARTS)
+    """True for a name that reads or writes files or shows windows."""
+    return (name in _DENIED or name.startswith(_DENIED_PREFIXES)
+            or name.endswith(_DENIED_SUFFIXES))
 
 
 def vocabulary_names() -> dict:
