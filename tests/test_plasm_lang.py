@@ -211,3 +211,8 @@ def test_huge_shared_values_print_and_compare_in_bounded_time():
     big = run("#:100000:(#:100000:0)")
     assert len(format_value(big)) < 100_000
     assert "too large to compare" in error_of("(#:100:(#:100000:0)) == (#:100:(#:100000:0))").message
+
+
+def test_a_parameter_check_failing_inside_a_library_call_is_placed_at_that_call():
+    e = error_of("DEF DOF (alpha::IsReal) = alpha;\n  AA:DOF:<<1, 2>>")
+    assert (e.line, e.column) == (2, 3) and "`DOF` expects IsReal for `alpha`" in e.message

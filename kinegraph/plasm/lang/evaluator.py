@@ -266,8 +266,9 @@ class Interpreter:
         """Apply a PLaSM-defined function: check and bind one parameter group."""
         d = closure.definition
         params = d.groups[closure.group]
-        call_node = node if node is not None else d.name
-        call_unit = unit if node is not None else closure.unit
+        # called by a library function (AA:f): the error has no place of its own and is
+        # reported at the application of that library function
+        call_node, call_unit = node, unit
         if len(params) == 1:
             values = [arg]
         else:
