@@ -11,6 +11,7 @@ from kinegraph.geometry.mesh import Mesh
 from kinegraph.plasm.animation import Move
 from kinegraph.plasm.hpc import Hpc
 from kinegraph.plasm.lang.scope import Closure
+from kinegraph.plasm.transforms import Transform
 from kinegraph.plasm.values import bounds3
 from kinegraph.scene.node import Node
 
@@ -114,6 +115,8 @@ def summary(value) -> str:
                 f"t = {format_number(value.times[0])}..{format_number(value.times[-1])} s>")
     if isinstance(value, Animation):
         return f"<animation {value.name}: {format_number(value.duration)} s>"
+    if isinstance(value, Transform):
+        return f"<transform {value.label}>"
     if callable(value):
         return f"<function {getattr(value, 'name', getattr(value, '__name__', 'fun'))}>"
     return f"<{type(value).__name__}>"
