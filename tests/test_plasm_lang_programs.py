@@ -38,6 +38,20 @@ def test_arm_psm_has_the_figures_of_arm_plasm_py():
         assert np.allclose(ours.evaluate(t).bounds(), theirs.evaluate(t).bounds(), atol=1e-9)
 
 
+def test_the_static_animation_of_section_5_1_as_printed():
+    """(STRUCT ~ AA:arm ~ AA:CSpath):(Sampling:18), with the paper's Bezier and Sampling."""
+    from kinegraph.plasm.values import bounds3
+    s = session(libraries=("bezier", "motion"))
+    ours = s.run("""
+        DEF rod = T:<1,2>:<-1,-18>:(CUBOID:<2,18,1>);
+        DEF DOF (alpha::IsReal) = T:2:-18 ~ R:<1,2>:(PI/180 * alpha);
+        DEF arm (a1,a2,a3::IsReal) = STRUCT:< rod, DOF:a1, rod, DOF:a2, rod, DOF:a3, rod >;
+        DEF CSpath = Bezier:<<0,0,0>, <150,-120,90>, <-90,160,-150>, <60,45,135>>;
+        (STRUCT ~ AA:arm ~ AA:CSpath):(Sampling:18)""")
+    theirs = runpy.run_path(str(EXAMPLES / "arm_plasm.py"))["superimposition"]
+    assert np.allclose(bounds3(ours, "test"), bounds3(theirs, "test"), atol=1e-9)
+
+
 def test_luxo_psm_has_the_figures_of_luxo_py():
     from kinegraph.plasm.lang import run
     ours = run((EXAMPLES / "luxo.psm").read_text(), file="luxo.psm")
