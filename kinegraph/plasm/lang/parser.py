@@ -25,6 +25,8 @@ _TERMINALS = {
     "NAME": "a name", "NUMBER": "a number", "STRING": "a string", "OPFUN": "an operator",
     "_DEF": "`DEF`", "_WHERE": "`WHERE`", "_END": "`END`", "_AND": "`AND`", "_OR": "`OR`",
     "TILDE": "`~`", "$END": "the end of the program", "__ANON_0": "`::`",
+    "PLUS": "`+`", "MINUS": "`-`", "STAR": "`*`", "SLASH": "`/`", "AMP": "`&`", "CARET": "`^`",
+    "EQ": "`==`", "NE": "`!=`", "LE": "`<=`", "GE": "`>=`", "DOTDOT": "`..`",
 }
 _OPENERS = {"(": ")", "[": "]", "<": ">"}
 _CLOSERS = {v: k for k, v in _OPENERS.items()}
