@@ -216,8 +216,6 @@ def vocabulary_names() -> dict:
         key = attr.upper()
         if denied(key) or key == "DEF":
             continue
-        if not (callable(value) or isinstance(value, (numbers.Number, str, list, tuple))):
-            continue
         out[key] = value
     return out
 
