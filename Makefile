@@ -99,3 +99,11 @@ pyplasm-reference: $(PYPLASM_STAMP) system-packages
 	xvfb-run -a $(VENV310)/bin/python tools/pyplasm_reference.py pyplasm tests/fixtures/pyplasm_reference.json
 
 test: pyplasm-venv
+
+# --- PLaSM language fuzzing (not part of `make test`, which runs a short version) ---
+# atheris, coverage-guided, 1,000,000 inputs seeded with the examples and toolboxes;
+# any exception other than a PlasmError, a crash or a hang stops it with the input.
+.PHONY: fuzz
+fuzz: install
+	$(PIP) install --quiet -e '.[fuzz]'
+	$(PY) -m kinegraph.plasm.lang.fuzzing -runs=1000000 -max_len=4000 -timeout=20
