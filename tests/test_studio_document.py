@@ -51,11 +51,18 @@ def test_every_recipe_builds_the_same_mesh_as_kinegraph(recipe, hand):
     np.testing.assert_array_equal(mesh.triangles, expected.triangles)
 
 
-@pytest.mark.parametrize("kind", ["plasm"])
-def test_recipes_not_built_yet_say_so(kind):
-    result = build(one_node({"type": kind}))
-    assert "not supported yet" in result.errors["a"]
-    assert result.nodes["a"].mesh is None
+def test_a_plasm_recipe_builds_its_program_and_reports_errors_with_line_and_column():
+    doc = one_node({"type": "plasm", "source": "DEF box = CUBOID:<2, 3, 4>;\nT:1:5:box"})
+    doc["nodes"]["b"] = {"kind": "mesh", "recipe": {"type": "plasm", "source": "DEF x = 1;\nCubid:<1, 1, 1>"}}
+    doc["nodes"]["c"] = {"kind": "mesh", "recipe": {"type": "plasm", "source": "#:1e12:0"}}
+    doc["nodes"]["d"] = {"kind": "mesh", "recipe": {"type": "plasm", "source": "CUBOID:<1,1,1>", "budget": 1e9}}
+    result = build(doc)
+    assert "a" not in result.errors
+    assert result.nodes["a"].mesh.bounds.tolist() == [[5.0, 0.0, 0.0], [7.0, 3.0, 4.0]]
+    assert ":2:1:" in result.errors["b"] and "CUBOID" in result.errors["b"]   # line 2, column 1
+    assert result.errors["c"]           # a sandbox limit, not a hang or a crash
+    assert "budget" in result.errors["d"]
+    assert result.nodes["b"].mesh is None
 
 
 @pytest.mark.parametrize("recipe, field", [

@@ -6,8 +6,9 @@ A recipe is an object with a ``type`` and that type's parameters (see
 z); ``polyhedron`` (vertices and 3- or 4-vertex faces with a colour each);
 ``extrude`` (a 2-D outline lifted along z); ``mesh_asset`` (an uploaded mesh, by the
 SHA-256 of its file, see :mod:`kinegraph.studio.assets`); ``conjugate`` (the
-envelope of a conjugate-surface problem, the tables of a TOML problem file). ``plasm``
-is part of the schema but not built yet: it gives a clear error.
+envelope of a conjugate-surface problem, the tables of a TOML problem file); ``plasm``
+(a PLaSM program, run in the language's sandbox with a time budget; its value is the
+mesh).
 
 :func:`recipe_key` is a stable hash of a recipe's JSON, so a mesh is rebuilt only
 when its recipe changes. Every count is bounded (see :mod:`kinegraph.studio.schema`).
@@ -42,7 +43,8 @@ from kinegraph.studio.schema import (
 PRIMITIVES = ("cuboid", "sphere", "cylinder", "cone", "torus", "disc", "grid")
 RECIPE_TYPES = PRIMITIVES + ("revolve", "polyhedron", "extrude", "mesh_asset", "plasm",
                              "conjugate")
-NOT_SUPPORTED = ("plasm",)
+MAX_PLASM_SOURCE = 65536     # characters of a plasm recipe's program
+PLASM_BUDGET = (5.0, 0.1, 30.0)   # a plasm node's build time (s): default, least, most
 _POSITIVE = (1e-9, MAX_COORD)
 
 
@@ -72,15 +74,14 @@ def build_recipe(recipe, where: str = "recipe", assets=None):
     if kind not in RECIPE_TYPES or not isinstance(kind, str):
         raise DocumentError(f"{where}.type = {kind!r:.60}: expected one of "
                             + ", ".join(RECIPE_TYPES))
-    if kind in NOT_SUPPORTED:
-        raise DocumentError(f"{where}.type = {kind!r}: not supported yet by this server "
-                            "(use a primitive, revolve, polyhedron or extrude)")
     w = f"{where}"
     r = recipe
     if kind == "mesh_asset":
         return _asset(r, w, assets)
     if kind == "conjugate":
         return _conjugate(r, w)
+    if kind == "plasm":
+        return _plasm(r, w)
     if kind == "cuboid":
         size = get(r, "size", [1.0, 1.0, 1.0])
         size = vector(size, 3, f"{w}.size", *_POSITIVE)
@@ -156,6 +157,23 @@ def _conjugate(r: dict, w: str):
         raise DocumentError(f"{w}: the cutter generates no surface (every contact is sliding "
                             "or missing)")
     return mesh
+
+
+def _plasm(r: dict, w: str):
+    """The mesh of a PLaSM program (``source``), run in the language's sandbox within
+    ``budget`` seconds; its errors name the line and column in the program."""
+    from kinegraph.plasm.lang import PlasmError, build_mesh  # lark and the vocabulary: start-up speed
+
+    source = r.get("source")
+    if not isinstance(source, str) or not source.strip() or len(source) > MAX_PLASM_SOURCE:
+        raise DocumentError(f"{w}.source: expected a PLaSM program of 1–{MAX_PLASM_SOURCE} "
+                            "characters, e.g. \"CUBOID:<1, 1, 1>\"")
+    default, low, high = PLASM_BUDGET
+    budget = number(get(r, "budget", default), f"{w}.budget", low, high)
+    try:
+        return build_mesh(source, budget_s=budget, file=f"{w}.source")
+    except PlasmError as exc:
+        raise DocumentError(exc.one_line()) from None
 
 
 def _polyhedron(r: dict, w: str):
