@@ -426,3 +426,26 @@ def test_once_the_triangle_budget_is_spent_no_further_recipe_is_built(monkeypatc
     builder = Builder()
     result = builder.build(doc)
     assert builder.mesh_builds == 2 and len(result.errors) == 49
+
+
+def test_a_segments_own_timing_places_it():
+    from kinegraph.studio.document import Document
+
+    doc = Document()
+    doc.node("box", recipe={"type": "cuboid"})
+    doc.segment(0, 1, 3.0, actor="a", id="first")
+    doc.segment(1, 3, 2.0, actor="a", id="second", timing="latest")
+    doc.segment(0, 2, 8.0, id="long")
+    doc.segment(2, 3, 1.0, id="end")
+    assert not build(doc.to_json()).errors
+    from kinegraph.studio.builder import Builder
+
+    timeline, errors = Builder().storyboard(doc.to_json())
+    assert not errors
+    second = timeline.segment("second")
+    assert (second.start, second.end, second.timing) == (7.0, 9.0, "latest")   # T3 = 9, − 2 s
+    doc.data["storyboard"]["segments"]["first"]["timing"] = "latest"            # [4, 7]
+    doc.data["storyboard"]["segments"]["second"]["timing"] = "earliest"         # [3, 5]: overlaps
+    assert "overlaps" in build(doc.to_json()).errors["storyboard"]
+    doc.data["storyboard"]["segments"]["second"]["timing"] = "soon"
+    assert "timing = 'soon'" in build(doc.to_json()).errors["second"]

@@ -21,7 +21,7 @@ import numpy as np
 import kinegraph as kg
 from kinegraph.errors import KinegraphError
 from kinegraph.motion import BSpline, Channel, FollowPath, Increments
-from kinegraph.storyboard import Storyboard
+from kinegraph.storyboard import MODES, Storyboard
 from kinegraph.studio import readers
 from kinegraph.studio import schema as S
 from kinegraph.studio.migrate import migrate
@@ -411,13 +411,17 @@ class Builder:
                         raise S.DocumentError(f"{where} subtiming: expected 2–32 numbers "
                                               "(Bézier time-map control values, 0 … 1)")
                     sub = [S.number(v, f"{where} subtiming[{i}]", -10, 10) for i, v in enumerate(sub)]
+                timing = seg.get("timing")
+                if timing is not None and timing not in MODES:
+                    raise S.DocumentError(f"{where} timing = {timing!r:.40}: expected one of "
+                                          + ", ".join(MODES) + " (or null: the storyboard's mode)")
                 ids = S.get(seg, "tracks", [])
                 if not isinstance(ids, list) or len(ids) > S.MAX_ITEMS:
                     raise S.DocumentError(f"{where} tracks: expected a list of track, path or "
                                           "increments ids")
                 for i, item in enumerate(ids):
                     S.check_id(item, f"{where} tracks[{i}]")
-                sb.segment(src, dst, duration, name=sid, actor=actor, subtiming=sub)
+                sb.segment(src, dst, duration, name=sid, actor=actor, subtiming=sub, timing=timing)
                 for item in ids:
                     if item in drives:
                         errors.add(sid, f"{where} tracks: {item!r} is already driven by segment "

@@ -118,13 +118,14 @@ class Document:
         return iid
 
     def segment(self, source, target, duration: float, *, tracks=(), actor: str | None = None,
-                subtiming=None, id: str | None = None) -> str:
+                subtiming=None, id: str | None = None, timing: str | None = None) -> str:
         """A storyboard segment from event ``source`` to ``target`` driving ``tracks``
-        (track, path or increments ids)."""
+        (track, path or increments ids); ``timing`` its own timing mode (None: the
+        storyboard's)."""
         sid = id or new_id("s")
         self.data["storyboard"]["segments"][sid] = _plain({
             "from": source, "to": target, "duration": duration, "actor": actor,
-            "subtiming": subtiming, "tracks": list(tracks)})
+            "subtiming": subtiming, "tracks": list(tracks), "timing": timing})
         return sid
 
     def to_json(self) -> dict:

@@ -54,7 +54,8 @@ def storyboard_timing(doc: dict, builder=None) -> dict:
         "segments": [{"id": s.name, "from": s.source, "to": s.target,
                       "duration": _number(s.duration), "start": _number(s.start),
                       "end": _number(s.end), "slack": _number(s.slack),
-                      "critical": bool(s.critical), "actor": s.actor}
+                      "critical": bool(s.critical), "actor": s.actor,
+                      "timing": s.timing or timeline.mode}
                      for s in timeline.segments],
     }
 
