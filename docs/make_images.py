@@ -8,6 +8,7 @@ kinegraph really draws.
 
 from __future__ import annotations
 
+import runpy
 import sys
 from pathlib import Path
 
@@ -30,37 +31,13 @@ PICTURES = [
     ("scissors.png", ["still", EX / "scissors.py", "--time", "1.1", "--size", "480x270", "--show-paths"]),
     ("arm-cs.png", ["still", EX / "arm_cs.py", "--time", "1.5", "--size", "480x270"]),
     ("puppet.png", ["still", EX / "puppet.py", "--time", "0.75", "--size", "480x270"]),
-    ("cam2d.png", ["still", EX / "cam2d.py", "--time", "1.0", "--size", "480x360"]),
-    ("barrel_cam.png", ["still", EX / "barrel_cam.py", "--time", "1.0", "--size", "480x360"]),
-    ("cutter_path.png", ["still", EX / "cutter_path.py", "--time", "1.0", "--size", "480x360"]),
 ]
-
-
-def groove_picture(path: Path) -> int:
-    """The bull-nose groove solved by `kinegraph conjugate`, seen from below its end."""
-    import tempfile
-
-    import kinegraph as kg
-    from kinegraph.io.video import write_image
-    from kinegraph.render import render
-
-    with tempfile.TemporaryDirectory() as tmp:
-        stl = Path(tmp) / "groove.stl"
-        code = kinegraph(["conjugate", str(EX / "conjugate" / "bullnose_groove.toml"), "-o", str(stl)])
-        if code:
-            return code
-        mesh = kg.load_mesh(stl)
-    node = kg.Node("groove", mesh=mesh, material=kg.Material(color=(0.85, 0.55, 0.2), specular=0.4))
-    lights = [kg.AmbientLight(intensity=0.4), kg.DirectionalLight(direction=(-0.6, 1.0, 0.6)),
-              kg.DirectionalLight(direction=(-1.0, 0.2, 0.1), intensity=0.4)]
-    anim = kg.Animation(kg.Node("cut", children=[node]), view=(1.0, -0.8, -0.45), lights=lights)
-    write_image(path, render(anim.evaluate(0.0), size=(480, 300), aa=4))
-    return 0
 
 
 def main() -> int:
     IMAGES.mkdir(parents=True, exist_ok=True)
-    code = groove_picture(IMAGES / "groove.png")
+    # the conjugate-surface pictures (parts being cut) are made by their own script
+    code = runpy.run_path(str(EX / "conjugate_pictures.py"))["main"]()
     if code:
         return code
     for name, argv in PICTURES:
