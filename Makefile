@@ -60,7 +60,7 @@ LINT_PATHS := kinegraph tests benchmarks examples docs tools
 lint: install
 	$(VENV)/bin/ruff check $(LINT_PATHS)
 
-test: install system-packages node-tools lint
+test: install system-packages node-tools lint web web-check
 	$(VENV)/bin/pytest -p no:cacheprovider
 
 bench: install system-packages
@@ -68,3 +68,31 @@ bench: install system-packages
 
 clean:
 	rm -rf $(VENV) out .pytest_cache tools/node/node_modules
+
+# ---------------------------------------------------------------- the browser studio
+# web/ (TypeScript, Vite, three.js, Yjs) builds into kinegraph/studio/static/, which
+# `kinegraph studio` serves at / and /p/{id}. `make test` type-checks, lints and
+# unit-tests it (web-check) before pytest, whose browser tests use the build.
+WEB_DEPS    := web/node_modules/.installed
+WEB_STAMP   := kinegraph/studio/static/.built
+WEB_SOURCES := $(shell find web/src web/public -type f 2>/dev/null) \
+               web/index.html web/vite.config.ts web/tsconfig.json web/eslint.config.js
+
+.PHONY: web web-check web-clean
+
+web: $(WEB_STAMP)
+
+$(WEB_DEPS): web/package.json web/package-lock.json
+	cd web && npm ci --no-audit --no-fund --silent
+	touch $@
+
+$(WEB_STAMP): $(WEB_DEPS) $(WEB_SOURCES)
+	cd web && npm run build --silent
+	touch $@
+
+web-check: $(WEB_DEPS)
+	npm --prefix web run check --silent
+	npm --prefix web test --silent
+
+web-clean:
+	rm -rf web/node_modules kinegraph/studio/static

@@ -29,13 +29,15 @@ import hmac
 import json
 import logging
 from http.cookies import SimpleCookie
+from pathlib import Path
 from urllib.parse import parse_qs
 
 import anyio
 from starlette.applications import Starlette
 from starlette.requests import Request
 from starlette.responses import FileResponse, HTMLResponse, JSONResponse, Response
-from starlette.routing import Route, WebSocketRoute
+from starlette.routing import Mount, Route, WebSocketRoute
+from starlette.staticfiles import StaticFiles
 from starlette.websockets import WebSocket, WebSocketDisconnect
 
 from kinegraph.errors import KinegraphError
@@ -284,7 +286,7 @@ def create_app(root, token: str | None = None, allowed_origins=(), debounce: flo
         return JSONResponse({"id": pid}, status_code=201)
 
     async def index(request):
-        return HTMLResponse(_INDEX)
+        return _web_index()
 
     async def yjs(websocket: WebSocket):
         pid = websocket.path_params["pid"]
@@ -347,6 +349,7 @@ def create_app(root, token: str | None = None, allowed_origins=(), debounce: flo
         Route("/api/projects/{pid}/scene.glb", handled(scene), methods=["GET"]),
         Route("/api/projects/{pid}/project.kgproj", handled(download), methods=["GET"]),
         WebSocketRoute("/yjs/{pid}", yjs),
+        *_web_routes(handled(index)),
     ]
     app = Starlette(routes=routes, lifespan=lifespan)
     app.state.projects = projects
@@ -368,8 +371,52 @@ async def _read_body(request: Request, limit: int) -> bytes:
     return b"".join(chunks)
 
 
-_INDEX = """<!doctype html><meta charset="utf-8"><title>kinegraph studio</title>
-<h1>kinegraph studio</h1><p>The browser interface is not installed in this build; the
-HTTP API is at <a href="/api/projects">/api/projects</a> and the Yjs endpoint at
-<code>/yjs/{project_id}</code>.</p>
+# ---------------------------------------------------------------- the browser app
+# web/ (TypeScript, Vite) is built by `make web` into static/: index.html and assets/.
+# The same index.html answers `/` (the project list) and `/p/{id}` (a project); the app
+# routes itself. Without a build, `/` says which command makes it.
+STATIC = Path(__file__).resolve().parent / "static"
+
+_MISSING_BUILD = """<!doctype html><meta charset="utf-8"><title>kinegraph studio</title>
+<h1>kinegraph studio</h1><p>The browser interface is not built in this checkout: run
+<code>make web</code> in the kinegraph source folder (it runs <code>npm ci</code> and
+<code>npm run build</code> in <code>web/</code>), then reload. The HTTP API is at
+<a href="/api/projects">/api/projects</a> and the Yjs endpoint at <code>/yjs/{project_id}</code>.</p>
 """
+
+
+def web_build_missing() -> str | None:
+    """Why the browser app cannot be served (a one-line message naming `make web`),
+    or None when its build is in place."""
+    if (STATIC / "index.html").is_file():
+        return None
+    return f"the browser interface is not built ({STATIC / 'index.html'} is missing): run `make web`"
+
+
+def _web_index() -> Response:
+    if web_build_missing():
+        return HTMLResponse(_MISSING_BUILD, status_code=503)
+    return FileResponse(STATIC / "index.html", media_type="text/html",
+                        headers={"Cache-Control": "no-cache"})
+
+
+class _BuiltAssets:
+    """``/static/…``: the build's files (StaticFiles refuses paths outside the folder);
+    404 with a line naming `make web` when there is no build."""
+
+    def __init__(self):
+        self.files = StaticFiles(directory=STATIC, check_dir=False)
+
+    async def __call__(self, scope, receive, send):
+        missing = web_build_missing()
+        if missing:
+            return await _error(404, missing)(scope, receive, send)
+        return await self.files(scope, receive, send)
+
+
+def _web_routes(index) -> list:
+    """The page routes of the browser app; ``/`` itself stays in the API's table."""
+    if web_build_missing():
+        log.warning("kinegraph studio: %s", web_build_missing())
+    return [Route("/p/{pid}", index, methods=["GET"]),
+            Mount("/static", app=_BuiltAssets(), name="static")]

@@ -1,0 +1,50 @@
+/**
+ * The status line: connection state, who is here (with a Follow button for each other
+ * user), and the scene version; plus the offline banner while the connection is lost
+ * (editing goes on, and Yjs merges the edits on reconnect).
+ */
+import type { Presence } from "../collab/follow";
+import { peers } from "../collab/presence";
+import type { Workspace } from "../workspace";
+import { h } from "./dom";
+
+export function installStatusLine(ws: Workspace, presence: Presence): void {
+  const { studio, layout } = ws;
+  const connection = h("span", { class: "connection", "aria-label": "Connection", text: "Connecting…" });
+  const people = h("span", { class: "people", role: "group", "aria-label": "Who is here" });
+  const version = h("span", { class: "version", "aria-label": "Scene version", text: "scene —" });
+  layout.status.append(connection, people, version);
+  let everConnected = false;
+
+  studio.provider.on("status", ({ status }: { status: string }) => {
+    connection.textContent = status === "connected" ? "Connected" : status === "connecting" ? "Connecting…" : "Offline";
+    connection.dataset.state = status;
+    if (status === "connected") everConnected = true;
+    const lost = status !== "connected" && everConnected;
+    layout.banner.hidden = !lost;
+    layout.banner.textContent = lost ? "Connection lost: you can keep editing; your edits merge when the server is back." : "";
+  });
+
+  let shown = "";
+  function renderPeople() {
+    const key = JSON.stringify([studio.awareness.getLocalState()?.user, presence.following.get(),
+      peers(studio.awareness).map((p) => [p.clientId, p.user])]);
+    if (key === shown) return; // camera and time updates change nothing here
+    shown = key;
+    const me = studio.awareness.getLocalState()?.user as { name: string; color: string } | undefined;
+    const items: HTMLElement[] = [];
+    if (me) items.push(h("span", { class: "peer me" }, h("span", { class: "peer-dot", style: `background:${me.color}` }), `${me.name} (you)`));
+    for (const peer of peers(studio.awareness)) {
+      const pressed = presence.following.get() === peer.clientId;
+      const button = h("button", { type: "button", "aria-pressed": String(pressed), "aria-label": `Follow ${peer.user.name}`, text: pressed ? "Following" : "Follow" });
+      button.addEventListener("click", () => presence.follow(pressed ? null : peer.clientId));
+      items.push(h("span", { class: "peer", "data-client": peer.clientId },
+        h("span", { class: "peer-dot", style: `background:${peer.user.color}` }), peer.user.name, " ", button));
+    }
+    people.replaceChildren(...items);
+  }
+  studio.awareness.on("change", renderPeople);
+  presence.following.subscribe(renderPeople);
+  renderPeople();
+  studio.sceneVersion.subscribe((v) => { version.textContent = `scene ${v || "—"}`; });
+}
