@@ -10,7 +10,9 @@ turns into a failure.
 
 Use from a test module::
 
-    from studio_fixture import open_page, studio, studio_browser  # noqa: F401
+    import studio_fixture
+    studio = studio_fixture.studio                  # fixtures: the server, the browser
+    studio_browser = studio_fixture.studio_browser
 
 Without chromium the tests skip, except under CI (``CI=true``), where they fail; so
 does a missing build of the browser app (``make web``).
@@ -180,10 +182,69 @@ def open_page(browser, server: StudioServer, path: str = "/", user: tuple[str, s
             f"localStorage.setItem('kinegraph.user', {json.dumps(json.dumps({'name': user[0], 'color': user[1]}))});")
     page = context.new_page()
     sp = StudioPage(page, context)
-    page.on("console", lambda msg: sp.errors.append(f"console {msg.type}: {msg.text}")
+    page.on("console", lambda msg: sp.errors.append(f"console {msg.type}: {msg.text} ({msg.location.get('url')})")
             if msg.type == "error" else None)
     page.on("pageerror", lambda exc: sp.errors.append(f"uncaught: {exc}"))
     page.goto(server.url + path)
     if wait_connected and path.startswith("/p/"):
         page.get_by_label("Connection").filter(has_text="Connected").wait_for()
     return sp
+
+
+def edit_document(server: StudioServer, pid: str, edit, timeout: float = 20.0) -> None:
+    """Connects a Python Yjs client (pycrdt) to project ``pid``, runs ``edit(doc)`` on
+    its synced replica and waits until the server's document has the edit (``edit``
+    returns a predicate over the downloaded ``.kgproj`` JSON that says so)."""
+    import asyncio
+
+    import websockets
+    from pycrdt import Doc, Provider
+    from websockets.asyncio.client import connect
+
+    class Channel:
+        def __init__(self, ws, path):
+            self.ws, self.path = ws, path
+
+        def __aiter__(self):
+            return self
+
+        async def __anext__(self):
+            try:
+                return bytes(await self.ws.recv())
+            except websockets.ConnectionClosed:
+                raise StopAsyncIteration from None
+
+        async def send(self, message):
+            await self.ws.send(message)
+
+        async def recv(self):
+            return await self.__anext__()
+
+    async def main():
+        path = f"/yjs/{pid}"
+        async with connect(f"ws://127.0.0.1:{server.port}{path}") as ws:
+            doc = Doc()
+            async with Provider(doc, Channel(ws, path)) as provider:
+                await asyncio.wait_for(provider.synced.wait(), timeout)
+                done = edit(doc)
+                deadline = time.monotonic() + timeout
+                while time.monotonic() < deadline:
+                    status, data, _ = await asyncio.to_thread(
+                        server.request, "GET", f"/api/projects/{pid}/project.kgproj")
+                    if status == 200 and done(json.loads(data)):
+                        return
+                    await asyncio.sleep(0.1)
+                raise AssertionError("the server's document did not get the Python client's edit")
+
+    # Playwright's sync API runs an event loop in this thread: the client gets its own
+    from concurrent.futures import ThreadPoolExecutor
+
+    with ThreadPoolExecutor(1) as pool:
+        pool.submit(asyncio.run, main()).result()
+
+
+def glb_json(data: bytes) -> dict:
+    """The JSON chunk of a binary glTF file."""
+    assert data[:4] == b"glTF", "not a binary glTF file"
+    length = int.from_bytes(data[12:16], "little")
+    return json.loads(data[20:20 + length])

@@ -3,7 +3,8 @@
  * transform (translation, rotation as XYZ Euler degrees, scale), material (colour,
  * specular, opacity), the recipe's parameters, camera and light fields, then the
  * sections feature modules add. A field writes the document when it changes (Enter or
- * leaving it); while a field has focus, remote edits wait so typing is not disturbed.
+ * leaving it); a re-render (a remote edit, a new build error) keeps the focused field
+ * and what was typed into it.
  */
 import * as THREE from "three";
 import { nodesMap, readNode, setFields, type Material, type NodeData, type Vec3 } from "../doc/nodes";
@@ -49,7 +50,6 @@ export function installProperties(ws: Workspace, sections: Section[]): void {
   const { studio } = ws;
   const { doc } = studio;
   let body: HTMLElement | null = null;
-  let dirty = false;
 
   const write = (id: string, fields: Parameters<typeof setFields>[2]) => setFields(doc, id, fields, studio.origin);
 
@@ -107,8 +107,22 @@ export function installProperties(ws: Workspace, sections: Section[]): void {
 
   function render() {
     if (!body) return;
-    if (body.contains(document.activeElement) && document.activeElement !== body) { dirty = true; return; }
-    dirty = false;
+    // the field being edited keeps its focus and what the user typed across a re-render
+    const active = document.activeElement as HTMLInputElement | null;
+    const focused = active && body.contains(active) && active !== body && active.getAttribute("aria-label")
+      ? { label: active.getAttribute("aria-label") as string, value: active.value, typed: active.dataset.typed === "1" } : null;
+    build();
+    if (focused) {
+      const again = body.querySelector<HTMLInputElement>(`[aria-label="${CSS.escape(focused.label)}"]`);
+      if (again) {
+        if (focused.typed) { again.value = focused.value; again.dataset.typed = "1"; }
+        again.focus();
+      }
+    }
+  }
+
+  function build() {
+    if (!body) return;
     const ids = studio.selection.get();
     const n = ids.length ? readNode(doc, ids[0]) : undefined;
     if (!n) {
@@ -152,7 +166,9 @@ export function installProperties(ws: Workspace, sections: Section[]): void {
 
   studio.panels.register("properties", "Properties", (el) => {
     body = h("div", { class: "props" });
-    body.addEventListener("focusout", () => setTimeout(() => { if (dirty) render(); }, 0));
+    // typed but not yet committed (Enter or leaving the field commits and clears it)
+    body.addEventListener("input", (e) => { (e.target as HTMLElement).dataset.typed = "1"; });
+    body.addEventListener("change", (e) => { delete (e.target as HTMLElement).dataset.typed; });
     el.append(body);
     render();
   }, "right");
