@@ -2,7 +2,8 @@
 real ``kinegraph studio`` on a free loopback port (tests/browser/studio_fixture.py).
 
 The project list; the hierarchy (group, reparent by drag, an instance in a second comp:
-the document is a DAG and the exported glb has one mesh used by two nodes); two users
+the document is a DAG and the exported glb has one mesh used by two nodes); a gizmo
+drag writes the node's transform as one undo step; two users
 (an edit in A reaches B — the time is printed —, concurrent moves of two nodes both
 survive, each undoes only their own edits, B follows A's camera); offline editing
 merging on reconnect; a bad field written by a Python client shows on its node. Every
@@ -146,17 +147,53 @@ def test_hierarchy_group_reparent_and_instance_make_a_dag(studio, studio_browser
         user.close()
 
 
+def test_a_gizmo_drag_moves_the_node_in_one_undo_step(studio, studio_browser):
+    pid = studio.create_project("gizmo")
+    user = open_page(studio_browser, studio, f"/p/{pid}")
+    page = user.page
+    try:
+        menu(page, "Add", "Cuboid")
+        page.wait_for_function("""() => { const s = window.kinegraphStudio, id = s.selection.get()[0];
+          return id && s.viewport.nodeObject(id) && s.sceneVersion.get(); }""")
+        steps = page.evaluate("() => window.kinegraphStudio.undo.undoStack.length")
+        # the gizmo's centre handle, where the node's origin projects
+        x, y = page.evaluate("""() => { const s = window.kinegraphStudio, v = s.viewport;
+          const p = v.nodeObject(s.selection.get()[0]).getWorldPosition(v.camera.position.clone()).project(v.camera);
+          const r = v.renderer.domElement.getBoundingClientRect();
+          return [r.left + (p.x + 1) / 2 * r.width, r.top + (1 - p.y) / 2 * r.height]; }""")
+        page.mouse.move(x, y)
+        page.mouse.down()
+        for i in range(1, 16):
+            page.mouse.move(x + 5 * i, y - 2 * i)
+            page.wait_for_timeout(30)
+        page.mouse.up()
+        cuboid = by_name(nodes(page), "Cuboid")
+        moved = wait_until(lambda: nodes(page)[cuboid].get("translation"), what="a translation written")
+        assert max(abs(c) for c in moved) > 0.05
+        assert page.evaluate("() => window.kinegraphStudio.undo.undoStack.length") == steps + 1
+        menu(page, "Edit", "Undo")
+        assert nodes(page)[cuboid].get("translation") in (None, [0, 0, 0])
+        assert tree_item(page, "Cuboid").count() == 1  # the add was a step of its own
+        user.assert_clean()
+    finally:
+        user.close()
+
+
 def test_two_users_edit_undo_and_follow(studio, studio_browser):
     pid = studio.create_project("pair")
     a = open_page(studio_browser, studio, f"/p/{pid}", user=("Ada", "#e6194b"))
     b = open_page(studio_browser, studio, f"/p/{pid}", user=("Bob", "#4363d8"))
     try:
-        # an edit in A appears in B
-        started = time.perf_counter()
-        menu(a.page, "Add", "Cuboid")
+        # an edit in A appears in B: timed from A's click to B's outliner row (one clock)
+        b.page.evaluate("""() => new MutationObserver((_, obs) => {
+            if (document.querySelector('[role=tree] [aria-label="Cuboid"]')) {
+              window.seenAt = Date.now(); obs.disconnect(); }
+          }).observe(document.body, { childList: true, subtree: true })""")
+        a.page.get_by_role("menubar").get_by_role("menuitem", name="Add", exact=True).click()
+        started = a.page.evaluate("""() => { const t = Date.now();
+          document.querySelector('[role=menu][aria-label=Add] [role=menuitem]').click(); return t; }""")
         tree_item(b.page, "Cuboid").wait_for()
-        elapsed = time.perf_counter() - started
-        print(f"\nstudio: an edit in A reached B's outliner in {elapsed * 1000:.0f} ms")
+        print(f"\nstudio: an edit in A reached B's outliner in {b.page.evaluate('window.seenAt') - started} ms")
         menu(b.page, "Add", "Torus")
         tree_item(a.page, "Torus").wait_for()
 
