@@ -119,6 +119,19 @@ export function installOutliner(ws: Workspace): void {
     return li;
   }
 
+  // arrow keys move between rows (a tree's keyboard habit); Enter selects, F2 renames
+  tree.addEventListener("keydown", (e) => {
+    if (e.key !== "ArrowDown" && e.key !== "ArrowUp" && e.key !== "Home" && e.key !== "End") return;
+    const items = [...tree.querySelectorAll<HTMLElement>('[role="treeitem"]')];
+    if (!items.length) return;
+    const at = items.indexOf((e.target as HTMLElement).closest('[role="treeitem"]') as HTMLElement);
+    const next = e.key === "Home" ? 0 : e.key === "End" ? items.length - 1
+      : Math.min(items.length - 1, Math.max(0, at + (e.key === "ArrowDown" ? 1 : -1)));
+    e.preventDefault();
+    items.forEach((el, i) => { el.tabIndex = i === next ? 0 : -1; });
+    items[next].focus();
+  });
+
   rootDrop.addEventListener("dragover", (e) => { if (dragged !== null) e.preventDefault(); });
   rootDrop.addEventListener("drop", (e) => {
     e.preventDefault();
@@ -138,6 +151,8 @@ export function installOutliner(ws: Workspace): void {
     const focused = (document.activeElement as HTMLElement | null)?.closest?.("[data-node-id]")?.getAttribute("data-node-id");
     tree.replaceChildren(...childrenOf(doc, null).map((n) => item(n, 1, errs, others, new Set())));
     if (!tree.children.length) tree.append(h("li", { role: "none", class: "empty", text: "No nodes yet: use the Add menu." }));
+    const rows = tree.querySelectorAll<HTMLElement>('[role="treeitem"]');
+    if (rows.length && !tree.querySelector('[role="treeitem"][tabindex="0"]')) rows[0].tabIndex = 0;
     if (focused) (tree.querySelector(`[data-node-id="${CSS.escape(focused)}"]`) as HTMLElement | null)?.focus();
   }
 
