@@ -70,6 +70,25 @@ def test_project_list_creates_duplicates_and_deletes(studio, studio_browser):
         for name in ("New project…", "Duplicate project", "Download project (.kgproj)", "Export .glb"):
             assert page.get_by_role("menuitem", name=name, exact=True).is_visible()
         page.keyboard.press("Escape")
+        # the view through the document's camera
+        menu(page, "View", "Look through scene camera")
+        camera = next(v for v in nodes(page).values() if v.get("kind") == "camera")
+        fov = page.evaluate("() => window.kinegraphStudio.viewport.camera.fov")
+        assert fov == pytest.approx((camera.get("camera") or {}).get("fov", 40))
+        # a first visit asks for a name and colour once
+        pid = page.url.rsplit("/", 1)[1]
+        guest = open_page(studio_browser, studio, f"/p/{pid}", user=None, wait_connected=False)
+        try:
+            dialog = guest.page.get_by_role("dialog", name="Who is working here?")
+            dialog.get_by_role("textbox", name="Your name").fill("Cleo")
+            dialog.get_by_role("button", name="Start").click()
+            guest.page.get_by_role("group", name="Who is here").filter(has_text="Cleo (you)").wait_for()
+            page.get_by_role("button", name="Follow Cleo").wait_for()
+            stored = guest.page.evaluate("() => JSON.parse(localStorage.getItem('kinegraph.user'))")
+            assert stored["name"] == "Cleo"
+            guest.assert_clean()
+        finally:
+            guest.close()
         page.goto(studio.url + "/")
         page.get_by_role("link", name="Workshop", exact=True).wait_for()
         page.get_by_role("button", name="Duplicate Workshop", exact=True).click()
@@ -142,6 +161,16 @@ def test_hierarchy_group_reparent_and_instance_make_a_dag(studio, studio_browser
 
         meshes = wait_until(cuboid_nodes, what="the cuboid twice in scene.glb")
         assert meshes[0] is not None and meshes[0] == meshes[1]
+
+        # the eye hides a node; X deletes the selection with its subtree
+        eye = page.get_by_role("button", name="Visible: Sphere")
+        assert eye.get_attribute("aria-pressed") == "true"
+        eye.click()
+        wait_until(lambda: nodes(page)[by_name(nodes(page), "Sphere")].get("visible") is False, what="hidden")
+        tree_item(page, "Comp B").locator(".label").first.click()
+        page.locator("body").press("x")
+        tree_item(page, "Comp B").wait_for(state="detached")
+        assert sorted(v["name"] for v in nodes(page).values()) == ["Cuboid", "Group"]
         user.assert_clean()
     finally:
         user.close()

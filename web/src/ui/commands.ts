@@ -81,6 +81,9 @@ export function installCommands(ws: Workspace, menubar: Menubar, gizmo: Gizmo): 
 
   m("View", "Frame selected", commands.frame, "F");
   m("View", "Frame all", commands.frameAll, "Home");
+  m("View", "Look through scene camera", () => {
+    if (!view.lookThroughSceneCamera()) studio.notify("The scene has no camera: add one with Add › Camera", "error");
+  }, "0");
   m("View", "Move tool", () => gizmo.setMode("translate"), "G");
   m("View", "Rotate tool", () => gizmo.setMode("rotate"), "R");
   m("View", "Scale tool", () => gizmo.setMode("scale"), "S");
@@ -112,6 +115,7 @@ export function installCommands(ws: Workspace, menubar: Menubar, gizmo: Gizmo): 
     else if (key === "x" || key === "delete") commands.remove();
     else if (key === "f") commands.frame();
     else if (key === "home") commands.frameAll();
+    else if (key === "0") view.lookThroughSceneCamera();
     else if (key === "g") gizmo.setMode("translate");
     else if (key === "r") gizmo.setMode("rotate");
     else if (key === "s") gizmo.setMode("scale");

@@ -42,6 +42,7 @@ export function createMenubar(): Menubar {
     top.addEventListener("click", () => (open === name ? close() : show(name)));
     top.addEventListener("mouseenter", () => { if (open !== null && open !== name) show(name); });
     top.addEventListener("keydown", (e) => {
+      if (e.key === "Escape") close();
       if (e.key === "ArrowDown" || e.key === "Enter" || e.key === " ") { e.preventDefault(); show(name, true); }
       if (e.key === "ArrowRight" || e.key === "ArrowLeft") {
         const next = MENUS[(MENUS.indexOf(name) + (e.key === "ArrowRight" ? 1 : MENUS.length - 1)) % MENUS.length];

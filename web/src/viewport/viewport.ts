@@ -28,6 +28,8 @@ export interface ViewportHost extends Viewport {
   /** outlines: node id → colour (the local selection and others' selections) */
   setOutlines(outlines: Map<string, string[]>): void;
   setTime(seconds: number): void;
+  /** puts the view at the loaded scene's camera (the document's camera node); false without one */
+  lookThroughSceneCamera(): boolean;
   isNode: (name: string) => boolean;
   /** while held (a gizmo drag), scene loads wait, so the dragged object stays put */
   setHold(hold: boolean): void;
@@ -78,6 +80,7 @@ export function createViewport(element: HTMLElement, isNode: (name: string) => b
 
   let mixer: THREE.AnimationMixer | null = null;
   let clips: THREE.AnimationClip[] = [];
+  let sceneCameras: THREE.Camera[] = [];
   let factory: MaterialFactory | null = null;
   let loadSerial = 0;
   let framedOnce = false;
@@ -163,6 +166,15 @@ export function createViewport(element: HTMLElement, isNode: (name: string) => b
     if (zUp) zUp.quaternion.identity(); // back to kinegraph's Z-up world
     content.clear();
     content.add(root);
+    sceneCameras = gltf.cameras;
+    // the file's lights replace the fallback ones; its ambient light rides in the extras
+    const extras = (root.userData.kinegraph ?? {}) as { ambient_light?: { color: number[]; intensity: number }[] };
+    for (const a of extras.ambient_light ?? []) {
+      root.add(new THREE.AmbientLight(new THREE.Color(...(a.color as [number, number, number])), a.intensity));
+    }
+    let lit = false;
+    root.traverse((o) => { if ((o as THREE.Light).isLight) lit = true; });
+    studioLights.visible = !lit;
     mixer?.stopAllAction();
     clips = gltf.animations;
     mixer = clips.length ? new THREE.AnimationMixer(root) : null;
@@ -222,7 +234,7 @@ export function createViewport(element: HTMLElement, isNode: (name: string) => b
   function setCameraState(s: CameraState) {
     camera.position.fromArray(s.position);
     controls.target.fromArray(s.target);
-    camera.up.fromArray(s.up);
+    // the view keeps Z up (OrbitControls fixes its up axis when made); `up` is informative
     if (s.fov !== camera.fov) {
       camera.fov = s.fov;
       camera.updateProjectionMatrix();
@@ -230,6 +242,22 @@ export function createViewport(element: HTMLElement, isNode: (name: string) => b
     camera.lookAt(controls.target);
     controls.update();
     requestRender();
+  }
+
+  function lookThroughSceneCamera(): boolean {
+    const source = sceneCameras[0] as THREE.PerspectiveCamera | undefined;
+    if (!source) return false;
+    source.updateWorldMatrix(true, false);
+    const position = source.getWorldPosition(new THREE.Vector3());
+    const forward = source.getWorldDirection(new THREE.Vector3());
+    if (Math.abs(forward.z) > 0.9999) forward.set(1e-3, 0, Math.sign(forward.z)).normalize(); // lookAt needs a side
+    const center = new THREE.Box3().setFromObject(content).getCenter(new THREE.Vector3());
+    const distance = Math.max(center.sub(position).dot(forward), 0.5);
+    setCameraState({
+      position: position.toArray(), target: position.clone().addScaledVector(forward, distance).toArray(),
+      up: [0, 0, 1], fov: source.isPerspectiveCamera ? source.fov : camera.fov,
+    });
+    return true;
   }
 
   function setBackground(top: THREE.Color, bottom: THREE.Color) {
@@ -263,7 +291,7 @@ export function createViewport(element: HTMLElement, isNode: (name: string) => b
       applyMaterials();
       requestRender();
     },
-    load, pick, frame, cameraState, setCameraState, setBackground, setHold,
+    load, pick, frame, cameraState, setCameraState, setBackground, setHold, lookThroughSceneCamera,
     gizmoActive: () => false,
     setOutlines(next) {
       outlines = next;
