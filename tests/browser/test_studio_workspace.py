@@ -6,8 +6,9 @@ the document is a DAG and the exported glb has one mesh used by two nodes); a gi
 drag writes the node's transform as one undo step; two users
 (an edit in A reaches B — the time is printed —, concurrent moves of two nodes both
 survive, each undoes only their own edits, B follows A's camera); offline editing
-merging on reconnect; a bad field written by a Python client shows on its node. Every
-page must stay free of console errors and uncaught exceptions.
+merging on reconnect; a bad field written by a Python client shows on its node; the
+history panel's snapshot, preview and restore (skipped on a server without the history
+routes). Every page must stay free of console errors and uncaught exceptions.
 """
 
 from __future__ import annotations
@@ -338,3 +339,36 @@ def _server_running(studio):
     yield
     if studio.proc is None:
         studio.start()
+
+
+def test_history_snapshot_preview_and_restore(studio, studio_browser):
+    pid = studio.create_project("history")
+    if studio.request("GET", f"/api/projects/{pid}/history")[0] == 404:
+        pytest.skip("this server has no history routes (GET /api/projects/{id}/history)")
+    user = open_page(studio_browser, studio, f"/p/{pid}")
+    page = user.page
+    try:
+        menu(page, "Add", "Cuboid")
+        tree_item(page, "Cuboid").wait_for()
+        page.get_by_role("region", name="History").get_by_role("button", name="History").click()
+        panel = page.get_by_role("region", name="History")
+        panel.get_by_role("button", name="Take snapshot").click()
+        taken = panel.locator("[data-snapshot]").first
+        taken.wait_for()
+        sid = taken.get_attribute("data-snapshot")
+        menu(page, "Add", "Sphere")
+        tree_item(page, "Sphere").wait_for()
+        sphere = by_name(nodes(page), "Sphere")
+        page.wait_for_function(f"() => !!window.kinegraphStudio.viewport.nodeObject({sphere!r})")
+        # the snapshot, taken before the sphere, previews without it
+        panel.get_by_role("button", name=f"Preview snapshot {sid}", exact=True).click()
+        page.wait_for_function(f"() => !window.kinegraphStudio.viewport.nodeObject({sphere!r})")
+        panel.get_by_role("button", name="Back to live").click()
+        page.wait_for_function(f"() => !!window.kinegraphStudio.viewport.nodeObject({sphere!r})")
+        page.once("dialog", lambda d: d.accept())
+        panel.get_by_role("button", name=f"Restore snapshot {sid}", exact=True).click()
+        tree_item(page, "Sphere").wait_for(state="detached")
+        assert tree_item(page, "Cuboid").count() == 1
+        user.assert_clean()
+    finally:
+        user.close()

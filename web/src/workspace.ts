@@ -18,6 +18,7 @@ import { installCommands } from "./ui/commands";
 import { askUser } from "./ui/dialogs";
 import { createLayout } from "./ui/layout";
 import { createMenubar } from "./ui/menubar";
+import { installHistory } from "./ui/history";
 import { installOutliner } from "./ui/outliner";
 import { installProperties } from "./ui/properties";
 import { installStatusLine } from "./ui/statusline";
@@ -33,6 +34,8 @@ export interface Workspace {
   studio: Studio;
   view: ViewportHost;
   layout: ReturnType<typeof createLayout>;
+  /** shows another glb (a history snapshot) instead of the live scene; null: back to live */
+  preview(url: string | null): Promise<void>;
 }
 
 export function openWorkspace(root: HTMLElement, projectId: string): Workspace {
@@ -71,13 +74,31 @@ export function openWorkspace(root: HTMLElement, projectId: string): Workspace {
     api,
     notify,
   };
-  const ws: Workspace = { studio, view, layout };
+  let previewing = false;
+  const ws: Workspace = {
+    studio, view, layout,
+    async preview(url) {
+      if (url === null) {
+        if (!previewing) return;
+        previewing = false;
+        studio.sceneVersion.set(""); // forces the live scene back in
+        await loadScene();
+        return;
+      }
+      previewing = true;
+      try {
+        await view.load(url);
+      } catch (err) {
+        notify(`Could not load the snapshot: ${(err as Error).message}`, "error");
+      }
+    },
+  };
 
   // the scene: reload scene.glb whenever the server's scene version moves on
   let wanted = "";
   let loading = false;
   async function loadScene() {
-    if (loading) return;
+    if (loading || previewing) return;
     loading = true;
     try {
       while (wanted && wanted !== studio.sceneVersion.get()) {
@@ -133,6 +154,7 @@ export function openWorkspace(root: HTMLElement, projectId: string): Workspace {
   installPicking(ws);
   const gizmo = installGizmo(ws);
   installCommands(ws, menubar, gizmo);
+  installHistory(ws);
 
   const user = storedUser();
   if (user) awareness.setLocalStateField("user", user);

@@ -14,7 +14,9 @@ export interface Layout {
   status: HTMLElement;
   toasts: HTMLElement;
   areas: Record<PanelPlace, HTMLElement>;
-  register(id: string, title: string, mount: (el: HTMLElement) => void, where?: PanelPlace): void;
+  /** `onToggle` hears the panel open (true) and close; `collapsed` starts it closed */
+  register(id: string, title: string, mount: (el: HTMLElement) => void, where?: PanelPlace,
+    options?: { collapsed?: boolean; onToggle?: (open: boolean) => void }): void;
   show(id: string): void;
 }
 
@@ -34,27 +36,30 @@ export function createLayout(root: HTMLElement): Layout {
   root.replaceChildren(shell);
 
   const panels = new Map<string, HTMLElement>();
+  const toggles = new Map<string, (open: boolean) => void>();
   return {
     root: shell, top, banner, viewport, status, toasts, areas,
-    register(id, title, mount, where = "right") {
+    register(id, title, mount, where = "right", options = {}) {
       if (panels.has(id)) throw new Error(`panel ${id}: registered twice`);
       const body = h("div", { class: "panel-body", id: `panel-${id}` });
       const toggle = h("button", { class: "panel-title", "aria-expanded": "true", "aria-controls": body.id, text: title });
-      toggle.addEventListener("click", () => {
-        body.hidden = !body.hidden;
-        toggle.setAttribute("aria-expanded", String(!body.hidden));
-      });
+      const setOpen = (open: boolean) => {
+        body.hidden = !open;
+        toggle.setAttribute("aria-expanded", String(open));
+        options.onToggle?.(open);
+      };
+      toggle.addEventListener("click", () => setOpen(body.hidden));
+      toggles.set(id, setOpen);
       const panel = h("section", { class: "panel", role: "region", "aria-label": title, "data-panel": id }, h("h2", {}, toggle), body);
       areas[where].append(panel);
       panels.set(id, panel);
       mount(body);
+      if (options.collapsed) setOpen(false);
     },
     show(id) {
       const panel = panels.get(id);
       if (!panel) return;
-      const body = panel.querySelector(".panel-body") as HTMLElement;
-      body.hidden = false;
-      panel.querySelector(".panel-title")?.setAttribute("aria-expanded", "true");
+      toggles.get(id)?.(true);
       panel.scrollIntoView({ block: "nearest" });
     },
   };

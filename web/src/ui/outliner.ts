@@ -99,7 +99,7 @@ export function installOutliner(ws: Workspace): void {
       e.dataTransfer?.setData("text/plain", node.name);
       if (e.dataTransfer) e.dataTransfer.effectAllowed = "move";
     });
-    row.addEventListener("dragend", () => { dragged = null; });
+    row.addEventListener("dragend", () => { dragged = null; if (dirty) schedule(); });
     row.addEventListener("dragover", (e) => {
       if (dragged === null || dragged === node.id) return;
       e.preventDefault();
@@ -141,7 +141,8 @@ export function installOutliner(ws: Workspace): void {
   });
 
   function render() {
-    if (renaming !== null) { dirty = true; return; }
+    // a rename or a drag in progress keeps its rows: re-render afterwards
+    if (renaming !== null || dragged !== null) { dirty = true; return; }
     dirty = false;
     const others = new Map<string, string[]>();
     for (const peer of peers(studio.awareness)) {
@@ -165,7 +166,12 @@ export function installOutliner(ws: Workspace): void {
   nodesMap(doc).observeDeep(schedule);
   statusMap(doc).observeDeep(schedule);
   studio.selection.subscribe(schedule);
-  studio.awareness.on("change", schedule);
+  // awareness changes often (cameras); only others' selections and colours matter here
+  let peerKey = "";
+  studio.awareness.on("change", () => {
+    const key = JSON.stringify(peers(studio.awareness).map((p) => [p.user.color, p.selection]));
+    if (key !== peerKey) { peerKey = key; schedule(); }
+  });
   setInterval(() => { if (dirty) schedule(); }, 500);
 
   studio.panels.register("outliner", "Outliner", (el) => { el.append(tree, rootDrop); render(); }, "left");
