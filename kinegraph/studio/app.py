@@ -28,8 +28,8 @@ import contextlib
 import hmac
 import json
 import logging
+import pathlib
 from http.cookies import SimpleCookie
-from pathlib import Path
 from urllib.parse import parse_qs
 
 import anyio
@@ -375,7 +375,7 @@ async def _read_body(request: Request, limit: int) -> bytes:
 # web/ (TypeScript, Vite) is built by `make web` into static/: index.html and assets/.
 # The same index.html answers `/` (the project list) and `/p/{id}` (a project); the app
 # routes itself. Without a build, `/` says which command makes it.
-STATIC = Path(__file__).resolve().parent / "static"
+STATIC = pathlib.Path(__file__).resolve().parent / "static"
 
 _MISSING_BUILD = """<!doctype html><meta charset="utf-8"><title>kinegraph studio</title>
 <h1>kinegraph studio</h1><p>The browser interface is not built in this checkout: run
