@@ -186,8 +186,8 @@ export function createViewport(element: HTMLElement, isNode: (name: string) => b
     applyMaterials();
     rebuildOutlines();
     if (!framedOnce) {
-      framedOnce = true;
-      frame([]);
+      framedOnce = true; // the first view: the document's camera, as `kinegraph render` sees it
+      if (!lookThroughSceneCamera()) frame([]);
     }
     requestRender();
     return true;
