@@ -42,7 +42,8 @@ export function createLayout(root: HTMLElement): Layout {
     register(id, title, mount, where = "right", options = {}) {
       if (panels.has(id)) throw new Error(`panel ${id}: registered twice`);
       const body = h("div", { class: "panel-body", id: `panel-${id}` });
-      const toggle = h("button", { class: "panel-title", "aria-expanded": "true", "aria-controls": body.id, text: title });
+      const toggle = h("button", { class: "panel-title", "aria-expanded": "true", "aria-controls": body.id },
+        h("span", { class: "chev", "aria-hidden": "true", text: "▾" }), title);
       const setOpen = (open: boolean) => {
         body.hidden = !open;
         toggle.setAttribute("aria-expanded", String(open));
