@@ -372,3 +372,15 @@ def test_history_snapshot_preview_and_restore(studio, studio_browser):
         user.assert_clean()
     finally:
         user.close()
+
+
+def test_a_deleted_project_says_so_and_stops_retrying(studio, studio_browser):
+    pid = studio.create_project("doomed")
+    user = open_page(studio_browser, studio, f"/p/{pid}")
+    try:
+        studio.api("DELETE", f"/api/projects/{pid}")
+        user.page.get_by_role("alert").filter(has_text="no longer exists").wait_for()
+        assert user.page.get_by_label("Connection").inner_text() == "Closed"
+        user.assert_clean(allow=NETWORK_NOISE + (r"status of 40[34]",))
+    finally:
+        user.close()

@@ -26,6 +26,22 @@ export function installStatusLine(ws: Workspace, presence: Presence): void {
   });
 
   let shown = "";
+  // a refused connection: the project may be gone (deleted elsewhere): ask, at most
+  // every few seconds, and stop retrying when it is
+  let asked = 0;
+  studio.provider.on("connection-close", () => {
+    if (performance.now() - asked < 5000) return;
+    asked = performance.now();
+    studio.api(`/api/projects/${studio.projectId}`).then((r) => {
+      if (r.status !== 404) return;
+      studio.provider.disconnect();
+      everConnected = false;
+      layout.banner.hidden = false;
+      layout.banner.textContent = "This project no longer exists on the server (deleted?): go back to the project list.";
+      connection.textContent = "Closed";
+    }, () => { /* the server is down: the offline banner says so */ });
+  });
+
   function renderPeople() {
     const key = JSON.stringify([studio.awareness.getLocalState()?.user, presence.following.get(),
       peers(studio.awareness).map((p) => [p.clientId, p.user])]);
