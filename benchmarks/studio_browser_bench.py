@@ -4,7 +4,8 @@ studio`` on this machine, with the Luxo template:
 * edit to pixels: a node moved in browser A (a document edit) until browser B has drawn
   the rebuilt scene (B's replica updated, the server's rebuild, B's glb reload and its
   next frame), p50 / p95 over repeated edits, in milliseconds on one clock;
-* edit to replica: the same edit until it is in B's document (no rebuild);
+* edit to replica: the same edit until it is in B's document (no rebuild), and until
+  B has drawn it (a transform edit moves B's copy at once, before the rebuild);
 * viewport frames per second: A's viewport drawing continuously while the camera orbits;
 * page load to interactive: navigation until the workspace is connected and the
   scene is shown;
@@ -83,22 +84,36 @@ def main() -> int:
                     ca, a, _ = open_user(browser, url, "A")
                     cb, b, load = open_user(browser, url, "B")
                     print(f"load    page load to interactive (Luxo): {load * 1000:.0f} ms")
-                    b.evaluate("""() => { const s = window.kinegraphStudio; window.marks = [];
-                      s.doc.getMap('nodes').observeDeep(() => window.marks.push(['doc', Date.now()]));
+                    b.evaluate("""() => { const s = window.kinegraphStudio, r = s.viewport.renderer;
+                      window.marks = []; let waiting = false;
+                      const render = r.render.bind(r);
+                      r.render = (scene, camera) => { render(scene, camera);
+                        if (waiting) { waiting = false; window.marks.push(['drawn', Date.now()]); } };
+                      s.doc.getMap('nodes').observeDeep(() => {
+                        waiting = true; window.marks.push(['doc', Date.now()]); });
                       s.sceneVersion.subscribe(() => requestAnimationFrame(() =>
                         requestAnimationFrame(() => window.marks.push(['pixels', Date.now()])))); }""")
-                    to_doc, to_pixels = [], []
+                    # a node no motion drives (a driven node's pose comes from the clip)
+                    still = a.evaluate("""() => { const d = window.kinegraphStudio.doc, driven = new Set();
+                      for (const k of ['tracks', 'paths', 'increments'])
+                        d.getMap(k).forEach((item) => driven.add(item.get('target')));
+                      return [...d.getMap('nodes').keys()].sort().find((id) => !driven.has(id)
+                        && d.getMap('nodes').get(id).get('kind') === 'mesh'); }""")
+                    to_doc, to_drawn, to_pixels = [], [], []
                     for i in range(args.edits):
                         b.evaluate("() => { window.marks = []; }")
-                        t0 = a.evaluate("""(x) => { const s = window.kinegraphStudio; const t = Date.now();
-                          const friend = s.doc.getMap('nodes').get('friend');
-                          s.doc.transact(() => friend.set('translation', [x, 0, 0]), s.origin);
-                          return t; }""", 30 + (i % 2) * 2 + i * 1e-3)
+                        t0 = a.evaluate("""([id, x]) => { const s = window.kinegraphStudio; const t = Date.now();
+                          const node = s.doc.getMap('nodes').get(id);
+                          s.doc.transact(() => node.set('translation', [x, 0, 0]), s.origin);
+                          return t; }""", [still, 0.5 + (i % 2) * 0.5 + i * 1e-3])
                         b.wait_for_function("() => window.marks.some((m) => m[0] === 'pixels')", timeout=60_000)
                         marks = b.evaluate("window.marks")
                         to_doc.append(next(t for k, t in marks if k == "doc") - t0)
+                        to_drawn.append(next(t for k, t in marks if k == "drawn") - t0)
                         to_pixels.append(next(t for k, t in marks if k == "pixels") - t0)
-                    for label, values in (("edit to B's replica", to_doc), ("edit to B's pixels", to_pixels)):
+                    for label, values in (("edit to B's replica", to_doc),
+                                          ("edit drawn in B (live transform)", to_drawn),
+                                          ("edit to B's rebuilt scene drawn", to_pixels)):
                         print(f"latency {label}: p50 {statistics.median(values):.0f} ms, "
                               f"p95 {percentile(values, 0.95):.0f} ms over {len(values)} edits")
                     fps = a.evaluate("""() => new Promise((done) => { const v = window.kinegraphStudio.viewport;

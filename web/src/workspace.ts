@@ -24,6 +24,7 @@ import { installProperties } from "./ui/properties";
 import { installStatusLine } from "./ui/statusline";
 import { h } from "./ui/dom";
 import { installGizmo } from "./viewport/gizmo";
+import { installLiveTransforms } from "./viewport/live";
 import { installPicking } from "./viewport/picking";
 import { createViewport, type ViewportHost } from "./viewport/viewport";
 import { install as installModeling } from "./modeling/index";
@@ -153,6 +154,7 @@ export function openWorkspace(root: HTMLElement, projectId: string): Workspace {
   installStatusLine(ws, presence);
   installPicking(ws);
   const gizmo = installGizmo(ws);
+  installLiveTransforms(ws);
   installCommands(ws, menubar, gizmo);
   installHistory(ws);
 
