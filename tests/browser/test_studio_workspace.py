@@ -58,6 +58,20 @@ def wait_until(condition, timeout: float = 20.0, what: str = "condition"):
     raise AssertionError(f"{what}: not met within {timeout} s")
 
 
+def drag_onto(page, source: str, target: str) -> None:
+    """Drags the outliner row ``source`` onto the row ``target`` until the document
+    says so (a drag that began while the tree re-rendered is tried again)."""
+    for _ in range(3):
+        tree_item(page, source).locator(".tree-row").first.drag_to(tree_item(page, target).locator(".tree-row").first)
+        try:
+            wait_until(lambda: (n := nodes(page))[by_name(n, source)].get("parent") == by_name(n, target),
+                       timeout=5, what=f"{source} under {target}")
+            return
+        except AssertionError:
+            continue
+    raise AssertionError(f"dragging {source!r} onto {target!r} did not reparent it")
+
+
 def test_project_list_creates_duplicates_and_deletes(studio, studio_browser):
     user = open_page(studio_browser, studio, "/")
     page = user.page
@@ -125,20 +139,14 @@ def test_hierarchy_group_reparent_and_instance_make_a_dag(studio, studio_browser
         page.get_by_role("textbox", name="Rename Group").press("Enter")
         tree_item(page, "Comp B").wait_for()
         # reparent by drag: the sphere into Comp B
-        tree_item(page, "Sphere").locator(".tree-row").first.drag_to(
-            tree_item(page, "Comp B").locator(".tree-row").first)
-        wait_until(lambda: (n := nodes(page))[by_name(n, "Sphere")].get("parent") == by_name(n, "Comp B"),
-                   what="the sphere under Comp B")
+        drag_onto(page, "Sphere", "Comp B")
         # an instance of the cuboid, dragged into Comp B: the cuboid is in two comps
         tree_item(page, "Cuboid").locator(".label").first.click()
         menu(page, "Edit", "Duplicate as instance")
         tree_item(page, "Cuboid instance").wait_for()
-        tree_item(page, "Cuboid instance").locator(".tree-row").first.drag_to(
-            tree_item(page, "Comp B").locator(".tree-row").first)
+        drag_onto(page, "Cuboid instance", "Comp B")
         n = nodes(page)
         cuboid, group, comp_b = by_name(n, "Cuboid"), by_name(n, "Group"), by_name(n, "Comp B")
-        wait_until(lambda: nodes(page)[by_name(nodes(page), "Cuboid instance")].get("parent") == comp_b,
-                   what="the instance under Comp B")
         assert tree_item(page, "Cuboid instance").get_attribute("aria-description") == "instance of Cuboid"
 
         # the server's document: a DAG (the cuboid reached from both comps)

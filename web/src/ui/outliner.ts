@@ -6,7 +6,7 @@
  * show as a bar in their colour.
  */
 import { peers } from "../collab/presence";
-import { childrenOf, instancesOf, nodesMap, readNode, reparent, setFields, type NodeData } from "../doc/nodes";
+import { childrenOf, instancesOf, listNodes, nodesMap, readNode, reparent, setFields, type NodeData } from "../doc/nodes";
 import { errors, statusMap } from "../doc/status";
 import type { Workspace } from "../workspace";
 import { h } from "./dom";
@@ -21,6 +21,7 @@ export function installOutliner(ws: Workspace): void {
   let renaming: string | null = null;
   let dragged: string | null = null;
   let dirty = false;
+  let shown = "";
 
   function select(id: string, additive: boolean) {
     const current = studio.selection.get();
@@ -149,6 +150,12 @@ export function installOutliner(ws: Workspace): void {
       for (const id of peer.selection) others.set(id, [...(others.get(id) ?? []), peer.user.color]);
     }
     const errs = errors(doc);
+    // the same picture as now (a new scene version, say): keep the rows, so a drag or a
+    // click that has begun on one is not lost
+    const shape = listNodes(doc).map((n) => [n.id, n.name, n.parent, n.order, n.kind, n.instance_of, n.visible]);
+    const key = JSON.stringify([shape, errs, studio.selection.get(), [...others]]);
+    if (key === shown) return;
+    shown = key;
     const focused = (document.activeElement as HTMLElement | null)?.closest?.("[data-node-id]")?.getAttribute("data-node-id");
     tree.replaceChildren(...childrenOf(doc, null).map((n) => item(n, 1, errs, others, new Set())));
     if (!tree.children.length) tree.append(h("li", { role: "none", class: "empty", text: "No nodes yet: use the Add menu." }));
