@@ -115,7 +115,9 @@ class StudioServer:
     def api(self, method: str, path: str, body=None):
         """A JSON request; asserts a 2xx answer and returns the decoded body."""
         status, data, _ = self.request(method, path, body)
-        assert 200 <= status < 300, f"{method} {path}: HTTP {status}: {data[:300]!r}"
+        if not 200 <= status < 300:
+            log = self.log.read_text(errors="replace")[-3000:] if self.log.is_file() else ""
+            raise AssertionError(f"{method} {path}: HTTP {status}: {data[:300]!r}\nserver log:\n{log}")
         return json.loads(data)
 
     def create_project(self, name: str = "test", template: str | None = None) -> str:
