@@ -342,11 +342,13 @@ def test_a_bad_field_from_a_python_client_shows_on_the_node(studio, studio_brows
 
 
 @pytest.fixture(autouse=True)
-def _server_running(studio):
+def _server_running(request):
     """A test that stopped the server (the offline test) leaves it running again."""
     yield
-    if studio.proc is None:
-        studio.start()
+    if "studio" in request.fixturenames:
+        server = request.getfixturevalue("studio")
+        if server.proc is None:
+            server.start()
 
 
 def test_history_snapshot_preview_and_restore(studio, studio_browser):
@@ -392,3 +394,19 @@ def test_a_deleted_project_says_so_and_stops_retrying(studio, studio_browser):
         user.assert_clean(allow=NETWORK_NOISE + (r"status of 40[34]",))
     finally:
         user.close()
+
+
+def test_without_a_build_the_pages_name_make_web(tmp_path, monkeypatch):
+    """No browser needed: the server's answers when the app is not built."""
+    from starlette.testclient import TestClient
+
+    import kinegraph.studio.app as app_module
+
+    monkeypatch.setattr(app_module, "STATIC", tmp_path / "no-build")
+    with TestClient(app_module.create_app(tmp_path / "projects")) as client:
+        for path in ("/", "/p/some-project"):
+            response = client.get(path)
+            assert response.status_code == 503 and "make web" in response.text
+        response = client.get("/static/assets/index.js")
+        assert response.status_code == 404 and "make web" in response.json()["error"]
+        assert client.get("/api/projects").status_code == 200  # the API works without it
