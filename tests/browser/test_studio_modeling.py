@@ -17,7 +17,6 @@ import time
 
 import numpy as np
 import pytest
-
 from studio_fixture import ROOT, open_page, studio, studio_browser  # noqa: F401
 
 PROFILE_CANVAS = 320   # px: the lathe canvas (square)
@@ -283,6 +282,40 @@ def test_viewport_draws_luxo_as_kinegraph_still(studio, studio_browser, tmp_path
         got = capture(page, t, width, height, factor=2)
         diff = np.abs(got - expected).mean()
         assert diff <= 4.0, f"mean difference {diff:.2f}/255 between the viewport and kinegraph still"
+        sp.assert_clean()
+    finally:
+        sp.close()
+
+
+def test_history_snapshot_preview_and_restore(studio, studio_browser):  # noqa: F811
+    pid = studio.create_project("history", "empty")
+    status, _, _ = studio.request("GET", f"/api/projects/{pid}/history")
+    if status == 404:
+        pytest.skip("this server has no history routes yet (GET /api/projects/{id}/history)")
+    sp = open_page(studio_browser, studio, f"/p/{pid}")
+    page = sp.page
+    try:
+        menu(page, "Add", "Sphere")
+        page.get_by_role("tree").get_by_role("treeitem", name="Sphere").wait_for()
+        wait_for(lambda: node_id_named(studio, pid, "Sphere", "sphere"), what="the sphere in the document")
+        menu(page, "View", "History")
+        panel = page.get_by_role("region", name="History")
+        before = len(studio.api("GET", f"/api/projects/{pid}/history"))
+        panel.get_by_role("button", name="Snapshot now").click()
+        snaps = wait_for(lambda: (lambda s: s if len(s) > before else None)(
+            studio.api("GET", f"/api/projects/{pid}/history")), what="the new snapshot")
+        newest = snaps[0]["id"]
+        item = panel.get_by_role("list", name="Snapshots").locator(f'li[data-snapshot="{newest}"]')
+        item.wait_for()
+        # after the snapshot the sphere goes; restoring the snapshot brings it back
+        menu(page, "Add", "Cuboid")
+        page.get_by_role("tree").get_by_role("treeitem", name="Cuboid").wait_for()
+        item.get_by_role("button", name=re.compile("^Preview")).click()
+        item.get_by_role("button", name=re.compile("^End preview")).wait_for()
+        item.get_by_role("button", name=re.compile("^Restore")).click()
+        wait_for(lambda: node_id_named(studio, pid, "Cuboid", "cuboid") is None, what="the restore")
+        assert node_id_named(studio, pid, "Sphere", "sphere") is not None
+        page.get_by_role("tree").get_by_role("treeitem", name="Cuboid").wait_for(state="detached")
         sp.assert_clean()
     finally:
         sp.close()

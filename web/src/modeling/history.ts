@@ -13,7 +13,7 @@ import { button, element } from "./dom";
 import { isKinegraphMaterial } from "./shading";
 
 export interface Snapshot {
-  id: string;
+  id: string; // the server's snapshot number, as text
   time: number; // seconds since the epoch
   author: string | null;
   updates: number;
@@ -30,9 +30,10 @@ export function describeSnapshot(s: Snapshot, locale?: string): string {
 export function parseSnapshots(data: unknown): Snapshot[] {
   if (!Array.isArray(data)) return [];
   return data
-    .filter((s): s is Record<string, unknown> => !!s && typeof s === "object" && typeof (s as Snapshot).id === "string")
+    .filter((s): s is Record<string, unknown> => !!s && typeof s === "object"
+      && (typeof (s as { id?: unknown }).id === "string" || typeof (s as { id?: unknown }).id === "number"))
     .map((s) => ({
-      id: s.id as string,
+      id: String(s.id),
       time: typeof s.time === "number" ? s.time : 0,
       author: typeof s.author === "string" ? s.author : null,
       updates: typeof s.updates === "number" ? s.updates : 0,
