@@ -104,6 +104,14 @@ def document_status(server, pid):
     return headers.get("X-Scene-Version") or headers.get("x-scene-version") if status == 200 else None
 
 
+def profile_position(canvas, r, z):
+    """Where profile point (r, z) is on the lathe canvas (4 units across by default),
+    in CSS pixels of its box (the panel may draw the canvas smaller than 320 px)."""
+    px = canvas.bounding_box()["width"] / PROFILE_CANVAS
+    unit = (PROFILE_CANVAS - 2 * PROFILE_MARGIN) / 4
+    return {"x": (PROFILE_MARGIN + r * unit) * px, "y": (PROFILE_CANVAS - PROFILE_MARGIN - z * unit) * px}
+
+
 def menu(page, top, item):
     page.get_by_role("menubar").get_by_role("menuitem", name=top, exact=True).click()
     page.get_by_role("menu", name=top).get_by_role("menuitem", name=item).click()
@@ -130,9 +138,8 @@ def test_a_new_user_builds_a_vase(studio, studio_browser):  # noqa: F811
         canvas.wait_for()
         # six points of a vase profile (r, z) in scene units; 4 units span the canvas
         profile = [(0.0, 0.0), (1.0, 0.0), (1.5, 1.0), (0.8, 2.0), (0.7, 2.6), (1.2, 3.2)]
-        unit = (PROFILE_CANVAS - 2 * PROFILE_MARGIN) / 4
         for r, z in profile:
-            canvas.click(position={"x": PROFILE_MARGIN + r * unit, "y": PROFILE_CANVAS - PROFILE_MARGIN - z * unit})
+            canvas.click(position=profile_position(canvas, r, z))
         steps = page.get_by_label("Rotation steps")
         steps.fill("32")
         steps.dispatch_event("input")
@@ -162,6 +169,13 @@ def test_a_new_user_builds_a_vase(studio, studio_browser):  # noqa: F811
         scene_ready(page, studio, pid, nid)
         page.wait_for_timeout(300)   # the glb is in; its materials are made on the next frame
         vase = capture(page, 0.0, 160, 120)
+        # the same panel edits the solid later
+        page.get_by_role("tree").get_by_role("treeitem", name="Lathe").click()
+        page.get_by_role("button", name="Edit profile").click()
+        lathe = page.get_by_role("region", name="Lathe")
+        lathe.get_by_text("Editing Lathe").wait_for()
+        assert lathe.get_by_label("Points").input_value() == "6"
+        assert lathe.get_by_role("button", name="Update").is_enabled()
         changed = np.abs(vase - empty).max(axis=2) > 24
         # kinegraph frames the vase: the middle of the picture is where it must show
         assert changed[40:80, 60:100].mean() > 0.5, changed.mean()

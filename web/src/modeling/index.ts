@@ -14,6 +14,7 @@ import { installLathe, zUpNode } from "./lathe";
 import { installPolygons } from "./polygons-panel";
 import { lightsOfScene, materialFactory, setLights, sharedUniforms } from "./shading";
 import { button } from "./dom";
+import { addStyles } from "./styles";
 
 declare global {
   interface Window {
@@ -23,6 +24,7 @@ declare global {
 }
 
 export function install(studio: Studio): void {
+  addStyles();
   const shared = sharedUniforms();
   const factory = materialFactory(shared);
 

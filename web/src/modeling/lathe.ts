@@ -70,7 +70,7 @@ export function installLathe(studio: Studio, shared: SharedUniforms): LathePanel
     canvas.setAttribute("aria-roledescription", "profile editor: click to add points, drag to move, double-click to delete");
     canvas.style.cursor = "crosshair";
     canvas.style.background = "#fbfbfb";
-    canvas.style.border = "1px solid #ccc";
+    canvas.style.outline = "1px solid #ccc"; // an outline, unlike a border, keeps the box = the drawing
     countField = field("number", { min: "2", max: "4096", step: "1", value: "0" });
     stepsField = field("number", { min: "3", max: "512", step: "1", value: String(steps) });
     angleField = field("number", { min: "1", max: "360", step: "1", value: String(angle) });
@@ -194,6 +194,7 @@ export function installLathe(studio: Studio, shared: SharedUniforms): LathePanel
     if (!points.length) say("Click beside the axis to place profile points (r across, height up).");
     else say(problem || `${points.length} points, ${steps} steps, ${angle}°`, !!problem);
     createButton.disabled = !!problem || points.length < 2;
+    createButton.textContent = editing ? "Update" : "Create";
     title.textContent = editing ? `Editing ${readNode(studio.doc, editing)?.name ?? editing}` : "New lathe solid";
     draw();
     updatePreview(problem === "" && points.length >= 2);
@@ -272,7 +273,7 @@ export function installLathe(studio: Studio, shared: SharedUniforms): LathePanel
     const geometry = new THREE.LatheGeometry(points.map(([r, z]) => new THREE.Vector2(r, z)), steps,
       0, (angle * Math.PI) / 180);
     geometry.rotateX(Math.PI / 2);
-    const mesh = new THREE.Mesh(geometry, kinegraphMaterial({ ...DEFAULT_MATERIAL, opacity: 0.85 }, shared));
+    const mesh = new THREE.Mesh(geometry, kinegraphMaterial(DEFAULT_MATERIAL, shared));
     mesh.name = "lathe preview solid";
     const frame = editing ? studio.viewport.nodeObject(editing) : zUpNode(studio.viewport.scene);
     if (frame) {
