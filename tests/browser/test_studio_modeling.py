@@ -176,6 +176,18 @@ def test_a_new_user_builds_a_vase(studio, studio_browser):  # noqa: F811
         lathe.get_by_text("Editing Lathe").wait_for()
         assert lathe.get_by_label("Points").input_value() == "6"
         assert lathe.get_by_role("button", name="Update").is_enabled()
+        # a colleague's pointer over their lathe canvas shows in ours, with their name
+        other = open_page(studio_browser, studio, f"/p/{pid}", user=("Bo", "#3cb44b"))
+        try:
+            menu(other.page, "Add", "Lathe…")
+            theirs = other.page.get_by_role("application", name="Lathe profile")
+            theirs.hover(position=profile_position(theirs, 1.0, 2.0))
+            theirs.hover(position=profile_position(theirs, 1.0, 2.5))
+            named = re.compile(r"Bo at r 1\.\d\d, z 2\.\d\d")
+            lathe.get_by_label("Others in the lathe").filter(has_text=named).wait_for()
+            other.assert_clean()
+        finally:
+            other.close()
         changed = np.abs(vase - empty).max(axis=2) > 24
         # kinegraph frames the vase: the middle of the picture is where it must show
         assert changed[40:80, 60:100].mean() > 0.5, changed.mean()
@@ -267,6 +279,19 @@ def test_import_an_obj(studio, studio_browser, tmp_path):  # noqa: F811
         gltf, _ = glb(studio, pid)
         acc = gltf["accessors"][prim["attributes"]["POSITION"]]
         assert np.allclose(acc["min"], [0, 0, 0]) and np.allclose(acc["max"], [1, 1, 1])
+
+        # the same file dropped on the viewport: a second node on the same stored asset
+        page.evaluate("""(text) => {
+            const dt = new DataTransfer();
+            dt.items.add(new File([text], 'dropped.obj', { type: 'text/plain' }));
+            const target = document.querySelector('.viewport canvas').parentElement;
+            for (const type of ['dragover', 'drop'])
+                target.dispatchEvent(new DragEvent(type, { dataTransfer: dt, bubbles: true, cancelable: true }));
+        }""", OBJ.decode())
+        page.get_by_role("tree").get_by_role("treeitem", name="dropped").wait_for()
+        dropped = wait_for(lambda: node_id_named(studio, pid, "dropped", "mesh_asset"), what="the dropped node")
+        assert dropped[1]["recipe"]["asset"] == node["recipe"]["asset"]
+        assert len(studio.api("GET", f"/api/projects/{pid}/assets")) == 1
         sp.assert_clean()
     finally:
         sp.close()

@@ -62,6 +62,7 @@ export function install(studio: Studio): void {
     if (recipe?.type === "revolve") el.append(button("Edit profile", () => lathe.open(nodeId)));
     else if (recipe?.type === "polyhedron") el.append(button("Edit polygons", () => polygons.open(nodeId)));
     else if (recipe?.type === "mesh_asset") el.append(document.createTextNode(`Imported mesh ${String(recipe.asset).slice(0, 12)}…`));
+    else el.hidden = true; // nothing to offer for this node
   });
 
   window.kinegraphCapture = (time, width, height, factor = 1) => capture(studio, time, width, height, factor);

@@ -43,6 +43,7 @@ export function installLathe(studio: Studio, shared: SharedUniforms): LathePanel
   let message: HTMLElement;
   let createButton: HTMLButtonElement;
   let title: HTMLElement;
+  let others: HTMLElement;
   let pendingVersion: string | null = null;
 
   const preview = new THREE.Group();
@@ -74,6 +75,9 @@ export function installLathe(studio: Studio, shared: SharedUniforms): LathePanel
     countField = field("number", { min: "2", max: "4096", step: "1", value: "0" });
     stepsField = field("number", { min: "3", max: "512", step: "1", value: String(steps) });
     angleField = field("number", { min: "1", max: "360", step: "1", value: String(angle) });
+    others = document.createElement("p");
+    others.className = "kg-lathe-others";
+    others.setAttribute("aria-label", "Others in the lathe");
     message = document.createElement("p");
     message.setAttribute("role", "status");
     message.className = "kg-lathe-message";
@@ -89,7 +93,7 @@ export function installLathe(studio: Studio, shared: SharedUniforms): LathePanel
     row.append(labelled("Points", countField), labelled("Rotation steps", stepsField), labelled("Sweep angle (°)", angleField));
     const actions = document.createElement("div");
     actions.append(createButton, clear, close);
-    el.append(title, canvas, row, message, actions);
+    el.append(title, canvas, others, row, message, actions);
 
     countField.addEventListener("change", () => {
       const n = Number(countField.value);
@@ -134,9 +138,14 @@ export function installLathe(studio: Studio, shared: SharedUniforms): LathePanel
       }
       canvas.setPointerCapture?.(e.pointerId);
     });
+    let told = 0;
     canvas.addEventListener("pointermove", (e) => {
       const q = toProfile(...at(e));
-      studio.awareness.setLocalStateField("lathe", { x: round(q[0]), y: round(q[1]) });
+      const now = performance.now();
+      if (now - told > 50) { // others see the pointer at most 20 times a second
+        told = now;
+        studio.awareness.setLocalStateField("lathe", { x: round(q[0]), y: round(q[1]) });
+      }
       if (dragging >= 0) {
         points = movePoint(points, dragging, [round(q[0]), round(q[1])]);
         changed();
@@ -242,7 +251,8 @@ export function installLathe(studio: Studio, shared: SharedUniforms): LathePanel
       g.fillStyle = bad.has(i) ? "#d1242f" : "#1f6feb";
       g.beginPath(); g.arc(x, y, 4.5, 0, 2 * Math.PI); g.fill();
     });
-    // the other users' pointers
+    // the other users' pointers, drawn and named under the canvas
+    const where: string[] = [];
     for (const [client, state] of studio.awareness.getStates()) {
       if (client === studio.awareness.clientID) continue;
       const c = (state as { lathe?: { x: number; y: number } | null; user?: { name?: string; color?: string } });
@@ -252,7 +262,9 @@ export function installLathe(studio: Studio, shared: SharedUniforms): LathePanel
       g.lineWidth = 1.5;
       g.beginPath(); g.moveTo(x - 6, y); g.lineTo(x + 6, y); g.moveTo(x, y - 6); g.lineTo(x, y + 6); g.stroke();
       g.fillText(c.user?.name ?? "someone", x + 7, y - 7);
+      where.push(`${c.user?.name ?? "someone"} at r ${c.lathe.x.toFixed(2)}, z ${c.lathe.y.toFixed(2)}`);
     }
+    others.textContent = where.join("; ");
   }
 
   function clearPreview() {

@@ -3,6 +3,7 @@
 
 const CSS = `
 .kg-lathe canvas { width: 100%; max-width: 320px; aspect-ratio: 1; display: block; touch-action: none; }
+.kg-lathe-others { min-height: 1.2em; margin: 0.2em 0; font-size: 12px; color: #555; }
 .kg-lathe-title { margin: 0.2em 0 0.4em; font-weight: 600; }
 .kg-lathe-fields { display: grid; gap: 0.25em; margin: 0.5em 0; }
 .kg-field { display: flex; justify-content: space-between; align-items: center; gap: 0.5em; }
