@@ -280,10 +280,11 @@ export function installLathe(studio: Studio, shared: SharedUniforms): LathePanel
   function updatePreview(valid: boolean) {
     clearPreview();
     if (!valid) return;
-    // LatheGeometry turns about three's y; kinegraph's revolve turns about its z,
-    // so the geometry is rotated into kinegraph's local frame and placed there
+    // LatheGeometry turns about three's y, from +z; kinegraph's revolve turns about its
+    // z, from +x: starting a quarter turn on and rotating y onto z gives kinegraph's
+    // (r·cos θ, r·sin θ, z), so a partial sweep previews where it will build
     const geometry = new THREE.LatheGeometry(points.map(([r, z]) => new THREE.Vector2(r, z)), steps,
-      0, (angle * Math.PI) / 180);
+      Math.PI / 2, (angle * Math.PI) / 180);
     geometry.rotateX(Math.PI / 2);
     const mesh = new THREE.Mesh(geometry, kinegraphMaterial(DEFAULT_MATERIAL, shared));
     mesh.name = "lathe preview solid";
