@@ -176,6 +176,25 @@ def test_a_new_user_builds_a_vase(studio, studio_browser):  # noqa: F811
         lathe.get_by_text("Editing Lathe").wait_for()
         assert lathe.get_by_label("Points").input_value() == "6"
         assert lathe.get_by_role("button", name="Update").is_enabled()
+        # drag a point, insert one on a segment, delete it again, and update the solid
+        box = canvas.bounding_box()
+
+        def mouse_to(r, z):
+            p = profile_position(canvas, r, z)
+            page.mouse.move(box["x"] + p["x"], box["y"] + p["y"])
+        mouse_to(0.8, 2.0)
+        page.mouse.down()
+        mouse_to(0.65, 2.0)
+        mouse_to(0.5, 2.0)
+        page.mouse.up()
+        canvas.click(position=profile_position(canvas, 0.5, 0.0))
+        assert lathe.get_by_label("Points").input_value() == "7"
+        canvas.dblclick(position=profile_position(canvas, 0.5, 0.0))
+        assert lathe.get_by_label("Points").input_value() == "6"
+        lathe.get_by_role("button", name="Update").click()
+        wait_for(lambda: abs(document(studio, pid)["nodes"][nid]["recipe"]["profile"][3][0] - 0.5) < 0.02,
+                 what="the dragged point in the document")
+        assert len(document(studio, pid)["nodes"][nid]["recipe"]["profile"]) == 6
         # a colleague's pointer over their lathe canvas shows in ours, with their name
         other = open_page(studio_browser, studio, f"/p/{pid}", user=("Bo", "#3cb44b"))
         try:
