@@ -288,13 +288,12 @@ export function installLathe(studio: Studio, shared: SharedUniforms): LathePanel
     geometry.rotateX(Math.PI / 2);
     const mesh = new THREE.Mesh(geometry, kinegraphMaterial(DEFAULT_MATERIAL, shared));
     mesh.name = "lathe preview solid";
-    const frame = editing ? studio.viewport.nodeObject(editing) : zUpNode(studio.viewport.scene);
+    // the node's frame once its mesh is loaded, else the scene's (kinegraph's world)
+    const frame = (editing ? studio.viewport.nodeObject(editing) : undefined) ?? zUpNode(studio.viewport.scene);
     if (frame) {
       frame.updateWorldMatrix(true, false);
       mesh.matrixAutoUpdate = false;
       mesh.matrix.copy(frame.matrixWorld);
-    } else {
-      mesh.rotation.x = -Math.PI / 2; // kinegraph's Z-up in three's Y-up
     }
     preview.add(mesh);
     studio.viewport.requestRender();

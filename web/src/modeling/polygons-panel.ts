@@ -212,14 +212,13 @@ export function installPolygons(studio: Studio, shared: SharedUniforms): Polygon
         }
       }
     });
-    const frame = editing ? studio.viewport.nodeObject(editing) : zUpNode(studio.viewport.scene);
+    // the node's frame once its mesh is loaded, else the scene's (kinegraph's world)
+    const frame = (editing ? studio.viewport.nodeObject(editing) : undefined) ?? zUpNode(studio.viewport.scene);
     const place = (o: THREE.Object3D) => {
       if (frame) {
         frame.updateWorldMatrix(true, false);
         o.matrixAutoUpdate = false;
         o.matrix.copy(frame.matrixWorld);
-      } else {
-        o.rotation.x = -Math.PI / 2;
       }
       preview.add(o);
     };
