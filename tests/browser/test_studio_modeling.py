@@ -255,6 +255,12 @@ def test_typed_polygons_name_the_bad_row(studio, studio_browser):  # noqa: F811
         gltf, binary, prim = wait_for(built, what="the server to build the polyhedron")
         colours = accessor(gltf, binary, prim["attributes"]["COLOR_0"])[:, :3]
         assert len(np.unique(np.round(colours, 3), axis=0)) == 4
+        # the same panel edits it later
+        page.get_by_role("tree").get_by_role("treeitem", name="Polygons").click()
+        page.get_by_role("button", name="Edit polygons").click()
+        assert panel.get_by_label("face 2 vertices").input_value() == "1 2 3"
+        assert panel.get_by_label("vertex 1 x").input_value() == "2"
+        assert panel.get_by_role("button", name="Update").is_enabled()
         sp.assert_clean()
     finally:
         sp.close()

@@ -35,6 +35,11 @@ describe("polygon validation", () => {
       .toMatchObject({ table: "vertices", row: 0 });
   });
 
+  it("names a vertex row that repeats an earlier one", () => {
+    const issues = polygonIssues([...tetra, [1, 0, 0]], faces);
+    expect(issues).toEqual([{ table: "vertices", row: 4, message: expect.stringMatching(/vertex 4 repeats vertex 1/) }]);
+  });
+
   it("checks quads for planarity with a tolerance", () => {
     const square: Vec3[] = [[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0.0001]];
     const quad = [{ vertices: [0, 1, 2, 3], color: red }];

@@ -184,6 +184,7 @@ export function installPolygons(studio: Studio, shared: SharedUniforms): Polygon
     }
     if (errors.firstElementChild) errors.firstElementChild.id = "kg-polygon-error";
     createButton.disabled = issues.length > 0;
+    createButton.textContent = editing ? "Update" : "Create";
     updatePreview(issues.filter((i) => i.table === "faces").map((i) => i.row));
   }
 

@@ -44,9 +44,19 @@ export function polygonIssues(
   if (vertices.length > MAX_VERTICES) {
     issues.push({ table: "vertices", row: -1, message: `${vertices.length} vertices: at most ${MAX_VERTICES} are allowed` });
   }
+  const first = new Map<string, number>();
   vertices.forEach((v, i) => {
     if (!Array.isArray(v) || v.length !== 3 || !v.every(Number.isFinite)) {
       issues.push({ table: "vertices", row: i, message: `vertex ${i}: expected three numbers x, y, z` });
+      return;
+    }
+    // a second row at the same place splits the surface there: faces share one vertex
+    const key = v.join(",");
+    const earlier = first.get(key);
+    if (earlier !== undefined) {
+      issues.push({ table: "vertices", row: i, message: `vertex ${i} repeats vertex ${earlier} (${v.join(", ")}); let the faces share vertex ${earlier}` });
+    } else {
+      first.set(key, i);
     }
   });
   if (faces.length === 0) issues.push({ table: "faces", row: -1, message: "no faces: add at least one face" });
