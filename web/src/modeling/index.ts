@@ -1,14 +1,13 @@
 /**
  * Modeling tools: kinegraph's shading in the viewport (with the document's
  * background), the lathe (Add → Lathe), typed polygons (Add → Polygons), mesh import
- * (File → Import mesh…, drag and drop) and the history panel (View → History).
+ * (File → Import mesh…, drag and drop). (The history panel is the workspace's.)
  */
 import type * as THREE from "three";
 import type { Studio } from "../studio";
 import { readNode } from "../doc/nodes";
 import { backgroundQuad, setBackground } from "./background";
 import { capture } from "./capture";
-import { installHistory } from "./history";
 import { installImport } from "./importer";
 import { installLathe, zUpNode } from "./lathe";
 import { installPolygons } from "./polygons-panel";
@@ -49,13 +48,11 @@ export function install(studio: Studio): void {
   const lathe = installLathe(studio, shared);
   const polygons = installPolygons(studio, shared);
   const importer = installImport(studio);
-  const history = installHistory(studio, factory);
-  for (const id of ["lathe", "polygons", "history"]) collapse(id);
+  for (const id of ["lathe", "polygons"]) collapse(id);
 
   studio.menus.add("Add", "Lathe…", () => lathe.open());
   studio.menus.add("Add", "Polygons…", () => polygons.open());
   studio.menus.add("File", "Import mesh…", () => importer.choose());
-  studio.menus.add("View", "History", () => history.open());
 
   studio.properties.addSection("Modeling", (nodeId, el) => {
     const recipe = readNode(studio.doc, nodeId)?.recipe;
