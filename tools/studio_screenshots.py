@@ -20,6 +20,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import re
 import shutil
 import socket
 import subprocess
@@ -85,7 +86,10 @@ def open_project(browser, url: str, pid: str):
     page = context.new_page()
     page.goto(f"{url}/p/{pid}")
     page.get_by_label("Connection").filter(has_text="Connected").wait_for(timeout=30_000)
-    page.wait_for_timeout(1500)   # the scene loads and draws
+    # the status line names the scene version once the page shows the built scene
+    page.get_by_role("status", name="Status").filter(has_text=re.compile(r"scene [0-9a-f]{16}")).wait_for(
+        timeout=60_000)
+    page.wait_for_timeout(800)    # its materials are made and drawn
     return context, page
 
 
