@@ -140,7 +140,8 @@ def frame_film(animation, nodes=None, samples: int | None = None, view=None,
         box = np.stack([box[0] - 0.5, box[1] + 0.5])
     direction, up = animation._view_direction(animation.view if view is None else view)
     if aspect is None:
-        size = animation.render_settings.size
+        settings = animation.render_settings  # RenderSettings, or a dict assigned later
+        size = settings.get("size") if isinstance(settings, dict) else getattr(settings, "size", None)
         aspect = size[0] / size[1] if size else 4 / 3
     return framing_camera(box, direction=direction, up=up, fov=fov, margin=margin, aspect=aspect)
 
