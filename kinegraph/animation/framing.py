@@ -30,15 +30,20 @@ from kinegraph.scene.node import Node, flatten
 
 # Times sampled by the automatic camera: every frame of a short film, evenly spread
 # over a long one (each sample is one evaluation; the margin of the framing covers
-# the motion between samples).
+# the motion between samples). A film whose meshes are made at every frame (a bound
+# ``mesh`` source: a surface being generated, a part being cut) costs a build per
+# sample, so it is framed from fewer.
 AUTO_SAMPLES = 61
+AUTO_SAMPLES_BUILT = 9
 
 
 def sample_times(animation, samples: int | None) -> np.ndarray:
     """``samples`` evenly spread times over the film, ends included (default: every
-    frame and the end, at most :data:`AUTO_SAMPLES`)."""
+    frame and the end, at most :data:`AUTO_SAMPLES`, or :data:`AUTO_SAMPLES_BUILT`
+    when a mesh is built at every frame)."""
     if samples is None:
-        samples = min(animation.frame_count + 1, AUTO_SAMPLES)
+        built = any(b.prop == "mesh" for b in animation.bindings)
+        samples = min(animation.frame_count + 1, AUTO_SAMPLES_BUILT if built else AUTO_SAMPLES)
     samples = validate.count(samples, f"animation {animation.name!r}: framing samples",
                              AnimationError, low=1)
     return np.linspace(0.0, float(animation.duration), max(1, samples))
