@@ -1,7 +1,8 @@
 """Rooms: one live Yjs document per open project, persisted and rebuilt on change.
 
 A :class:`ProjectRoom` is a ``pycrdt-websocket`` YRoom whose updates are persisted by
-``pycrdt-store``'s SQLiteYStore in the project's database. Every change to the
+``pycrdt-store``'s SQLiteYStore in the project's database, each committed before it
+is relayed to the other clients (:mod:`kinegraph.studio.relay`). Every change to the
 document schedules a rebuild, debounced (at most one per ``debounce`` seconds): the
 document is built into a Scene + Animation and exported to glTF in a worker thread
 (never on the event loop), then ``status.scene_version`` (a hash of the document
@@ -22,11 +23,11 @@ from pathlib import Path
 import anyio
 from pycrdt import Map
 from pycrdt.store import SQLiteYStore, YDocNotFound
-from pycrdt.websocket import YRoom, exception_logger
 
 from kinegraph.io.gltf import save_gltf
 from kinegraph.studio import ydoc as Y
 from kinegraph.studio.builder import Builder
+from kinegraph.studio.relay import CommitFirstRoom
 from kinegraph.studio.schema import TOP_LEVEL
 from kinegraph.studio.store import ProjectStore
 
@@ -39,11 +40,6 @@ def document_version(doc: dict) -> str:
     """The scene version of a document: 16 hex digits of the hash of its content."""
     data = json.dumps(doc, sort_keys=True, separators=(",", ":"), default=repr)
     return hashlib.sha256(data.encode()).hexdigest()[:16]
-
-
-def _not_yjs(message: bytes) -> bool:
-    """True (skip it) for what is not a Yjs sync (0) or awareness (1) message."""
-    return not (len(message) >= 2 and message[0] in (0, 1))
 
 
 class _ProjectYStore(SQLiteYStore):
@@ -75,9 +71,8 @@ class ProjectRoom:
         self.projects = projects
         self.debounce = debounce
         self.store = _ProjectYStore(projects.require(pid))
-        self.room = YRoom(ready=False, ystore=self.store, exception_handler=exception_logger,
-                          log=log)
-        self.room.on_message = _not_yjs
+        # commits each update to the store before relaying it, and screens what comes in
+        self.room = CommitFirstRoom(self.store, pid)
         self.builder = Builder()
         self.version: str | None = None
         self.last_used = time.monotonic()
