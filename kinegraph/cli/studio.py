@@ -48,6 +48,17 @@ def _cannot_listen(host: str, port: int) -> str | None:
     return None
 
 
+def summary(projects: list[dict], unreadable: list[str], root) -> str:
+    """One line about the projects found: how many, the newest, the unreadable ones."""
+    count = f"{len(projects)} project{'' if len(projects) == 1 else 's'} in {root}"
+    if projects:
+        count += f", newest {projects[0]['name']!r}"
+    if unreadable:
+        count += (f"; {len(unreadable)} unreadable file{'' if len(unreadable) == 1 else 's'} "
+                  f"left alone ({', '.join(unreadable[:3])}{', …' if len(unreadable) > 3 else ''})")
+    return count
+
+
 def run(args) -> int:
     if not is_loopback(args.host) and not args.token:
         print(f"kinegraph: error: --host {args.host} is not a loopback address; give --token "
@@ -69,12 +80,11 @@ def run(args) -> int:
     from kinegraph.studio.store import ProjectStore
 
     store = ProjectStore(args.dir)
-    projects = store.list()
+    projects, unreadable = store.scan()
     host = f"[{args.host}]" if ":" in args.host else args.host
     url = f"http://{host}:{args.port}/" + (f"?token={args.token}" if args.token else "")
-    newest = f", newest {projects[0]['name']!r}" if projects else ""
     print(f"kinegraph studio: {url}", flush=True)
-    print(f"kinegraph studio: {len(projects)} project(s) in {store.root}{newest}", flush=True)
+    print(f"kinegraph studio: {summary(projects, unreadable, store.root)}", flush=True)
     logging.basicConfig(level=logging.WARNING)
 
     class Server(uvicorn.Server):
@@ -83,15 +93,18 @@ def run(args) -> int:
             # stop cleanly with exit status 0 instead of re-raising the signal afterwards
             self._captured_signals.clear()
 
+        async def startup(self, sockets=None):
+            await super().startup(sockets=sockets)
+            if args.open and self.started:   # the page is served now: open it
+                import threading
+                import webbrowser
+
+                threading.Thread(target=webbrowser.open, args=[url], daemon=True).start()
+
     config = uvicorn.Config(create_app(store.root, token=args.token), host=args.host,
                             port=args.port, log_level="warning", ws_max_size=MAX_MESSAGE,
                             lifespan="on")
     server = Server(config)
-    if args.open:
-        import threading
-        import webbrowser
-
-        threading.Timer(1.0, webbrowser.open, [url]).start()
     server.run()
     print("kinegraph studio: stopped", flush=True)
     return 0 if server.started else 1

@@ -299,7 +299,12 @@ def create_app(root, token: str | None = None, allowed_origins=(), debounce: flo
         if not exists:
             await websocket.close(4404)
             return
-        room = await rooms.get(pid)
+        try:
+            room = await rooms.get(pid)
+        except KinegraphError as exc:   # e.g. a damaged database: refuse this project only
+            log.warning("project %s: WebSocket refused: %s", pid, exc.one_line())
+            await websocket.close(4500)
+            return
         await websocket.accept()
         try:
             await room.room.serve(_Channel(websocket, f"/yjs/{pid}"))

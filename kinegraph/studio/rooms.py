@@ -178,6 +178,8 @@ class Rooms:
         async with lock:
             room = self.rooms.get(pid)
             if room is None:
+                # a damaged database is a ProjectError here, not a failure inside the room
+                await anyio.to_thread.run_sync(self.projects.check_database, pid)
                 room = ProjectRoom(pid, self.projects, self.debounce)
                 # each room gets its own task group, so that one failing room is alone
                 await room.open(self._tg)

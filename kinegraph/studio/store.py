@@ -73,8 +73,20 @@ class ProjectStore:
 
     def _connect(self, path: Path) -> sqlite3.Connection:
         db = sqlite3.connect(path, timeout=10)
-        db.execute("PRAGMA journal_mode=WAL")
+        try:
+            db.execute("PRAGMA journal_mode=WAL")
+        except sqlite3.DatabaseError as exc:   # not a database, or a damaged one
+            db.close()
+            raise ProjectError(f"project {path.stem!r}: its database {path.name} is unreadable "
+                               f"({exc}); move it out of {path.parent} or restore it") from None
         return db
+
+    def check_database(self, pid: str) -> Path:
+        """The database of project ``pid``, once SQLite has opened it (a
+        :class:`ProjectError` when it is missing or not a database)."""
+        path = self.require(pid)
+        self._connect(path).close()
+        return path
 
     # ----------------------------------------------------------------- operations
     def create(self, name: str, pid: str | None = None) -> str:
@@ -108,15 +120,22 @@ class ProjectStore:
                 "bytes": path.stat().st_size}
 
     def list(self) -> list[dict]:
-        """Every project, most recently updated first."""
-        out = []
-        for path in self.projects.glob("*.sqlite"):
-            if PROJECT_ID.fullmatch(path.stem):
-                try:
-                    out.append(self.info(path.stem))
-                except (OSError, ProjectError):
-                    continue
-        return sorted(out, key=lambda p: -p["updated"])
+        """Every readable project, most recently updated first."""
+        return self.scan()[0]
+
+    def scan(self) -> tuple[list[dict], list[str]]:
+        """(every readable project, most recently updated first; the names of the files
+        under ``projects/`` that are not readable project databases)."""
+        out, unreadable = [], []
+        for path in sorted(self.projects.glob("*.sqlite")):
+            if not PROJECT_ID.fullmatch(path.stem):
+                unreadable.append(path.name)
+                continue
+            try:
+                out.append(self.info(path.stem))
+            except (OSError, ProjectError, sqlite3.Error):   # e.g. not a database
+                unreadable.append(path.name)
+        return sorted(out, key=lambda p: -p["updated"]), unreadable
 
     def _set(self, pid: str, **values) -> None:
         db = self._connect(self.require(pid))
