@@ -43,11 +43,19 @@ def document_version(doc: dict) -> str:
 
 
 class _ProjectYStore(SQLiteYStore):
-    """The updates of one project, in that project's database."""
+    """The updates of one project, in that project's database (WAL mode)."""
 
     def __init__(self, db_path: Path):
         super().__init__("project", log=log)
         self.db_path = str(db_path)  # read by SQLiteYStore as an attribute
+
+    async def _init_db(self):
+        await super()._init_db()
+        # In WAL mode, NORMAL makes a commit durable against a crash or kill of the
+        # server (the commit is in the WAL file when it returns) without an fsync per
+        # commit (4–10 ms each here); only an OS crash or power loss can lose the last
+        # commits. The database stays consistent either way.
+        await self._db.execute("PRAGMA synchronous=NORMAL")
 
 
 def export_scene(builder: Builder, doc: dict, glb: Path) -> dict:
