@@ -163,16 +163,18 @@ def bench_rebuild(rounds: int) -> dict:
     export_scene(warm, doc, out)   # the room's first build
     results = {}
     for label, builder_of in (("cached meshes", lambda: warm), ("cold build", Builder)):
-        times = []
+        times, cpu = [], []
         for i in range(rounds):
             doc["tracks"][track]["keys"][1]["value"] = [-13.0 + 0.001 * i, 0.0, 2.43]
             builder = builder_of()
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             document_version(doc)
             errors = export_scene(builder, doc, out)
             times.append(time.perf_counter() - t0)
+            cpu.append(time.process_time() - c0)
             assert not errors, errors
         results[label] = times
+        results[label + " CPU"] = cpu
     nodes = len(doc["nodes"])
     print(f"(a) rebuild after one key edit, luxo ({nodes} nodes, {len(doc['tracks'])} tracks, "
           f"{len(doc['storyboard']['segments'])} segments), {rounds} rounds, glb written:")
@@ -367,6 +369,7 @@ def main(argv=None) -> None:
     parser.add_argument("--starts", type=int, default=5)
     parser.add_argument("--only", nargs="*", default=["rebuild", "load", "memory", "startup"])
     args = parser.parse_args(argv)
+    sys.stdout.reconfigure(line_buffering=True)   # progress shows when piped to a file
     print(f"studio benchmark: Python {platform.python_version()}, {os.cpu_count()} cores, "
           f"load average {os.getloadavg()[0]:.1f}")
     if "rebuild" in args.only:

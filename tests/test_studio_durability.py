@@ -7,7 +7,7 @@ import contextlib
 
 import anyio
 import pytest
-from pycrdt import Doc, Map, create_sync_message, create_update_message
+from pycrdt import Doc, Map, create_sync_message, create_update_message, handle_sync_message
 from studio_proc import (
     Studio,
     client,
@@ -84,8 +84,6 @@ def test_a_room_relays_an_update_only_after_its_store_committed_it():
             await _wait(lambda: len(b.sent) >= 3 and len(a.sent) >= 2)
             replica = Doc()
             for message in b.sent[1:]:
-                from pycrdt import handle_sync_message
-
                 handle_sync_message(message[1:], replica)
             assert set(replica.get("nodes", type=Map).to_py()) == {"n1"}
             assert room.committed == room.applied == 1
