@@ -13,13 +13,14 @@ load, memory per idle room, and start-up time.
     update, the time from its send to its arrival at every other client (wall clock,
     one machine), p50/p99, and the updates per second the server relayed.
 (c) memory: the server's resident set with 100 rooms open and idle (luxo projects,
-    each built once), against the server with none.
+    or ``--room-template``, each built once), against the server with none.
 (d) start-up: ``kinegraph studio DIR`` until ``GET /`` answers 200, with an empty
     folder and with the 100 projects of (c); bytecode compiled beforehand (as in an
     installed package).
 
 Run:  .venv/bin/python benchmarks/studio_bench.py [--duration 30] [--clients 50]
-      [--rate 2] [--processes 4] [--rooms 100] [--only rebuild load memory startup]
+      [--rate 2] [--processes 4] [--rooms 100] [--room-template luxo]
+      [--only rebuild load memory startup]
 """
 
 from __future__ import annotations
@@ -323,7 +324,7 @@ def _cpu_seconds(pid: int) -> float:
 
 
 # ---------------------------------------------------------------------------- (c) memory, (d) start-up
-def bench_memory_and_startup(rooms: int, starts: int) -> None:
+def bench_memory_and_startup(rooms: int, starts: int, room_template: str = "luxo") -> None:
     import httpx
 
     compileall.compile_dir(str(ROOT / "kinegraph"), quiet=1)
@@ -338,7 +339,7 @@ def bench_memory_and_startup(rooms: int, starts: int) -> None:
     try:
         time.sleep(1.0)
         base = server.rss_mb()
-        pids = [new_project(server, f"room {i}") for i in range(rooms)]
+        pids = [new_project(server, f"room {i}", room_template) for i in range(rooms)]
         with httpx.Client(base_url=server.base, timeout=120) as http:
             for pid in pids:   # each room built once, then idle
                 http.get(f"/api/projects/{pid}/scene.glb").raise_for_status()
@@ -346,7 +347,7 @@ def bench_memory_and_startup(rooms: int, starts: int) -> None:
         full = server.rss_mb()
     finally:
         server.stop()
-    print(f"(c) memory: server alone {base:.0f} MB; with {rooms} idle luxo rooms {full:.0f} MB "
+    print(f"(c) memory: server alone {base:.0f} MB; with {rooms} idle {room_template} rooms {full:.0f} MB "
           f"({(full - base) / rooms:.2f} MB per room)")
     loaded = []
     for _ in range(starts):
@@ -367,6 +368,7 @@ def main(argv=None) -> None:
     parser.add_argument("--rounds", type=int, default=40, help="rebuild rounds")
     parser.add_argument("--rooms", type=int, default=100)
     parser.add_argument("--starts", type=int, default=5)
+    parser.add_argument("--room-template", default="luxo", help="template of the idle rooms (default luxo)")
     parser.add_argument("--only", nargs="*", default=["rebuild", "load", "memory", "startup"])
     args = parser.parse_args(argv)
     sys.stdout.reconfigure(line_buffering=True)   # progress shows when piped to a file
@@ -378,7 +380,7 @@ def main(argv=None) -> None:
     if "load" in args.only:
         bench_load(args.clients, args.duration, args.rate, args.processes)
     if "memory" in args.only or "startup" in args.only:
-        bench_memory_and_startup(args.rooms, args.starts)
+        bench_memory_and_startup(args.rooms, args.starts, args.room_template)
 
 
 if __name__ == "__main__":
