@@ -74,6 +74,7 @@ class Server:
             [sys.executable, "-m", "kinegraph", "studio", str(folder), "--port", str(self.port)],
             env={**os.environ, "PYTHONPATH": str(ROOT)}, stdout=self.log, stderr=subprocess.STDOUT)
         self.served = self._wait_served()
+        self.served_cpu = _cpu_seconds(self.proc.pid)   # the server's CPU time until then
 
     def _wait_served(self) -> float:
         import httpx
@@ -329,10 +330,11 @@ def bench_memory_and_startup(rooms: int, starts: int, room_template: str = "luxo
 
     compileall.compile_dir(str(ROOT / "kinegraph"), quiet=1)
     empty = Path(tempfile.mkdtemp()) / "projects"
-    times = []
+    times, cpu = [], []
     for _ in range(starts):
         server = Server(empty)
         times.append(server.served)
+        cpu.append(server.served_cpu)
         server.stop()
     folder = Path(tempfile.mkdtemp()) / "projects"
     server = Server(folder)
@@ -356,7 +358,8 @@ def bench_memory_and_startup(rooms: int, starts: int, room_template: str = "luxo
         server.stop()
     print(f"(d) start-up to a served page (GET / → 200), {starts} starts: empty folder "
           f"median {statistics.median(times):.2f} s (min {min(times):.2f}); with {rooms} projects "
-          f"median {statistics.median(loaded):.2f} s (min {min(loaded):.2f})")
+          f"median {statistics.median(loaded):.2f} s (min {min(loaded):.2f}); server CPU time until "
+          f"served (empty folder) median {statistics.median(cpu):.2f} s")
 
 
 def main(argv=None) -> None:
