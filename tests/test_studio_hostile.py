@@ -9,6 +9,7 @@ the token and its cookie, and the message and upload limits, at and beyond each.
 import asyncio
 import json
 import random
+from pathlib import Path
 
 import httpx
 import pytest
@@ -272,7 +273,9 @@ def test_two_thousand_hostile_inputs_leave_the_server_up_and_other_projects_unch
     log = server.output()
     assert log.count("dropped a") >= len(sure), "a malformed message went unlogged"
     assert "Traceback" not in log, log[-3000:]
-    assert not list(server.folder.parent.rglob("PWNED")) and not (server.folder / "etc").exists()
+    # no hostile field ran as code (the server's working folder is this process's)
+    assert not list(server.folder.parent.rglob("PWNED")) and not (Path.cwd() / "PWNED").exists()
+    assert not (server.folder / "etc").exists()
 
 
 def _get(server, path, **kwargs):
