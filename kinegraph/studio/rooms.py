@@ -1,7 +1,8 @@
 """Rooms: one live Yjs document per open project, persisted and rebuilt on change.
 
 A :class:`ProjectRoom` is a ``pycrdt-websocket`` YRoom whose updates are persisted by
-``pycrdt-store``'s SQLiteYStore in the project's database. Every change to the
+``pycrdt-store``'s SQLiteYStore in the project's database, each committed before it
+is relayed to the other clients (:mod:`kinegraph.studio.relay`). Every change to the
 document schedules a rebuild, debounced (at most one per ``debounce`` seconds): the
 document is built into a Scene + Animation and exported to glTF in a worker thread
 (never on the event loop), then ``status.scene_version`` (a hash of the document
@@ -22,11 +23,11 @@ from pathlib import Path
 import anyio
 from pycrdt import Map
 from pycrdt.store import SQLiteYStore, YDocNotFound
-from pycrdt.websocket import YRoom, exception_logger
 
 from kinegraph.io.gltf import save_gltf
 from kinegraph.studio import ydoc as Y
 from kinegraph.studio.builder import Builder
+from kinegraph.studio.relay import CommitFirstRoom
 from kinegraph.studio.schema import TOP_LEVEL
 from kinegraph.studio.store import ProjectStore
 
@@ -41,17 +42,20 @@ def document_version(doc: dict) -> str:
     return hashlib.sha256(data.encode()).hexdigest()[:16]
 
 
-def _not_yjs(message: bytes) -> bool:
-    """True (skip it) for what is not a Yjs sync (0) or awareness (1) message."""
-    return not (len(message) >= 2 and message[0] in (0, 1))
-
-
 class _ProjectYStore(SQLiteYStore):
-    """The updates of one project, in that project's database."""
+    """The updates of one project, in that project's database (WAL mode)."""
 
     def __init__(self, db_path: Path):
         super().__init__("project", log=log)
         self.db_path = str(db_path)  # read by SQLiteYStore as an attribute
+
+    async def _init_db(self):
+        await super()._init_db()
+        # In WAL mode, NORMAL makes a commit durable against a crash or kill of the
+        # server (the commit is in the WAL file when it returns) without an fsync per
+        # commit (4–10 ms each here); only an OS crash or power loss can lose the last
+        # commits. The database stays consistent either way.
+        await self._db.execute("PRAGMA synchronous=NORMAL")
 
 
 def export_scene(builder: Builder, doc: dict, glb: Path) -> dict:
@@ -75,9 +79,8 @@ class ProjectRoom:
         self.projects = projects
         self.debounce = debounce
         self.store = _ProjectYStore(projects.require(pid))
-        self.room = YRoom(ready=False, ystore=self.store, exception_handler=exception_logger,
-                          log=log)
-        self.room.on_message = _not_yjs
+        # commits each update to the store before relaying it, and screens what comes in
+        self.room = CommitFirstRoom(self.store, pid)
         self.builder = Builder()
         self.version: str | None = None
         self.last_used = time.monotonic()
@@ -183,6 +186,8 @@ class Rooms:
         async with lock:
             room = self.rooms.get(pid)
             if room is None:
+                # a damaged database is a ProjectError here, not a failure inside the room
+                await anyio.to_thread.run_sync(self.projects.check_database, pid)
                 room = ProjectRoom(pid, self.projects, self.debounce)
                 # each room gets its own task group, so that one failing room is alone
                 await room.open(self._tg)
