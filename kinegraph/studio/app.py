@@ -271,11 +271,15 @@ def create_app(root, token: str | None = None, allowed_origins=(), debounce: flo
         with anyio.move_on_after(60):
             await room.built.wait()
         path = projects.scene_path(pid)
-        if not path.is_file():
-            raise HTTPError(503, f"project {pid!r}: the scene is not built yet; retry")
-        return FileResponse(path, media_type="model/gltf-binary",
-                            headers={"Cache-Control": "no-store",
-                                     "X-Scene-Version": str(room.version)})
+        version = str(room.version)
+        try:
+            # read whole, at once: a rebuild replaces the file, and a response streamed from
+            # the path could end with the next build's bytes after this one's length
+            data = await blocking(path.read_bytes)
+        except FileNotFoundError:
+            raise HTTPError(503, f"project {pid!r}: the scene is not built yet; retry") from None
+        return Response(data, media_type="model/gltf-binary",
+                        headers={"Cache-Control": "no-store", "X-Scene-Version": version})
 
     async def download(request):
         pid = project_id(request)
