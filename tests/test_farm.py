@@ -5,6 +5,7 @@ local cluster of worker processes."""
 from __future__ import annotations
 
 import filecmp
+import io
 import os
 import signal
 import subprocess
@@ -243,3 +244,29 @@ def test_cli_still_batch_with_workers(tmp_path, capsys):
     assert "3 s is outside the animation" in capsys.readouterr().err
     assert main(["still", str(path), "--workers", "2"]) == 2
     assert "give --times" in capsys.readouterr().err
+
+
+def test_studio_render_jobs_use_the_cluster_given_to_the_server(tmp_path):
+    import zipfile
+
+    from studio_proc import new_project, studio
+    from test_studio_jobs import wait_for
+
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, dashboard_address=":0") as lc, \
+            distributed.Client(lc) as client:
+        with studio(tmp_path / "projects", "--scheduler", lc.scheduler_address) as server:
+            pid = new_project(server, "vase", "vase")
+            with server.http() as http:
+                job = http.post(f"/api/projects/{pid}/renders",
+                                json={"size": [64, 48], "frames": [0, 3], "format": "png"}).json()["job"]
+                status = wait_for(http, job, lambda s: s["state"] in ("done", "failed"))
+                assert status["state"] == "done", status
+                assert status["frames_done"] == 4
+                result = http.get(f"/api/renders/{job}/result")
+        with zipfile.ZipFile(io.BytesIO(result.content)) as archive:
+            assert len(archive.namelist()) == 4
+        # the frames were rendered by the cluster's worker: it ran render_chunk tasks
+        done = client.run_on_scheduler(lambda dask_scheduler: [
+            str(k) for k in dask_scheduler.task_prefixes])
+        assert any("render_chunk" in name for name in done)
+    assert main(["studio", str(tmp_path / "x"), "--scheduler", "nowhere"]) == 2

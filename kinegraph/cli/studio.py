@@ -9,6 +9,7 @@ Ctrl-C or SIGTERM stops it cleanly: rooms are flushed and databases closed.
 from __future__ import annotations
 
 import ipaddress
+import re
 import sys
 
 
@@ -21,6 +22,8 @@ def add_arguments(parser) -> None:
     parser.add_argument("--token", default=None,
                         help="a secret every request must carry (required off loopback)")
     parser.add_argument("--open", action="store_true", help="open the studio in a browser")
+    parser.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
+                        help="render jobs' frames on this Dask cluster (see docs/farm.md)")
 
 
 def is_loopback(host: str) -> bool:
@@ -64,6 +67,10 @@ def run(args) -> int:
         print(f"kinegraph: error: --host {args.host} is not a loopback address; give --token "
               "TOKEN so that only people with the token can connect", file=sys.stderr)
         return 2
+    if args.scheduler is not None and not re.fullmatch(r"(tcp|tls|ws|wss)://[^\s/]+(:\d+)?/?", args.scheduler):
+        print(f"kinegraph: error: --scheduler {args.scheduler!r}: give a Dask scheduler address "
+              "such as tcp://10.0.0.5:8786", file=sys.stderr)
+        return 2
     if not 0 < args.port < 65536:
         print(f"kinegraph: error: --port {args.port}: expected 1–65535", file=sys.stderr)
         return 2
@@ -101,7 +108,7 @@ def run(args) -> int:
 
                 threading.Thread(target=webbrowser.open, args=[url], daemon=True).start()
 
-    config = uvicorn.Config(create_app(store.root, token=args.token), host=args.host,
+    config = uvicorn.Config(create_app(store.root, token=args.token, scheduler=args.scheduler), host=args.host,
                             port=args.port, log_level="warning", ws_max_size=MAX_MESSAGE,
                             lifespan="on")
     server = Server(config)
