@@ -239,6 +239,8 @@ def test_rename_duplicate_delete(server, tmp_path):
     ("GET", "/api/projects/bad%20id!/scene.glb", b"", 400, "project id"),
     ("POST", "/api/projects/import", b'{"meta": {"schema_version": 7}}', 400, "newer"),
     ("POST", "/api/projects/import", b"\x00\xff", 400, "not a JSON project"),
+    ("GET", "/api/no/such/route", b"", 404, "no such route"),
+    ("PUT", "/api/projects", b"{}", 405, "method PUT not allowed"),
 ])
 def test_bad_requests_get_one_line_errors(server, method, url, body, status_code, field):
     with server.http() as http:

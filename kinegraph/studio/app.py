@@ -378,7 +378,16 @@ def create_app(root, token: str | None = None, allowed_origins=(), debounce: flo
         WebSocketRoute("/yjs/{pid}", yjs),
         *_web_routes(handled(index)),
     ]
-    app = Starlette(routes=routes, lifespan=lifespan)
+    async def no_route(request, exc):
+        # the API's errors are JSON everywhere, also for a path or method it does not have
+        if request.url.path.startswith("/api/"):
+            what = "no such route" if exc.status_code == 404 else f"method {request.method} not allowed"
+            return _error(exc.status_code, f"{request.method} {request.url.path}: {what}; the routes "
+                          "are listed in docs/studio.md")
+        return Response(exc.detail, status_code=exc.status_code, media_type="text/plain")
+
+    app = Starlette(routes=routes, lifespan=lifespan,
+                    exception_handlers={404: no_route, 405: no_route})
     app.state.projects = projects
     app.state.rooms = rooms
     app.state.services = services
