@@ -3,6 +3,7 @@ import type { DocKey } from "../src/animate/channel";
 import { copyKeys, deleteKeys, keysInRange, moveKeys, pasteKeys, rescaleForFps, setHandle,
   setInterpolation, setKey, setTcb, snapToFrame } from "../src/animate/keys";
 import { StoryboardGraph } from "../src/animate/storyboard";
+import { advance, initialState, stepFrame, describe as describePlayback, type PlaybackSettings } from "../src/animate/playback";
 
 const base: DocKey[] = [{ time: 0, value: [0, 0, 0] }, { time: 1, value: [1, 0, 0], interpolation: "bezier" }];
 
@@ -70,5 +71,43 @@ describe("storyboard graph", () => {
     expect(g.ends()).toEqual({ starts: ["0"], finishes: ["2"] });
     expect(g.layout().get("2")!.column).toBe(3);
     expect(g.actors()).toEqual(["luxo"]);
+  });
+});
+
+describe("playback clock", () => {
+  const settings: PlaybackSettings = { fps: 24, rate: 1, mode: "loop", range: [0, 1] };
+  const play = { ...initialState(0), playing: true };
+  it("advances one frame per 1/24 s and counts dropped frames", () => {
+    const carry = { value: 0 };
+    let s = advance(play, settings, 1 / 24, carry);
+    expect(s.time).toBeCloseTo(1 / 24, 12);
+    expect(s.dropped).toBe(0);
+    s = advance(s, settings, 3 / 24, carry);
+    expect(s.time).toBeCloseTo(4 / 24, 12);
+    expect(s.dropped).toBe(2);
+    expect(describePlayback(s, 24)).toMatch(/2 dropped frames/);
+  });
+  it("loops, ping-pongs and stops once", () => {
+    const at = (t: number) => ({ ...play, time: t });
+    expect(advance(at(1), settings, 1 / 24, { value: 0 }).time).toBe(0);
+    const pp = { ...settings, mode: "pingpong" as const };
+    let s = advance(at(23 / 24), pp, 3 / 24, { value: 0 });
+    expect(s.time).toBeCloseTo(22 / 24, 12);
+    expect(s.direction).toBe(-1);
+    s = advance(s, pp, 1 / 24, { value: 0 });
+    expect(s.time).toBeCloseTo(21 / 24, 12);
+    const once = advance(at(23 / 24), { ...settings, mode: "once" }, 5 / 24, { value: 0 });
+    expect(once.time).toBe(1);
+    expect(once.playing).toBe(false);
+  });
+  it("plays at any rate and steps frames inside the range", () => {
+    const half = { ...settings, rate: 0.5 };
+    const carry = { value: 0 };
+    let s = advance(play, half, 1 / 24, carry);
+    expect(s.time).toBe(0);
+    s = advance(s, half, 1 / 24, carry);
+    expect(s.time).toBeCloseTo(1 / 24, 12);
+    expect(stepFrame(0, -1, settings)).toBe(0);
+    expect(stepFrame(0, 2, settings)).toBeCloseTo(2 / 24, 12);
   });
 });
