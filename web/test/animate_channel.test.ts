@@ -1,11 +1,11 @@
 import { describe, expect, it } from "vitest";
-import { readFileSync } from "node:fs";
+import reference from "./fixtures/animate_reference.json";
 import { ChannelCurve, type DocKey } from "../src/animate/channel";
 import { PathMotion, tickSpacing, insertControlPoint, deleteControlPoint } from "../src/animate/bspline";
 import { poseAt, sequenceBlocks, appendSequence, totalFrames, type DocSequence } from "../src/animate/increments";
 
 // values computed by kinegraph itself (tools/animate_fixture.py writes the file)
-const ref = JSON.parse(readFileSync(new URL("./fixtures/animate_reference.json", import.meta.url), "utf8")) as {
+const ref = reference as unknown as {
   channels: { name: string; rotation: boolean; keys: DocKey[]; times: number[]; values: number[][] }[];
   paths: { name: string; control_points: number[][]; degree: number; u: number[];
     parametric: number[][]; arc_length: number[][]; length: number }[];
