@@ -88,8 +88,8 @@ export function setInterpolation(keys: DocKey[], indices: Iterable<number>,
  * (keeping its length in the (time, value) plane), "free" leaves it. */
 export function setHandle(keys: DocKey[], i: number, side: "in" | "out", handle: [number, number],
   mode: "free" | "aligned" = "free"): DocKey[] {
-  let [dt, dv] = handle;
-  if (side === "out") dt = Math.max(0, dt); else dt = Math.min(0, dt);
+  const dv = handle[1];
+  const dt = side === "out" ? Math.max(0, handle[0]) : Math.min(0, handle[0]);
   const key: DocKey = { ...keys[i]!, [`${side}_handle`]: [dt, dv] };
   if (mode === "aligned") {
     const other = side === "out" ? "in_handle" : "out_handle";

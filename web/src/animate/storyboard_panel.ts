@@ -1,0 +1,228 @@
+/**
+ * The storyboard graph editor: events are circles, segments arrows between them
+ * (drag from one event to another to add one, or use the form), coloured by actor,
+ * the critical path bold. Timing (earliest/latest event times, segment slack) is the
+ * server's critical path method (`GET /api/projects/{id}/storyboard`), shown on hover
+ * and as bars on the timeline; when the server refuses the storyboard (a cycle, a
+ * disconnected part) its message is drawn on the offending arcs. Durations in the
+ * document's time unit.
+ */
+
+import type { Studio } from "../studio";
+import * as D from "./docmodel";
+import { el, svg } from "./dom";
+import { actorColour, MODES, StoryboardGraph, type DocSegment, type StoryboardTiming } from "./storyboard";
+
+export interface StoryboardPanel { root: HTMLElement; timing(): StoryboardTiming | null; error(): string | null; refresh(): Promise<void> }
+
+const COL = 110, ROW = 56, R = 13;
+
+export function createStoryboardPanel(studio: Studio,
+  onTiming: (t: StoryboardTiming | null, graph: StoryboardGraph) => void): StoryboardPanel {
+  const doc = studio.doc;
+  let timing: StoryboardTiming | null = null;
+  let error: string | null = null;
+  let pickedSeg: string | null = null;
+
+  const modeSelect = el("select", { "aria-label": "Timing mode" }, ...MODES.map((m) => el("option", { value: m, text: m })));
+  const plot = svg("svg", { role: "group", "aria-label": "Storyboard graph", height: "240" });
+  const errorLine = el("p", { class: "kg-error", role: "alert", "aria-label": "Storyboard error", hidden: true });
+  const summary = el("p", { "aria-label": "Storyboard timing", role: "status" });
+  const f = {
+    id: el("input", { "aria-label": "Segment name", placeholder: "name" }),
+    from: el("input", { "aria-label": "From event", size: 4 }),
+    to: el("input", { "aria-label": "To event", size: 4 }),
+    duration: el("input", { type: "number", "aria-label": "Duration", value: "1", step: "any", min: "0" }),
+    actor: el("input", { "aria-label": "Actor", size: 8 }),
+  };
+  const addButton = el("button", { type: "button", text: "Add segment" });
+  const form = el("div", { class: "kg-panel-row", role: "group", "aria-label": "New segment" },
+    f.id, f.from, f.to, f.duration, f.actor, addButton);
+  const detail = el("div", { class: "kg-panel-row", role: "group", "aria-label": "Segment" });
+  const root = el("div", { class: "kg-story" },
+    el("div", { class: "kg-panel-row" }, el("label", { class: "kg-field" }, el("span", { text: "Mode" }), modeSelect)),
+    plot, errorLine, summary, form, detail);
+
+  const eventId = (s: string): string | number => (/^\d+$/.test(s.trim()) ? Number(s.trim()) : s.trim());
+
+  function addSegment(id: string, seg: DocSegment): void {
+    const graph = StoryboardGraph.fromRecord(D.segments(doc));
+    const why = graph.refusal(seg.from, seg.to);
+    // a cycle is still written: the server's message then names it on the arcs
+    if (why) studio.notify(why, "error");
+    D.writeSegment(doc, id, { duration: 0, actor: null, subtiming: null, tracks: [], ...seg }, studio.origin);
+  }
+
+  addButton.addEventListener("click", () => {
+    if (!f.from.value.trim() || !f.to.value.trim()) { studio.notify("give the segment's from and to events", "error"); return; }
+    const id = f.id.value.trim().replace(/[^A-Za-z0-9_.-]+/g, "_").slice(0, 64) || D.newId("seg");
+    const duration = Number(f.duration.value);
+    addSegment(id, { from: eventId(f.from.value), to: eventId(f.to.value), duration: Number.isFinite(duration) ? duration : 0,
+      actor: f.actor.value.trim() || null });
+    f.id.value = "";
+  });
+  modeSelect.addEventListener("change", () => {
+    doc.transact(() => doc.getMap("storyboard").set("mode", modeSelect.value), studio.origin);
+  });
+
+  /** Segment ids the error names: the arcs along a named cycle, or ids quoted in it. */
+  function offending(message: string, graph: StoryboardGraph): Set<string> {
+    const out = new Set<string>();
+    const quoted = [...message.matchAll(/'([^']*)'/g)].map((m) => m[1]!);
+    for (const [id, s] of graph.segments) {
+      if (quoted.includes(id)) out.add(id);
+      for (let i = 0; i + 1 < quoted.length; i++) {
+        if (String(s.from) === quoted[i] && String(s.to) === quoted[i + 1]) out.add(id);
+      }
+    }
+    if (!out.size && /cycle/.test(message)) {
+      for (const [id, s] of graph.segments) if (graph.reaches(s.to, s.from)) out.add(id);
+    }
+    return out;
+  }
+
+  function draw(): void {
+    const graph = StoryboardGraph.fromRecord(D.segments(doc));
+    const mode = doc.getMap("storyboard").get("mode");
+    modeSelect.value = typeof mode === "string" ? mode : "average";
+    const pos = graph.layout(), actors = graph.actors();
+    const rows = Math.max(1, ...[...pos.values()].map((p) => p.row + 1));
+    const cols = Math.max(1, ...[...pos.values()].map((p) => p.column + 1));
+    plot.setAttribute("viewBox", `0 0 ${cols * COL + 40} ${rows * ROW + 30}`);
+    plot.replaceChildren();
+    plot.append(svg("defs"));
+    (plot.firstChild as SVGElement).innerHTML =
+      '<marker id="kg-arrow" viewBox="0 0 10 10" refX="10" refY="5" markerWidth="6" markerHeight="6" orient="auto-start-reverse"><path d="M0,0L10,5L0,10z" fill="#444"/></marker>';
+    const xy = (e: string) => { const p = pos.get(e)!; return [30 + p.column * COL, 25 + p.row * ROW] as const; };
+    const bad = error ? offending(error, graph) : new Set<string>();
+    const critical = new Set<string>();
+    const segTiming = new Map<string, StoryboardTiming["segments"][number]>();
+    if (timing) {
+      const cp = timing.critical_path.map(String);
+      for (let i = 0; i + 1 < cp.length; i++) critical.add(`${cp[i]}>${cp[i + 1]}`);
+      for (const s of timing.segments) segTiming.set(s.name ?? `${s.from}>${s.to}`, s);
+    }
+    for (const [id, s] of graph.segments) {
+      const [x1, y1] = xy(String(s.from)), [x2, y2] = xy(String(s.to));
+      const len = Math.hypot(x2 - x1, y2 - y1) || 1, ux = (x2 - x1) / len, uy = (y2 - y1) / len;
+      const t = segTiming.get(id) ?? timing?.segments.find((q) => `${q.from}` === `${s.from}` && `${q.to}` === `${s.to}`);
+      // bold: on the critical path (its two events consecutive there) and without slack
+      const isCrit = !!t && t.critical && critical.has(`${s.from}>${s.to}`);
+      const hover = t ? `${id}: ${s.from} → ${s.to}, duration ${s.duration ?? 0}, start ${t.start}, end ${t.end}, slack ${t.slack}` : `${id}: ${s.from} → ${s.to}, duration ${s.duration ?? 0}`;
+      const g = svg("g", { role: "button", tabindex: "0", "aria-label": `segment ${id}`, "data-segment": id,
+        "data-critical": String(isCrit), "data-error": bad.has(id) ? "true" : null, class: "kg-arc" });
+      const title = svg("title");
+      title.textContent = bad.has(id) ? `${hover}\n${error}` : hover;
+      g.append(title, svg("line", { x1: x1 + ux * R, y1: y1 + uy * R, x2: x2 - ux * R, y2: y2 - uy * R,
+        stroke: bad.has(id) ? "#b00020" : actorColour(actors, s.actor), "stroke-width": isCrit ? 4 : 1.5,
+        "stroke-dasharray": (s.duration ?? 0) === 0 ? "4 3" : null, "marker-end": "url(#kg-arrow)" }));
+      const label = svg("text", { x: (x1 + x2) / 2, y: (y1 + y2) / 2 - 4, "font-size": 10, "text-anchor": "middle",
+        fill: bad.has(id) ? "#b00020" : "#222" });
+      label.textContent = bad.has(id) ? `⚠ ${s.duration ?? 0}` : String(s.duration ?? 0);
+      g.append(label);
+      g.addEventListener("click", () => { pickedSeg = id; renderDetail(); });
+      plot.append(g);
+    }
+    for (const e of graph.events()) {
+      const [x, y] = xy(e);
+      const et = timing?.events[e];
+      const g = svg("g", { role: "button", "aria-label": `event ${e}`, "data-event": e, class: "kg-event", tabindex: "0" });
+      const title = svg("title");
+      title.textContent = et ? `event ${e}: earliest ${et.t}, latest ${et.T}, at ${et.tm}, slack ${et.T - et.t}` : `event ${e}`;
+      const text = svg("text", { x, y: y + 4, "text-anchor": "middle", "font-size": 11, "pointer-events": "none" });
+      text.textContent = e;
+      g.append(title, svg("circle", { cx: x, cy: y, r: R, fill: "#fff", stroke: "#333", "stroke-width": et && et.T - et.t === 0 ? 2.5 : 1 }), text);
+      plot.append(g);
+    }
+    if (error) { errorLine.hidden = false; errorLine.textContent = error; } else { errorLine.hidden = true; errorLine.textContent = ""; }
+    summary.textContent = timing ? `total ${timing.total} · critical path ${timing.critical_path.join(" → ")}` : "";
+    renderDetail();
+  }
+
+  // drag from one event to another adds a segment
+  let from: string | null = null;
+  plot.addEventListener("pointerdown", (ev) => {
+    const g = (ev.target as Element).closest?.("[data-event]");
+    from = g ? g.getAttribute("data-event") : null;
+  });
+  plot.addEventListener("pointerup", (ev) => {
+    const g = document.elementFromPoint(ev.clientX, ev.clientY)?.closest?.("[data-event]");
+    const to = g?.getAttribute("data-event");
+    if (from !== null && to && to !== from) {
+      const dur = Number(f.duration.value);
+      addSegment(D.newId("seg"), { from: eventId(from), to: eventId(to), duration: Number.isFinite(dur) ? dur : 1, actor: f.actor.value.trim() || null });
+    }
+    from = null;
+  });
+
+  function renderDetail(): void {
+    detail.replaceChildren();
+    const segs = D.segments(doc);
+    const s = pickedSeg ? segs[pickedSeg] : undefined;
+    if (!pickedSeg || !s) return;
+    const id = pickedSeg;
+    const dur = el("input", { type: "number", step: "any", min: "0", value: String(s.duration ?? 0), "aria-label": `Duration of ${id}` });
+    dur.addEventListener("change", () => D.writeSegment(doc, id, { duration: Math.max(0, Number(dur.value) || 0) }, studio.origin));
+    const actor = el("input", { value: s.actor ?? "", "aria-label": `Actor of ${id}` });
+    actor.addEventListener("change", () => D.writeSegment(doc, id, { actor: actor.value.trim() || null }, studio.origin));
+    const sub = el("input", { value: (s.subtiming ?? []).join(", "), placeholder: "0, 0.1, 0.6, 1", "aria-label": `Sub-timing of ${id}` });
+    sub.addEventListener("change", () => {
+      const vals = sub.value.split(/[ ,]+/).filter(Boolean).map(Number);
+      D.writeSegment(doc, id, { subtiming: vals.length >= 2 && vals.every(Number.isFinite) ? vals : null }, studio.origin);
+    });
+    const drives = el("select", { multiple: true, "aria-label": `Items driven by ${id}`, size: 3 });
+    for (const item of [...D.tracks(doc), ...D.paths(doc), ...D.incrementsItems(doc)]) {
+      const opt = el("option", { value: item.id, text: item.id, selected: (s.tracks ?? []).includes(item.id) });
+      drives.append(opt);
+    }
+    drives.addEventListener("change", () => D.writeSegment(doc, id, { tracks: [...drives.selectedOptions].map((o) => o.value) }, studio.origin));
+    const remove = el("button", { type: "button", text: `Delete ${id}` });
+    remove.addEventListener("click", () => { D.deleteSegment(doc, id, studio.origin); pickedSeg = null; });
+    detail.append(el("strong", { text: id }), dur, actor, sub, subtimingPlot(s.subtiming ?? null), drives, remove);
+  }
+
+  async function refresh(): Promise<void> {
+    const graph = StoryboardGraph.fromRecord(D.segments(doc));
+    const statusErrors = (doc.getMap("status").get("errors") ?? {}) as Record<string, string>;
+    if (graph.segments.size === 0) { timing = null; error = null; draw(); onTiming(null, graph); return; }
+    try {
+      const r = await studio.api(`/api/projects/${encodeURIComponent(studio.projectId)}/storyboard`);
+      const body = (await r.json().catch(() => ({}))) as StoryboardTiming & { error?: string };
+      if (r.ok) { timing = body; error = null; }
+      else if (r.status === 400) { timing = null; error = body.error ?? `storyboard refused (HTTP ${r.status})`; }
+      else { timing = null; error = typeof statusErrors.storyboard === "string" ? statusErrors.storyboard : null; }
+    } catch {
+      timing = null;
+      error = typeof statusErrors.storyboard === "string" ? statusErrors.storyboard : null;
+    }
+    draw();
+    onTiming(timing, graph);
+  }
+
+  let timer = 0;
+  const schedule = () => { clearTimeout(timer); timer = window.setTimeout(() => void refresh(), 150); };
+  doc.getMap("storyboard").observeDeep(schedule);
+  doc.getMap("status").observeDeep(schedule);
+  draw();
+  void refresh();
+  return { root, timing: () => timing, error: () => error, refresh };
+}
+
+/** The sub-timing Bézier time map drawn small: control values over [0, 1]. */
+function subtimingPlot(values: number[] | null): SVGSVGElement {
+  const W = 80, H = 50, plot = svg("svg", { viewBox: `0 0 ${W} ${H}`, width: W, height: H, role: "img", "aria-label": "Sub-timing curve" });
+  const v = values && values.length >= 2 ? values : [0, 1];
+  const n = v.length - 1, pts: string[] = [];
+  for (let i = 0; i <= 40; i++) {
+    const s = i / 40;
+    // Bernstein form of the Bézier time map
+    let y = 0, c = 1;
+    for (let k = 0; k <= n; k++) {
+      y += c * s ** k * (1 - s) ** (n - k) * v[k]!;
+      c = (c * (n - k)) / (k + 1);
+    }
+    pts.push(`${(s * W).toFixed(2)},${(H - y * H).toFixed(2)}`);
+  }
+  plot.append(svg("polyline", { points: pts.join(" "), fill: "none", stroke: "#1f77b4" }));
+  return plot;
+}
