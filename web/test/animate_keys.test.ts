@@ -2,7 +2,7 @@ import { describe, expect, it } from "vitest";
 import type { DocKey } from "../src/animate/channel";
 import { copyKeys, deleteKeys, keysInRange, moveKeys, pasteKeys, rescaleForFps, setHandle,
   setInterpolation, setKey, setTcb, snapToFrame } from "../src/animate/keys";
-import { StoryboardGraph } from "../src/animate/storyboard";
+import { normalizeTiming, offendingSegments, StoryboardGraph } from "../src/animate/storyboard";
 import { advance, initialState, stepFrame, describe as describePlayback, type PlaybackSettings } from "../src/animate/playback";
 
 const base: DocKey[] = [{ time: 0, value: [0, 0, 0] }, { time: 1, value: [1, 0, 0], interpolation: "bezier" }];
@@ -109,5 +109,25 @@ describe("playback clock", () => {
     expect(s.time).toBeCloseTo(1 / 24, 12);
     expect(stepFrame(0, -1, settings)).toBe(0);
     expect(stepFrame(0, 2, settings)).toBeCloseTo(2 / 24, 12);
+  });
+});
+
+describe("storyboard timing and refusals", () => {
+  it("reads the server's and the command line's timing into one shape", () => {
+    const server = normalizeTiming({ mode: "average", total: 8, critical_path: [0, 1, 2],
+      events: [{ id: "0", earliest: 0, latest: 0, average: 0, slack: 0 }, { id: "3", earliest: 4, latest: 6, average: 5, slack: 2 }],
+      segments: [{ id: "a", from: 0, to: 1, duration: 3, start: 0, end: 3, slack: 0, critical: true, actor: "luxo" }] });
+    const cli = normalizeTiming({ total: 8, critical_path: [0, 1, 2], events: { "3": { t: 4, T: 6, tm: 5 } },
+      segments: [{ from: 0, to: 1, duration: 3, slack: 0, critical: true, start: 0, end: 3 }] });
+    expect(server.events["3"]).toEqual({ earliest: 4, latest: 6, at: 5, slack: 2 });
+    expect(cli.events["3"]).toEqual(server.events["3"]);
+    expect(server.segments[0]).toMatchObject({ id: "a", from: "0", to: "1", critical: true, actor: "luxo" });
+    expect(cli.critical_path).toEqual(["0", "1", "2"]);
+  });
+  it("finds the arcs a refusal names", () => {
+    const g = StoryboardGraph.fromRecord({ a: { from: 0, to: 1 }, b: { from: 1, to: 2 }, c: { from: 2, to: 1 } });
+    expect([...offendingSegments("segments b, c: there is a cycle '1' → '2' → '1'", g)].sort()).toEqual(["b", "c"]);
+    expect([...offendingSegments("there is a cycle '1' → '2' → '1'", g)].sort()).toEqual(["b", "c"]);
+    expect([...offendingSegments("a cycle somewhere", g)].sort()).toEqual(["b", "c"]);
   });
 });

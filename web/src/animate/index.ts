@@ -32,7 +32,7 @@ export function install(studio: Studio): void {
     const u = D.secondsPerUnit(D.meta(studio.doc)), actors = graph.actors();
     const segs = [...graph.segments.entries()];
     timeline.setSegmentBars((timing?.segments ?? []).map((s, i) => {
-      const match = segs.find(([id, d]) => id === s.name || (`${d.from}` === `${s.from}` && `${d.to}` === `${s.to}`)) ?? segs[i];
+      const match = segs.find(([id, d]) => id === s.id || (`${d.from}` === s.from && `${d.to}` === s.to)) ?? segs[i];
       return { label: match?.[0] ?? `${s.from}→${s.to}`, start: s.start * u, end: s.end * u,
         colour: actorColour(actors, match?.[1].actor), critical: s.critical };
     }));

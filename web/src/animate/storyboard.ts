@@ -19,14 +19,57 @@ export interface DocSegment {
   tracks?: string[];
 }
 
-/** The server's timing answer (`kinegraph storyboard --json` has the same shape). */
+/** Storyboard timing, in seconds: the server's answer (`GET
+ * /api/projects/{id}/storyboard`: events a list of {id, earliest, latest, average,
+ * slack}) or `kinegraph storyboard --json` (events a map id → {t, T, tm}), read into
+ * one shape by {@link normalizeTiming}. */
 export interface StoryboardTiming {
+  mode: string;
   total: number;
-  critical_path: EventId[];
-  events: Record<string, { t: number; T: number; tm: number }>;
-  segments: { from: EventId; to: EventId; duration: number; slack: number; critical: boolean;
-    start: number; end: number; name?: string }[];
-  mode?: string;
+  critical_path: string[];
+  events: Record<string, { earliest: number; latest: number; at: number; slack: number }>;
+  segments: { id: string | null; from: string; to: string; duration: number; slack: number; critical: boolean;
+    start: number; end: number; actor: string | null }[];
+}
+
+type Raw = Record<string, unknown>;
+
+export function normalizeTiming(raw: Raw): StoryboardTiming {
+  const events: StoryboardTiming["events"] = {};
+  if (Array.isArray(raw.events)) {
+    for (const e of raw.events as Raw[]) {
+      events[String(e.id)] = { earliest: Number(e.earliest), latest: Number(e.latest), at: Number(e.average ?? e.at),
+        slack: Number(e.slack ?? Number(e.latest) - Number(e.earliest)) };
+    }
+  } else if (raw.events && typeof raw.events === "object") {
+    for (const [id, e] of Object.entries(raw.events as Record<string, Raw>)) {
+      events[id] = { earliest: Number(e.t), latest: Number(e.T), at: Number(e.tm), slack: Number(e.T) - Number(e.t) };
+    }
+  }
+  const segments = (Array.isArray(raw.segments) ? (raw.segments as Raw[]) : []).map((s) => ({
+    id: typeof s.id === "string" ? s.id : typeof s.name === "string" ? s.name : null,
+    from: String(s.from), to: String(s.to), duration: Number(s.duration ?? 0), slack: Number(s.slack ?? 0),
+    critical: !!s.critical, start: Number(s.start ?? 0), end: Number(s.end ?? 0),
+    actor: typeof s.actor === "string" ? s.actor : null }));
+  return { mode: typeof raw.mode === "string" ? raw.mode : "average", total: Number(raw.total ?? 0),
+    critical_path: (Array.isArray(raw.critical_path) ? raw.critical_path : []).map(String), events, segments };
+}
+
+/** Segment ids a refusal names: the server prefixes "segments a, b: …"; ids quoted
+ * in the message count too; failing both, the arcs on a cycle of the graph. */
+export function offendingSegments(message: string, graph: StoryboardGraph): Set<string> {
+  const out = new Set<string>();
+  const head = /^segments? ([^:]+):/.exec(message);
+  if (head) for (const id of head[1]!.split(/,\s*/)) if (graph.segments.has(id.trim())) out.add(id.trim());
+  const quoted = [...message.matchAll(/'([^']*)'/g)].map((m) => m[1]!);
+  for (const [id, s] of graph.segments) {
+    if (quoted.includes(id)) out.add(id);
+    for (let i = 0; i + 1 < quoted.length; i++) if (String(s.from) === quoted[i] && String(s.to) === quoted[i + 1]) out.add(id);
+  }
+  if (!out.size && /cycle/.test(message)) {
+    for (const [id, s] of graph.segments) if (graph.reaches(s.to, s.from)) out.add(id);
+  }
+  return out;
 }
 
 export const MODES = ["earliest", "latest", "fluid", "average"] as const;

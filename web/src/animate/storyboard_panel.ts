@@ -11,7 +11,7 @@
 import type { Studio } from "../studio";
 import * as D from "./docmodel";
 import { el, svg } from "./dom";
-import { actorColour, MODES, StoryboardGraph, type DocSegment, type StoryboardTiming } from "./storyboard";
+import { actorColour, MODES, normalizeTiming, offendingSegments, StoryboardGraph, type DocSegment, type StoryboardTiming } from "./storyboard";
 
 export interface StoryboardPanel { root: HTMLElement; timing(): StoryboardTiming | null; error(): string | null; refresh(): Promise<void> }
 
@@ -65,22 +65,6 @@ export function createStoryboardPanel(studio: Studio,
     doc.transact(() => doc.getMap("storyboard").set("mode", modeSelect.value), studio.origin);
   });
 
-  /** Segment ids the error names: the arcs along a named cycle, or ids quoted in it. */
-  function offending(message: string, graph: StoryboardGraph): Set<string> {
-    const out = new Set<string>();
-    const quoted = [...message.matchAll(/'([^']*)'/g)].map((m) => m[1]!);
-    for (const [id, s] of graph.segments) {
-      if (quoted.includes(id)) out.add(id);
-      for (let i = 0; i + 1 < quoted.length; i++) {
-        if (String(s.from) === quoted[i] && String(s.to) === quoted[i + 1]) out.add(id);
-      }
-    }
-    if (!out.size && /cycle/.test(message)) {
-      for (const [id, s] of graph.segments) if (graph.reaches(s.to, s.from)) out.add(id);
-    }
-    return out;
-  }
-
   function draw(): void {
     const graph = StoryboardGraph.fromRecord(D.segments(doc));
     const mode = doc.getMap("storyboard").get("mode");
@@ -94,23 +78,21 @@ export function createStoryboardPanel(studio: Studio,
     (plot.firstChild as SVGElement).innerHTML =
       '<marker id="kg-arrow" viewBox="0 0 10 10" refX="10" refY="5" markerWidth="6" markerHeight="6" orient="auto-start-reverse"><path d="M0,0L10,5L0,10z" fill="#444"/></marker>';
     const xy = (e: string) => { const p = pos.get(e)!; return [30 + p.column * COL, 25 + p.row * ROW] as const; };
-    const bad = error ? offending(error, graph) : new Set<string>();
+    const bad = error ? offendingSegments(error, graph) : new Set<string>();
     const critical = new Set<string>();
-    const segTiming = new Map<string, StoryboardTiming["segments"][number]>();
     if (timing) {
-      const cp = timing.critical_path.map(String);
+      const cp = timing.critical_path;
       for (let i = 0; i + 1 < cp.length; i++) critical.add(`${cp[i]}>${cp[i + 1]}`);
-      for (const s of timing.segments) segTiming.set(s.name ?? `${s.from}>${s.to}`, s);
     }
     for (const [id, s] of graph.segments) {
       const [x1, y1] = xy(String(s.from)), [x2, y2] = xy(String(s.to));
       const len = Math.hypot(x2 - x1, y2 - y1) || 1, ux = (x2 - x1) / len, uy = (y2 - y1) / len;
-      const t = segTiming.get(id) ?? timing?.segments.find((q) => `${q.from}` === `${s.from}` && `${q.to}` === `${s.to}`);
+      const t = timing?.segments.find((q) => q.id === id) ?? timing?.segments.find((q) => q.from === `${s.from}` && q.to === `${s.to}`);
       // bold: on the critical path (its two events consecutive there) and without slack
       const isCrit = !!t && t.critical && critical.has(`${s.from}>${s.to}`);
       const hover = t ? `${id}: ${s.from} → ${s.to}, duration ${s.duration ?? 0}, start ${t.start}, end ${t.end}, slack ${t.slack}` : `${id}: ${s.from} → ${s.to}, duration ${s.duration ?? 0}`;
       const g = svg("g", { role: "button", tabindex: "0", "aria-label": `segment ${id}`, "data-segment": id,
-        "data-critical": String(isCrit), "data-error": bad.has(id) ? "true" : null, class: "kg-arc" });
+        "data-critical": String(isCrit), "data-start": t?.start, "data-end": t?.end, "data-slack": t?.slack, "data-error": bad.has(id) ? "true" : null, class: "kg-arc" });
       const title = svg("title");
       title.textContent = bad.has(id) ? `${hover}\n${error}` : hover;
       g.append(title, svg("line", { x1: x1 + ux * R, y1: y1 + uy * R, x2: x2 - ux * R, y2: y2 - uy * R,
@@ -126,12 +108,13 @@ export function createStoryboardPanel(studio: Studio,
     for (const e of graph.events()) {
       const [x, y] = xy(e);
       const et = timing?.events[e];
-      const g = svg("g", { role: "button", "aria-label": `event ${e}`, "data-event": e, class: "kg-event", tabindex: "0" });
+      const g = svg("g", { role: "button", "aria-label": `event ${e}`, "data-event": e, class: "kg-event", tabindex: "0",
+        "data-earliest": et?.earliest, "data-latest": et?.latest, "data-slack": et?.slack });
       const title = svg("title");
-      title.textContent = et ? `event ${e}: earliest ${et.t}, latest ${et.T}, at ${et.tm}, slack ${et.T - et.t}` : `event ${e}`;
+      title.textContent = et ? `event ${e}: earliest ${et.earliest}, latest ${et.latest}, at ${et.at}, slack ${et.slack}` : `event ${e}`;
       const text = svg("text", { x, y: y + 4, "text-anchor": "middle", "font-size": 11, "pointer-events": "none" });
       text.textContent = e;
-      g.append(title, svg("circle", { cx: x, cy: y, r: R, fill: "#fff", stroke: "#333", "stroke-width": et && et.T - et.t === 0 ? 2.5 : 1 }), text);
+      g.append(title, svg("circle", { cx: x, cy: y, r: R, fill: "#fff", stroke: "#333", "stroke-width": et && et.slack === 0 ? 2.5 : 1 }), text);
       plot.append(g);
     }
     if (error) { errorLine.hidden = false; errorLine.textContent = error; } else { errorLine.hidden = true; errorLine.textContent = ""; }
@@ -187,8 +170,8 @@ export function createStoryboardPanel(studio: Studio,
     if (graph.segments.size === 0) { timing = null; error = null; draw(); onTiming(null, graph); return; }
     try {
       const r = await studio.api(`/api/projects/${encodeURIComponent(studio.projectId)}/storyboard`);
-      const body = (await r.json().catch(() => ({}))) as StoryboardTiming & { error?: string };
-      if (r.ok) { timing = body; error = null; }
+      const body = (await r.json().catch(() => ({}))) as Record<string, unknown> & { error?: string };
+      if (r.ok) { timing = normalizeTiming(body); error = null; }
       else if (r.status === 400) { timing = null; error = body.error ?? `storyboard refused (HTTP ${r.status})`; }
       else { timing = null; error = typeof statusErrors.storyboard === "string" ? statusErrors.storyboard : null; }
     } catch {
