@@ -1,9 +1,8 @@
 /**
  * Animation tools of the studio: the timeline with playback, the curve editor,
  * motion paths, increments, the storyboard graph and rendering. Each is a panel;
- * this module wires them to the Studio context: following another user's time,
- * publishing our own, and keeping a key in step with edits of its property at its
- * time.
+ * this module wires them to the Studio context, and keeps a key in step with edits
+ * of its property at its time.
  */
 
 import type { Studio } from "../studio";
@@ -52,23 +51,8 @@ export function install(studio: Studio): void {
   studio.menus.add("View", "Storyboard", () => studio.panels.show("storyboard"));
   studio.menus.add("View", "Render", () => studio.panels.show("render"));
 
-  // our time goes to the others (throttled to one update per frame); theirs comes
-  // back when we follow them
-  const aw = studio.awareness;
-  let sendPending = false;
-  studio.time.subscribe(() => {
-    if (sendPending) return;
-    sendPending = true;
-    requestAnimationFrame(() => { sendPending = false; aw.setLocalStateField("time", studio.time.get()); });
-  });
-  aw.setLocalStateField("time", studio.time.get());
-  aw.on("change", () => {
-    const mine = aw.getLocalState() as { following?: unknown } | null;
-    const leader = typeof mine?.following === "number" ? mine.following : null;
-    if (leader === null || timeline.playing()) return;
-    const theirs = aw.getStates().get(leader) as { time?: unknown } | undefined;
-    if (typeof theirs?.time === "number" && Number.isFinite(theirs.time)) studio.time.set(theirs.time);
-  });
+  // publishing our time and following another user's (camera and time) is the
+  // workspace's presence (collab/follow.ts): scrubbing sets studio.time, which it sends
 
   // editing a keyed property at one of its keys' times updates that key
   studio.doc.getMap("nodes").observeDeep((events, txn) => {

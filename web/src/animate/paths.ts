@@ -9,7 +9,7 @@
 
 import * as THREE from "three";
 import type { Studio } from "../studio";
-import { deleteControlPoint, insertControlPoint, PathMotion } from "./bspline";
+import { deleteControlPoint, insertControlPoint, PathMotion, tickSpacing } from "./bspline";
 import * as D from "./docmodel";
 import { el } from "./dom";
 
@@ -177,7 +177,22 @@ export function createPathTools(studio: Studio): PathTools {
       });
       list.append(row);
     });
-    root.append(list);
+    root.append(list, tickSummary(p));
+  }
+
+  /** The speed in words: how far apart the per-frame ticks are (scene units). */
+  function tickSummary(p: D.PathItem): HTMLElement {
+    const out = el("p", { role: "status", "aria-label": "Path ticks" });
+    try {
+      const [s, e] = interval(p);
+      const gaps = tickSpacing(new PathMotion(p.control_points, p.degree, p.speed).ticks(s, e, D.meta(doc).fps));
+      if (gaps.length) {
+        const lo = Math.min(...gaps), hi = Math.max(...gaps);
+        out.textContent = `${gaps.length + 1} ticks, ${lo.toFixed(3)} to ${hi.toFixed(3)} apart`;
+        Object.assign(out.dataset, { count: String(gaps.length + 1), min: String(lo), max: String(hi) });
+      }
+    } catch (err) { out.textContent = (err as Error).message; }
+    return out;
   }
 
   function refresh(): void { renderPanel(); drawOverlay(); }

@@ -6,6 +6,7 @@ export const TIMELINE_CSS = `
 .kg-tl-toolbar input[type=number] { width: 4.5em; }
 .kg-tl-status { margin-left: auto; color: #555; font-variant-numeric: tabular-nums; }
 .kg-tl-lanes { position: relative; padding-left: 140px; user-select: none; touch-action: none; }
+.kg-tl-inner { position: relative; }
 .kg-tl-ruler { position: relative; height: 18px; border-bottom: 1px solid #bbb; cursor: col-resize; }
 .kg-tl-tick { position: absolute; top: 0; font-size: 10px; color: #666; white-space: nowrap; border-left: 1px solid #bbb; padding-left: 2px; }
 .kg-tl-rows { position: relative; min-height: 40px; }

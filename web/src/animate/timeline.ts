@@ -73,7 +73,8 @@ export function createTimeline(studio: Studio, statusTarget: () => HTMLElement |
   const rangeBand = el("div", { class: "kg-tl-range", "aria-hidden": "true" });
   const rows = el("div", { class: "kg-tl-rows" });
   const boxEl = el("div", { class: "kg-tl-box", hidden: true });
-  const lanes = el("div", { class: "kg-tl-lanes" }, ruler, rangeBand, rows, playhead, boxEl);
+  const inner = el("div", { class: "kg-tl-inner" }, ruler, rangeBand, rows, playhead, boxEl);
+  const lanes = el("div", { class: "kg-tl-lanes" }, inner);
   const root = el("div", { class: "kg-timeline" }, toolbar, lanes);
 
   const fps = () => D.meta(doc).fps;
@@ -293,7 +294,7 @@ export function createTimeline(studio: Studio, statusTarget: () => HTMLElement |
     if (Math.abs(ev.clientX - drag.x0) + Math.abs(ev.clientY - drag.y0) > 3) drag.moved = true;
     if (drag.kind === "scrub") studio.time.set(secondsAt(ev.clientX));
     else if (drag.kind === "box" && drag.moved) {
-      const r = lanes.getBoundingClientRect();
+      const r = inner.getBoundingClientRect();
       Object.assign(boxEl.style, { left: `${Math.min(ev.clientX, drag.x0) - r.left}px`, top: `${Math.min(ev.clientY, drag.y0) - r.top}px`,
         width: `${Math.abs(ev.clientX - drag.x0)}px`, height: `${Math.abs(ev.clientY - drag.y0)}px` });
       boxEl.hidden = false;
@@ -395,21 +396,29 @@ export function createTimeline(studio: Studio, statusTarget: () => HTMLElement |
     ev.stopPropagation();
   });
 
+  // capture phase: a key the timeline handles (Delete of selected keys) must not also
+  // reach the workspace's shortcuts (Delete removes the selected nodes there)
   document.addEventListener("keydown", (ev) => {
-    if (typing(ev.target) || ev.altKey || !root.isConnected) return;
+    if (typing(ev.target) || ev.altKey || !root.isConnected || document.querySelector("dialog[open]")) return;
     const mod = ev.ctrlKey || ev.metaKey;
     const inTimeline = root.contains(document.activeElement);
-    if (ev.key === " " && !mod) { play(!state.playing); ev.preventDefault(); }
-    else if ((ev.key === "ArrowLeft" || ev.key === "ArrowRight") && !mod) {
+    if (ev.target === playhead && ev.key !== " " && ev.key !== "i" && ev.key !== "I") return;
+    // Space on a focused control is that control's own click
+    const onControl = (ev.target as Element | null)?.closest?.("button,a,summary,[role=button],[role=treeitem],[role=menuitem]");
+    let handled = true;
+    if (ev.key === " " && !mod && !onControl) play(!state.playing);
+    else if ((ev.key === "ArrowLeft" || ev.key === "ArrowRight") && !mod && !(ev.target as Element | null)?.closest?.("[role=menubar],[role=tree]")) {
       studio.time.set(stepFrame(studio.time.get(), ev.key === "ArrowLeft" ? -1 : 1, { ...settings(), range: [0, duration()] }));
-      ev.preventDefault();
-    } else if ((ev.key === "i" || ev.key === "I") && !mod) { insertKeys(); ev.preventDefault(); }
-    else if (mod && ev.key === "c" && inTimeline) { copySelected(); ev.preventDefault(); }
-    else if (mod && ev.key === "v" && inTimeline) { pasteAtPlayhead(); ev.preventDefault(); }
+    } else if ((ev.key === "i" || ev.key === "I") && !mod) insertKeys();
+    else if (mod && ev.key === "c" && inTimeline) copySelected();
+    else if (mod && ev.key === "v" && inTimeline) pasteAtPlayhead();
     else if ((ev.key === "Delete" || ev.key === "Backspace") && inTimeline) {
-      editSelected((t, idx) => deleteKeys(t.keys, idx)); selection.clear(); refresh(); ev.preventDefault();
-    }
-  });
+      editSelected((t, idx) => deleteKeys(t.keys, idx));
+      selection.clear();
+      refresh();
+    } else handled = false;
+    if (handled) { ev.preventDefault(); ev.stopImmediatePropagation(); }
+  }, { capture: true });
 
   studio.time.subscribe(() => renderPlayhead());
   let pending = false;
