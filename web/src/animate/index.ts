@@ -54,6 +54,16 @@ export function install(studio: Studio): void {
   // publishing our time and following another user's (camera and time) is the
   // workspace's presence (collab/follow.ts): scrubbing sets studio.time, which it sends
 
+  // the glb's film plays in a repeating loop, so setting the mixer to exactly its end
+  // wraps to frame 0: hold the last pose there instead (a microsecond before the end)
+  const holdEnd = () => {
+    const mixer = studio.viewport.mixer(), t = studio.time.get();
+    const end = Math.max(0, ...studio.viewport.clips().map((c) => c.duration));
+    if (mixer && end > 0 && t >= end - 1e-9) { mixer.setTime(end - 1e-6); studio.viewport.requestRender(); }
+  };
+  studio.time.subscribe(holdEnd);
+  studio.sceneVersion.subscribe(() => requestAnimationFrame(holdEnd));
+
   // editing a keyed property at one of its keys' times updates that key
   studio.doc.getMap("nodes").observeDeep((events, txn) => {
     if (txn.origin !== studio.origin) return;
