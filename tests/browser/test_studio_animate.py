@@ -133,7 +133,7 @@ def test_play_and_screens_differ(studio, keyed):  # noqa: F811
     wait_for(lambda: slider.get_attribute("aria-valuenow") != "0", "the playhead to move")
     page.locator("body").press("Space")
     page.get_by_role("region", name="Timeline").get_by_role("button", name="Play").wait_for()
-    status = page.get_by_role("status", name="Status").inner_text()
+    status = page.get_by_role("status", name="Status", exact=True).inner_text()
     assert re.search(r"frame \d+", status) and ("fps" in status or "dropped" in status), status
     # arrow keys step frames
     frame = int(slider.get_attribute("aria-valuenow"))
@@ -158,8 +158,9 @@ def test_curve_editor_draws_kinegraphs_values(studio, keyed):  # noqa: F811
     result = build(doc)
     node = result.nodes[keyed["node"]]
     plot = curves.get_by_role("img", name="Curves")
-    line = plot.locator("polyline[data-component='0']").first
-    line.wait_for()
+    (tid,) = [k for k, t in doc["tracks"].items() if t["property"] == "translation"]
+    line = plot.locator(f"polyline[data-track='{tid}'][data-component='0']")
+    line.wait_for(state="attached")
     t0, t1, v0, v1, width, height = map(float, plot.get_attribute("data-view").split())
     times = np.array([float(t) for t in line.get_attribute("data-times").split()])
     points = np.array([[float(c) for c in p.split(",")] for p in line.get_attribute("points").split()])
@@ -269,9 +270,9 @@ def test_path_points_shape_the_motion(studio, studio_browser):  # noqa: F811
         def mid_position():
             doc = document(studio, pid)
             result = build(doc)
-            return result.animation.sample(result.nodes[nid], "translation", [0.5])[0]
+            return result.animation.sample(result.nodes[nid], "path", [0.5])[0]["translation"]
 
-        before = wait_for(lambda: document(studio, pid)["paths"] and mid_position(), "the path")
+        before = wait_for(lambda: document(studio, pid)["paths"] and [mid_position()], "the path")[0]
         spread = float(ticks.get_attribute("data-max")) / float(ticks.get_attribute("data-min"))
         # move control points 1 and 2 next to point 3: the ticks crowd there
         for i, (x, y) in ((1, (2.9, 0.0)), (2, (2.95, 0.05))):

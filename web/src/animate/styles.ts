@@ -14,14 +14,14 @@ export const TIMELINE_CSS = `
 .kg-tl-label { position: absolute; left: -140px; width: 136px; overflow: hidden; text-overflow: ellipsis; white-space: nowrap; line-height: 20px; }
 .kg-tl-lane { position: absolute; inset: 0; }
 .kg-tl-key { position: absolute; top: 4px; width: 11px; height: 11px; margin-left: -6px; padding: 0; border: 1px solid #333;
-  background: #f4c542; transform-origin: center; rotate: 45deg; cursor: ew-resize; }
+  background: #f4c542; transform-origin: center; rotate: 45deg; cursor: ew-resize; z-index: 1; }
 .kg-tl-key.kg-step { background: #9aa; } .kg-tl-key.kg-bezier { background: #7cc36e; } .kg-tl-key.kg-tcb { background: #c38ee0; }
 .kg-tl-key[aria-pressed=true] { outline: 2px solid #1f6feb; background: #fff; }
 .kg-tl-block { position: absolute; top: 3px; height: 14px; background: #cfe3ff; border: 1px solid #5b8bd6; font-size: 10px; text-align: center; overflow: hidden; }
 .kg-tl-bars { height: 26px; }
 .kg-tl-bar { position: absolute; height: 5px; opacity: 0.8; }
 .kg-tl-bar.kg-critical { height: 6px; outline: 1px solid #000; }
-.kg-tl-playhead { position: absolute; top: 0; bottom: 0; width: 2px; margin-left: -1px; background: #e5484d; cursor: col-resize; }
+.kg-tl-playhead { position: absolute; top: 0; bottom: 0; width: 2px; margin-left: -1px; background: #e5484d; pointer-events: none; }
 .kg-tl-playhead:focus { outline: 2px solid #1f6feb; }
 .kg-tl-range { position: absolute; top: 0; height: 18px; background: rgba(31, 111, 235, 0.12); pointer-events: none; }
 .kg-tl-box { position: absolute; border: 1px dashed #1f6feb; background: rgba(31, 111, 235, 0.08); pointer-events: none; }

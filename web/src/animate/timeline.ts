@@ -139,7 +139,13 @@ export function createTimeline(studio: Studio, statusTarget: () => HTMLElement |
     return typeof name === "string" && name ? name : id;
   }
 
+  let drawn = "";
   function renderRows(): void {
+    // rebuild only when something shown changed (keeps elements stable under the pointer)
+    const shown = JSON.stringify([D.tracks(doc), D.incrementsItems(doc), bars, duration(), fps(),
+      [...selection].map(([k, v]) => [k, [...v]]), [...doc.getMap("nodes").keys()].map(nodeName)]);
+    if (shown === drawn) return;
+    drawn = shown;
     rows.replaceChildren();
     const u = unit();
     for (const track of D.tracks(doc)) {
@@ -310,7 +316,7 @@ export function createTimeline(studio: Studio, statusTarget: () => HTMLElement |
     if (!d) return;
     if (d.kind === "keys" && d.moved) {
       const dt = secondsAt(ev.clientX) - d.t0;
-      if (Math.abs(dt) > 1e-9) moveSelected(dt); else renderRows();
+      if (Math.abs(dt) > 1e-9) moveSelected(dt); else { drawn = ""; renderRows(); }
     } else if (d.kind === "box") {
       if (!d.moved) { selection.clear(); studio.time.set(secondsAt(ev.clientX)); renderRows(); return; }
       const x0 = Math.min(d.x0, ev.clientX), x1 = Math.max(d.x0, ev.clientX);
