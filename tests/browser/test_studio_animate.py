@@ -6,6 +6,7 @@ rendering. One server and one browser for the module; one project per scenario.
 
 from __future__ import annotations
 
+import http.client
 import json
 import math
 import re
@@ -33,15 +34,16 @@ def document(server, pid: str) -> dict:
     return json.loads(data)
 
 
-def wait_for(predicate, what: str, timeout: float = 30.0, every: float = 0.25):
-    """Polls ``predicate`` until it returns a true value (returned), or fails."""
+def wait_for(predicate, what, timeout: float = 30.0, every: float = 0.25):
+    """Polls ``predicate`` until it returns a true value (returned), or fails saying
+    ``what`` (a text, or a function giving it then)."""
     deadline = time.monotonic() + timeout
     while True:
         value = predicate()
         if value:
             return value
         if time.monotonic() > deadline:
-            pytest.fail(f"timed out waiting for {what}")
+            pytest.fail(f"timed out waiting for {what() if callable(what) else what}")
         time.sleep(every)
 
 
@@ -223,7 +225,10 @@ def test_increments_sequences_accumulate(studio, studio_browser):  # noqa: F811
 def glb_rotation(server, pid: str, node_id: str, t: float):
     """The rotation (w, x, y, z) of node ``node_id`` at ``t`` s in the project's scene.glb,
     from its glTF animation (linear samples), or None when the glb does not animate it."""
-    status, data, _ = server.request("GET", f"/api/projects/{pid}/scene.glb")
+    try:
+        status, data, _ = server.request("GET", f"/api/projects/{pid}/scene.glb")
+    except http.client.HTTPException:   # the glb replaced while it was read: ask again
+        return None
     if status != 200:
         return None
     path = Path(tempfile.mkdtemp()) / "scene.glb"
@@ -349,13 +354,14 @@ def test_render_24_frames_to_mp4(studio, keyed, tmp_path):  # noqa: F811
         pytest.skip("this server has no render jobs yet")
     av = pytest.importorskip("av")
     page = keyed["page"]
-    panel = page.get_by_role("region", name="Render")
+    panel = page.get_by_role("group", name="Render settings")
     for name, value in (("Width", "320"), ("Height", "240"), ("First frame", "0"), ("Last frame", "23")):
         panel.get_by_role("spinbutton", name=name).fill(value)
     panel.get_by_role("combobox", name="Format").select_option("mp4")
-    panel.get_by_role("button", name="Render").click()
+    panel.get_by_role("button", name="Render", exact=True).click()
     status = panel.get_by_role("status", name="Render status")
-    wait_for(lambda: re.search(r"done|failed|cancelled", status.inner_text()), "the render", timeout=240, every=1)
+    wait_for(lambda: re.search(r"done|failed|cancelled", status.inner_text()),
+             lambda: f"the render (status: {status.inner_text()!r})", timeout=240, every=1)
     assert "24/24 frames (100 %)" in status.inner_text(), status.inner_text()
     with page.expect_download() as info:
         panel.get_by_role("link", name="Download MP4").click()

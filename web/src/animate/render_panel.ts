@@ -1,6 +1,6 @@
 /**
- * The render panel: settings (size in pixels, fps, shading, anti-aliasing, frame
- * range, fades in and out in seconds, format), "Render" starts a server job
+ * The render panel: settings (size in pixels, fps, shading, anti-aliasing samples
+ * per pixel 1/4/16, frame range, fades in and out in frames, format), "Render" starts a server job
  * (`POST /api/projects/{id}/renders`) whose progress events
  * (`GET /api/renders/{job}/events`, Server-Sent Events read through `studio.api` so
  * the token goes along) drive a progress bar with frames done, frames per second and
@@ -49,9 +49,10 @@ export function createRenderPanel(studio: Studio): { root: HTMLElement; refreshL
   const num = (label: string, value: number, step = "1") => el("input", { type: "number", "aria-label": label, value: String(value), step });
   const width = num("Width", 320), height = num("Height", 240), fps = num("Render fps", 24, "any");
   const first = num("First frame", 0), last = num("Last frame", 23);
-  const fadeIn = num("Fade in (s)", 0, "any"), fadeOut = num("Fade out (s)", 0, "any");
+  const fadeIn = num("Fade in (frames)", 0), fadeOut = num("Fade out (frames)", 0);
   const shading = el("select", { "aria-label": "Shading" }, ...SHADINGS.map((s) => el("option", { value: s, text: s, selected: s === "gouraud" })));
-  const aa = el("input", { type: "checkbox", "aria-label": "Anti-aliasing", checked: true });
+  const aa = el("select", { "aria-label": "Anti-aliasing" }, el("option", { value: "1", text: "off" }),
+    el("option", { value: "4", text: "4×", selected: true }), el("option", { value: "16", text: "16×" }));
   const format = el("select", { "aria-label": "Format" }, el("option", { value: "mp4", text: "MP4" }),
     el("option", { value: "gif", text: "GIF" }), el("option", { value: "png", text: "PNG sequence" }));
   const renderButton = el("button", { type: "button", text: "Render" });
@@ -62,7 +63,7 @@ export function createRenderPanel(studio: Studio): { root: HTMLElement; refreshL
   const result = el("div", { class: "kg-render-result", "aria-label": "Render result", role: "region" });
   const list = el("ul", { "aria-label": "Past renders" });
   const field = (label: string, input: HTMLElement) => el("label", { class: "kg-field" }, el("span", { text: label }), input);
-  const root = el("div", { class: "kg-render" },
+  const root = el("div", { class: "kg-render", role: "group", "aria-label": "Render settings" },
     el("div", { class: "kg-panel-row" }, field("W", width), field("H", height), field("fps", fps), field("shading", shading),
       field("AA", aa), field("format", format)),
     el("div", { class: "kg-panel-row" }, field("frames", first), last, field("fade in", fadeIn), field("fade out", fadeOut)),
@@ -75,11 +76,11 @@ export function createRenderPanel(studio: Studio): { root: HTMLElement; refreshL
     if (preview) {
       const m = D.meta(studio.doc);
       const f0 = Math.round(studio.time.get() * m.fps);
-      return { size: [160, 120], fps: m.fps, shading: "gouraud", aa: false, format: "gif", frames: [f0, f0 + 23], fade_in: 0, fade_out: 0 };
+      return { size: [160, 120], fps: m.fps, shading: "gouraud", aa: 1, format: "gif", frames: [f0, f0 + 23], fade_in: 0, fade_out: 0 };
     }
-    return { size: [Number(width.value), Number(height.value)], fps: Number(fps.value), shading: shading.value, aa: aa.checked,
+    return { size: [Number(width.value), Number(height.value)], fps: Number(fps.value), shading: shading.value, aa: Number(aa.value),
       format: format.value, frames: first.value === "" || last.value === "" ? null : [Number(first.value), Number(last.value)],
-      fade_in: Number(fadeIn.value) || 0, fade_out: Number(fadeOut.value) || 0 };
+      fade_in: Math.max(0, Math.round(Number(fadeIn.value) || 0)), fade_out: Math.max(0, Math.round(Number(fadeOut.value) || 0)) };
   }
 
   function show(j: RenderJob): void {

@@ -16,6 +16,7 @@ import { actorColour, MODES, normalizeTiming, offendingSegments, StoryboardGraph
 export interface StoryboardPanel { root: HTMLElement; timing(): StoryboardTiming | null; error(): string | null; refresh(): Promise<void> }
 
 const COL = 110, ROW = 56, R = 13;
+const QUIET_MS = 600;
 
 export function createStoryboardPanel(studio: Studio,
   onTiming: (t: StoryboardTiming | null, graph: StoryboardGraph) => void): StoryboardPanel {
@@ -168,24 +169,48 @@ export function createStoryboardPanel(studio: Studio,
     const graph = StoryboardGraph.fromRecord(D.segments(doc));
     const statusErrors = (doc.getMap("status").get("errors") ?? {}) as Record<string, string>;
     if (graph.segments.size === 0) { timing = null; error = null; draw(); onTiming(null, graph); return; }
-    try {
-      const r = await studio.api(`/api/projects/${encodeURIComponent(studio.projectId)}/storyboard`);
-      const body = (await r.json().catch(() => ({}))) as Record<string, unknown> & { error?: string };
-      if (r.ok) { timing = normalizeTiming(body); error = null; }
-      else if (r.status === 400) { timing = null; error = body.error ?? `storyboard refused (HTTP ${r.status})`; }
-      else { timing = null; error = typeof statusErrors.storyboard === "string" ? statusErrors.storyboard : null; }
-    } catch {
+    const ends = graph.ends();
+    // the server's last build refused the storyboard: its own message, without asking
+    // again (a refusal answers 400, which the browser logs as an error)
+    const refusedBy = typeof statusErrors.storyboard === "string" ? statusErrors.storyboard
+      : [...graph.segments.keys()].map((id) => statusErrors[id]).find((m) => typeof m === "string");
+    if (refusedBy) {
       timing = null;
-      error = typeof statusErrors.storyboard === "string" ? statusErrors.storyboard : null;
+      error = refusedBy;
+    } else if (graph.order() === null || ends.starts.length !== 1 || ends.finishes.length !== 1) {
+      // the server would refuse it (a 400): show its build message from the status, or
+      // say locally what is wrong while that arrives
+      timing = null;
+      error = graph.order() === null ? "the storyboard has a cycle"
+          : `the storyboard needs one start and one end event (starts ${ends.starts.join(", ")}; ends ${ends.finishes.join(", ")})`;
+    } else if (builtAt < editedAt) {
+      // the server has not rebuilt since our last edit: its answer would be stale; the
+      // status change that follows its rebuild asks again
+      return;
+    } else {
+      try {
+        const r = await studio.api(`/api/projects/${encodeURIComponent(studio.projectId)}/storyboard`);
+        const body = (await r.json().catch(() => ({}))) as Record<string, unknown> & { error?: string };
+        if (r.ok) { timing = normalizeTiming(body); error = null; }
+        else if (r.status === 400) { timing = null; error = body.error ?? `storyboard refused (HTTP ${r.status})`; }
+        else { timing = null; error = typeof statusErrors.storyboard === "string" ? statusErrors.storyboard : null; }
+      } catch {
+        timing = null;
+        error = typeof statusErrors.storyboard === "string" ? statusErrors.storyboard : null;
+      }
     }
     draw();
     onTiming(timing, graph);
   }
 
   let timer = 0;
-  const schedule = () => { clearTimeout(timer); timer = window.setTimeout(() => void refresh(), 150); };
-  doc.getMap("storyboard").observeDeep(schedule);
-  doc.getMap("status").observeDeep(schedule);
+  // the timing is asked for once edits and the server's rebuilds have gone quiet: the
+  // server answers for its copy of the document, which must have caught up with ours
+  // (asking earlier gets a refusal of a half-received storyboard)
+  const schedule = () => { clearTimeout(timer); timer = window.setTimeout(() => void refresh(), QUIET_MS); };
+  let editedAt = 0, builtAt = 0;
+  doc.getMap("storyboard").observeDeep(() => { editedAt = performance.now(); draw(); schedule(); });
+  doc.getMap("status").observeDeep(() => { builtAt = performance.now(); schedule(); });
   draw();
   void refresh();
   return { root, timing: () => timing, error: () => error, refresh };
