@@ -1,6 +1,6 @@
 import { describe, expect, it } from "vitest";
 import * as Y from "yjs";
-import { insertKeys, meta, segments, trackFor, tracks, updateKeyAtTime, writeItem, writeSegment, deleteSegment } from "../src/animate/docmodel";
+import { deleteSegment, insertKeys, meta, segments, setFrameRate, trackFor, tracks, updateKeyAtTime, writeItem, writeSegment } from "../src/animate/docmodel";
 
 function vaseDoc(timing: "seconds" | "frames" = "seconds"): Y.Doc {
   const doc = new Y.Doc();
@@ -53,5 +53,23 @@ describe("document model", () => {
     expect(segments(doc)).toEqual({ s1: { from: 0, to: 1, duration: 3 } });
     deleteSegment(doc, "s1", origin);
     expect(segments(doc)).toEqual({});
+  });
+});
+
+describe("frame rate", () => {
+  it("keeps motion at its times in seconds", () => {
+    const doc = vaseDoc("frames");
+    const origin = {};
+    insertKeys(doc, "vase", 1, origin, ["translation"]);
+    writeSegment(doc, "s", { from: 0, to: 1, duration: 48 }, origin);
+    setFrameRate(doc, 30, origin);
+    expect(meta(doc).fps).toBe(30);
+    expect(tracks(doc)[0]!.keys[0]!.time).toBe(30);
+    expect(segments(doc).s!.duration).toBe(60);
+    const secs = vaseDoc("seconds");
+    insertKeys(secs, "vase", 1, origin, ["translation"]);
+    setFrameRate(secs, 30, origin);
+    expect(tracks(secs)[0]!.keys[0]!.time).toBe(1);
+    expect(() => setFrameRate(secs, 0, origin)).toThrow(/1 to 1000/);
   });
 });

@@ -12,7 +12,7 @@ import * as Y from "yjs";
 import type { DocKey } from "./channel";
 import type { DocSequence } from "./increments";
 import type { DocSegment } from "./storyboard";
-import { setKey } from "./keys";
+import { rescaleForFps, setKey } from "./keys";
 
 export interface Meta { fps: number; timing: "seconds" | "frames"; duration: number | null }
 
@@ -203,4 +203,31 @@ export function updateKeyAtTime(doc: Y.Doc, nodeId: string, property: string, se
   if (value === null || JSON.stringify(value) === JSON.stringify(track.keys[i]!.value)) return null;
   writeItem(doc, "tracks", track.id, { keys: setKey(track.keys, t, value) }, origin);
   return track.id;
+}
+
+/**
+ * Change the document's frame rate keeping every motion at its times in seconds: with
+ * times in frames (`meta.timing` "frames") each key time, handle dt, start, end,
+ * duration and segment duration is rescaled in the same transaction (not the keys of a
+ * track a segment drives: those are fractions of the segment); with times in
+ * seconds only `meta.fps` changes (increments, counted in frames, then play faster or
+ * slower, as frames do).
+ */
+export function setFrameRate(doc: Y.Doc, fps: number, origin: unknown): void {
+  if (!(fps >= 1 && fps <= 1000)) throw new Error(`frame rate ${fps}: give 1 to 1000 frames per second`);
+  const m = meta(doc);
+  const f = fps / m.fps;
+  doc.transact(() => {
+    doc.getMap("meta").set("fps", fps);
+    if (m.timing !== "frames" || f === 1) return;
+    // keys of a track a segment drives are fractions of the segment: they stay
+    const driven = new Set(Object.values(segments(doc)).flatMap((s) => s.tracks ?? []));
+    for (const t of tracks(doc)) {
+      if (!driven.has(t.id)) writeItem(doc, "tracks", t.id, { start: t.start * f, keys: rescaleForFps(t.keys, m.fps, fps, "frames") }, origin);
+    }
+    for (const p of paths(doc)) writeItem(doc, "paths", p.id, { start: p.start * f, end: p.end === null ? null : p.end * f }, origin);
+    for (const i of incrementsItems(doc)) writeItem(doc, "increments", i.id, { start: i.start * f }, origin);
+    for (const [id, s] of Object.entries(segments(doc))) writeSegment(doc, id, { duration: (s.duration ?? 0) * f }, origin);
+    if (m.duration !== null) doc.getMap("meta").set("duration", m.duration * f);
+  }, origin);
 }

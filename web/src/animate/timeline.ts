@@ -62,10 +62,13 @@ export function createTimeline(studio: Studio, statusTarget: () => HTMLElement |
   const copyButton = button("Copy keys", "Copy");
   const pasteButton = button("Paste keys", "Paste");
   const deleteButton = button("Delete keys", "Delete");
+  const fpsInput = el("input", { type: "number", "aria-label": "Frame rate", step: "any", min: "1", max: "1000", title: "frames per second" });
+  const durationInput = el("input", { type: "number", "aria-label": "Duration (s)", step: "any", min: "0", placeholder: "auto" });
   const status = el("span", { class: "kg-tl-status", role: "status", "aria-label": "Playback status" });
   const toolbar = el("div", { class: "kg-tl-toolbar", role: "toolbar", "aria-label": "Timeline tools" },
     playButton, loopSelect, rateInput, el("span", { text: "range" }), startInput, endInput,
-    insertButton, interpSelect, copyButton, pasteButton, deleteButton, status);
+    insertButton, interpSelect, copyButton, pasteButton, deleteButton,
+    el("span", { text: "fps" }), fpsInput, el("span", { text: "duration" }), durationInput, status);
 
   const ruler = el("div", { class: "kg-tl-ruler", "aria-hidden": "true" });
   const playhead = el("div", { class: "kg-tl-playhead", role: "slider", tabindex: "0", "aria-label": "Playhead",
@@ -187,7 +190,13 @@ export function createTimeline(studio: Studio, statusTarget: () => HTMLElement |
     }
   }
 
-  function refresh(): void { renderRuler(); renderRows(); renderPlayhead(); }
+  function renderDocFields(): void {
+    const m = D.meta(doc);
+    if (document.activeElement !== fpsInput) fpsInput.value = String(m.fps);
+    if (document.activeElement !== durationInput) durationInput.value = m.duration === null ? "" : String(m.duration * D.secondsPerUnit(m));
+  }
+
+  function refresh(): void { renderRuler(); renderRows(); renderPlayhead(); renderDocFields(); }
 
   // -- keys -------------------------------------------------------------------------
   function selectedIndices(track: D.Track): number[] {
@@ -385,6 +394,16 @@ export function createTimeline(studio: Studio, statusTarget: () => HTMLElement |
     if (v) editSelected((t, idx) => setInterpolation(t.keys, idx, v));
     interpSelect.value = "";
     refresh();
+  });
+  fpsInput.addEventListener("change", () => {
+    try { D.setFrameRate(doc, Number(fpsInput.value), studio.origin); } catch (err) { studio.notify((err as Error).message, "error"); }
+    refresh();
+  });
+  durationInput.addEventListener("change", () => {
+    const v = durationInput.value === "" ? null : Number(durationInput.value);
+    if (v !== null && !(v >= 0.001 && v <= 3600)) { studio.notify("duration: give 0.001 to 3600 seconds, or leave it empty for automatic", "error"); return; }
+    const m = D.meta(doc);
+    doc.transact(() => doc.getMap("meta").set("duration", v === null ? null : v / D.secondsPerUnit(m)), studio.origin);
   });
   insertButton.addEventListener("click", insertKeys);
   copyButton.addEventListener("click", copySelected);
