@@ -52,6 +52,20 @@ def has_route(server, path: str) -> bool:
     return status != 404 or b"no such project" in _
 
 
+_COMPLETE: dict = {}   # server url → whether it has the render and storyboard routes
+
+
+def assert_clean(sp, server) -> None:
+    """No console errors; a 404 only counts where the server has the render and
+    storyboard routes (a branch without them answers the panels' requests 404)."""
+    if server.url not in _COMPLETE:
+        probe = server.create_project("probe", "empty")
+        _COMPLETE[server.url] = has_route(server, f"/api/projects/{probe}/renders") and \
+            has_route(server, f"/api/projects/{probe}/storyboard")
+    complete = _COMPLETE[server.url]
+    sp.assert_clean(allow=() if complete else (r"status of 404",))
+
+
 def add_cuboid(page) -> None:
     page.get_by_role("menuitem", name="Add").click()
     page.get_by_role("menu", name="Add").get_by_role("menuitem", name="Cuboid").click()
@@ -114,7 +128,7 @@ def test_keys_at_0_and_24_reach_the_document(studio, keyed):  # noqa: F811
     wait_for(lambda: [t for t in document(studio, keyed["pid"])["tracks"].values()
                       if t["property"] == "translation"][0]["keys"][1]["value"] == [3, 1, 0],
              "the key at frame 24 updated")
-    keyed["sp"].assert_clean()
+    assert_clean(keyed["sp"], studio)
 
 
 def test_play_and_screens_differ(studio, keyed):  # noqa: F811
@@ -141,7 +155,14 @@ def test_play_and_screens_differ(studio, keyed):  # noqa: F811
     frame = int(slider.get_attribute("aria-valuenow"))
     page.locator("body").press("ArrowLeft" if frame > 0 else "ArrowRight")
     assert abs(int(slider.get_attribute("aria-valuenow")) - frame) == 1
-    keyed["sp"].assert_clean()
+    # onion skin: translucent poses at the keys before and after the playhead
+    set_playhead(page, 12)
+    page.wait_for_timeout(150)
+    plain = canvas_shot(page)
+    page.get_by_role("region", name="Onion skin").get_by_role("checkbox", name="Onion skin").check()
+    wait_for(lambda: canvas_shot(page) != plain, "the onion skin drawn")
+    page.get_by_role("region", name="Onion skin").get_by_role("checkbox", name="Onion skin").uncheck()
+    assert_clean(keyed["sp"], studio)
 
 
 def test_curve_editor_draws_kinegraphs_values(studio, keyed):  # noqa: F811
@@ -172,7 +193,7 @@ def test_curve_editor_draws_kinegraphs_values(studio, keyed):  # noqa: F811
     y_expected = height - pad - (expected - v0) / (v1 - v0) * (height - 2 * pad)
     # the plot is drawn at its viewBox scale; one pixel of it
     assert np.max(np.abs(points[picks, 1] - y_expected)) < 1.0
-    keyed["sp"].assert_clean()
+    assert_clean(keyed["sp"], studio)
 
 
 def test_two_users_follow_time_and_see_keys(studio, studio_browser, keyed):  # noqa: F811
@@ -188,10 +209,10 @@ def test_two_users_follow_time_and_see_keys(studio, studio_browser, keyed):  # n
         set_playhead(keyed["page"], 12)
         keyed["page"].get_by_role("region", name="Timeline").get_by_role("button", name="Insert key").click()
         b_timeline.get_by_role("button", name=re.compile(r"key Cuboid translation frame 12")).wait_for()
-        b.assert_clean()
+        assert_clean(b, studio)
     finally:
         b.close()
-    keyed["sp"].assert_clean()
+    assert_clean(keyed["sp"], studio)
 
 
 def test_increments_sequences_accumulate(studio, studio_browser):  # noqa: F811
@@ -217,7 +238,7 @@ def test_increments_sequences_accumulate(studio, studio_browser):  # noqa: F811
             q = glb_rotation(studio, pid, nid, 36 / 24)
             return q is not None and min(np.abs(q - expected).max(), np.abs(q + expected).max()) < 1e-6
         wait_for(glb_matches, f"the glb's rotation at frame 36 to be {24 * r1 + 12 * r2}° about z")
-        sp.assert_clean()
+        assert_clean(sp, studio)
     finally:
         sp.close()
 
@@ -296,7 +317,7 @@ def test_path_points_shape_the_motion(studio, studio_browser):  # noqa: F811
         def even():
             return float(ticks.get_attribute("data-max") or 0) / float(ticks.get_attribute("data-min") or 1) < 1.05
         wait_for(even, "even ticks at constant speed")
-        sp.assert_clean()
+        assert_clean(sp, studio)
     finally:
         sp.close()
 
@@ -340,11 +361,11 @@ def test_storyboard_built_in_the_editor(studio, studio_browser):  # noqa: F811
         form.get_by_role("textbox", name="From event").fill("4")
         form.get_by_role("textbox", name="To event").fill("0")
         form.get_by_role("button", name="Add segment").click()
-        panel.get_by_role("alert", name="Storyboard error").wait_for()
-        assert "cycle" in panel.get_by_role("alert", name="Storyboard error").inner_text()
+        alert = panel.get_by_role("alert", name="Storyboard error")
+        wait_for(lambda: alert.is_visible() and "cycle" in alert.inner_text(),
+                 lambda: f"the cycle refused ({alert.inner_text()!r})")
         wait_for(lambda: graph.locator("[data-segment='back'][data-error='true']").count() == 1, "the arc marked")
-        # the local refusal toast is an error notice, not a console error
-        sp.assert_clean(allow=() if route else (r"404",))
+        assert_clean(sp, studio)
     finally:
         sp.close()
 
@@ -372,5 +393,5 @@ def test_render_24_frames_to_mp4(studio, keyed, tmp_path):  # noqa: F811
     assert len(frames) == 24
     assert frames[0].shape == (240, 320, 3)
     assert np.abs(frames[0].astype(int) - frames[23].astype(int)).max() > 30
-    keyed["sp"].assert_clean()
+    assert_clean(keyed["sp"], studio)
 

@@ -3,6 +3,7 @@ import type { DocKey } from "../src/animate/channel";
 import { copyKeys, deleteKeys, keysInRange, moveKeys, pasteKeys, rescaleForFps, setHandle,
   setInterpolation, setKey, setTcb, snapToFrame } from "../src/animate/keys";
 import { normalizeTiming, offendingSegments, StoryboardGraph } from "../src/animate/storyboard";
+import { onionTimes } from "../src/animate/onion";
 import { advance, initialState, stepFrame, describe as describePlayback, type PlaybackSettings } from "../src/animate/playback";
 
 const base: DocKey[] = [{ time: 0, value: [0, 0, 0] }, { time: 1, value: [1, 0, 0], interpolation: "bezier" }];
@@ -129,5 +130,15 @@ describe("storyboard timing and refusals", () => {
     expect([...offendingSegments("segments b, c: there is a cycle '1' → '2' → '1'", g)].sort()).toEqual(["b", "c"]);
     expect([...offendingSegments("there is a cycle '1' → '2' → '1'", g)].sort()).toEqual(["b", "c"]);
     expect([...offendingSegments("a cycle somewhere", g)].sort()).toEqual(["b", "c"]);
+  });
+});
+
+describe("onion skin times", () => {
+  const o = { onion: true, mode: "keys" as const, every: 6, count: 2, superimpose: false };
+  it("takes keys around the playhead, or every N frames", () => {
+    expect(onionTimes([0, 0.5, 1, 1.5, 2], 1, 24, o, 2)).toEqual([0, 0.5, 1.5, 2]);
+    expect(onionTimes([0, 0.5, 1, 1.5, 2], 1, 24, { ...o, count: 1 }, 2)).toEqual([0.5, 1.5]);
+    const every = onionTimes([], 0.25, 24, { ...o, mode: "every" }, 1);
+    expect(every.map((t) => Math.round(t * 24))).toEqual([0, 12, 18]);
   });
 });

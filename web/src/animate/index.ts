@@ -9,6 +9,7 @@ import type { Studio } from "../studio";
 import { createCurveEditor } from "./curves";
 import * as D from "./docmodel";
 import { createIncrementsPanel } from "./increments_panel";
+import { createOnion } from "./onion";
 import { createPathTools } from "./paths";
 import { createRenderPanel } from "./render_panel";
 import { actorColour } from "./storyboard";
@@ -43,6 +44,13 @@ export function install(studio: Studio): void {
   studio.panels.register("increments", "Increments", (el) => el.append(inc.root), "right");
   const render = createRenderPanel(studio);
   studio.panels.register("render", "Render", (el) => el.append(render.root), "right");
+
+  const onion = createOnion(studio, () => {
+    // the server's timing is in seconds already
+    const timing = story.timing();
+    return timing ? [...new Set(timing.segments.map((s) => s.end))].sort((a, b) => a - b) : [];
+  });
+  studio.panels.register("onion", "Onion skin", (el) => el.append(onion.root), "right");
 
   studio.menus.add("View", "Play / pause", () => timeline.play(!timeline.playing()), "Space");
   studio.menus.add("Edit", "Insert key", () => timeline.insertKeys(), "I");
