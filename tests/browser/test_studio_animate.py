@@ -300,8 +300,9 @@ def test_path_points_shape_the_motion(studio, studio_browser):  # noqa: F811
 
         before = wait_for(lambda: document(studio, pid)["paths"] and [mid_position()], "the path")[0]
         spread = float(ticks.get_attribute("data-max")) / float(ticks.get_attribute("data-min"))
-        # move control points 1 and 2 next to point 3: the ticks crowd there
-        for i, (x, y) in ((1, (2.9, 0.0)), (2, (2.95, 0.05))):
+        # move control point 2 next to the last one (3, 1, 0): the node slows down to a
+        # crawl there, so the ticks crowd at the end
+        for i, (x, y) in ((1, (1.0, 0.5)), (2, (2.95, 0.98))):
             for axis, v in (("x", x), ("y", y)):
                 field = panel.get_by_role("spinbutton", name=f"Control point {i} {axis}")
                 field.fill(str(v))
