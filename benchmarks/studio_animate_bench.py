@@ -5,8 +5,9 @@ Debian's chromium; starts its own ``kinegraph studio`` on a free loopback port.
 
     .venv/bin/python benchmarks/studio_animate_bench.py [--seconds 4]
 
-Timings are measured in the page (performance.now()), so Playwright's own round
-trips do not count. Software WebGL (SwiftShader) on a small machine is slow: the
+Playback is measured in the page (requestAnimationFrame, performance.now()); the two
+latencies are polled from Python every 10 ms, so they include a few ms of Playwright
+round trips. Software WebGL (SwiftShader) on a small machine is slow: the
 numbers say what a user without a GPU sees.
 """
 
@@ -16,6 +17,7 @@ import argparse
 import shutil
 import sys
 import tempfile
+import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -42,16 +44,15 @@ PLAYBACK = """async (ms) => {
   return { displayed: ticks / s, playhead: moves / s, status: document.querySelector('.kg-tl-status').textContent };
 }"""
 
-# resolves with the ms between now and the status line's scene version changing
-UNTIL_TEXT_CHANGES = """([selector, pattern]) => new Promise((done) => {
-  const el = document.querySelector(selector), t0 = performance.now();
-  const before = el.textContent, re = new RegExp(pattern);
-  const seen = new MutationObserver(() => {
-    if (el.textContent !== before && re.test(el.textContent)) { seen.disconnect(); done(performance.now() - t0); }
-  });
-  seen.observe(el, { childList: true, subtree: true, characterData: true });
-  window.__kgArmed = true;
-})"""
+def until_changes(locator, before: str, limit: float = 60.0) -> float:
+    """Seconds until the locator's text differs from ``before`` (polled every 10 ms;
+    inf past ``limit``)."""
+    t0 = time.perf_counter()
+    while time.perf_counter() - t0 < limit:
+        if locator.inner_text() != before:
+            return time.perf_counter() - t0
+        time.sleep(0.01)
+    return float("inf")
 
 
 def main() -> int:
@@ -76,9 +77,8 @@ def main() -> int:
                 page.locator("body").press("Space")
                 result = page.evaluate(PLAYBACK, int(args.seconds * 1000))
                 page.locator("body").press("Space")
-                fps = server.api("GET", f"/api/projects/{luxo}")
                 print(f"playback of luxo: {result['displayed']:.1f} frames/s displayed, "
-                      f"{result['playhead']:.1f} playhead frames/s ({result['status']}) {fps['name']}")
+                      f"{result['playhead']:.1f} playhead frames/s ({result['status']})")
 
                 # key edit → the rebuilt scene loaded (the status line names its version)
                 empty = server.create_project("edit", "empty")
@@ -88,21 +88,23 @@ def main() -> int:
                 p2.get_by_role("menu", name="Add").get_by_role("menuitem", name="Cuboid").click()
                 p2.get_by_role("region", name="Timeline").get_by_role("button", name="Insert key").click()
                 p2.wait_for_timeout(2000)
+                version = p2.get_by_label("Scene version")
                 waits = []
                 for value in ("1", "2", "3"):
-                    pending = p2.evaluate_handle(UNTIL_TEXT_CHANGES, ['footer[aria-label="Status"]', "scene [0-9a-f]+"])
+                    before = version.inner_text()
                     field = p2.get_by_role("spinbutton", name="Translation X")
                     field.fill(value)
                     field.press("Tab")
-                    waits.append(p2.evaluate("(p) => p", pending))
-                print("key edit → new scene version on screen: "
-                      + ", ".join(f"{w:.0f} ms" for w in waits))
+                    waits.append(until_changes(version, before))
+                    p2.wait_for_timeout(500)
+                print("key edit → the new scene loaded: " + ", ".join(f"{w * 1000:.0f} ms" for w in waits))
 
                 # Render → first progress event
                 panel = p2.get_by_role("group", name="Render settings")
-                pending = p2.evaluate_handle(UNTIL_TEXT_CHANGES, ['.kg-render [aria-label="Render status"]', "."])
+                status = panel.get_by_role("status", name="Render status")
+                before = status.inner_text()
                 panel.get_by_role("button", name="Render", exact=True).click()
-                print(f"Render → first progress event: {p2.evaluate('(p) => p', pending):.0f} ms")
+                print(f"Render → first progress shown: {until_changes(status, before) * 1000:.0f} ms")
                 browser.close()
         finally:
             server.stop()
