@@ -6,7 +6,7 @@
  * show as a bar in their colour.
  */
 import { peers } from "../collab/presence";
-import { childrenOf, instancesOf, nodesMap, readNode, reparent, setFields, type NodeData } from "../doc/nodes";
+import { childrenOf, instancesOf, listNodes, nodesMap, readNode, reparent, setFields, type NodeData } from "../doc/nodes";
 import { errors, statusMap } from "../doc/status";
 import type { Workspace } from "../workspace";
 import { h } from "./dom";
@@ -21,6 +21,7 @@ export function installOutliner(ws: Workspace): void {
   let renaming: string | null = null;
   let dragged: string | null = null;
   let dirty = false;
+  let shown = "";
 
   function select(id: string, additive: boolean) {
     const current = studio.selection.get();
@@ -99,7 +100,7 @@ export function installOutliner(ws: Workspace): void {
       e.dataTransfer?.setData("text/plain", node.name);
       if (e.dataTransfer) e.dataTransfer.effectAllowed = "move";
     });
-    row.addEventListener("dragend", () => { dragged = null; });
+    row.addEventListener("dragend", () => { dragged = null; if (dirty) schedule(); });
     row.addEventListener("dragover", (e) => {
       if (dragged === null || dragged === node.id) return;
       e.preventDefault();
@@ -119,6 +120,19 @@ export function installOutliner(ws: Workspace): void {
     return li;
   }
 
+  // arrow keys move between rows (a tree's keyboard habit); Enter selects, F2 renames
+  tree.addEventListener("keydown", (e) => {
+    if (e.key !== "ArrowDown" && e.key !== "ArrowUp" && e.key !== "Home" && e.key !== "End") return;
+    const items = [...tree.querySelectorAll<HTMLElement>('[role="treeitem"]')];
+    if (!items.length) return;
+    const at = items.indexOf((e.target as HTMLElement).closest('[role="treeitem"]') as HTMLElement);
+    const next = e.key === "Home" ? 0 : e.key === "End" ? items.length - 1
+      : Math.min(items.length - 1, Math.max(0, at + (e.key === "ArrowDown" ? 1 : -1)));
+    e.preventDefault();
+    items.forEach((el, i) => { el.tabIndex = i === next ? 0 : -1; });
+    items[next].focus();
+  });
+
   rootDrop.addEventListener("dragover", (e) => { if (dragged !== null) e.preventDefault(); });
   rootDrop.addEventListener("drop", (e) => {
     e.preventDefault();
@@ -128,16 +142,25 @@ export function installOutliner(ws: Workspace): void {
   });
 
   function render() {
-    if (renaming !== null) { dirty = true; return; }
+    // a rename or a drag in progress keeps its rows: re-render afterwards
+    if (renaming !== null || dragged !== null) { dirty = true; return; }
     dirty = false;
     const others = new Map<string, string[]>();
     for (const peer of peers(studio.awareness)) {
       for (const id of peer.selection) others.set(id, [...(others.get(id) ?? []), peer.user.color]);
     }
     const errs = errors(doc);
+    // the same picture as now (a new scene version, say): keep the rows, so a drag or a
+    // click that has begun on one is not lost
+    const shape = listNodes(doc).map((n) => [n.id, n.name, n.parent, n.order, n.kind, n.instance_of, n.visible]);
+    const key = JSON.stringify([shape, errs, studio.selection.get(), [...others]]);
+    if (key === shown) return;
+    shown = key;
     const focused = (document.activeElement as HTMLElement | null)?.closest?.("[data-node-id]")?.getAttribute("data-node-id");
     tree.replaceChildren(...childrenOf(doc, null).map((n) => item(n, 1, errs, others, new Set())));
     if (!tree.children.length) tree.append(h("li", { role: "none", class: "empty", text: "No nodes yet: use the Add menu." }));
+    const rows = tree.querySelectorAll<HTMLElement>('[role="treeitem"]');
+    if (rows.length && !tree.querySelector('[role="treeitem"][tabindex="0"]')) rows[0].tabIndex = 0;
     if (focused) (tree.querySelector(`[data-node-id="${CSS.escape(focused)}"]`) as HTMLElement | null)?.focus();
   }
 
@@ -150,7 +173,12 @@ export function installOutliner(ws: Workspace): void {
   nodesMap(doc).observeDeep(schedule);
   statusMap(doc).observeDeep(schedule);
   studio.selection.subscribe(schedule);
-  studio.awareness.on("change", schedule);
+  // awareness changes often (cameras); only others' selections and colours matter here
+  let peerKey = "";
+  studio.awareness.on("change", () => {
+    const key = JSON.stringify(peers(studio.awareness).map((p) => [p.user.color, p.selection]));
+    if (key !== peerKey) { peerKey = key; schedule(); }
+  });
   setInterval(() => { if (dirty) schedule(); }, 500);
 
   studio.panels.register("outliner", "Outliner", (el) => { el.append(tree, rootDrop); render(); }, "left");
