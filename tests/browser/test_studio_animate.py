@@ -191,8 +191,11 @@ def test_curve_editor_draws_kinegraphs_values(studio, keyed):  # noqa: F811
     expected = result.animation.sample(node, "translation", np.clip(times[picks], 0, 1.0))[:, 0]
     pad = 12.0
     y_expected = height - pad - (expected - v0) / (v1 - v0) * (height - 2 * pad)
-    # the plot is drawn at its viewBox scale; one pixel of it
-    assert np.max(np.abs(points[picks, 1] - y_expected)) < 1.0
+    # within one pixel at any zoom of the plot: its points are written to 0.001 of a
+    # viewBox unit (600 units across), and the browser's Channel equals kinegraph's
+    scale = plot.bounding_box()["width"] / width   # pixels per viewBox unit
+    assert np.max(np.abs(points[picks, 1] - y_expected)) * max(scale, 1.0) < 1.0
+    assert np.max(np.abs(points[picks, 1] - y_expected)) < 0.01
     assert_clean(keyed["sp"], studio)
 
 
