@@ -209,7 +209,7 @@ def render_film(animation, path, frames=None, fps=None, size=None, shading: str 
     if client is None:
         images = pictures()
     else:
-        from kinegraph.farm.frames import farm_pictures, film_shots
+        from kinegraph.farm.frames import farm_pictures, film_shots  # a farm only: start-up speed
 
         _ = animation.camera  # framed once here, not by every worker, and shipped framed
         shots = film_shots(first, stop, rate, duration)
@@ -330,7 +330,7 @@ def render_stills(animation, times, size=None, shading: str | None = None, aa: i
                    alpha=alpha or under is not None, cull=look["cull"],
                    overlays=_overlays(animation, show_paths))
     if client is not None:
-        from kinegraph.farm.frames import farm_pictures
+        from kinegraph.farm.frames import farm_pictures  # a farm only: start-up speed
 
         images = farm_pictures(client, animation, options, [(None, t) for t in checked], chunk=chunk)
     else:
