@@ -54,6 +54,13 @@ def _check_edges(edges) -> str:
     return edges
 
 
+def _check_shadows(shadows) -> bool:
+    if not isinstance(shadows, (bool, np.bool_)):
+        raise RenderError(f"shadows = {shadows!r}: expected True (every directional and spot "
+                          "light casts) or False (each light's cast_shadows decides)")
+    return bool(shadows)
+
+
 def _check_options(shading, aa, backend, line_color):
     if shading not in SHADING_MODES:
         raise RenderError(f"shading {shading!r} is not a shading mode; valid: "
@@ -132,6 +139,9 @@ class Renderer:
         a flat subdivided face), "all" every triangle edge.
     overlays : motion paths drawn over every picture (a list from
         :func:`kinegraph.render.overlay.path_overlays`), or None.
+    shadows : every light that can cast (directional and spot) casts shadows, as if
+        its ``cast_shadows`` were True (see :mod:`kinegraph.render.shadow`); False
+        leaves it to each light's ``cast_shadows``. Surface modes only.
 
     Translucent objects (material opacity < 1) are drawn after the opaque ones,
     farthest first by the centre of their bounds; each blends its nearest surface.
@@ -139,7 +149,7 @@ class Renderer:
 
     def __init__(self, size=(640, 480), shading: str = "phong", aa: int = 1,
                  backend: str = "auto", alpha: bool = False, cull: bool = False,
-                 line_color=None, edges: str = "feature", overlays=None):
+                 line_color=None, edges: str = "feature", overlays=None, shadows: bool = False):
         self.line_color = _check_options(shading, aa, backend, line_color)
         self.edges = _check_edges(edges)
         self.size = _check_size(size, aa)
@@ -151,6 +161,7 @@ class Renderer:
         self._backend = _open_backend(backend)
         self._cpu = None   # auto's CPU backend for frames GL cannot draw, opened when needed
         self.overlays = overlays  # motion paths drawn on top (kinegraph.render.overlay)
+        self.shadows = _check_shadows(shadows)
 
     @property
     def backend(self) -> str:
@@ -167,7 +178,7 @@ class Renderer:
                 self._cpu = _open_backend("cpu")
             impl = self._cpu
         image = impl.draw(frame, w, h, AA_FACTORS[self.aa], self.shading, self.alpha,
-                          self.cull, self.line_color, self.edges)
+                          self.cull, self.line_color, self.edges, self.shadows)
         if self.overlays:
             image = draw_paths(np.array(image), frame, self.overlays, scale=max(1, w // 640))
         return image
@@ -192,9 +203,10 @@ _LOCK = threading.Lock()
 
 def render(frame, size=(640, 480), shading: str = "phong", aa: int = 1, backend: str = "auto",
            alpha: bool = False, cull: bool = False, line_color=None,
-           edges: str = "feature") -> np.ndarray:
+           edges: str = "feature", shadows: bool = False) -> np.ndarray:
     """Render one frame; see :class:`Renderer` for the parameters."""
     line_color = _check_options(shading, aa, backend, line_color)
+    shadows = _check_shadows(shadows)
     _check_edges(edges)
     w, h = _check_size(size, aa)
     _check_frame(frame)
@@ -207,4 +219,4 @@ def render(frame, size=(640, 480), shading: str = "phong", aa: int = 1, backend:
             if impl is None:
                 impl = _BACKENDS["cpu"] = _open_backend("cpu")
         return impl.draw(frame, w, h, AA_FACTORS[aa], shading, bool(alpha), bool(cull),
-                         line_color, edges)
+                         line_color, edges, shadows)

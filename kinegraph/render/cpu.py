@@ -12,15 +12,20 @@ from __future__ import annotations
 import numba
 import numpy as np
 
+from types import SimpleNamespace
+
 from kinegraph.render import lines as line_kernels
 from kinegraph.render import raster_cpu as k
 from kinegraph.render.clip import ScreenBuffers, screen_triangles
 from kinegraph.render.image import background_rows
-from kinegraph.render.prepare import MeshCache, parse_background, prepare
+from kinegraph.render.prepare import MeshCache, parse_background, prepare, to_clip
+from kinegraph.render.shadow import MAP_SIZE, caster_triangles, plan_shadows
 
 SURFACE_MODES = {"flat": k.FLAT, "gouraud": k.GOURAUD, "phong": k.PHONG}
 _NO_FACES = np.zeros((1, 3))
 _NO_VERTICES = np.zeros((1, 12))
+_NO_MAPS = np.ones((1, 1, 1), dtype=np.float32)
+_NO_FRUSTA = np.zeros((1, 18))
 
 
 class CpuBackend:
@@ -42,7 +47,8 @@ class CpuBackend:
         return self._depth, self._ids, self._color
 
     def draw(self, frame, width: int, height: int, factor: int, shading: str, alpha: bool,
-             cull: bool, line_color, edges: str = "feature") -> np.ndarray:
+             cull: bool, line_color, edges: str = "feature", shadows: bool = False
+             ) -> np.ndarray:
         w, h = width * factor, height * factor
         top, bottom = parse_background(frame.background)
         prep = prepare(frame, w, h, self.meshes, facing=False)   # clipping fills prep.front
@@ -52,7 +58,9 @@ class CpuBackend:
         k.clear(color, background_rows(top, bottom, h).astype(np.float64), alpha, depth, ids,
                 chunks)
         if shading in SURFACE_MODES:
-            self._surfaces(prep, SURFACE_MODES[shading], cull, depth, ids, color, chunks)
+            maps, frusta = self._shadow_maps(prep, frame.lights, shadows, chunks)
+            self._surfaces(prep, SURFACE_MODES[shading], cull, depth, ids, color, chunks, maps,
+                           frusta)
         else:
             self._lines(prep, shading == "hidden-line", cull, factor, line_color, top, bottom,
                         depth, ids, color, chunks, edges)
@@ -60,8 +68,37 @@ class CpuBackend:
         k.finish(color, factor, alpha, out, chunks)
         return out
 
+    # ------------------------------------------------------------- shadows
+    def _shadow_maps(self, prep, lights, force, chunks):
+        """The frame's shadow maps (see :mod:`kinegraph.render.shadow`), rasterized
+        by the picture's own kernels from each light, and their frusta."""
+        frusta = plan_shadows(prep, lights, force)
+        if len(frusta) == 0:
+            return _NO_MAPS, _NO_FRUSTA
+        tris = caster_triangles(prep.triangles, prep.triangle_offsets, prep.casts, prep.n_opaque)
+        maps = np.empty((len(frusta), MAP_SIZE, MAP_SIZE), dtype=np.float32)
+        if getattr(self, "_map_ids", None) is None:
+            self._map_ids = np.empty((MAP_SIZE, MAP_SIZE), dtype=np.int32)
+            self._map_screen = ScreenBuffers()
+        front = np.empty(len(tris), dtype=np.bool_)
+        for s in range(len(frusta)):
+            view = SimpleNamespace(
+                clip=to_clip(prep.positions, frusta[s, :16].reshape(4, 4)),
+                positions=prep.positions, triangles=tris, eye=np.zeros(3),
+                view_dir=np.array([0.0, 0.0, -1.0]), orthographic=True, front=front,
+                width=MAP_SIZE, height=MAP_SIZE)
+            maps[s].fill(1.0)
+            st = screen_triangles(view, 0, len(tris), False, 0.0, 0.0, self._map_screen)
+            if len(st) == 0:
+                continue
+            offsets, items = k.bin_bands(st.x, st.y, MAP_SIZE, MAP_SIZE, k.BAND_ROWS)
+            k.rasterize(st.coef, st.box, offsets, items, MAP_SIZE, k.BAND_ROWS, chunks, maps[s],
+                        self._map_ids)
+        return maps, frusta
+
     # ------------------------------------------------------------ surfaces
-    def _surfaces(self, prep, mode, cull, depth, ids, color, chunks):
+    def _surfaces(self, prep, mode, cull, depth, ids, color, chunks, maps=_NO_MAPS,
+                  frusta=_NO_FRUSTA):
         flat_rgb, vert_light = _NO_FACES, _NO_VERTICES
         if mode == k.FLAT and len(prep.triangles):
             flat_rgb = np.empty((len(prep.triangles), 3))
@@ -69,7 +106,7 @@ class CpuBackend:
             vert_light = np.empty((len(prep.positions), 12))
             k.shade_vertices(prep.positions, prep.normals, prep.vertex_object,
                              prep.object_materials, prep.lights, prep.eye, prep.view_dir,
-                             prep.orthographic, vert_light)
+                             prep.orthographic, vert_light, maps, frusta)
         for first, end, opacity, _ in prep.passes:
             st = self._raster(prep, first, end, cull, depth, ids, chunks, 0.0, 0.0)
             if st is None:
@@ -79,12 +116,13 @@ class CpuBackend:
                               prep.face_colors, prep.triangle_object,
                               prep.object_uses_vertex_colors, prep.object_materials, prep.front,
                               prep.lights, prep.eye, prep.view_dir, prep.orthographic, first, end,
-                              flat_rgb)
+                              flat_rgb, maps, frusta)
             k.resolve(mode, ids, st.x, st.y, st.inv_w, st.source, st.cut, st.bary,
                       prep.triangles, prep.positions, prep.normals, prep.vertex_colors,
                       prep.face_colors, prep.triangle_object, prep.object_uses_vertex_colors,
                       prep.object_materials, prep.front, flat_rgb, vert_light, prep.lights,
-                      prep.eye, prep.view_dir, prep.orthographic, color, opacity, chunks)
+                      prep.eye, prep.view_dir, prep.orthographic, color, opacity, chunks, maps,
+                      frusta)
 
     def _raster(self, prep, first, end, cull, depth, ids, chunks, bias_factor, bias_units):
         if first > 0:       # a later pass: forget the triangles of the one before

@@ -194,11 +194,13 @@ class Prepared:
     front: np.ndarray          # (M,) bool: the side facing the camera is the outside
     clip: np.ndarray           # (N, 4)
     object_uses_vertex_colors: np.ndarray  # (K,) bool
-    object_materials: np.ndarray  # (K, 9) ambient diffuse specular shininess emissive rgb
-    #                               opacity, specular cutoff
+    object_materials: np.ndarray  # (K, 10) ambient diffuse specular shininess emissive rgb
+    #                               opacity, specular cutoff, receives shadows (1/0)
     lights: np.ndarray         # (L, 16)
     passes: list = field(default_factory=list)  # [(first triangle, end, opacity, object)]
     objects: list = field(default_factory=list)  # (MeshData, matrix, material) in drawing order
+    casts: list = field(default_factory=list)    # per object: its node casts shadows
+    n_opaque: int = 0          # objects[:n_opaque] are opaque
     vertex_offsets: np.ndarray = None  # (K + 1,) first vertex of each object
     triangle_offsets: np.ndarray = None
 
@@ -244,6 +246,8 @@ class Plan:
     objects: list              # (MeshData, world matrix, Material)
     n_opaque: int
     lights: np.ndarray
+    casts: list = field(default_factory=list)     # per object: its node casts shadows
+    receives: list = field(default_factory=list)  # per object: its node receives them
 
 
 def plan(frame, width: int, height: int, cache: MeshCache) -> Plan:
@@ -273,26 +277,30 @@ def plan(frame, width: int, height: int, cache: MeshCache) -> Plan:
             material = DEFAULT_MATERIAL
         if material.opacity <= 0.0:
             continue  # invisible: nothing to draw, nothing hidden behind it
-        items.append((cache.get(mesh), m, material))
+        node = frame.nodes[k] if k < len(getattr(frame, "nodes", ()) or ()) else None
+        items.append((cache.get(mesh), m, material, bool(getattr(node, "cast_shadows", True)),
+                      bool(getattr(node, "receive_shadows", True))))
 
     opaque = [it for it in items if it[2].opacity >= 1.0]
     translucent = [it for it in items if it[2].opacity < 1.0]
     if translucent:
         depths = []
-        for data, m, _ in translucent:
+        for data, m, *_ in translucent:
             centre = apply_affine(((data.mesh.bounds[0] + data.mesh.bounds[1]) / 2)[None], m)[0]
             depths.append(float(np.dot(centre - eye, view_dir)))
         order = sorted(range(len(translucent)), key=lambda i: -depths[i])
         translucent = [translucent[i] for i in order]
-    return Plan(width, height, vp, eye, view_dir, orthographic, opaque + translucent,
-                len(opaque), pack_lights(frame.lights))
+    ordered = opaque + translucent
+    return Plan(width, height, vp, eye, view_dir, orthographic, [it[:3] for it in ordered],
+                len(opaque), pack_lights(frame.lights), [it[3] for it in ordered],
+                [it[4] for it in ordered])
 
 
-def _geometry(objects):
+def _geometry(objects, receives):
     """World-space arrays of all objects, concatenated in drawing order."""
     pos, nrm, vcol, tris, fcol = [], [], [], [], []
     uses_vc = np.zeros(len(objects), dtype=bool)
-    mats = np.zeros((len(objects), 9), dtype=np.float64)
+    mats = np.zeros((len(objects), 10), dtype=np.float64)
     v_off = np.zeros(len(objects) + 1, dtype=np.int64)
     t_off = np.zeros(len(objects) + 1, dtype=np.int64)
     for k, (data, m, material) in enumerate(objects):
@@ -312,7 +320,8 @@ def _geometry(objects):
                 np.broadcast_to(np.asarray(material.color, np.float64), (nt, 3))
             fcol.append(fc)
         mats[k] = (material.ambient, material.diffuse, material.specular, material.shininess,
-                   *material.emissive, material.opacity, specular_cutoff(material.shininess))
+                   *material.emissive, material.opacity, specular_cutoff(material.shininess),
+                   1.0 if receives[k] else 0.0)
         v_off[k + 1] = v_off[k] + nv
         t_off[k + 1] = t_off[k] + nt
 
@@ -342,13 +351,13 @@ def prepare(frame, width: int, height: int, cache: MeshCache, facing: bool = Tru
     objects, eye, view_dir, orthographic, vp = p.objects, p.eye, p.view_dir, p.orthographic, \
         p.view_projection
     # the key holds the MeshData themselves, so a compared identity cannot be stale
-    key = [(data, m.tobytes(), material) for data, m, material in objects]
+    key = [(data, m.tobytes(), material, r) for (data, m, material), r in zip(objects, p.receives)]
     last = getattr(cache, "last_geometry", None)
     if last is not None and len(last[0]) == len(key) and all(
-            a[0] is b[0] and a[1] == b[1] and a[2] == b[2] for a, b in zip(last[0], key)):
+            a[0] is b[0] and a[1:] == b[1:] for a, b in zip(last[0], key)):
         geo = last[1]
     else:
-        geo = _geometry(objects)
+        geo = _geometry(objects, p.receives)
         cache.last_geometry = (key, geo, None, None)
         last = cache.last_geometry
     positions, triangles = geo["positions"], geo["triangles"]
@@ -370,7 +379,7 @@ def prepare(frame, width: int, height: int, cache: MeshCache, facing: bool = Tru
 
     prepared = Prepared(width=width, height=height, eye=eye, view_dir=view_dir,
                         orthographic=orthographic, view_projection=vp, front=front, clip=clip,
-                        lights=p.lights, objects=objects, **geo)
+                        lights=p.lights, objects=objects, casts=p.casts, n_opaque=p.n_opaque, **geo)
     t_off, mats, n_opaque = geo["triangle_offsets"], geo["object_materials"], p.n_opaque
     if n_opaque:
         prepared.passes.append((0, int(t_off[n_opaque]), 1.0, -1))

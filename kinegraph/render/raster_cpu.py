@@ -26,9 +26,13 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from kinegraph.render import shading
+from numba.extending import register_jitable
+
+from kinegraph.render import shading, shadow
 from kinegraph.render.clip import _edge
 
+# surface_light calls light_visibility: registered so that numba compiles it there
+register_jitable(shadow.light_visibility)
 surface_light = njit(cache=True, inline="always", error_model="numpy")(shading.surface_light)
 
 FLAT, GOURAUD, PHONG = 0, 1, 2
@@ -130,7 +134,7 @@ def rasterize(coef, box, offsets, items, height, band_rows, n_chunks, depth, ids
 
 @njit(parallel=True, cache=True, error_model="numpy")
 def shade_faces(tris, pos, vcol, fcol, tri_obj, obj_vc, obj_mat, front, lights, eye, view_dir,
-                ortho, first, end, out):
+                ortho, first, end, out, maps, frusta):
     """Flat shading: one colour per triangle ``first ≤ t < end``, lit at its
     centroid with its own normal turned towards the camera."""
     for t in prange(first, end):
@@ -156,14 +160,15 @@ def shade_faces(tris, pos, vcol, fcol, tri_obj, obj_vc, obj_mat, front, lights, 
             br, bg, bb = fcol[t, 0], fcol[t, 1], fcol[t, 2]
         dr, dg, db, sr, sg, sb = surface_light(px, py, pz, nx, ny, nz, ex, ey, ez, lights,
                                                obj_mat[o, 0], obj_mat[o, 1], obj_mat[o, 2],
-                                               obj_mat[o, 3], obj_mat[o, 8])
+                                               obj_mat[o, 3], obj_mat[o, 8], maps, frusta,
+                                               obj_mat[o, 9] != 0.0)
         out[t, 0] = _clamp01(obj_mat[o, 4] + br * dr + sr)
         out[t, 1] = _clamp01(obj_mat[o, 5] + bg * dg + sg)
         out[t, 2] = _clamp01(obj_mat[o, 6] + bb * db + sb)
 
 
 @njit(parallel=True, cache=True, error_model="numpy")
-def shade_vertices(pos, nrm, vert_obj, obj_mat, lights, eye, view_dir, ortho, out):
+def shade_vertices(pos, nrm, vert_obj, obj_mat, lights, eye, view_dir, ortho, out, maps, frusta):
     """Gouraud shading: D and S at every vertex, for its normal (out[:, :6]) and the
     reversed normal (out[:, 6:], seen when the back of a triangle faces us)."""
     for v in prange(len(pos)):
@@ -175,7 +180,7 @@ def shade_vertices(pos, nrm, vert_obj, obj_mat, lights, eye, view_dir, ortho, ou
             s = 1.0 if side == 0 else -1.0
             d = surface_light(px, py, pz, s * nx, s * ny, s * nz, ex, ey, ez, lights,
                               obj_mat[o, 0], obj_mat[o, 1], obj_mat[o, 2], obj_mat[o, 3],
-                              obj_mat[o, 8])
+                              obj_mat[o, 8], maps, frusta, obj_mat[o, 9] != 0.0)
             for q in range(6):
                 out[v, 6 * side + q] = d[q]
 
@@ -206,7 +211,7 @@ def _clamp01(v):
 @njit(parallel=True, cache=True, error_model="numpy")
 def resolve(mode, ids, x, y, inv_w, source, cut, bary, tris, pos, nrm, vcol, fcol, tri_obj,
             obj_vc, obj_mat, front, flat_rgb, vert_light, lights, eye, view_dir, ortho,
-            color, opacity, n_chunks):
+            color, opacity, n_chunks, maps, frusta):
     """Shade every pixel ``ids`` marks and write it to ``color`` (H×W×4 float32,
     premultiplied RGBA), blending with ``opacity`` when it is below 1."""
     height, width = ids.shape
@@ -266,7 +271,8 @@ def resolve(mode, ids, x, y, inv_w, source, cut, bary, tris, pos, nrm, vcol, fco
                         ex, ey, ez = _towards_eye(qx, qy, qz, eye, view_dir, ortho)
                         dr, dg, db, sr, sg, sb = surface_light(
                             qx, qy, qz, nx, ny, nz, ex, ey, ez, lights, obj_mat[o, 0],
-                            obj_mat[o, 1], obj_mat[o, 2], obj_mat[o, 3], obj_mat[o, 8])
+                            obj_mat[o, 1], obj_mat[o, 2], obj_mat[o, 3], obj_mat[o, 8], maps,
+                            frusta, obj_mat[o, 9] != 0.0)
                     cr = _clamp01(obj_mat[o, 4] + br * dr + sr)
                     cg = _clamp01(obj_mat[o, 5] + bg * dg + sg)
                     cb = _clamp01(obj_mat[o, 6] + bb * db + sb)

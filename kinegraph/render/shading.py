@@ -18,7 +18,8 @@ the same formula line by line.
 
 :func:`surface_light` is plain Python written for numba: the CPU kernels compile it,
 so flat (per face), Gouraud (per vertex) and Phong (per pixel) share one
-implementation. This module itself imports only numpy.
+implementation. This module itself imports only numpy. A light with a shadow map
+(:mod:`kinegraph.render.shadow`) is scaled by the fraction of it that reaches P.
 """
 
 from __future__ import annotations
@@ -28,10 +29,12 @@ import math
 import numpy as np
 
 from kinegraph.errors import RenderError
+from kinegraph.render.shadow import light_visibility
 from kinegraph.scene.lights import AmbientLight, DirectionalLight, PointLight, SpotLight
 
 # One light per row: type, radiance rgb, position xyz, direction xyz (the way the
-# light travels), attenuation c l q, cos(outer), cos(inner), padding.
+# light travels), attenuation c l q, cos(outer), cos(inner), 1 + its shadow map's
+# index (0: none; set by the backends, see kinegraph.render.shadow).
 LIGHT_AMBIENT, LIGHT_DIRECTIONAL, LIGHT_POINT, LIGHT_SPOT = 0, 1, 2, 3
 LIGHT_COLUMNS = 16
 
@@ -67,7 +70,7 @@ def specular_cutoff(shininess: float) -> float:
 
 
 def surface_light(px, py, pz, nx, ny, nz, vx, vy, vz, lights, ambient, diffuse, specular,
-                  shininess, cutoff):
+                  shininess, cutoff, maps, frusta, receive):
     """Diffuse factor D and specular S (each r, g, b) at one surface point.
 
     P = (px, py, pz) world position, N unit normal, V unit vector towards the eye,
@@ -115,6 +118,11 @@ def surface_light(px, py, pz, nx, ny, nz, vx, vy, vz, lights, ambient, diffuse, 
         ndl = nx * lx + ny * ly + nz * lz
         if ndl <= 0.0 or scale == 0.0:
             continue
+        if receive and lights[i, 15] != 0.0:
+            scale *= light_visibility(i, px, py, pz, nx, ny, nz, lx, ly, lz, ndl, lights, maps,
+                                      frusta)
+            if scale == 0.0:
+                continue
         k = diffuse * ndl * scale
         dr += k * cr
         dg += k * cg

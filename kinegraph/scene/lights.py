@@ -20,6 +20,13 @@ class _Light(Record):
                                                               SceneError, low=0,
                                                               kind="intensity multiplier"))
 
+    def _check_cast(self):
+        value = self.cast_shadows
+        if not isinstance(value, (bool, np.bool_)):
+            raise SceneError(f"{type(self).__name__} {self.name!r} cast_shadows = {value!r}: "
+                             "expected True or False")
+        object.__setattr__(self, "cast_shadows", bool(value))
+
 
 @dataclass(frozen=True)
 class AmbientLight(_Light):
@@ -35,15 +42,18 @@ class AmbientLight(_Light):
 
 @dataclass(frozen=True)
 class DirectionalLight(_Light):
-    """A light at infinity (the sun); ``direction`` is the way the light travels."""
+    """A light at infinity (the sun); ``direction`` is the way the light travels.
+    ``cast_shadows``: objects hide it from those behind them (a shadow map)."""
 
     direction: tuple = (-0.3, -0.5, -1.0)
     color: tuple = (1.0, 1.0, 1.0)
     intensity: float = 1.0
     name: str = "sun"
+    cast_shadows: bool = False
 
     def __post_init__(self):
         self._check_common()
+        self._check_cast()
         object.__setattr__(self, "direction", validate.vector(
             self.direction, "DirectionalLight direction", SceneError, unit=True))
 
@@ -59,7 +69,8 @@ def _check_attenuation(light):
 
 @dataclass(frozen=True)
 class PointLight(_Light):
-    """A light bulb at ``position``; intensity falls off as 1/(c + l·d + q·d²)."""
+    """A light bulb at ``position``; intensity falls off as 1/(c + l·d + q·d²).
+    Point lights cast no shadows (use a SpotLight with ``cast_shadows``)."""
 
     position: tuple = (0.0, 0.0, 5.0)
     color: tuple = (1.0, 1.0, 1.0)
@@ -79,6 +90,8 @@ class SpotLight(_Light):
 
     angle : half-angle of the cone (radians, 0 < angle ≤ π/2).
     blend : fraction of the cone over which the edge softens (0 hard, 1 soft).
+    cast_shadows : objects hide it from those behind them (a shadow map over the cone,
+        up to a half-angle of 80°).
     """
 
     position: tuple = (0.0, 0.0, 5.0)
@@ -89,9 +102,11 @@ class SpotLight(_Light):
     intensity: float = 1.0
     attenuation: tuple = (1.0, 0.0, 0.0)
     name: str = "spot"
+    cast_shadows: bool = False
 
     def __post_init__(self):
         self._check_common()
+        self._check_cast()
         object.__setattr__(self, "position", validate.vector(self.position, "SpotLight position", SceneError))
         object.__setattr__(self, "direction", validate.vector(
             self.direction, "SpotLight direction", SceneError, unit=True))
