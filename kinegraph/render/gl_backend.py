@@ -26,12 +26,16 @@ from kinegraph.render.gl_shaders import (
     LINE_FRAGMENT,
     LINE_VERTEX,
     MAX_LIGHTS,
+    MAX_SHADOWS,
+    SHADOW_FRAGMENT,
+    SHADOW_VERTEX,
     VERTEX,
     shader_source,
 )
 from kinegraph.render.image import to_uint8
 from kinegraph.render.prepare import MeshCache, parse_background, plan
 from kinegraph.render.shading import specular_cutoff
+from kinegraph.render.shadow import MAP_SIZE, SHADOW_COLUMN, plan_shadows
 
 
 def gl_unavailable_reason() -> str | None:
@@ -55,6 +59,10 @@ def _color_source(data) -> int:
 
 def _kinds(p) -> tuple:
     return tuple(int(k) for k in p.lights[:, 0])
+
+
+def _shadowed(p) -> tuple:
+    return tuple(int(k) - 1 for k in p.lights[:, SHADOW_COLUMN])
 
 
 def _mat4(m: np.ndarray) -> bytes:
@@ -119,6 +127,7 @@ class GlBackend:
 
     name = "gl"
     max_lights = MAX_LIGHTS   # lights a frame may have (the shaders' uniform array)
+    max_shadows = MAX_SHADOWS  # casting lights a frame may have
 
     def __init__(self, capacity: int = 256):
         reason = gl_unavailable_reason()
@@ -152,14 +161,18 @@ class GlBackend:
         self._gpu: dict[int, _GpuMesh] = {}
         self._fbo = None
         self._fbo_key = None
+        self._shadow_program = ctx.program(vertex_shader=SHADOW_VERTEX,
+                                           fragment_shader=SHADOW_FRAGMENT)
+        self._shadow_targets = []     # (depth texture, framebuffer) per shadow map
 
-    def _program(self, shading: str, kinds: tuple, ortho: bool = False, color_source: int = 0):
-        """The surface program for a shading mode, a light set, the camera type and
-        a colour source (compiled once, then kept)."""
-        key = (shading, kinds, ortho, color_source)
+    def _program(self, shading: str, kinds: tuple, ortho: bool = False, color_source: int = 0,
+                 shadowed: tuple = ()):
+        """The surface program for a shading mode, a light set (and which lights have
+        shadow maps), the camera type and a colour source (compiled once, then kept)."""
+        key = (shading, kinds, ortho, color_source, shadowed)
         prog = self._surface_programs.get(key)
         if prog is None:
-            args = (kinds, ortho, color_source)
+            args = (kinds, ortho, color_source, shadowed)
             stages = dict(vertex_shader=shader_source(shading, VERTEX, *args),
                           fragment_shader=shader_source(shading, FRAGMENT, *args))
             if shading == "flat":
@@ -202,14 +215,15 @@ class GlBackend:
 
     # --------------------------------------------------------------- frame
     def draw(self, frame, width: int, height: int, factor: int, shading: str, alpha: bool,
-             cull: bool, line_color, edges: str = "feature") -> np.ndarray:
+             cull: bool, line_color, edges: str = "feature", shadows: bool = False
+             ) -> np.ndarray:
         # several contexts may live in one process (one per Renderer): make ours current
         with self.ctx:
             return self._draw(frame, width, height, factor, shading, alpha, cull, line_color,
-                              edges)
+                              edges, shadows)
 
     def _draw(self, frame, width, height, factor, shading, alpha, cull, line_color,
-              edges="feature"):
+              edges="feature", shadows=False):
         gl = self._gl
         ctx = self.ctx
         w, h = width * factor, height * factor
@@ -218,6 +232,13 @@ class GlBackend:
         if len(frame.lights) > MAX_LIGHTS:
             raise RenderError(f"the frame has {len(frame.lights)} lights; the GL renderer takes "
                               f"at most {MAX_LIGHTS} (the CPU renderer takes any number)")
+        frusta = plan_shadows(p, frame.lights, shadows) if shading in ("flat", "gouraud",
+                                                                       "phong") else None
+        if frusta is not None and len(frusta) > MAX_SHADOWS:
+            raise RenderError(f"the frame has {len(frusta)} lights that cast shadows; the GL "
+                              f"renderer takes at most {MAX_SHADOWS} (the CPU renderer any number)")
+        if frusta is not None and len(frusta):
+            self._shadow_maps(p, frusta)
         precise = factor > 1 or alpha
         fbo = self._framebuffer(w, h, "f4" if precise else "f1")
         fbo.use()
@@ -247,7 +268,7 @@ class GlBackend:
         # turns counter-clockwise triangles clockwise on screen
         ctx.front_face = "cw"
         if shading in ("flat", "gouraud", "phong"):
-            self._surfaces(p, shading, fbo)
+            self._surfaces(p, shading, fbo, frusta)
         else:
             self._lines(p, shading == "hidden-line", factor, line_color, top, bottom, fbo, edges)
         ctx.finish()
@@ -259,6 +280,55 @@ class GlBackend:
         pixels = bytearray(w * h * 3)          # writable, unlike bytes
         fbo.read_into(pixels, components=3, dtype="f1")
         return np.frombuffer(pixels, dtype=np.uint8).reshape(h, w, 3)
+
+    def _shadow_maps(self, p, frusta):
+        """Render each casting light's depth map (see :mod:`kinegraph.render.shadow`)
+        from the opaque objects that cast, into depth textures of MAP_SIZE²."""
+        gl = self._gl
+        ctx = self.ctx
+        while len(self._shadow_targets) < len(frusta):
+            tex = ctx.depth_texture((MAP_SIZE, MAP_SIZE))
+            tex.compare_func = ""           # read depths with texelFetch, compare in GLSL
+            tex.filter = (gl.NEAREST, gl.NEAREST)
+            self._shadow_targets.append((tex, ctx.framebuffer(depth_attachment=tex)))
+        prog = self._shadow_program
+        ctx.disable(gl.BLEND | gl.CULL_FACE)
+        ctx.enable(gl.DEPTH_TEST)
+        ctx.depth_func = "<"
+        ctx.polygon_offset = (0.0, 0.0)
+        for s, row in enumerate(frusta):
+            tex, fbo = self._shadow_targets[s]
+            fbo.depth_mask = True
+            fbo.use()
+            ctx.viewport = (0, 0, MAP_SIZE, MAP_SIZE)
+            fbo.clear(depth=1.0)
+            # flipped as the picture is, so that texel row 0 is the map's top row
+            prog["light_vp"].write(_mat4(_FLIP_Y @ row[:16].reshape(4, 4)))
+            for k in range(p.n_opaque):
+                if not p.casts[k]:
+                    continue
+                data, m, _ = p.objects[k]
+                gm = self._gpu_mesh(data)
+                kind = "mirrored" if np.linalg.det(m[:3, :3]) < 0 else "plain"
+                prog["model"].write(_mat4(m))
+                gm.vao(ctx, (id(prog), kind), prog, kind).render(gl.TRIANGLES)
+
+    def _shadow_uniforms(self, prog, frusta):
+        if frusta is None or len(frusta) == 0 or "shadow_vp" not in prog:
+            return
+        n = prog["shadow_vp"].array_length
+        vps = np.zeros((MAX_SHADOWS, 4, 4), dtype="f4")
+        texels = np.zeros((MAX_SHADOWS, 2), dtype="f4")
+        for s, row in enumerate(frusta):
+            vps[s] = row[:16].reshape(4, 4).T     # column-major
+            texels[s] = row[16], row[17]
+            self._shadow_targets[s][0].use(location=1 + s)
+        prog["shadow_vp"].write(vps[:n].tobytes())
+        if "shadow_texel" in prog:
+            prog["shadow_texel"].write(texels[:prog["shadow_texel"].array_length].tobytes())
+        if "shadow_maps" in prog:
+            units = prog["shadow_maps"].array_length
+            prog["shadow_maps"].value = tuple(range(1, 1 + units)) if units > 1 else 1
 
     def _filtered(self, fbo, width: int, height: int, factor: int):
         """The supersampled picture box-filtered into a float framebuffer of the
@@ -315,19 +385,23 @@ class GlBackend:
                 prog[name].value = value
         (gm.faces or self._no_faces).bind_to_storage_buffer(0)
 
-    def _surfaces(self, p, shading, fbo):
+    def _surfaces(self, p, shading, fbo, frusta=None):
         gl = self._gl
         kinds = _kinds(p)
+        shadowed = _shadowed(p) if frusta is not None and len(frusta) else ()
         ready = set()
         for k, (data, m, material) in enumerate(p.objects):
-            prog = self._program(shading, kinds, p.orthographic, _color_source(data))
+            prog = self._program(shading, kinds, p.orthographic, _color_source(data), shadowed)
             if id(prog) not in ready:
                 self._common_uniforms(prog, p)
+                self._shadow_uniforms(prog, frusta)
                 ready.add(id(prog))
             gm = self._gpu_mesh(data)
             kind = "mirrored" if np.linalg.det(m[:3, :3]) < 0 else "plain"
             vao = gm.vao(self.ctx, (id(prog), kind), prog, kind)
             self._object_uniforms(prog, gm, m, material)
+            if "receive_shadows" in prog:
+                prog["receive_shadows"].value = bool(p.receives[k])
             if k < p.n_opaque:
                 vao.render(gl.TRIANGLES)
                 continue

@@ -8,9 +8,11 @@ line, so the GL and CPU backends agree; each shader is specialised by constants
 
 from __future__ import annotations
 
+from kinegraph.render import shadow
 from kinegraph.render.clip import BACK_OFFSET_FACTOR, BACK_OFFSET_UNITS
 
 MAX_LIGHTS = 16
+MAX_SHADOWS = 4     # lights with shadow maps a frame may have on GL
 
 _UNIFORMS = """
 uniform vec4 lights[4 * MAX_LIGHTS_VALUE];
@@ -25,18 +27,51 @@ uniform float opacity;
 uniform float spec_cutoff;  // N·H below which the highlight is < 1e-7: skipped
 layout(std430, binding = 0) readonly buffer FaceColors { vec4 face_colors[]; };
 
+uniform sampler2D shadow_maps[MAX_SHADOWS_VALUE];
+uniform mat4 shadow_vp[MAX_SHADOWS_VALUE];
+uniform vec2 shadow_texel[MAX_SHADOWS_VALUE];   // texel scale, 1 for perspective
+uniform bool receive_shadows;
+
+// kinegraph.render.shadow.light_visibility, line by line
+float light_visibility(int s, vec3 P, vec3 L, float ndl, vec3 lpos, vec3 ldir) {
+    float texel = shadow_texel[s].x;
+    if (shadow_texel[s].y != 0.0) texel *= max(0.0, dot(P - lpos, ldir));
+    float tan_t = sqrt(max(0.0, 1.0 - ndl * ndl)) / ndl;
+    float bias = texel * (BIAS_CONSTANT_VALUE + BIAS_SLOPE_VALUE * min(tan_t, BIAS_MAX_VALUE));
+    vec4 c = shadow_vp[s] * vec4(P + L * bias, 1.0);
+    if (c.w <= 0.0) return 1.0;
+    float size = float(MAP_SIZE_VALUE);
+    float u = (0.5 + 0.5 * c.x / c.w) * size;
+    float v = (0.5 - 0.5 * c.y / c.w) * size;
+    float z = 0.5 + 0.5 * c.z / c.w;
+    if (u < 0.0 || v < 0.0 || u >= size || v >= size || z > 1.0) return 1.0;
+    ivec2 t = ivec2(floor(u), floor(v));
+    int lit = 0;
+    for (int dj = -1; dj <= 1; ++dj)
+        for (int di = -1; di <= 1; ++di) {
+            ivec2 q = clamp(t + ivec2(di, dj), ivec2(0), ivec2(MAP_SIZE_VALUE - 1));
+            if (z <= texelFetch(shadow_maps[s], q, 0).r) lit += 1;
+        }
+    return float(lit) / 9.0;
+}
+
 vec3 towards_eye(vec3 p) {
     if (ortho) return -view_dir;
     vec3 e = eye - p;
     float n = length(e);
     return n > 0.0 ? e / n : -view_dir;
 }
-""".replace("MAX_LIGHTS_VALUE", str(MAX_LIGHTS))
+""".replace("MAX_LIGHTS_VALUE", str(MAX_LIGHTS)).replace(
+    "MAX_SHADOWS_VALUE", str(MAX_SHADOWS)).replace(
+    "BIAS_CONSTANT_VALUE", repr(shadow.BIAS_CONSTANT)).replace(
+    "BIAS_SLOPE_VALUE", repr(shadow.BIAS_SLOPE)).replace(
+    "BIAS_MAX_VALUE", repr(shadow.BIAS_MAX_SLOPE)).replace("MAP_SIZE_VALUE", str(shadow.MAP_SIZE))
 
 # One block per light, written for its kind: llvmpipe runs a fragment shader on 8
 # pixels at once and would otherwise execute every kind's branch for every light.
 _REFLECT = """
         float ndl = dot(N, L);
+        SHADOW
         if (ndl > 0.0 && scale != 0.0) {
             D += material.y * ndl * scale * radiance;
             vec3 H = L + V;
@@ -77,18 +112,27 @@ _SPOT = """float cos_t = -dot(L, vec3(lights[{b}].w, lights[{c}].x, lights[{c}].
         scale *= spot;"""
 
 
-def lighting_glsl(kinds) -> str:
+_SHADOW = """if (receive_shadows && ndl > 0.0 && scale != 0.0)
+            scale *= light_visibility({s}, P, L, ndl, lights[{b}].xyz,
+                                      vec3(lights[{b}].w, lights[{c}].x, lights[{c}].y));"""
+
+
+def lighting_glsl(kinds, shadowed=()) -> str:
     """GLSL ``surface_light`` for lights of the given kinds (0 ambient,
-    1 directional, 2 point, 3 spot), their parameters read from ``lights``."""
+    1 directional, 2 point, 3 spot), their parameters read from ``lights``;
+    ``shadowed[i]`` is the index of light i's shadow map, or −1."""
     body = []
     for i, kind in enumerate(kinds):
         idx = dict(a=4 * i, b=4 * i + 1, c=4 * i + 2, d=4 * i + 3)
+        s = shadowed[i] if i < len(shadowed) else -1
         if kind == 3:
-            body.append(_LIGHT_BLOCKS[2].format(spot=_SPOT.format(**idx), **idx))
+            block = _LIGHT_BLOCKS[2].format(spot=_SPOT.format(**idx), **idx)
         elif kind == 2:
-            body.append(_LIGHT_BLOCKS[2].format(spot="", **idx))
+            block = _LIGHT_BLOCKS[2].format(spot="", **idx)
         else:
-            body.append(_LIGHT_BLOCKS[kind].format(**idx))
+            block = _LIGHT_BLOCKS[kind].format(**idx)
+        block = block.replace("SHADOW", _SHADOW.format(s=s, **idx) if s >= 0 else "")
+        body.append(block)
     return ("void surface_light(vec3 P, vec3 N, vec3 V, out vec3 D, out vec3 S) {\n"
             "    D = vec3(0.0);\n    S = vec3(0.0);" + "".join(body) + "\n}\n")
 
@@ -239,8 +283,25 @@ void main() {
 """
 
 
-def shader_source(mode: str, stage: str, kinds, ortho: bool, color_source: int) -> str:
+SHADOW_VERTEX = """
+#version 430
+in vec3 in_pos;
+uniform mat4 model;
+uniform mat4 light_vp;
+void main() { gl_Position = light_vp * model * vec4(in_pos, 1.0); }
+"""
+
+SHADOW_FRAGMENT = """
+#version 430
+void main() { }
+"""
+
+
+def shader_source(mode: str, stage: str, kinds, ortho: bool, color_source: int,
+                  shadowed=()) -> str:
     """One shader stage, specialised (by constants the compiler folds away) for a
-    shading mode, a light set, the camera type and where base colours come from."""
+    shading mode, a light set (and which lights have shadow maps), the camera type
+    and where base colours come from."""
     return (f"#version 430\n#define {mode.upper()}\n#define ORTHO {str(ortho).lower()}\n"
-            f"#define COLOR_SOURCE {color_source}\n{_UNIFORMS}\n{lighting_glsl(kinds)}\n{stage}")
+            f"#define COLOR_SOURCE {color_source}\n{_UNIFORMS}\n"
+            f"{lighting_glsl(kinds, shadowed)}\n{stage}")
