@@ -113,6 +113,15 @@ def golden_frame(orthographic: bool = False) -> Frame:
     return make_frame(items, camera, lights, background=((0.55, 0.65, 0.85), (0.95, 0.95, 0.9)))
 
 
+def shadow_frame(orthographic: bool = False) -> Frame:
+    """The golden scene with its directional and spot lights casting shadows."""
+    frame = golden_frame(orthographic)
+    frame.lights = tuple(light.with_(cast_shadows=True)
+                         if isinstance(light, (DirectionalLight, SpotLight)) else light
+                         for light in frame.lights)
+    return frame
+
+
 # name → (frame builder, render keyword arguments)
 GOLDEN = {
     "flat": (golden_frame, dict(shading="flat")),
@@ -122,4 +131,6 @@ GOLDEN = {
     "hidden-line": (golden_frame, dict(shading="hidden-line")),
     "phong-aa4": (golden_frame, dict(shading="phong", aa=4)),
     "flat-ortho": (lambda: golden_frame(orthographic=True), dict(shading="flat")),
+    "shadows-phong": (shadow_frame, dict(shading="phong")),
+    "shadows-phong-ortho": (lambda: shadow_frame(orthographic=True), dict(shading="phong")),
 }

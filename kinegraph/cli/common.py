@@ -64,6 +64,9 @@ def add_lines(parser):
     parser.add_argument("--cull", default=None, choices=("none", "back"),
                         help="back: skip triangles whose back faces the camera, for models "
                              "that give both windings (default: the script's, else none)")
+    parser.add_argument("--shadows", action="store_true", default=None,
+                        help="every directional and spot light casts shadows (default: the "
+                             "script's, else only lights with cast_shadows)")
     parser.add_argument("--line-color", default=None,
                         help="colour of the lines: R,G,B in 0–1 or a name such as black "
                              "(default: the script's, else black or white against the background)")
@@ -101,6 +104,7 @@ def given_look(args, aa: int = 1) -> dict:
         "edges": parse_edges(getattr(args, "edges", None)),
         "line_color": parse_color(getattr(args, "line_color", None), "--line-color"),
         "cull": None if getattr(args, "cull", None) is None else args.cull == "back",
+        "shadows": True if getattr(args, "shadows", None) else None,
     }
     if given["size"] is not None:
         check_pixels(given["size"], given["aa"] or aa)  # before the script loads

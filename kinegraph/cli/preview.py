@@ -93,7 +93,7 @@ def _preview_look(animation, given: dict) -> dict:
         defaults["size"] = (max(1, round(w * scale)), max(1, round(h * scale)))
     if declared.get("shading") in PREVIEW_SHADINGS:
         defaults["shading"] = declared["shading"]
-    options = {k: given.get(k) for k in ("backend", "edges", "line_color", "cull")}
+    options = {k: given.get(k) for k in ("backend", "edges", "line_color", "cull", "shadows")}
     options.update(size=given.get("size") or defaults["size"],
                    shading=given.get("shading") or defaults["shading"],
                    aa=1, fade_in=0, fade_out=0)

@@ -55,7 +55,8 @@ def _run(args) -> int:
 
         image = render_still(animation, args.time, size=size, shading=shading, aa=aa,
                              backend=backend, edges=look["edges"], line_color=look["line_color"],
-                             matte=look["matte"], cull=look["cull"], show_paths=args.show_paths)
+                             matte=look["matte"], cull=look["cull"], show_paths=args.show_paths,
+                             shadows=look["shadows"])
     common.prepare_output(output)
     write_image(output, image)
     print(output)

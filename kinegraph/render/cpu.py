@@ -7,12 +7,12 @@ per-mesh data (normals, edges) of recently drawn meshes.
 
 from __future__ import annotations
 
+from types import SimpleNamespace
+
 # (OMP_WAIT_POLICY=PASSIVE, which keeps numba's idle workers from spinning, is set
 # in kinegraph/__init__.py, before any kernel can start the thread pool.)
 import numba
 import numpy as np
-
-from types import SimpleNamespace
 
 from kinegraph.render import lines as line_kernels
 from kinegraph.render import raster_cpu as k

@@ -131,7 +131,7 @@ def render_film(animation, path, frames=None, fps=None, size=None, shading: str 
                 fade_out: int | None = None, fade_color=None, progress: bool | None = True,
                 renderer=None, include_end: bool = False, edges: str | None = None,
                 line_color=None, matte=None, cull: bool | None = None, show_paths: bool = False,
-                **writer_options) -> Path:
+                shadows: bool | None = None, **writer_options) -> Path:
     """Render ``animation`` to ``path`` and return the path.
 
     frames : None for the whole film, ``(a, b)`` or ``"A:B"`` — frames a ≤ i < b.
@@ -141,7 +141,7 @@ def render_film(animation, path, frames=None, fps=None, size=None, shading: str 
     include_end : False (the default, right for loops): the frames are half-open, the
         pose at t = duration is not drawn. True adds that closing frame (number
         round(duration × fps), at t = duration) for films that must end on it.
-    size, shading, aa, backend, edges, line_color, cull : passed to the renderer
+    size, shading, aa, backend, edges, line_color, cull, shadows : passed to the renderer
         (``renderer`` may be given ready instead).
     fade_in, fade_out : lengths in frames of a fade from / to ``fade_color`` (RGB 0–1)
         at the start / end of the rendered range; neither longer than the range.
@@ -164,7 +164,8 @@ def render_film(animation, path, frames=None, fps=None, size=None, shading: str 
     """
     look = settings_of(animation).resolved(
         size=size, shading=shading, aa=aa, backend=backend, edges=edges, line_color=line_color,
-        fade_in=fade_in, fade_out=fade_out, fade_color=fade_color, matte=matte, cull=cull)
+        fade_in=fade_in, fade_out=fade_out, fade_color=fade_color, matte=matte, cull=cull,
+        shadows=shadows)
     fade_in, fade_out, fade_color = look["fade_in"], look["fade_out"], look["fade_color"]
     rate = frame_rate(animation.fps if fps is None else fps)
     first, stop = frame_range(frames, film_frame_count(animation, rate, include_end))
@@ -184,7 +185,8 @@ def render_film(animation, path, frames=None, fps=None, size=None, shading: str 
             renderer = Renderer(size=look["size"], shading=look["shading"], aa=look["aa"],
                                 backend=look["backend"], edges=look["edges"],
                                 line_color=look["line_color"], alpha=look["matte"] is not None,
-                                cull=look["cull"], overlays=_overlays(animation, show_paths, rate))
+                                cull=look["cull"], overlays=_overlays(animation, show_paths, rate),
+                                shadows=look["shadows"])
         except BaseException as exc:
             writer.close(_failing=exc)  # no temporary left behind
             raise
@@ -254,7 +256,7 @@ def _overlays(animation, show_paths: bool, fps=None):
 def render_still(animation, time: float, path=None, size=None, shading: str | None = None,
                  aa: int | None = None, backend: str | None = None, alpha: bool = False,
                  edges: str | None = None, line_color=None, matte=None, cull: bool | None = None,
-                 show_paths: bool = False):
+                 show_paths: bool = False, shadows: bool | None = None):
     """The animation at ``time`` seconds as an image; saved as a PNG when ``path`` is
     given (then the path is returned, else the H×W×3 (×4 with ``alpha``) array).
     The look arguments left None take the animation's ``render_settings``, as in
@@ -267,12 +269,13 @@ def render_still(animation, time: float, path=None, size=None, shading: str | No
                           f"{float(animation.duration):g} s")
     look = settings_of(animation).resolved(size=size, shading=shading, aa=aa, backend=backend,
                                            edges=edges, line_color=line_color, matte=matte,
-                                           cull=cull)
+                                           cull=cull, shadows=shadows)
     under = None if alpha else _matte(look["matte"])
     frame = evaluate_at(animation, t)
     image = render(frame, size=look["size"], shading=look["shading"],
                    aa=look["aa"], backend=look["backend"], alpha=alpha or under is not None,
-                   edges=look["edges"], line_color=look["line_color"], cull=look["cull"])
+                   edges=look["edges"], line_color=look["line_color"], cull=look["cull"],
+                   shadows=look["shadows"])
     if show_paths:
         image = draw_paths(np.array(image), frame, _overlays(animation, True),
                            scale=max(1, look["size"][0] // 640))

@@ -25,7 +25,6 @@ import math
 
 import numpy as np
 from numba import njit, prange
-
 from numba.extending import register_jitable
 
 from kinegraph.render import shading, shadow

@@ -27,7 +27,8 @@ from kinegraph.render.image import AA_FACTORS
 #: The built-in values of the settings neither the caller nor the script gives.
 DEFAULTS = {"size": (640, 480), "shading": "phong", "aa": 1, "backend": "auto",
             "edges": "feature", "line_color": None, "fade_in": 0, "fade_out": 0,
-            "fade_color": (0.0, 0.0, 0.0), "matte": None, "cull": False}
+            "fade_color": (0.0, 0.0, 0.0), "matte": None, "cull": False,
+            "shadows": False}
 
 
 @dataclass(frozen=True)
@@ -48,6 +49,8 @@ class RenderSettings:
         the film loops). Relative paths are taken from the current folder.
     cull : True skips triangles whose back faces the camera (for models that give both
         windings of a face and want each seen from its own side only).
+    shadows : True makes every light that can cast (directional and spot) cast
+        shadows, as if its ``cast_shadows`` were True (``--shadows``).
 
     ``what`` (not a field) names the owner in messages, e.g. "animation 'arm'".
     """
@@ -63,6 +66,7 @@ class RenderSettings:
     fade_color: tuple | None = None
     matte: str | None = None
     cull: bool | None = None
+    shadows: bool | None = None
     what: str = dataclasses.field(default="render settings", compare=False, repr=False)
 
     def __post_init__(self):
@@ -124,7 +128,7 @@ def checked(what: str, **values) -> dict:
         elif name in ("fade_in", "fade_out"):
             out[name] = validate.count(value, f"{label} (in frames)", RenderError,
                                        kind="whole number of frames")
-        elif name == "cull":
+        elif name in ("cull", "shadows"):
             if not isinstance(value, (bool, np.bool_)):
                 raise RenderError(f"{label} = {value!r}: expected True or False")
             out[name] = bool(value)

@@ -58,10 +58,10 @@ def _checked_material(material, node_name):
     return material
 
 
-def _checked_visible(visible, node_name) -> bool:
+def _checked_visible(visible, node_name, what: str = "visible") -> bool:
     # bool("no") is True: only real booleans say what they mean
     if not isinstance(visible, (bool, np.bool_)):
-        raise SceneError(f"node {node_name!r} visible = {visible!r} is a {type(visible).__name__}; "
+        raise SceneError(f"node {node_name!r} {what} = {visible!r} is a {type(visible).__name__}; "
                          "expected True or False")
     return bool(visible)
 
@@ -101,6 +101,9 @@ class Node:
     scale : (sx, sy, sz) factors.
     matrix : explicit 4×4 local matrix; when given it replaces T · R · S.
     visible : False hides this node and everything under it.
+    cast_shadows : this node's mesh hides lights that cast shadows from what is behind
+        it (default True; the light decides whether it casts at all).
+    receive_shadows : this node's mesh is darkened by shadows (default True).
 
     Every one of these is a property that can be set later (each change bumps the
     scene revision). ``hpc`` (the PLaSM complex a leaf was made from) and
@@ -110,13 +113,16 @@ class Node:
 
     def __init__(self, name: str = "node", mesh=None, material=None, children=(), *,
                  translation=(0.0, 0.0, 0.0), rotation=(1.0, 0.0, 0.0, 0.0),
-                 scale=(1.0, 1.0, 1.0), matrix=None, visible: bool = True):
+                 scale=(1.0, 1.0, 1.0), matrix=None, visible: bool = True,
+                 cast_shadows: bool = True, receive_shadows: bool = True):
         # the private fields are set directly: a new node is in no cache yet
         self._name = _check_name(name)
         self._mesh = _checked_mesh(mesh, name)
         self._material = _checked_material(material, name)
         self._children: tuple = ()
         self._visible = _checked_visible(visible, name)
+        self._cast_shadows = _checked_visible(cast_shadows, name, "cast_shadows")
+        self._receive_shadows = _checked_visible(receive_shadows, name, "receive_shadows")
         self._translation = _array(translation, (3,), "translation", name)
         self._rotation = self._unit(rotation)
         self._scale = _array(scale, (3,), "scale", name)
@@ -204,6 +210,26 @@ class Node:
     @visible.setter
     def visible(self, value: bool):
         self._visible = _checked_visible(value, self._name)
+        revision.bump()
+
+    @property
+    def cast_shadows(self) -> bool:
+        """Whether this node's mesh casts shadows (of lights with ``cast_shadows``)."""
+        return self._cast_shadows
+
+    @cast_shadows.setter
+    def cast_shadows(self, value: bool):
+        self._cast_shadows = _checked_visible(value, self._name, "cast_shadows")
+        revision.bump()
+
+    @property
+    def receive_shadows(self) -> bool:
+        """Whether shadows darken this node's mesh."""
+        return self._receive_shadows
+
+    @receive_shadows.setter
+    def receive_shadows(self, value: bool):
+        self._receive_shadows = _checked_visible(value, self._name, "receive_shadows")
         revision.bump()
 
     @property

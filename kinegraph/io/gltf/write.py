@@ -261,6 +261,9 @@ class _Writer:
                 first = {k: n.meshes[keys.index(k)] for k in shapes[1:]}
                 entry["mesh"] = self.mesh(n.meshes[0], mat, morphs=list(first.values()))
             entry["extras"] = {"kinegraph": {"path": n.path}}
+            for flag in ("cast_shadows", "receive_shadows"):   # written when not the default
+                if not getattr(n.node, flag, True):
+                    entry["extras"]["kinegraph"][flag] = False
             g = self.node(entry, gnode_of.get(n.parent) if n.parent >= 0 else None)
             gnode_of[i] = g
             present = n.scale.any(axis=1)
