@@ -16,6 +16,8 @@ Lengths are in decimetres of a desk lamp; angles in degrees.
 
 from pathlib import Path
 
+import numpy as np
+
 from kinegraph.animation import Framed
 from kinegraph.plasm import (
     ANIMATION,
@@ -50,6 +52,7 @@ from kinegraph.plasm import (
     behaviour,
     keyframe_times,
 )
+from kinegraph.scene import AmbientLight, DirectionalLight, PerspectiveCamera, SpotLight
 from kinegraph.storyboard import Storyboard
 
 DEG = PI / 180
@@ -171,6 +174,48 @@ camera = Framed(["luxo/luxo", "luxo/friend"], samples=97, view=(0.14, -1.0, 0.32
 animation = ANIMATION(moves, timeline, static=[COLOR([0.8, 0.78, 0.72]), floor], camera=camera,
                       name="luxo")
 animation.background = ((0.75, 0.85, 0.95), (1.0, 1.0, 1.0))
+
+# The lamp's own light: a spot in the head's shade, in front of the bulb, placed and
+# aimed by the head's pose at every time — read from the same motion evaluated
+# without lights (light bindings are evaluated before the poses they would follow)
+# — casting the lamp's and the ball's shadows on the table; a key light from above
+# and in front casts too, and a fill and some ambient light keep the shadows readable.
+pose = ANIMATION(moves, timeline, static=[floor], camera=PerspectiveCamera(), name="luxo pose")
+bulb = np.array([0.0, 0.0, 5.9, 1.0])   # in the head's frame, whose +z the shade faces
+_heads = {}
+
+
+def head_matrix(t):
+    """The world matrix of the lamp's head at ``t`` seconds (the last few kept)."""
+    t = min(max(float(t), 0.0), float(pose.duration))
+    if t not in _heads:
+        frame = pose.evaluate(t)
+        row = next(i for i, p in enumerate(frame.instance_paths) if p.endswith("/head"))
+        if len(_heads) > 8:
+            _heads.clear()
+        _heads[t] = np.asarray(frame.world_matrices[row], dtype=np.float64)
+    return _heads[t]
+
+
+def spot_position(t):
+    return tuple((head_matrix(t) @ bulb)[:3])
+
+
+def spot_direction(t):
+    axis = head_matrix(t)[:3, 2]
+    return tuple(axis / np.linalg.norm(axis))
+
+
+spot = SpotLight(position=spot_position(0.0), direction=spot_direction(0.0),
+                 angle=np.radians(42), blend=0.35, color=(1.0, 0.93, 0.8), intensity=1.1,
+                 attenuation=(1.0, 0.0, 0.004), name="luxo bulb", cast_shadows=True)
+animation.lights = (AmbientLight(intensity=0.35),
+                    DirectionalLight(direction=(0.35, 0.45, -1.0), intensity=0.65, name="key",
+                                     cast_shadows=True),
+                    DirectionalLight(direction=(0.7, -0.4, -0.3), intensity=0.2, name="fill"),
+                    spot)
+animation.bind(spot, "position", spot_position)
+animation.bind(spot, "direction", spot_direction)
 
 # the segment key-frames (start and end of every segment), for superimposition
 keyframes = keyframe_times(animation)

@@ -128,3 +128,24 @@ def test_backends_agree_on_a_shadowed_scene(shading, gl):
         plain = render(golden_frame(), size=(192, 144), backend="cpu", shading=shading)
         darker = np.sum(plain.astype(int) - a.astype(int), axis=-1) > 30
         assert darker.sum() > 500
+
+
+def test_the_luxo_head_is_a_spot_light_that_casts():
+    from conftest import load_example
+
+    animation = load_example("luxo")["animation"]
+    frame = animation.evaluate(12.0)
+    spot = next(light for light in frame.lights if isinstance(light, SpotLight))
+    assert spot.cast_shadows
+    # the light sits in the head's shade, whose axis it follows
+    row = next(i for i, p in enumerate(frame.instance_paths) if p.endswith("/head"))
+    head = frame.world_matrices[row]
+    local = np.linalg.solve(head, np.r_[spot.position, 1.0])[:3]
+    assert np.allclose(local[:2], 0, atol=1e-9) and 4.9 < local[2] < 7.0
+    assert np.allclose(spot.direction, head[:3, 2] / np.linalg.norm(head[:3, 2]))
+    shadowed = render(frame, size=(160, 120), backend="cpu")
+    frame.lights = tuple(light.with_(cast_shadows=False) if hasattr(light, "cast_shadows")
+                         else light for light in frame.lights)
+    plain = render(frame, size=(160, 120), backend="cpu")
+    darker = np.sum(plain.astype(int) - shadowed.astype(int), axis=-1) > 30
+    assert darker.sum() > 100      # the lamp's and the ball's shadows on the table
