@@ -17,10 +17,12 @@ frames after two warm-up frames (numba compiles or loads its cache, GL uploads t
 * Blender Workbench in background mode, if ``blender`` is on PATH.
 
 Then how the time grows with triangle count (10k, 100k, 1M at 720p) and with
-resolution (480p, 720p, 1080p at 100k).
+resolution (480p, 720p, 1080p at 100k), and what shadows cost: the same frame with
+its directional light casting (one 1024² shadow map, 3×3 PCF) against it without,
+on both backends (target: at most 1.6× the unshadowed time).
 
 Run:  .venv/bin/python benchmarks/render_bench.py [--frames 10] [--quick]
-      [--markdown render.md]   (the figures are kept in docs/performance.md)
+      [--shadows-only] [--markdown render.md]   (the figures are kept in docs/performance.md)
 """
 
 from __future__ import annotations
@@ -256,6 +258,8 @@ def main(argv=None) -> int:
     parser.add_argument("--frames", type=int, default=10, help="timed frames per contender")
     parser.add_argument("--quick", action="store_true", help="skip 1M triangles and matplotlib")
     parser.add_argument("--markdown", default=None, help="also write the tables to this file")
+    parser.add_argument("--shadows-only", action="store_true",
+                        help="only the cost of shadows (720p, 100k triangles)")
     args = parser.parse_args(argv)
 
     lines = []
@@ -271,6 +275,9 @@ def main(argv=None) -> int:
         f"load average {os.getloadavg()[0]:.2f}")
     size = RESOLUTIONS["720p"]
     frame = bench_frame(100_000)
+    if args.shadows_only:
+        shadow_cost(frame, size, args.frames, out)
+        return _write(args, lines)
     out(f"scene: {frame.triangle_count} triangles, {size[0]}×{size[1]}, Phong, 1 directional "
         "+ 1 point light, aa=1")
     out()
@@ -349,6 +356,35 @@ def main(argv=None) -> int:
             row.append(f"{best_time(raw.render, args.frames) * 1000:.1f}")
             raw.close()
         out("| " + " | ".join(row) + " |")
+    out()
+    shadow_cost(frame, size, args.frames, out)
+    return _write(args, lines)
+
+
+def shadow_cost(frame: Frame, size, frames: int, out) -> None:
+    """Frame times with the directional light casting shadows (``shadows=True``; the
+    point light casts none) against without, per backend."""
+    out(f"Shadows ({size[0]}×{size[1]}, {frame.triangle_count:,} triangles, one shadowed "
+        "directional light): ms/frame, best of the frames")
+    out()
+    out("| backend | no shadows | shadows | ratio (target ≤ 1.6×) |")
+    out("|---|---:|---:|---:|")
+    for backend in ("cpu", "gl"):
+        try:
+            plain = Renderer(size, backend=backend)
+            shadowed = Renderer(size, backend=backend, shadows=True)
+        except Exception as exc:  # noqa: BLE001 - report and carry on with the others
+            out(f"| {backend} | unavailable ({exc}) | | |")
+            continue
+        a = best_time(lambda: plain.render(frame), frames)
+        b = best_time(lambda: shadowed.render(frame), frames)
+        verdict = "met" if b <= 1.6 * a else "not met"
+        out(f"| {backend} | {a * 1000:.1f} | {b * 1000:.1f} | {b / a:.2f}× ({verdict}) |")
+        plain.close()
+        shadowed.close()
+
+
+def _write(args, lines) -> int:
     if args.markdown:
         with open(args.markdown, "w") as fh:
             fh.write("# Rendering performance\n\nMeasured by `benchmarks/render_bench.py`.\n\n")

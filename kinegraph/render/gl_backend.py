@@ -290,6 +290,7 @@ class GlBackend:
             tex = ctx.depth_texture((MAP_SIZE, MAP_SIZE))
             tex.compare_func = ""           # read depths with texelFetch, compare in GLSL
             tex.filter = (gl.NEAREST, gl.NEAREST)
+            tex.repeat_x = tex.repeat_y = False   # clamped at the edges, as the CPU's taps
             self._shadow_targets.append((tex, ctx.framebuffer(depth_attachment=tex)))
         prog = self._shadow_program
         ctx.disable(gl.BLEND | gl.CULL_FACE)
