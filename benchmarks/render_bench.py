@@ -367,19 +367,35 @@ def shadow_cost(frame: Frame, size, frames: int, out) -> None:
     out(f"Shadows ({size[0]}×{size[1]}, {frame.triangle_count:,} triangles, one shadowed "
         "directional light): ms/frame, best of the frames")
     out()
-    out("| backend | no shadows | shadows | ratio (target ≤ 1.6×) |")
-    out("|---|---:|---:|---:|")
+    out("A still scene keeps its shadow maps from frame to frame (they do not depend on the "
+        "camera); in the moving one the ball moves every frame, so the map is redrawn.")
+    out()
+    out("| backend | scene | no shadows | shadows | ratio (target ≤ 1.6×) |")
+    out("|---|---|---:|---:|---:|")
     for backend in ("cpu", "gl"):
         try:
             plain = Renderer(size, backend=backend)
             shadowed = Renderer(size, backend=backend, shadows=True)
         except Exception as exc:  # noqa: BLE001 - report and carry on with the others
-            out(f"| {backend} | unavailable ({exc}) | | |")
+            out(f"| {backend} | | unavailable ({exc}) | | |")
             continue
-        a = best_time(lambda: plain.render(frame), frames)
-        b = best_time(lambda: shadowed.render(frame), frames)
-        verdict = "met" if b <= 1.6 * a else "not met"
-        out(f"| {backend} | {a * 1000:.1f} | {b * 1000:.1f} | {b / a:.2f}× ({verdict}) |")
+        for scene in ("still", "moving"):
+            step = [0]
+
+            def frame_now(step=step, scene=scene):
+                if scene == "still":
+                    return frame
+                step[0] += 1        # the ball moves a little every frame
+                m = frame.matrices.copy()
+                m[0, 0, 3] = 1e-3 * step[0]
+                return Frame(0.0, 0, frame.paths, m, frame.meshes, frame.materials,
+                             frame.nodes, frame.camera, frame.lights, frame.background)
+
+            a = best_time(lambda: plain.render(frame_now()), frames)  # noqa: B023 - called here
+            b = best_time(lambda: shadowed.render(frame_now()), frames)  # noqa: B023
+            verdict = "met" if b <= 1.6 * a else "not met"
+            out(f"| {backend} | {scene} | {a * 1000:.1f} | {b * 1000:.1f} | {b / a:.2f}× "
+                f"({verdict}) |")
         plain.close()
         shadowed.close()
 

@@ -22,7 +22,7 @@ from kinegraph.scene import (
 
 SIZE = (200, 200)
 HEIGHT = 1.0               # the square's height over the plane
-SLANT = 1.5                # the light moves 1.5 units in x per unit down
+SLANT = 1.2                # the light moves 1.2 units in x per unit down
 
 
 class _Node:

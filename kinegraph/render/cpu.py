@@ -75,6 +75,12 @@ class CpuBackend:
         frusta = plan_shadows(prep, lights, force)
         if len(frusta) == 0:
             return _NO_MAPS, _NO_FRUSTA
+        # a still scene (the world-space arrays reused by prepare) under the same
+        # lights keeps its maps: they do not depend on the camera
+        key = (frusta.tobytes(), tuple(prep.casts))
+        last = getattr(self, "_last_maps", None)
+        if last is not None and last[0] is prep.positions and last[1] == key:
+            return last[2], frusta
         tris = caster_triangles(prep.triangles, prep.triangle_offsets, prep.casts, prep.n_opaque)
         maps = np.empty((len(frusta), MAP_SIZE, MAP_SIZE), dtype=np.float32)
         if getattr(self, "_map_ids", None) is None:
@@ -94,6 +100,7 @@ class CpuBackend:
             offsets, items = k.bin_bands(st.x, st.y, MAP_SIZE, MAP_SIZE, k.BAND_ROWS)
             k.rasterize(st.coef, st.box, offsets, items, MAP_SIZE, k.BAND_ROWS, chunks, maps[s],
                         self._map_ids)
+        self._last_maps = (prep.positions, key, maps)
         return maps, frusta
 
     # ------------------------------------------------------------ surfaces

@@ -164,6 +164,7 @@ class GlBackend:
         self._shadow_program = ctx.program(vertex_shader=SHADOW_VERTEX,
                                            fragment_shader=SHADOW_FRAGMENT)
         self._shadow_targets = []     # (depth texture, framebuffer) per shadow map
+        self._maps_key = None         # what the maps in them show
 
     def _program(self, shading: str, kinds: tuple, ortho: bool = False, color_source: int = 0,
                  shadowed: tuple = ()):
@@ -238,7 +239,14 @@ class GlBackend:
             raise RenderError(f"the frame has {len(frusta)} lights that cast shadows; the GL "
                               f"renderer takes at most {MAX_SHADOWS} (the CPU renderer any number)")
         if frusta is not None and len(frusta):
-            self._shadow_maps(p, frusta)
+            # the maps of a still scene under the same lights do not depend on the camera
+            casters = [(data, m.tobytes()) for (data, m, _), c in
+                       zip(p.objects[:p.n_opaque], p.casts) if c]
+            key = (frusta.tobytes(), [id(d) for d, _ in casters], [b for _, b in casters])
+            if self._maps_key is None or self._maps_key[0] != key:
+                self._shadow_maps(p, frusta)
+                # the MeshData themselves are kept, so that a compared id cannot be stale
+                self._maps_key = (key, [d for d, _ in casters])
         precise = factor > 1 or alpha
         fbo = self._framebuffer(w, h, "f4" if precise else "f1")
         fbo.use()

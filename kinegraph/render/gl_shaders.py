@@ -45,19 +45,16 @@ float light_visibility(int s, vec3 P, vec3 L, float ndl, vec3 lpos, vec3 ldir) {
     float v = (0.5 - 0.5 * c.y / c.w) * size;
     float z = 0.5 + 0.5 * c.z / c.w;
     if (u < 0.0 || v < 0.0 || u >= size || v >= size || z > 1.0) return 1.0;
-    // the 3×3 texels about texel t, each compared (clamped at the map's edges), in
-    // three gathers of 2×2 texels (at texel corners) and one fetch: llvmpipe is
-    // several times faster so than with nine fetches
-    ivec2 t = ivec2(floor(u), floor(v));
-    vec2 corner = vec2(t) / size;
-    float step1 = 2.0 / size;
-    vec4 g0 = step(vec4(z), textureGather(shadow_maps[s], corner));                  // x−1..x, y−1..y
-    vec4 g1 = step(vec4(z), textureGather(shadow_maps[s], corner + vec2(step1, 0.0)));  // x+1, y−1..y
-    vec4 g2 = step(vec4(z), textureGather(shadow_maps[s], corner + vec2(0.0, step1)));  // x−1..x, y+1
-    ivec2 q = clamp(t + ivec2(1, 1), ivec2(0), ivec2(MAP_SIZE_VALUE - 1));
-    float g3 = z <= texelFetch(shadow_maps[s], q, 0).r ? 1.0 : 0.0;                 // x+1, y+1
+    // bilinear PCF: one gather at the corner the four texels share (exactly on it,
+    // so the texels chosen do not depend on the sampler's precision)
+    vec2 f = vec2(u, v) - 0.5;
+    vec2 i0 = floor(f);
+    f -= i0;
+    vec4 g = step(vec4(z), textureGather(shadow_maps[s], (i0 + 1.0) / size));
     // a gather's components are (i0, j1), (i1, j1), (i1, j0), (i0, j0)
-    return (g0.x + g0.y + g0.z + g0.w + g1.x + g1.w + g2.z + g2.w + g3) / 9.0;
+    float near = g.w * (1.0 - f.x) + g.z * f.x;
+    float far = g.x * (1.0 - f.x) + g.y * f.x;
+    return near * (1.0 - f.y) + far * f.y;
 }
 
 vec3 towards_eye(vec3 p) {

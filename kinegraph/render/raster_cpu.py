@@ -31,7 +31,7 @@ from kinegraph.render import shading, shadow
 from kinegraph.render.clip import _edge
 
 # surface_light calls light_visibility: registered so that numba compiles it there
-register_jitable(shadow.light_visibility)
+register_jitable(inline="always")(shadow.light_visibility)
 surface_light = njit(cache=True, inline="always", error_model="numpy")(shading.surface_light)
 
 FLAT, GOURAUD, PHONG = 0, 1, 2

@@ -20,9 +20,11 @@ of ``texel · (BIAS_CONSTANT + BIAS_SLOPE · min(tan θ, BIAS_MAX_SLOPE))`` scen
 θ the angle between the normal and the light, texel the size of one texel at P
 (slope-scaled plus constant: no acne on lit faces, and small enough that shadows
 stay attached to their casters). The moved point is projected into the map and
-compared with the :data:`PCF_TAPS` texels around the one it falls in (3×3
-percentage-closer filtering): the light's contribution is scaled by the fraction of
-taps that do not hide it. Points outside the map are lit. Point lights cast no
+compared with the four texels whose centres surround it (percentage-closer
+filtering, the four results weighted bilinearly by where the point lies among
+their centres, indices clamped at the map's edges): the light's contribution is
+scaled by that fraction, which falls smoothly from 1 to 0 over one texel across a
+shadow's edge. Points outside the map are lit. Point lights cast no
 shadows.
 
 :func:`light_visibility` is plain Python written for numba (the CPU kernels compile
@@ -38,8 +40,7 @@ import numpy as np
 from kinegraph.scene.lights import DirectionalLight, SpotLight
 
 MAP_SIZE = 1024
-PCF_RADIUS = 1                    # taps from −1 to +1 texel in x and y
-PCF_TAPS = (2 * PCF_RADIUS + 1) ** 2
+PCF_TAPS = 4                      # 2×2 texels, bilinearly weighted
 BIAS_CONSTANT = 1.0               # texels
 BIAS_SLOPE = 2.0                  # texels per unit of tan θ
 BIAS_MAX_SLOPE = 8.0
@@ -146,15 +147,19 @@ def light_visibility(i, px, py, pz, nx, ny, nz, lx, ly, lz, ndl, lights, maps, f
     z = 0.5 + 0.5 * cz / cw
     if u < 0.0 or v < 0.0 or u >= size or v >= size or z > 1.0:
         return 1.0
-    ti, tj = int(math.floor(u)), int(math.floor(v))
-    lit = 0
-    for dj in range(-1, 2):
-        for di in range(-1, 2):
-            a = min(max(ti + di, 0), size - 1)
-            b = min(max(tj + dj, 0), size - 1)
-            if z <= maps[s, b, a]:
-                lit += 1
-    return lit / 9.0
+    # bilinear PCF: the four texels about P compared, weighted by P's place among them
+    fu, fv = u - 0.5, v - 0.5
+    i0, j0 = math.floor(fu), math.floor(fv)
+    fx, fy = fu - i0, fv - j0
+    a0, a1 = min(max(int(i0), 0), size - 1), min(max(int(i0) + 1, 0), size - 1)
+    b0, b1 = min(max(int(j0), 0), size - 1), min(max(int(j0) + 1, 0), size - 1)
+    l00 = 1.0 if z <= maps[s, b0, a0] else 0.0
+    l10 = 1.0 if z <= maps[s, b0, a1] else 0.0
+    l01 = 1.0 if z <= maps[s, b1, a0] else 0.0
+    l11 = 1.0 if z <= maps[s, b1, a1] else 0.0
+    near = l00 * (1.0 - fx) + l10 * fx
+    far = l01 * (1.0 - fx) + l11 * fx
+    return near * (1.0 - fy) + far * fy
 
 
 def plan_shadows(plan, lights, force: bool = False) -> np.ndarray:
