@@ -7,7 +7,7 @@ transparent background). Row 0 is the top of the picture.
 Backends: ``"cpu"`` (numba rasterizer, always available, bit-for-bit deterministic),
 ``"gl"`` (moderngl on EGL: Mesa's llvmpipe without a GPU) and ``"auto"`` (GL when
 it starts, else CPU with a one-line note on stderr; a frame with more lights than the
-GL shaders take, 16, is drawn by the CPU backend).
+GL shaders take, 16, or more than 4 lights casting shadows, is drawn by the CPU backend).
 """
 
 from __future__ import annotations
@@ -21,6 +21,7 @@ from kinegraph import budgets, validate
 from kinegraph.errors import RenderError
 from kinegraph.render.image import AA_FACTORS
 from kinegraph.render.overlay import draw_paths
+from kinegraph.render.shadow import casting_lights
 
 SHADING_MODES = ("flat", "gouraud", "phong", "wireframe", "hidden-line")
 BACKENDS = ("auto", "cpu", "gl")
@@ -111,10 +112,14 @@ def _open_backend(backend: str):
     return CpuBackend()
 
 
-def _fits(impl, frame) -> bool:
-    """Whether a backend can draw the frame (GL takes a bounded number of lights)."""
+def _fits(impl, frame, shadows: bool = False) -> bool:
+    """Whether a backend can draw the frame (GL takes a bounded number of lights, and
+    of lights that cast shadows)."""
     limit = getattr(impl, "max_lights", None)
-    return limit is None or len(frame.lights) <= limit
+    if limit is not None and len(frame.lights) > limit:
+        return False
+    casting = getattr(impl, "max_shadows", None)
+    return casting is None or len(casting_lights(frame.lights, shadows)) <= casting
 
 
 class Renderer:
@@ -173,7 +178,7 @@ class Renderer:
         w, h = self.size
         frame = _check_frame(frame)
         impl = self._backend
-        if self._auto and not _fits(impl, frame):
+        if self._auto and not _fits(impl, frame, self.shadows):
             if self._cpu is None:
                 self._cpu = _open_backend("cpu")
             impl = self._cpu
@@ -214,7 +219,7 @@ def render(frame, size=(640, 480), shading: str = "phong", aa: int = 1, backend:
         impl = _BACKENDS.get(backend)
         if impl is None:
             impl = _BACKENDS[backend] = _open_backend(backend)
-        if backend == "auto" and not _fits(impl, frame):
+        if backend == "auto" and not _fits(impl, frame, shadows):
             impl = _BACKENDS.get("cpu")
             if impl is None:
                 impl = _BACKENDS["cpu"] = _open_backend("cpu")
