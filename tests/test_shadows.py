@@ -149,3 +149,18 @@ def test_the_luxo_head_is_a_spot_light_that_casts():
     plain = render(frame, size=(160, 120), backend="cpu")
     darker = np.sum(plain.astype(int) - shadowed.astype(int), axis=-1) > 30
     assert darker.sum() > 100      # the lamp's and the ball's shadows on the table
+
+
+def test_gltf_export_writes_the_shadow_switches_in_extras():
+    from kinegraph.animation import Animation
+    from kinegraph.io.gltf.write import to_gltf
+
+    floor = Node("floor", mesh=quad(4.0), receive_shadows=False)
+    block = Node("block", mesh=quad(1.0, z=1.0), cast_shadows=False)
+    spot = SpotLight(position=(0, 0, 4), cast_shadows=True, name="key")
+    doc, _ = to_gltf(Animation(Node("root", children=[floor, block]), duration=1.0,
+                               lights=[AmbientLight(), spot]))
+    extras = {n["name"]: n.get("extras", {}).get("kinegraph", {}) for n in doc["nodes"]}
+    assert extras["floor"].get("receive_shadows") is False and "cast_shadows" not in extras["floor"]
+    assert extras["block"].get("cast_shadows") is False
+    assert extras["key"]["light"]["cast_shadows"] is True
