@@ -164,3 +164,18 @@ def test_gltf_export_writes_the_shadow_switches_in_extras():
     assert extras["floor"].get("receive_shadows") is False and "cast_shadows" not in extras["floor"]
     assert extras["block"].get("cast_shadows") is False
     assert extras["key"]["light"]["cast_shadows"] is True
+
+
+def test_still_with_shadows_on_the_command_line(tmp_path):
+    from conftest import EXAMPLES
+    from PIL import Image
+
+    from kinegraph.cli.main import main
+
+    pictures = []
+    for extra in ([], ["--shadows"]):
+        out = tmp_path / f"arm{len(extra)}.png"
+        assert main(["still", str(EXAMPLES / "arm.py"), "--size", "96x72", "--backend", "cpu",
+                     "-o", str(out), *extra]) == 0
+        pictures.append(np.asarray(Image.open(out)).astype(int))
+    assert (np.abs(pictures[0] - pictures[1]).sum(axis=-1) > 10).sum() > 50
