@@ -134,7 +134,7 @@ def light_visibility(i, px, py, pz, nx, ny, nz, lx, ly, lz, ndl, lights, maps, f
         texel *= max(0.0, (px - lights[i, 4]) * lights[i, 7] + (py - lights[i, 5]) * lights[i, 8]
                      + (pz - lights[i, 6]) * lights[i, 9])
     tan_t = math.sqrt(max(0.0, 1.0 - ndl * ndl)) / ndl
-    bias = texel * (1.0 + 2.0 * min(tan_t, 8.0))
+    bias = texel * (BIAS_CONSTANT + BIAS_SLOPE * min(tan_t, BIAS_MAX_SLOPE))
     qx, qy, qz = px + lx * bias, py + ly * bias, pz + lz * bias
     cx = frusta[s, 0] * qx + frusta[s, 1] * qy + frusta[s, 2] * qz + frusta[s, 3]
     cy = frusta[s, 4] * qx + frusta[s, 5] * qy + frusta[s, 6] * qz + frusta[s, 7]
