@@ -69,7 +69,8 @@ def _run(args) -> int:
 
         image = render_still(animation, time, size=size, shading=shading, aa=aa,
                              backend=backend, edges=look["edges"], line_color=look["line_color"],
-                             matte=look["matte"], cull=look["cull"], show_paths=args.show_paths)
+                             matte=look["matte"], cull=look["cull"], show_paths=args.show_paths,
+                             shadows=look["shadows"])
     common.prepare_output(output)
     write_image(output, image)
     print(output)
@@ -157,7 +158,7 @@ def _batch(args, given: dict, farm) -> int:
                                aa=look["aa"], backend=look["backend"], edges=look["edges"],
                                line_color=look["line_color"], matte=look["matte"], cull=look["cull"],
                                client=client, chunk=None if farm is None else farm["chunk"],
-                               show_paths=args.show_paths)
+                               show_paths=args.show_paths, shadows=look.get("shadows"))
         for path, image in zip(paths, images):
             write_image(path, image)
             print(path)

@@ -7,7 +7,7 @@ transparent background). Row 0 is the top of the picture.
 Backends: ``"cpu"`` (numba rasterizer, always available, bit-for-bit deterministic),
 ``"gl"`` (moderngl on EGL: Mesa's llvmpipe without a GPU) and ``"auto"`` (GL when
 it starts, else CPU with a one-line note on stderr; a frame with more lights than the
-GL shaders take, 16, is drawn by the CPU backend).
+GL shaders take, 16, or more than 4 lights casting shadows, is drawn by the CPU backend).
 """
 
 from __future__ import annotations
@@ -21,6 +21,7 @@ from kinegraph import budgets, validate
 from kinegraph.errors import RenderError
 from kinegraph.render.image import AA_FACTORS
 from kinegraph.render.overlay import draw_paths
+from kinegraph.render.shadow import casting_lights
 
 SHADING_MODES = ("flat", "gouraud", "phong", "wireframe", "hidden-line")
 BACKENDS = ("auto", "cpu", "gl")
@@ -52,6 +53,13 @@ def _check_edges(edges) -> str:
                           "polygon edges, not those between coplanar triangles; all: every "
                           "triangle edge)")
     return edges
+
+
+def _check_shadows(shadows) -> bool:
+    if not isinstance(shadows, (bool, np.bool_)):
+        raise RenderError(f"shadows = {shadows!r}: expected True (every directional and spot "
+                          "light casts) or False (each light's cast_shadows decides)")
+    return bool(shadows)
 
 
 def _check_options(shading, aa, backend, line_color):
@@ -104,10 +112,14 @@ def _open_backend(backend: str):
     return CpuBackend()
 
 
-def _fits(impl, frame) -> bool:
-    """Whether a backend can draw the frame (GL takes a bounded number of lights)."""
+def _fits(impl, frame, shadows: bool = False) -> bool:
+    """Whether a backend can draw the frame (GL takes a bounded number of lights, and
+    of lights that cast shadows)."""
     limit = getattr(impl, "max_lights", None)
-    return limit is None or len(frame.lights) <= limit
+    if limit is not None and len(frame.lights) > limit:
+        return False
+    casting = getattr(impl, "max_shadows", None)
+    return casting is None or len(casting_lights(frame.lights, shadows)) <= casting
 
 
 class Renderer:
@@ -132,6 +144,9 @@ class Renderer:
         a flat subdivided face), "all" every triangle edge.
     overlays : motion paths drawn over every picture (a list from
         :func:`kinegraph.render.overlay.path_overlays`), or None.
+    shadows : every light that can cast (directional and spot) casts shadows, as if
+        its ``cast_shadows`` were True (see :mod:`kinegraph.render.shadow`); False
+        leaves it to each light's ``cast_shadows``. Surface modes only.
 
     Translucent objects (material opacity < 1) are drawn after the opaque ones,
     farthest first by the centre of their bounds; each blends its nearest surface.
@@ -139,7 +154,7 @@ class Renderer:
 
     def __init__(self, size=(640, 480), shading: str = "phong", aa: int = 1,
                  backend: str = "auto", alpha: bool = False, cull: bool = False,
-                 line_color=None, edges: str = "feature", overlays=None):
+                 line_color=None, edges: str = "feature", overlays=None, shadows: bool = False):
         self.line_color = _check_options(shading, aa, backend, line_color)
         self.edges = _check_edges(edges)
         self.size = _check_size(size, aa)
@@ -151,6 +166,7 @@ class Renderer:
         self._backend = _open_backend(backend)
         self._cpu = None   # auto's CPU backend for frames GL cannot draw, opened when needed
         self.overlays = overlays  # motion paths drawn on top (kinegraph.render.overlay)
+        self.shadows = _check_shadows(shadows)
 
     @property
     def backend(self) -> str:
@@ -162,12 +178,12 @@ class Renderer:
         w, h = self.size
         frame = _check_frame(frame)
         impl = self._backend
-        if self._auto and not _fits(impl, frame):
+        if self._auto and not _fits(impl, frame, self.shadows):
             if self._cpu is None:
                 self._cpu = _open_backend("cpu")
             impl = self._cpu
         image = impl.draw(frame, w, h, AA_FACTORS[self.aa], self.shading, self.alpha,
-                          self.cull, self.line_color, self.edges)
+                          self.cull, self.line_color, self.edges, self.shadows)
         if self.overlays:
             image = draw_paths(np.array(image), frame, self.overlays, scale=max(1, w // 640))
         return image
@@ -192,9 +208,10 @@ _LOCK = threading.Lock()
 
 def render(frame, size=(640, 480), shading: str = "phong", aa: int = 1, backend: str = "auto",
            alpha: bool = False, cull: bool = False, line_color=None,
-           edges: str = "feature") -> np.ndarray:
+           edges: str = "feature", shadows: bool = False) -> np.ndarray:
     """Render one frame; see :class:`Renderer` for the parameters."""
     line_color = _check_options(shading, aa, backend, line_color)
+    shadows = _check_shadows(shadows)
     _check_edges(edges)
     w, h = _check_size(size, aa)
     _check_frame(frame)
@@ -202,9 +219,9 @@ def render(frame, size=(640, 480), shading: str = "phong", aa: int = 1, backend:
         impl = _BACKENDS.get(backend)
         if impl is None:
             impl = _BACKENDS[backend] = _open_backend(backend)
-        if backend == "auto" and not _fits(impl, frame):
+        if backend == "auto" and not _fits(impl, frame, shadows):
             impl = _BACKENDS.get("cpu")
             if impl is None:
                 impl = _BACKENDS["cpu"] = _open_backend("cpu")
         return impl.draw(frame, w, h, AA_FACTORS[aa], shading, bool(alpha), bool(cull),
-                         line_color, edges)
+                         line_color, edges, shadows)
