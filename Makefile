@@ -1,8 +1,9 @@
 # kinegraph — set-up, demo and tests on a fresh machine.
 #   make demo   renders the example films into out/ and prints their paths
 #   make test   runs the linter (ruff), then the whole test suite
-# Both create .venv, install kinegraph with what the tests need, and (as root on
-# Debian) the system packages the GL backend and the format checkers use.
+# Both create .venv, install kinegraph with what the tests need, build the browser
+# studio (web/, served by `kinegraph studio`) and (as root on Debian) install the
+# system packages the GL backend, the format checkers and the browser tests use.
 
 PYTHON ?= python3
 VENV   := .venv
@@ -51,7 +52,7 @@ $(NODE_STAMP): tools/node/package.json tools/node/package-lock.json
 	cd tools/node && npm ci --no-audit --no-fund --silent
 	touch $@
 
-demo: install system-packages
+demo: install system-packages web
 	$(PY) -m kinegraph.demo
 
 # ruff (configured in pyproject.toml) runs first: a lint finding fails the tests.
