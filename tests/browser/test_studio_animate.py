@@ -314,8 +314,9 @@ def test_path_points_shape_the_motion(studio, studio_browser):  # noqa: F811
                              ["control_points"][2][0] - 2.95) < 1e-9, "the moved control points")
         after = mid_position()
         assert np.linalg.norm(np.asarray(after) - np.asarray(before)) > 0.1
-        crowded = float(ticks.get_attribute("data-max")) / float(ticks.get_attribute("data-min"))
-        assert crowded > 3 * spread
+        def crowded():   # the panel reports the new ticks once it has redrawn the path
+            return float(ticks.get_attribute("data-max")) / float(ticks.get_attribute("data-min")) > 3 * spread
+        wait_for(crowded, "the ticks to crowd at the clustered control points")
         # constant speed evens them out
         panel.get_by_role("checkbox", name="Constant speed").check()
         def even():

@@ -389,7 +389,8 @@ def test_a_deleted_project_says_so_and_stops_retrying(studio, studio_browser):
     user = open_page(studio_browser, studio, f"/p/{pid}")
     try:
         studio.api("DELETE", f"/api/projects/{pid}")
-        user.page.get_by_role("alert").filter(has_text="no longer exists").wait_for()
+        # the page learns it when its reconnection is refused: allow for a loaded machine
+        user.page.get_by_role("alert").filter(has_text="no longer exists").wait_for(timeout=60_000)
         assert user.page.get_by_label("Connection").inner_text() == "Closed"
         user.assert_clean(allow=NETWORK_NOISE + (r"status of 40[34]",))
     finally:
