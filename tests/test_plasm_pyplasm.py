@@ -123,16 +123,24 @@ def _pyplasm_python() -> str | None:
     return candidate if Path(candidate).exists() else None
 
 
+def _unavailable(reason: str) -> None:
+    """Skip off CI only: under CI (``CI=true``) the Makefile makes the pyplasm venv, so a
+    missing one is a failure, not a pass that proves nothing."""
+    if os.environ.get("CI", "").lower() in ("1", "true", "yes"):
+        pytest.fail(f"the live pyplasm comparison must run in CI: {reason}")
+    pytest.skip(reason)
+
+
 def test_kinegraph_agrees_with_pyplasm_run_live(ours, tmp_path):
     python = _pyplasm_python()
     xvfb = shutil.which("xvfb-run")
     if python is None or xvfb is None:
-        pytest.skip("no Python 3.10 with pyplasm (make pyplasm-venv) or no xvfb-run; the fixture test compares")
+        _unavailable("no Python 3.10 with pyplasm (make pyplasm-venv) or no xvfb-run; the fixture test compares")
     out = tmp_path / "live.json"
     run = subprocess.run([xvfb, "-a", python, str(TOOL), "pyplasm", str(out)], capture_output=True,
                          text=True, timeout=120)
     if run.returncode != 0 and "No module named 'pyplasm'" in run.stderr:
-        pytest.skip(f"{python} has no pyplasm")
+        _unavailable(f"{python} has no pyplasm (make pyplasm-venv installs it)")
     assert run.returncode == 0, run.stderr[-2000:]
     failures = _compare(json.loads(out.read_text())["results"], ours)
     assert not failures, "\n".join(failures)

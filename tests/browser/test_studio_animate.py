@@ -47,23 +47,9 @@ def wait_for(predicate, what, timeout: float = 30.0, every: float = 0.25):
         time.sleep(every)
 
 
-def has_route(server, path: str) -> bool:
-    status, _, _ = server.request("GET", path)
-    return status != 404 or b"no such project" in _
-
-
-_COMPLETE: dict = {}   # server url → whether it has the render and storyboard routes
-
-
 def assert_clean(sp, server) -> None:
-    """No console errors; a 404 only counts where the server has the render and
-    storyboard routes (a branch without them answers the panels' requests 404)."""
-    if server.url not in _COMPLETE:
-        probe = server.create_project("probe", "empty")
-        _COMPLETE[server.url] = has_route(server, f"/api/projects/{probe}/renders") and \
-            has_route(server, f"/api/projects/{probe}/storyboard")
-    complete = _COMPLETE[server.url]
-    sp.assert_clean(allow=() if complete else (r"status of 404",))
+    """No console errors and no unhandled rejections on the page."""
+    sp.assert_clean()
 
 
 def add_cuboid(page) -> None:
@@ -329,7 +315,6 @@ def test_path_points_shape_the_motion(studio, studio_browser):  # noqa: F811
 
 def test_storyboard_built_in_the_editor(studio, studio_browser):  # noqa: F811
     pid = studio.create_project("story", "empty")
-    route = has_route(studio, f"/api/projects/{pid}/storyboard")
     sp = open_page(studio_browser, studio, f"/p/{pid}")
     try:
         page = sp.page
@@ -348,19 +333,18 @@ def test_storyboard_built_in_the_editor(studio, studio_browser):  # noqa: F811
         wait_for(lambda: graph.locator("[data-segment]").count() == len(board["segment"]), "all segments drawn")
         doc = document(studio, pid)
         assert len(doc["storyboard"]["segments"]) == len(board["segment"])
-        if route:
-            cli = json.loads(subprocess.run([sys.executable, "-m", "kinegraph", "storyboard", str(LUXO), "--json"],
-                                            capture_output=True, text=True, check=True, cwd=ROOT).stdout)
-            summary = panel.get_by_role("status", name="Storyboard timing")
-            path = " → ".join(str(e) for e in cli["critical_path"])
-            wait_for(lambda: path in summary.inner_text(), "the critical path shown")
-            for eid, times in cli["events"].items():
-                event = graph.locator(f"[data-event='{eid}']")
-                assert float(event.get_attribute("data-earliest")) == pytest.approx(times["t"])
-                assert float(event.get_attribute("data-latest")) == pytest.approx(times["T"])
-            bold = {(a.get_attribute("data-segment")) for a in graph.locator("[data-critical='true']").all()}
-            critical = {s["name"].replace(" ", "_") for s, c in zip(board["segment"], cli["segments"]) if c["critical"]}
-            assert bold == critical
+        cli = json.loads(subprocess.run([sys.executable, "-m", "kinegraph", "storyboard", str(LUXO), "--json"],
+                                        capture_output=True, text=True, check=True, cwd=ROOT).stdout)
+        summary = panel.get_by_role("status", name="Storyboard timing")
+        path = " → ".join(str(e) for e in cli["critical_path"])
+        wait_for(lambda: path in summary.inner_text(), "the critical path shown")
+        for eid, times in cli["events"].items():
+            event = graph.locator(f"[data-event='{eid}']")
+            assert float(event.get_attribute("data-earliest")) == pytest.approx(times["t"])
+            assert float(event.get_attribute("data-latest")) == pytest.approx(times["T"])
+        bold = {(a.get_attribute("data-segment")) for a in graph.locator("[data-critical='true']").all()}
+        critical = {s["name"].replace(" ", "_") for s, c in zip(board["segment"], cli["segments"]) if c["critical"]}
+        assert bold == critical
         # a cycle: the server's message shows on the offending arc
         form.get_by_role("textbox", name="Segment name").fill("back")
         form.get_by_role("textbox", name="From event").fill("4")
@@ -376,9 +360,7 @@ def test_storyboard_built_in_the_editor(studio, studio_browser):  # noqa: F811
 
 
 def test_render_24_frames_to_mp4(studio, keyed, tmp_path):  # noqa: F811
-    if not has_route(studio, f"/api/projects/{keyed['pid']}/renders"):
-        pytest.skip("this server has no render jobs yet")
-    av = pytest.importorskip("av")
+    import av
     page = keyed["page"]
     panel = page.get_by_role("group", name="Render settings")
     for name, value in (("Width", "320"), ("Height", "240"), ("First frame", "0"), ("Last frame", "23")):

@@ -282,9 +282,6 @@ f 4 1 5
 
 def test_import_an_obj(studio, studio_browser, tmp_path):  # noqa: F811
     pid = studio.create_project("import", "empty")
-    status, _, _ = studio.request("GET", f"/api/projects/{pid}/assets")
-    if status == 404:
-        pytest.skip("this server has no asset routes yet (POST /api/projects/{id}/assets)")
     path = tmp_path / "pyramid.obj"
     path.write_bytes(OBJ)
     sp = open_page(studio_browser, studio, f"/p/{pid}")

@@ -353,8 +353,6 @@ def _server_running(request):
 
 def test_history_snapshot_preview_and_restore(studio, studio_browser):
     pid = studio.create_project("history")
-    if studio.request("GET", f"/api/projects/{pid}/history")[0] == 404:
-        pytest.skip("this server has no history routes (GET /api/projects/{id}/history)")
     user = open_page(studio_browser, studio, f"/p/{pid}")
     page = user.page
     try:
