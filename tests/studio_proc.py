@@ -55,7 +55,8 @@ class Studio:
         raise RuntimeError("studio did not start")
 
     def output(self) -> str:
-        self._log.flush()
+        if not self._log.closed:
+            self._log.flush()
         return self.log_path.read_text(errors="replace")
 
     def alive(self) -> bool:

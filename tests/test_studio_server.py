@@ -6,68 +6,18 @@ import contextlib
 import json
 import os
 import signal
-import socket
 import subprocess
 import sys
 import time
 from pathlib import Path
 
-import httpx
 import pytest
 import websockets
 from pycrdt import Doc, Map, Provider
+from studio_proc import RecordingChannel, Studio, studio
 from websockets.asyncio.client import connect
 
 ROOT = Path(__file__).parent.parent
-
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-class Studio:
-    """A `kinegraph studio` subprocess; always stopped by the fixture's finally."""
-
-    def __init__(self, folder, *extra):
-        self.port = free_port()
-        self.base = f"http://127.0.0.1:{self.port}"
-        env = {**os.environ, "PYTHONPATH": str(ROOT)}
-        self.proc = subprocess.Popen(
-            [sys.executable, "-m", "kinegraph", "studio", str(folder), "--port", str(self.port),
-             *extra], env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-        deadline = time.monotonic() + 60
-        while time.monotonic() < deadline:
-            if self.proc.poll() is not None:
-                raise RuntimeError(f"studio exited: {self.proc.stdout.read()}")
-            with contextlib.suppress(OSError), socket.create_connection(("127.0.0.1", self.port), 0.2):
-                return
-            time.sleep(0.1)
-        self.stop()
-        raise RuntimeError("studio did not start")
-
-    def http(self, **kwargs):
-        return httpx.Client(base_url=self.base, timeout=30, **kwargs)
-
-    def stop(self) -> int:
-        if self.proc.poll() is None:
-            self.proc.send_signal(signal.SIGTERM)
-            try:
-                self.proc.wait(20)
-            except subprocess.TimeoutExpired:
-                self.proc.kill()
-                self.proc.wait()
-        return self.proc.returncode
-
-
-@contextlib.contextmanager
-def studio(folder, *extra):
-    server = Studio(folder, *extra)
-    try:
-        yield server
-    finally:
-        server.stop()
 
 
 @pytest.fixture(scope="module")
@@ -76,39 +26,13 @@ def server(tmp_path_factory):
         yield s
 
 
-class Channel:
-    """A `websockets` client connection as the byte channel pycrdt's Provider reads."""
-
-    def __init__(self, ws, path):
-        self.ws, self._path = ws, path
-
-    @property
-    def path(self):
-        return self._path
-
-    def __aiter__(self):
-        return self
-
-    async def __anext__(self):
-        try:
-            return bytes(await self.ws.recv())
-        except websockets.ConnectionClosed:
-            raise StopAsyncIteration from None
-
-    async def send(self, message):
-        await self.ws.send(message)
-
-    async def recv(self):
-        return await self.__anext__()
-
-
 @contextlib.asynccontextmanager
 async def client(server, pid, **kwargs):
     """A synced Yjs client of project ``pid``: yields its Doc."""
     path = f"/yjs/{pid}"
     async with connect(f"ws://127.0.0.1:{server.port}{path}", **kwargs) as ws:
         doc = Doc()
-        async with Provider(doc, Channel(ws, path)) as provider:
+        async with Provider(doc, RecordingChannel(ws, path)) as provider:
             await asyncio.wait_for(provider.synced.wait(), 20)
             yield doc
 
@@ -184,7 +108,7 @@ def test_documents_survive_a_restart_and_round_trip_as_kgproj(tmp_path):
                                      and "extra" in json.dumps(glb_nodes(s, pid))))
         asyncio.run(edit())
         assert s.stop() == 0
-        assert "stopped" in s.proc.stdout.read()
+        assert "stopped" in s.output()
     with studio(tmp_path) as s:
         with s.http() as http:
             listed = http.get("/api/projects").json()

@@ -199,34 +199,15 @@ def edit_document(server: StudioServer, pid: str, edit, timeout: float = 20.0) -
     returns a predicate over the downloaded ``.kgproj`` JSON that says so)."""
     import asyncio
 
-    import websockets
     from pycrdt import Doc, Provider
+    from studio_proc import RecordingChannel  # tests/: the one byte channel of the tests
     from websockets.asyncio.client import connect
-
-    class Channel:
-        def __init__(self, ws, path):
-            self.ws, self.path = ws, path
-
-        def __aiter__(self):
-            return self
-
-        async def __anext__(self):
-            try:
-                return bytes(await self.ws.recv())
-            except websockets.ConnectionClosed:
-                raise StopAsyncIteration from None
-
-        async def send(self, message):
-            await self.ws.send(message)
-
-        async def recv(self):
-            return await self.__anext__()
 
     async def main():
         path = f"/yjs/{pid}"
         async with connect(f"ws://127.0.0.1:{server.port}{path}") as ws:
             doc = Doc()
-            async with Provider(doc, Channel(ws, path)) as provider:
+            async with Provider(doc, RecordingChannel(ws, path)) as provider:
                 await asyncio.wait_for(provider.synced.wait(), timeout)
                 done = edit(doc)
                 deadline = time.monotonic() + timeout
