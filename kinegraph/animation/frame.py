@@ -105,11 +105,14 @@ class Frame:
         """World position (x, y, z) of an instance's origin."""
         return self.world(path)[:3, 3].copy()
 
-    def sample_points(self, per_mesh: int = 2000) -> np.ndarray:
+    def sample_points(self, per_mesh: int = 2000, paths=None) -> np.ndarray:
         """Up to ``per_mesh`` vertices of every drawn mesh, in world space (N×3):
-        enough to frame the picture tightly without touching every vertex."""
+        enough to frame the picture tightly without touching every vertex. ``paths``:
+        only the items at or below these instance paths (None: all)."""
         out = []
-        for m, mesh in zip(self.matrices, self.meshes):
+        for path, m, mesh in zip(self.paths, self.matrices, self.meshes):
+            if paths is not None and not any(path == p or path.startswith(p + "/") for p in paths):
+                continue
             v = mesh.vertices
             if len(v) > per_mesh:
                 v = v[:: int(np.ceil(len(v) / per_mesh))]

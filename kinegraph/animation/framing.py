@@ -91,31 +91,12 @@ def prefixes(animation, nodes) -> list[str] | None:
     return found
 
 
-def _selected(frame, paths) -> list[int]:
-    """Indices of the drawn items of ``frame`` in the subtrees at ``paths`` (all of
-    them when None)."""
-    if paths is None:
-        return list(range(len(frame)))
-    return [k for k, path in enumerate(frame.paths)
-            if any(path == p or path.startswith(p + "/") for p in paths)]
-
-
-def frame_box(frame, paths=None, per_mesh: int = 2000) -> np.ndarray | None:
+def frame_box(frame, paths=None) -> np.ndarray | None:
     """(2, 3) world bounding box of the items of ``frame`` under ``paths`` (instance
-    paths; None: all), from up to ``per_mesh`` vertices of each mesh (as
-    ``Frame.sample_points``: tight, without touching every vertex of a big mesh), or
-    None when none of them is drawn."""
-    lo, hi = np.full(3, np.inf), np.full(3, -np.inf)
-    for k in _selected(frame, paths):
-        v = frame.meshes[k].vertices
-        if len(v) == 0:
-            continue
-        if len(v) > per_mesh:
-            v = v[:: len(v) // per_mesh + 1]
-        m = frame.matrices[k]
-        world = v @ m[:3, :3].T + m[:3, 3]
-        lo, hi = np.minimum(lo, world.min(axis=0)), np.maximum(hi, world.max(axis=0))
-    return None if not np.isfinite(lo).all() else np.stack([lo, hi])
+    paths; None: all), from ``Frame.sample_points`` (tight, without touching every
+    vertex of a big mesh), or None when none of them is drawn."""
+    points = frame.sample_points(paths=paths)
+    return np.stack([points.min(axis=0), points.max(axis=0)]) if len(points) else None
 
 
 def film_bounds(animation, nodes=None, samples: int | None = None, frames=None) -> np.ndarray:

@@ -327,9 +327,9 @@ def farm_options(args) -> dict | None:
     threads = 1 if args.threads_per_worker is None else parse_count(args.threads_per_worker,
                                                                    "--threads-per-worker")
     chunk = None if args.chunk is None else parse_count(args.chunk, "--chunk")
-    for option, value in (("--workers", workers), ("--threads-per-worker", threads), ("--chunk", chunk)):
-        if value is not None and not 1 <= value <= 256 * (100 if option == "--chunk" else 1):
-            top = 25600 if option == "--chunk" else 256
+    for option, value, top in (("--workers", workers, 256), ("--threads-per-worker", threads, 256),
+                               ("--chunk", chunk, 25600)):
+        if value is not None and value > top:
             raise RenderError(f"{option} {value}: give a whole number from 1 to {top}")
     scheduler = args.scheduler
     if scheduler is not None and not re.fullmatch(r"(tcp|tls|ws|wss|inproc)://[^\s/]+(:\d+)?/?", scheduler):

@@ -187,10 +187,7 @@ def render_film(animation, path, frames=None, fps=None, size=None, shading: str 
     if client is not None and renderer is not None:
         raise RenderError("render_film: give a Dask client or a renderer, not both (the "
                           "workers make their own renderers)")
-    options = dict(size=look["size"], shading=look["shading"], aa=look["aa"],
-                   backend=look["backend"], edges=look["edges"], line_color=look["line_color"],
-                   alpha=look["matte"] is not None, cull=look["cull"],
-                   overlays=_overlays(animation, show_paths, rate), shadows=look["shadows"])
+    options = _renderer_options(look, look["matte"] is not None, _overlays(animation, show_paths, rate))
     writer = VideoWriter(path, fps=rate, **writer_options)
     own_renderer = renderer is None and client is None
     if own_renderer:
@@ -276,6 +273,26 @@ def _overlays(animation, show_paths: bool, fps=None):
     return path_overlays(animation, fps=fps)
 
 
+def _renderer_options(look: dict, alpha: bool, overlays=None) -> dict:
+    """The :class:`~kinegraph.render.api.Renderer` (or ``render``) arguments of a
+    resolved look; ``overlays`` only when there are some (``render`` takes none)."""
+    options = {k: look[k] for k in ("size", "shading", "aa", "backend", "edges", "line_color",
+                                    "cull", "shadows")}
+    options["alpha"] = alpha
+    if overlays:
+        options["overlays"] = overlays
+    return options
+
+
+def _still_time(animation, time, what: str) -> float:
+    """``time`` (seconds) checked to lie within the animation; an error names ``what``."""
+    t = validate.number(time, what, RenderError, kind="number of seconds")
+    if not (0.0 <= t <= float(animation.duration)):
+        raise RenderError(f"{what} {time!r} s is outside the animation, which runs from 0 to "
+                          f"{float(animation.duration):g} s")
+    return t
+
+
 def render_still(animation, time: float, path=None, size=None, shading: str | None = None,
                  aa: int | None = None, backend: str | None = None, alpha: bool = False,
                  edges: str | None = None, line_color=None, matte=None, cull: bool | None = None,
@@ -286,19 +303,13 @@ def render_still(animation, time: float, path=None, size=None, shading: str | No
     :func:`render_film`; a matte (picture, or the first frame of a video) goes under
     the picture unless ``alpha`` is asked for; ``show_paths`` draws the motion paths
     over it (as :func:`render_film`)."""
-    t = validate.number(time, "still time", RenderError, kind="number of seconds")
-    if not (0.0 <= t <= float(animation.duration)):
-        raise RenderError(f"still time {time!r} s is outside the animation, which runs from 0 to "
-                          f"{float(animation.duration):g} s")
+    t = _still_time(animation, time, "still time")
     look = settings_of(animation).resolved(size=size, shading=shading, aa=aa, backend=backend,
                                            edges=edges, line_color=line_color, matte=matte,
                                            cull=cull, shadows=shadows)
     under = None if alpha else _matte(look["matte"])
     frame = evaluate_at(animation, t)
-    image = render(frame, size=look["size"], shading=look["shading"],
-                   aa=look["aa"], backend=look["backend"], alpha=alpha or under is not None,
-                   edges=look["edges"], line_color=look["line_color"], cull=look["cull"],
-                   shadows=look["shadows"])
+    image = render(frame, **_renderer_options(look, alpha or under is not None))
     if show_paths:
         image = draw_paths(np.array(image), frame, _overlays(animation, True),
                            scale=max(1, look["size"][0] // 640))
@@ -317,21 +328,12 @@ def render_stills(animation, times, size=None, shading: str | None = None, aa: i
     the one :func:`render_still` makes (``show_paths`` as there); one renderer draws them all. With a Dask
     ``client`` they are rendered on its workers, ``chunk`` times per task (see
     :mod:`kinegraph.farm`). Every time is checked before anything renders."""
-    checked = []
-    for k, time in enumerate(times):
-        t = validate.number(time, f"still time {k + 1}", RenderError, kind="number of seconds")
-        if not (0.0 <= t <= float(animation.duration)):
-            raise RenderError(f"still time {time!r} s is outside the animation, which runs from 0 "
-                              f"to {float(animation.duration):g} s")
-        checked.append(t)
+    checked = [_still_time(animation, time, f"still time {k + 1}") for k, time in enumerate(times)]
     look = settings_of(animation).resolved(size=size, shading=shading, aa=aa, backend=backend,
                                            edges=edges, line_color=line_color, matte=matte,
                                            cull=cull, shadows=shadows)
     under = None if alpha else _matte(look["matte"])
-    options = dict(size=look["size"], shading=look["shading"], aa=look["aa"], backend=look["backend"],
-                   edges=look["edges"], line_color=look["line_color"],
-                   alpha=alpha or under is not None, cull=look["cull"],
-                   overlays=_overlays(animation, show_paths), shadows=look["shadows"])
+    options = _renderer_options(look, alpha or under is not None, _overlays(animation, show_paths))
     if client is not None:
         from kinegraph.farm.frames import farm_pictures  # a farm only: start-up speed
 

@@ -99,12 +99,13 @@ def draw_paths(image: np.ndarray, frame, overlays: list[PathOverlay], scale: int
 
 
 def _project(to_clip: np.ndarray, points: np.ndarray) -> np.ndarray:
-    """Pixel coordinates (x right, y down) of ``points``, NaN behind the camera."""
+    """Normalized device coordinates (x, y in −1…1 on the picture) of ``points``, NaN
+    behind the camera; :func:`_pixels` turns them into pixels of an image."""
     clip = np.c_[points, np.ones(len(points))] @ to_clip.T
     w = clip[:, 3:4]
     with np.errstate(divide="ignore", invalid="ignore"):
         ndc = np.where(w > 1e-9, clip[:, :2] / w, np.nan)
-    return ndc  # scaled to pixels by the caller's image in _polyline/_dot
+    return ndc
 
 
 def _pixels(image, ndc) -> np.ndarray:
