@@ -270,3 +270,14 @@ def test_studio_render_jobs_use_the_cluster_given_to_the_server(tmp_path):
             str(k) for k in dask_scheduler.task_prefixes])
         assert any("render_chunk" in name for name in done)
     assert main(["studio", str(tmp_path / "x"), "--scheduler", "nowhere"]) == 2
+
+
+def test_a_conjugate_generation_film_on_the_farm_is_the_serial_one(tmp_path):
+    problem = str(ROOT / "examples" / "conjugate" / "disc_cam.toml")
+    common = ["conjugate", problem, "--grid", "2", "31", "--size", "96x72", "--duration", "1"]
+    assert main([*common, "--video", str(tmp_path / "serial.mp4")]) == 0
+    assert main([*common, "--video", str(tmp_path / "farm.mp4"), "--workers", "1"]) == 0
+    serial, farmed = decoded(tmp_path / "serial.mp4"), decoded(tmp_path / "farm.mp4")
+    assert len(serial) == len(farmed) == 24
+    assert all(np.array_equal(a, b) for a, b in zip(serial, farmed))
+    assert main(["conjugate", problem, "--workers", "2"]) == 2   # a farm is for --video

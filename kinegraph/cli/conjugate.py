@@ -30,9 +30,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              ".stl, .obj or .ply file; --video then films the cutting")
     parser.add_argument("--no-trim", action="store_true",
                         help="the envelope sheets alone, without the trimming surfaces")
-    from kinegraph.cli.common import add_budget
+    from kinegraph.cli.common import add_budget, add_farm
 
     add_budget(parser, "grid")
+    add_farm(parser)   # --video's frames on a Dask cluster
 
 
 def run(args: argparse.Namespace) -> int:
@@ -69,6 +70,12 @@ def _run(args: argparse.Namespace) -> int:
         mesh_format(cut_out)
         prepare_output(cut_out)
         AtomicFile(cut_out).discard()
+    from kinegraph.cli.common import farm_client, farm_options
+
+    farm = farm_options(args)
+    if farm is not None and not args.video:
+        raise KinegraphError("--workers / --scheduler render the --video film on a Dask cluster; "
+                             "give --video FILM.mp4 too")
     if args.video:
         film = {"size": parse_size(args.size), "fps": parse_fps(args.fps) or 24.0,
                 "duration": validate.positive(args.duration, "--duration", KinegraphError,
@@ -109,7 +116,9 @@ def _run(args: argparse.Namespace) -> int:
     if args.video:
         from kinegraph.conjugate.animate import render_generation
 
-        render_generation(problem, result, args.video, cut=cut_out is not None, **film)
+        with farm_client(farm) as client:
+            render_generation(problem, result, args.video, cut=cut_out is not None, client=client,
+                              **film)
         diag["video"] = args.video
     if args.json:
         from kinegraph.cli.common import json_text

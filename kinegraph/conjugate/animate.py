@@ -26,8 +26,7 @@ from kinegraph.conjugate.meshing import box
 from kinegraph.errors import ConjugateError
 from kinegraph.geometry.mesh import Mesh, merge
 from kinegraph.geometry.surface_grid import grid_triangles
-from kinegraph.io.video import write_video
-from kinegraph.render import Renderer
+from kinegraph.render.film import render_film
 from kinegraph.scene import Material, Node
 
 SURFACE_COLOR = (0.9, 0.55, 0.2)
@@ -229,9 +228,11 @@ def animate_cam(cam, duration: float = 4.0, fps: float = 24.0, name: str | None 
 
 
 def render_generation(problem, result: EnvelopeResult, path, size=(480, 360),
-                      duration: float = 4.0, fps: float = 24.0, cut: bool = False) -> None:
+                      duration: float = 4.0, fps: float = 24.0, cut: bool = False,
+                      client=None) -> None:
     """Render a problem's generation film to a video file (``--video``); with ``cut``
-    (and the problem's ``[blank]``), the blank being machined instead."""
+    (and the problem's ``[blank]``), the blank being machined instead; with a Dask
+    ``client``, its frames on the cluster's workers (:mod:`kinegraph.farm`)."""
     cutter = problem.cutter
     if isinstance(cutter, GenericCutter):
         tool = cutter.to_mesh(48, 12)
@@ -241,11 +242,7 @@ def render_generation(problem, result: EnvelopeResult, path, size=(480, 360),
         anim = animate_cutting(result, problem.blank, tool, duration=duration, fps=fps)
     else:
         anim = animate_generation(result, tool, duration=duration, fps=fps)
-    renderer = Renderer(size=size)
-    try:
-        write_video(path, (renderer.render(f) for f in anim.frames()), fps=fps)
-    finally:
-        renderer.close()
+    render_film(anim, path, size=size, fps=fps, progress=False, client=client)
 
 
 def _surface_mesh(result: EnvelopeResult) -> Mesh:
