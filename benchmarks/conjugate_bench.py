@@ -19,8 +19,9 @@ from scipy.optimize import brentq
 
 from kinegraph import budgets
 from kinegraph.conjugate.cutter import GenericCutter
+from kinegraph.conjugate.derivation import derive
 from kinegraph.conjugate.envelope import solve_envelope
-from kinegraph.conjugate.symbolic import Motion, derive
+from kinegraph.conjugate.symbolic import Motion
 
 CUTTER = GenericCutter.bull_nose(10, 2, h=12, h1=3)
 MOTION = Motion.of(cutter={"a": "20*t", "b": "4*sin(t)"}, blank={"psi": "0.6*t"})

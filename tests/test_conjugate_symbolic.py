@@ -6,8 +6,9 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from kinegraph.conjugate import symbolic
-from kinegraph.conjugate.symbolic import Motion, Surface, derive, parse_expression
+from kinegraph.conjugate import derivation, symbolic
+from kinegraph.conjugate.derivation import derive
+from kinegraph.conjugate.symbolic import Motion, Surface, parse_expression
 from kinegraph.errors import ConjugateError
 
 PLANE = Surface.from_expressions("u", "v", "0", (-1, 1), (-1, 1), name="plane")
@@ -80,7 +81,7 @@ def test_derivations_are_cached_in_memory_and_on_disk(tmp_path, monkeypatch):
     first = derive(PLANE, motion)
     assert first.from_cache == "no" and list(tmp_path.rglob("*.json"))
     assert derive(PLANE, motion) is first
-    symbolic._MEMORY.pop(first.key)
+    derivation._MEMORY.pop(first.key)
     again = derive(PLANE, motion)
     assert again.from_cache == "disk" and again.seconds == 0.0
     pts = (np.array([0.3]), np.array([-0.2]), np.array([0.6]))
@@ -90,7 +91,7 @@ def test_derivations_are_cached_in_memory_and_on_disk(tmp_path, monkeypatch):
 def _cached_file(tmp_path, monkeypatch, motion):
     monkeypatch.setenv("KINEGRAPH_CACHE_DIR", str(tmp_path))
     first = derive(PLANE, motion)
-    symbolic._MEMORY.pop(first.key)
+    derivation._MEMORY.pop(first.key)
     (path,) = tmp_path.rglob(f"{first.key}.json")
     return first, path
 
@@ -100,7 +101,7 @@ def test_a_cache_file_of_garbage_bytes_is_ignored_and_rebuilt(tmp_path, monkeypa
     path.write_bytes(b"\x00\xff\xfe garbage {[" * 50)
     again = derive(PLANE, Motion.of(cutter={"a": "7*t"}))
     assert again.from_cache == "no" and again.exprs == first.exprs
-    symbolic._MEMORY.pop(first.key)
+    derivation._MEMORY.pop(first.key)
     assert derive(PLANE, Motion.of(cutter={"a": "7*t"})).from_cache == "disk"  # rewritten
 
 
@@ -133,8 +134,8 @@ def test_stored_expressions_outside_the_whitelist_are_refused(text):
 def test_every_example_derivation_round_trips_through_the_cache_format():
     from pathlib import Path
 
+    from kinegraph.conjugate.derivation import Derivation
     from kinegraph.conjugate.problem import load_problem
-    from kinegraph.conjugate.symbolic import Derivation
 
     for path in sorted(Path(__file__).resolve().parents[1].glob("examples/conjugate/*.toml")):
         problem = load_problem(path)

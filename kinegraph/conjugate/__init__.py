@@ -1,6 +1,7 @@
 """Conjugate surfaces: the surface a moving cutter generates.
 
-``symbolic`` derives the condition of contact with SymPy and compiles it;
+``symbolic`` holds the problem (cutter surface, motions); ``derivation`` derives the
+condition of contact with SymPy and compiles it;
 ``cutter`` holds the nine-parameter generic cutter; ``envelope`` (a package) solves
 and meshes the envelope on whole (u, t) grids, with ``roots`` (bracket refinement
 and closed forms on circles) and ``folds`` (where two contact points merge);
@@ -18,7 +19,7 @@ from __future__ import annotations
 import importlib
 
 _EXPORTS = {
-    "Motion": "symbolic", "Surface": "symbolic", "derive": "symbolic",
+    "Motion": "symbolic", "Surface": "symbolic", "derive": "derivation",
     "GenericCutter": "cutter",
     "solve_envelope": "envelope", "EnvelopeResult": "envelope", "EnvelopeOptions": "envelope",
     "LiftLaw": "cams", "LiftSegment": "cams", "disc_cam": "cams", "eccentric_cam": "cams",

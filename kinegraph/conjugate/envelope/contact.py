@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from kinegraph.conjugate.symbolic import Derivation
+from kinegraph.conjugate.derivation import Derivation
 
 
 def apply(mats: np.ndarray, ti: np.ndarray, vec: np.ndarray, affine: bool = False) -> np.ndarray:

@@ -17,6 +17,7 @@ import numpy as np
 
 from kinegraph.conjugate.curves import PiecewiseMotion
 from kinegraph.conjugate.cutter import GenericCutter
+from kinegraph.conjugate.derivation import Derivation, derive
 from kinegraph.conjugate.envelope.assemble import assemble
 from kinegraph.conjugate.envelope.contact import circle_con
 from kinegraph.conjugate.envelope.evaluate import evaluate_patch, locate_folds
@@ -25,7 +26,7 @@ from kinegraph.conjugate.envelope.results import CompositeEnvelopeResult, Envelo
 from kinegraph.conjugate.envelope.scan import scan_patch
 from kinegraph.conjugate.envelope.sliding import extend_across, extend_within
 from kinegraph.conjugate.roots import recover_close_roots
-from kinegraph.conjugate.symbolic import Derivation, Motion, Surface, derive
+from kinegraph.conjugate.symbolic import Motion, Surface
 from kinegraph.errors import ConjugateError
 
 

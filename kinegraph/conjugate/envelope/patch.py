@@ -9,7 +9,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from kinegraph.conjugate.symbolic import Derivation, Surface
+from kinegraph.conjugate.derivation import Derivation
+from kinegraph.conjugate.symbolic import Surface
 
 
 @dataclass

@@ -13,10 +13,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from kinegraph.conjugate.derivation import Derivation
 from kinegraph.conjugate.envelope.contact import con_at, layout
 from kinegraph.conjugate.envelope.patch import PatchSolution
 from kinegraph.conjugate.roots import regula_falsi
-from kinegraph.conjugate.symbolic import Derivation, Surface
+from kinegraph.conjugate.symbolic import Surface
 
 SCAN_CHUNK = 3_000_000      # lattice points per scan chunk (about 24 MB per array)
 
