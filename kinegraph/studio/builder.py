@@ -14,7 +14,7 @@ so an edit to one node rebuilds one mesh. Only kinegraph's public API is used.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -29,6 +29,7 @@ from kinegraph.studio.recipes import build_recipe, recipe_key
 
 MAX_DEPTH = 256              # nesting of parents (and instances) below the root
 MAX_EXPANDED = 200_000       # node instances after expanding the instance DAG
+MAX_NESTING = 8              # storyboards nested inside segments, below the top board
 TRACK_PROPERTIES = ("translation", "rotation", "scale", "visible") + tuple(
     f"material.{k}" for k in (*S.MATERIAL_COLOURS, *S.MATERIAL_NUMBERS))
 
@@ -52,6 +53,32 @@ class BuildResult:
 
     def __iter__(self):
         return iter((self.animation, self.errors))
+
+
+def _where(path: tuple) -> str:
+    """How errors name a segment: ``segment 'a'``, nested ``segment 'a' / 'b'``."""
+    return "segment " + " / ".join(repr(p) for p in path)
+
+
+def _placed(segments, outer: tuple):
+    """(segment path, ScheduledSegment in global time) of every segment, nested ones
+    included, scaled into their holder's interval as ``Timeline.flatten`` does."""
+    for seg in segments:
+        path = (*outer, seg.name)
+        yield path, seg
+        if seg.inner is not None:
+            span, total = seg.end - seg.start, seg.inner.total
+            inner = [replace(leaf, start=seg.start + _scaled(leaf.start, span, total),
+                             end=seg.start + _scaled(leaf.end, span, total),
+                             duration=_scaled(leaf.duration, span, total),
+                             slack=_scaled(leaf.slack, span, total))
+                     for leaf in seg.inner.segments]
+            yield from _placed(inner, path)
+
+
+def _scaled(x: float, span: float, total: float) -> float:
+    # a fraction of the inner total times the span (never overflows, as span/total might)
+    return x / total * span if total > 0 else 0.0
 
 
 def _message(exc: BaseException) -> str:
@@ -82,6 +109,7 @@ class Builder:
         self.last_good: dict = {}
         self.mesh_builds = 0
         self.max_cached = int(max_cached)
+        self._open_boards: list = []   # nested boards being read (one inside itself is refused)
 
     # ------------------------------------------------------------------ entry point
     def build(self, doc) -> BuildResult:
@@ -378,30 +406,70 @@ class Builder:
 
     # ------------------------------------------------------------------ storyboard
     def _storyboard(self, board, errors: _Errors, scale_t: float):
-        """The scheduled timeline and {driven item id: ScheduledSegment}."""
+        """The scheduled timeline and {driven item id: ScheduledSegment}.
+
+        A segment may hold a nested storyboard (``storyboard``: the same shape,
+        ``mode`` and ``segments``; its total is the segment's duration). Items a
+        nested segment drives follow that segment's interval in global time."""
         if board is None:
             return None, {}
         try:
-            board = S.mapping(board, "storyboard")
-            mode = S.choice(S.get(board, "mode", "average"), S.STORYBOARD_MODES,
-                            "storyboard mode")
-            segments = S.mapping(S.get(board, "segments", {}), "storyboard segments")
+            sb, drives = self._board(board, errors, scale_t, None, ())
         except KinegraphError as exc:
             errors.add("storyboard", _message(exc))
             return None, {}
+        if sb is None:
+            return None, {}
+        try:
+            timeline = sb.schedule()
+        except KinegraphError as exc:
+            errors.add("storyboard", _message(exc))
+            return None, {}
+        placed = dict(_placed(timeline.segments, ()))
+        return timeline, {item: placed[path] for item, path in drives.items() if path in placed}
+
+    def _board(self, board, errors: _Errors, scale_t: float, top: str | None, outer: tuple):
+        """A :class:`Storyboard` of a document board (None without segments) and
+        {driven item id: segment path (ids from the top board)}. ``top``: the top-level
+        segment holding this board (errors are listed under it), ``outer``: the path
+        of the segment holding it. Raises for a bad ``mode`` or ``segments``."""
+        where_board = "storyboard" if not outer else _where(outer) + " storyboard"
+        board = S.mapping(board, where_board)
+        mode = S.choice(S.get(board, "mode", "average"), S.STORYBOARD_MODES, f"{where_board} mode")
+        segments = S.mapping(S.get(board, "segments", {}), f"{where_board} segments")
         if not segments:
             return None, {}
-        sb = Storyboard(mode=mode)
+        sb = Storyboard(mode=mode, name="/".join(outer) or None)
         drives: dict = {}
         for sid, seg in sorted(segments.items()):
+            key = top if top is not None else str(sid)[:64]
             try:
                 S.check_id(sid, "segment id")
-                seg = S.mapping(seg, f"segment {sid!r}")
-                where = f"segment {sid!r}"
+                path = (*outer, sid)
+                where = _where(path)
+                seg = S.mapping(seg, where)
                 src = readers.event_id(seg.get("from"), f"{where} from")
                 dst = readers.event_id(seg.get("to"), f"{where} to")
                 duration = S.number(S.get(seg, "duration", 0.0), f"{where} duration", 0.0,
                                     S.MAX_DURATION / scale_t) * scale_t
+                inner, inner_drives = None, {}
+                if seg.get("storyboard") is not None:
+                    if len(path) > MAX_NESTING:
+                        raise S.DocumentError(f"{where} storyboard: nested more than "
+                                              f"{MAX_NESTING} levels deep; nest fewer boards")
+                    if any(seg["storyboard"] is b for b in self._open_boards):
+                        raise S.DocumentError(f"{where} storyboard: the board is nested inside "
+                                              "itself; nesting must end somewhere")
+                    self._open_boards.append(seg["storyboard"])
+                    try:
+                        inner, inner_drives = self._board(seg["storyboard"], errors, scale_t,
+                                                          key, path)
+                    finally:
+                        self._open_boards.pop()
+                    if inner is None:
+                        raise S.DocumentError(f"{where} storyboard: it has no segments; give it "
+                                              "one or more, or remove the storyboard")
+                    duration = None   # the nested board's total replaces the duration
                 actor = seg.get("actor")
                 if actor is not None:
                     actor = S.text(actor, f"{where} actor")
@@ -421,22 +489,17 @@ class Builder:
                                           "increments ids")
                 for i, item in enumerate(ids):
                     S.check_id(item, f"{where} tracks[{i}]")
-                sb.segment(src, dst, duration, name=sid, actor=actor, subtiming=sub, timing=timing)
-                for item in ids:
+                sb.segment(src, dst, duration, name=sid, actor=actor, subtiming=sub, timing=timing,
+                           storyboard=inner)
+                for item, owner in [*((i, path) for i in ids), *inner_drives.items()]:
                     if item in drives:
-                        errors.add(sid, f"{where} tracks: {item!r} is already driven by segment "
-                                   f"{drives[item]!r}; an item follows one segment")
+                        errors.add(key, f"{where} tracks: {item!r} is already driven by segment "
+                                   f"{'/'.join(drives[item])!r}; an item follows one segment")
                     else:
-                        drives[item] = sid
+                        drives[item] = owner
             except KinegraphError as exc:
-                errors.add(str(sid)[:64], _message(exc))
-        try:
-            timeline = sb.schedule()
-        except KinegraphError as exc:
-            errors.add("storyboard", _message(exc))
-            return None, {}
-        placed = {s.name: s for s in timeline.segments}
-        return timeline, {item: placed[sid] for item, sid in drives.items() if sid in placed}
+                errors.add(key, _message(exc))
+        return sb, drives
 
     # ------------------------------------------------------------------ motion
     def _each(self, items: dict, kind: str, errors: _Errors):

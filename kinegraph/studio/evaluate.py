@@ -28,7 +28,9 @@ def storyboard_timing(doc: dict, builder=None) -> dict:
     """``{"mode", "total", "critical_path", "events", "segments"}`` of the document's
     storyboard (seconds). ``events``: ``[{"id", "earliest", "latest", "average",
     "slack"}]``; ``segments``: ``[{"id", "from", "to", "duration", "start", "end",
-    "slack", "critical", "actor"}]``. Raises EvaluationError naming the segment (or
+    "slack", "critical", "actor", "timing"}]``, and for a segment holding a nested
+    storyboard ``"storyboard"``: its timing in the same shape, every time in global
+    seconds (``total`` its own). Raises EvaluationError naming the segment (or
     the storyboard) when it cannot be scheduled: a cycle, a disconnected part, a bad
     field."""
     timeline, errors = (builder or Builder()).storyboard(doc)
@@ -44,19 +46,36 @@ def storyboard_timing(doc: dict, builder=None) -> dict:
     mode = board.get("mode") or "average"
     if timeline is None:
         return {"mode": mode, "total": 0.0, "critical_path": [], "events": [], "segments": []}
+    return _timing(timeline, 0.0, 1.0)
+
+
+def _timing(timeline, start: float, scale: float) -> dict:
+    """One board's timing in global seconds: its local times ``x`` become ``start +
+    x * scale`` (the top board: 0 and 1; a nested board: its segment's start and
+    interval / total). A segment holding a board gets ``"storyboard"``: that board's
+    timing, nested the same way (``total``: its own total, in its local seconds)."""
+    def at(x) -> float:
+        return _number(start + x * scale)
+
+    segments = []
+    for s in timeline.segments:
+        entry = {"id": s.name, "from": s.source, "to": s.target,
+                 "duration": _number(s.duration * scale), "start": at(s.start),
+                 "end": at(s.end), "slack": _number(s.slack * scale),
+                 "critical": bool(s.critical), "actor": s.actor,
+                 "timing": s.timing or timeline.mode}
+        if s.inner is not None:
+            span, total = (s.end - s.start) * scale, s.inner.total
+            entry["storyboard"] = _timing(s.inner, at(s.start), span / total if total > 0 else 0.0)
+        segments.append(entry)
     return {
         "mode": timeline.mode,
         "total": _number(timeline.total),
         "critical_path": list(timeline.critical_path),
-        "events": [{"id": k, "earliest": _number(v.t), "latest": _number(v.T),
-                    "average": _number(v.tm), "slack": _number(v.T - v.t)}
+        "events": [{"id": k, "earliest": at(v.t), "latest": at(v.T),
+                    "average": at(v.tm), "slack": _number((v.T - v.t) * scale)}
                    for k, v in timeline.events.items()],
-        "segments": [{"id": s.name, "from": s.source, "to": s.target,
-                      "duration": _number(s.duration), "start": _number(s.start),
-                      "end": _number(s.end), "slack": _number(s.slack),
-                      "critical": bool(s.critical), "actor": s.actor,
-                      "timing": s.timing or timeline.mode}
-                     for s in timeline.segments],
+        "segments": segments,
     }
 
 
