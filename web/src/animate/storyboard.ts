@@ -17,6 +17,8 @@ export interface DocSegment {
   actor?: string | null;
   subtiming?: number[] | null;
   tracks?: string[];
+  /** A nested board (same shape as the top-level storyboard), or null. */
+  storyboard?: { mode?: string; segments?: Record<string, DocSegment> } | null;
 }
 
 /** Storyboard timing, in seconds: the server's answer (`GET

@@ -4,16 +4,29 @@
  * the critical path bold. Timing (earliest/latest event times, segment slack) is the
  * server's critical path method (`GET /api/projects/{id}/storyboard`), shown on hover
  * and as bars on the timeline; when the server refuses the storyboard (a cycle, a
- * disconnected part) its message is drawn on the offending arcs. Durations in the
- * document's time unit.
+ * disconnected part) its message is drawn on the offending arcs. A segment holding a
+ * nested storyboard is drawn doubled; double-click (Enter on the focused arc, or the
+ * "Open" button) shows that board in place, under a breadcrumb "Storyboard › segment"
+ * (Escape or the breadcrumb goes back): its arcs are edited there, and its timing is the
+ * server's for the nested board, in global seconds. Durations in the document's time unit.
  */
 
 import type { Studio } from "../studio";
+import * as B from "./boards";
 import * as D from "./docmodel";
 import { el, svg } from "./dom";
 import { actorColour, MODES, normalizeTiming, offendingSegments, StoryboardGraph, type DocSegment, type StoryboardTiming } from "./storyboard";
 
-export interface StoryboardPanel { root: HTMLElement; timing(): StoryboardTiming | null; error(): string | null; refresh(): Promise<void> }
+export interface StoryboardPanel {
+  root: HTMLElement;
+  /** The top board's timing (seconds), or null. */
+  timing(): StoryboardTiming | null;
+  error(): string | null;
+  refresh(): Promise<void>;
+  /** The board shown: segment ids from the top (`[]`: the top board). */
+  path(): string[];
+  open(path: string[]): void;
+}
 
 const COL = 110, ROW = 56, R = 13;
 const QUIET_MS = 600;
@@ -21,9 +34,12 @@ const QUIET_MS = 600;
 export function createStoryboardPanel(studio: Studio,
   onTiming: (t: StoryboardTiming | null, graph: StoryboardGraph) => void): StoryboardPanel {
   const doc = studio.doc;
-  let timing: StoryboardTiming | null = null;
+  let timing: StoryboardTiming | null = null;      // the top board's
+  let shown: StoryboardTiming | null = null;       // the board shown (the top, or a nested one)
+  let raw: Record<string, unknown> | null = null;  // the server's last answer
   let error: string | null = null;
   let pickedSeg: string | null = null;
+  let path: string[] = [];
 
   const modeSelect = el("select", { "aria-label": "Timing mode" }, ...MODES.map((m) => el("option", { value: m, text: m })));
   const plot = svg("svg", { role: "group", "aria-label": "Storyboard graph", height: "240" });
@@ -40,19 +56,36 @@ export function createStoryboardPanel(studio: Studio,
   const form = el("div", { class: "kg-panel-row", role: "group", "aria-label": "New segment" },
     f.id, f.from, f.to, f.duration, f.actor, addButton);
   const detail = el("div", { class: "kg-panel-row", role: "group", "aria-label": "Segment" });
-  const root = el("div", { class: "kg-story" },
+  const crumbs = el("nav", { class: "kg-panel-row", "aria-label": "Storyboard path" });
+  const root = el("div", { class: "kg-story" }, crumbs,
     el("div", { class: "kg-panel-row" }, el("label", { class: "kg-field" }, el("span", { text: "Mode" }), modeSelect)),
     plot, errorLine, summary, form, detail);
 
   const eventId = (s: string): string | number => (/^\d+$/.test(s.trim()) ? Number(s.trim()) : s.trim());
 
   function addSegment(id: string, seg: DocSegment): void {
-    const graph = StoryboardGraph.fromRecord(D.segments(doc));
+    const graph = StoryboardGraph.fromRecord(B.boardSegments(doc, path));
     const why = graph.refusal(seg.from, seg.to);
     // a cycle is still written: the server's message then names it on the arcs
     if (why) studio.notify(why, "error");
-    D.writeSegment(doc, id, { duration: 0, actor: null, subtiming: null, tracks: [], ...seg }, studio.origin);
+    B.writeBoardSegment(doc, path, id, { duration: 0, actor: null, subtiming: null, tracks: [], ...seg }, studio.origin);
   }
+
+  /** Show the board at `to` (segment ids from the top), in place. */
+  function open(to: string[]): void {
+    path = B.existingPath(doc, to);
+    pickedSeg = null;
+    shown = B.timingAt(raw, path) ? normalizeTiming(B.timingAt(raw, path)!) : null;
+    draw();
+  }
+  root.addEventListener("keydown", (ev) => {
+    if (ev.key !== "Escape" || !path.length) return;
+    ev.preventDefault();
+    const closed = path[path.length - 1]!;
+    open(path.slice(0, -1));
+    // the focus goes back to the arc whose board was closed
+    (plot.querySelector(`[data-segment="${CSS.escape(closed)}"]`) as SVGElement | null)?.focus();
+  });
 
   addButton.addEventListener("click", () => {
     if (!f.from.value.trim() || !f.to.value.trim()) { studio.notify("give the segment's from and to events", "error"); return; }
@@ -62,14 +95,30 @@ export function createStoryboardPanel(studio: Studio,
       actor: f.actor.value.trim() || null });
     f.id.value = "";
   });
-  modeSelect.addEventListener("change", () => {
-    doc.transact(() => doc.getMap("storyboard").set("mode", modeSelect.value), studio.origin);
-  });
+  modeSelect.addEventListener("change", () => B.setBoardMode(doc, path, modeSelect.value, studio.origin));
+
+  function drawCrumbs(): void {
+    const labels = B.breadcrumb(path);
+    crumbs.replaceChildren();
+    labels.forEach((label, i) => {
+      if (i) crumbs.append(el("span", { "aria-hidden": "true", text: "›" }));
+      if (i === labels.length - 1) crumbs.append(el("strong", { "aria-current": "location", text: label }));
+      else {
+        const b = el("button", { type: "button", text: label });
+        b.addEventListener("click", () => open(path.slice(0, i)));
+        crumbs.append(b);
+      }
+    });
+  }
 
   function draw(): void {
-    const graph = StoryboardGraph.fromRecord(D.segments(doc));
-    const mode = doc.getMap("storyboard").get("mode");
-    modeSelect.value = typeof mode === "string" ? mode : "average";
+    path = B.existingPath(doc, path);
+    drawCrumbs();
+    const graph = StoryboardGraph.fromRecord(B.boardSegments(doc, path));
+    const timing = shown;
+    plot.setAttribute("aria-label", path.length ? `Storyboard graph of ${path.join(" › ")}` : "Storyboard graph");
+    plot.setAttribute("data-board", path.join("/"));
+    modeSelect.value = B.boardMode(doc, path);
     const pos = graph.layout(), actors = graph.actors();
     const rows = Math.max(1, ...[...pos.values()].map((p) => p.row + 1));
     const cols = Math.max(1, ...[...pos.values()].map((p) => p.column + 1));
@@ -92,18 +141,30 @@ export function createStoryboardPanel(studio: Studio,
       // bold: on the critical path (its two events consecutive there) and without slack
       const isCrit = !!t && t.critical && critical.has(`${s.from}>${s.to}`);
       const hover = t ? `${id}: ${s.from} → ${s.to}, duration ${s.duration ?? 0}, start ${t.start}, end ${t.end}, slack ${t.slack}` : `${id}: ${s.from} → ${s.to}, duration ${s.duration ?? 0}`;
-      const g = svg("g", { role: "button", tabindex: "0", "aria-label": `segment ${id}`, "data-segment": id,
+      const nested = B.isNested(s);
+      const g = svg("g", { role: "button", tabindex: "0", "aria-label": nested ? `segment ${id} (nested storyboard)` : `segment ${id}`,
+        "data-segment": id, "data-nested": nested ? "true" : null,
         "data-critical": String(isCrit), "data-start": t?.start, "data-end": t?.end, "data-slack": t?.slack, "data-error": bad.has(id) ? "true" : null, class: "kg-arc" });
       const title = svg("title");
       title.textContent = bad.has(id) ? `${hover}\n${error}` : hover;
+      // a nested board: a wide pale band under the arc, so the arc reads doubled
+      if (nested) g.append(svg("line", { x1: x1 + ux * R, y1: y1 + uy * R, x2: x2 - ux * R, y2: y2 - uy * R,
+        stroke: actorColour(actors, s.actor), "stroke-opacity": 0.3, "stroke-width": 9, class: "kg-nested-band" }));
       g.append(title, svg("line", { x1: x1 + ux * R, y1: y1 + uy * R, x2: x2 - ux * R, y2: y2 - uy * R,
         stroke: bad.has(id) ? "#b00020" : actorColour(actors, s.actor), "stroke-width": isCrit ? 4 : 1.5,
         "stroke-dasharray": (s.duration ?? 0) === 0 ? "4 3" : null, "marker-end": "url(#kg-arrow)" }));
       const label = svg("text", { x: (x1 + x2) / 2, y: (y1 + y2) / 2 - 4, "font-size": 10, "text-anchor": "middle",
         fill: bad.has(id) ? "#b00020" : "#222" });
-      label.textContent = bad.has(id) ? `⚠ ${s.duration ?? 0}` : String(s.duration ?? 0);
+      const shownDuration = nested && t ? `▣ ${+(t.end - t.start).toPrecision(6)} s` : String(s.duration ?? 0);
+      label.textContent = bad.has(id) ? `⚠ ${shownDuration}` : shownDuration;
       g.append(label);
       g.addEventListener("click", () => { pickedSeg = id; renderDetail(); });
+      if (nested) g.addEventListener("dblclick", (ev) => { ev.preventDefault(); open([...path, id]); });
+      g.addEventListener("keydown", (ev) => {
+        if (ev.key !== "Enter") return;
+        ev.preventDefault();
+        if (nested) open([...path, id]); else { pickedSeg = id; renderDetail(); }
+      });
       plot.append(g);
     }
     for (const e of graph.events()) {
@@ -119,7 +180,9 @@ export function createStoryboardPanel(studio: Studio,
       plot.append(g);
     }
     if (error) { errorLine.hidden = false; errorLine.textContent = error; } else { errorLine.hidden = true; errorLine.textContent = ""; }
-    summary.textContent = timing ? `total ${timing.total} · critical path ${timing.critical_path.join(" → ")}` : "";
+    summary.textContent = !timing ? "" : path.length
+      ? `${path.join(" › ")}: total ${timing.total} (${+(timingSpan()).toPrecision(6)} s in the film) · critical path ${timing.critical_path.join(" → ")}`
+      : `total ${timing.total} · critical path ${timing.critical_path.join(" → ")}`;
     renderDetail();
   }
 
@@ -139,48 +202,64 @@ export function createStoryboardPanel(studio: Studio,
     from = null;
   });
 
+  /** The film seconds the shown nested board spans (its segment's interval). */
+  function timingSpan(): number {
+    if (!shown) return 0;
+    const times = Object.values(shown.events);
+    return times.length ? Math.max(...times.map((e) => e.latest)) - Math.min(...times.map((e) => e.earliest)) : 0;
+  }
+
   function renderDetail(): void {
     detail.replaceChildren();
-    const segs = D.segments(doc);
+    const segs = B.boardSegments(doc, path), at = [...path];
     const s = pickedSeg ? segs[pickedSeg] : undefined;
     if (!pickedSeg || !s) return;
-    const id = pickedSeg;
-    const dur = el("input", { type: "number", step: "any", min: "0", value: String(s.duration ?? 0), "aria-label": `Duration of ${id}` });
-    dur.addEventListener("change", () => D.writeSegment(doc, id, { duration: Math.max(0, Number(dur.value) || 0) }, studio.origin));
+    const id = pickedSeg, nested = B.isNested(s);
+    const write = (fields: Partial<DocSegment>) => B.writeBoardSegment(doc, at, id, fields, studio.origin);
+    // a nested board's total is the segment's duration: the field shows it, read-only
+    const dur = el("input", { type: "number", step: "any", min: "0", value: String(s.duration ?? 0), "aria-label": `Duration of ${id}`,
+      disabled: nested, title: nested ? "the nested storyboard's total" : null });
+    dur.addEventListener("change", () => write({ duration: Math.max(0, Number(dur.value) || 0) }));
     const actor = el("input", { value: s.actor ?? "", "aria-label": `Actor of ${id}` });
-    actor.addEventListener("change", () => D.writeSegment(doc, id, { actor: actor.value.trim() || null }, studio.origin));
-    const sub = el("input", { value: (s.subtiming ?? []).join(", "), placeholder: "0, 0.1, 0.6, 1", "aria-label": `Sub-timing of ${id}` });
+    actor.addEventListener("change", () => write({ actor: actor.value.trim() || null }));
+    const sub = el("input", { value: (s.subtiming ?? []).join(", "), placeholder: "0, 0.1, 0.6, 1", "aria-label": `Sub-timing of ${id}`, disabled: nested });
     sub.addEventListener("change", () => {
       const vals = sub.value.split(/[ ,]+/).filter(Boolean).map(Number);
-      D.writeSegment(doc, id, { subtiming: vals.length >= 2 && vals.every(Number.isFinite) ? vals : null }, studio.origin);
+      write({ subtiming: vals.length >= 2 && vals.every(Number.isFinite) ? vals : null });
+    });
+    const nest = el("button", { type: "button", text: nested ? `Open ${id}` : `Make ${id} nested`,
+      disabled: !nested && path.length >= B.MAX_NESTING });
+    nest.addEventListener("click", () => {
+      if (!nested) B.makeNested(doc, at, id, D.newId("seg"), studio.origin);
+      open([...at, id]);
     });
     const drives = el("select", { multiple: true, "aria-label": `Items driven by ${id}`, size: 3 });
     for (const item of [...D.tracks(doc), ...D.paths(doc), ...D.incrementsItems(doc)]) {
       const opt = el("option", { value: item.id, text: item.id, selected: (s.tracks ?? []).includes(item.id) });
       drives.append(opt);
     }
-    drives.addEventListener("change", () => D.writeSegment(doc, id, { tracks: [...drives.selectedOptions].map((o) => o.value) }, studio.origin));
+    drives.addEventListener("change", () => write({ tracks: [...drives.selectedOptions].map((o) => o.value) }));
     const remove = el("button", { type: "button", text: `Delete ${id}` });
-    remove.addEventListener("click", () => { D.deleteSegment(doc, id, studio.origin); pickedSeg = null; });
-    detail.append(el("strong", { text: id }), dur, actor, sub, subtimingPlot(s.subtiming ?? null), drives, remove);
+    remove.addEventListener("click", () => { B.deleteBoardSegment(doc, at, id, studio.origin); pickedSeg = null; });
+    detail.append(el("strong", { text: id }), dur, actor, sub, subtimingPlot(s.subtiming ?? null), drives, nest, remove);
   }
 
   async function refresh(): Promise<void> {
     const graph = StoryboardGraph.fromRecord(D.segments(doc));
     const statusErrors = (doc.getMap("status").get("errors") ?? {}) as Record<string, string>;
-    if (graph.segments.size === 0) { timing = null; error = null; draw(); onTiming(null, graph); return; }
+    if (graph.segments.size === 0) { timing = shown = raw = null; error = null; draw(); onTiming(null, graph); return; }
     const ends = graph.ends();
     // the server's last build refused the storyboard: its own message, without asking
     // again (a refusal answers 400, which the browser logs as an error)
     const refusedBy = typeof statusErrors.storyboard === "string" ? statusErrors.storyboard
       : [...graph.segments.keys()].map((id) => statusErrors[id]).find((m) => typeof m === "string");
     if (refusedBy) {
-      timing = null;
+      timing = shown = raw = null;
       error = refusedBy;
     } else if (graph.order() === null || ends.starts.length !== 1 || ends.finishes.length !== 1) {
       // the server would refuse it (a 400): show its build message from the status, or
       // say locally what is wrong while that arrives
-      timing = null;
+      timing = shown = raw = null;
       error = graph.order() === null ? "the storyboard has a cycle"
           : `the storyboard needs one start and one end event (starts ${ends.starts.join(", ")}; ends ${ends.finishes.join(", ")})`;
     } else if (builtAt < editedAt) {
@@ -191,14 +270,17 @@ export function createStoryboardPanel(studio: Studio,
       try {
         const r = await studio.api(`/api/projects/${encodeURIComponent(studio.projectId)}/storyboard`);
         const body = (await r.json().catch(() => ({}))) as Record<string, unknown> & { error?: string };
-        if (r.ok) { timing = normalizeTiming(body); error = null; }
-        else if (r.status === 400) { timing = null; error = body.error ?? `storyboard refused (HTTP ${r.status})`; }
-        else { timing = null; error = typeof statusErrors.storyboard === "string" ? statusErrors.storyboard : null; }
+        if (r.ok) { raw = body; timing = normalizeTiming(body); error = null; }
+        else if (r.status === 400) { timing = raw = null; error = body.error ?? `storyboard refused (HTTP ${r.status})`; }
+        else { timing = raw = null; error = typeof statusErrors.storyboard === "string" ? statusErrors.storyboard : null; }
       } catch {
-        timing = null;
+        timing = raw = null;
         error = typeof statusErrors.storyboard === "string" ? statusErrors.storyboard : null;
       }
     }
+    path = B.existingPath(doc, path);
+    const at = B.timingAt(raw, path);
+    shown = at ? normalizeTiming(at) : null;
     draw();
     onTiming(timing, graph);
   }
@@ -213,7 +295,7 @@ export function createStoryboardPanel(studio: Studio,
   doc.getMap("status").observeDeep(() => { builtAt = performance.now(); schedule(); });
   draw();
   void refresh();
-  return { root, timing: () => timing, error: () => error, refresh };
+  return { root, timing: () => timing, error: () => error, refresh, path: () => [...path], open };
 }
 
 /** The sub-timing Bézier time map drawn small: control values over [0, 1]. */
