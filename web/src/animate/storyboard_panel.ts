@@ -42,7 +42,8 @@ export function createStoryboardPanel(studio: Studio,
   let path: string[] = [];
 
   const modeSelect = el("select", { "aria-label": "Timing mode" }, ...MODES.map((m) => el("option", { value: m, text: m })));
-  const plot = svg("svg", { role: "group", "aria-label": "Storyboard graph", height: "240" });
+  // focusable (not in the tab order), so that Escape reaches the panel after a board opens
+  const plot = svg("svg", { role: "group", "aria-label": "Storyboard graph", height: "240", tabindex: "-1" });
   const errorLine = el("p", { class: "kg-error", role: "alert", "aria-label": "Storyboard error", hidden: true });
   const summary = el("p", { "aria-label": "Storyboard timing", role: "status" });
   const f = {
@@ -77,6 +78,7 @@ export function createStoryboardPanel(studio: Studio,
     pickedSeg = null;
     shown = B.timingAt(raw, path) ? normalizeTiming(B.timingAt(raw, path)!) : null;
     draw();
+    plot.focus({ preventScroll: true });
   }
   root.addEventListener("keydown", (ev) => {
     if (ev.key !== "Escape" || !path.length) return;
