@@ -1,21 +1,27 @@
-"""Uploaded mesh assets: OBJ, STL, PLY and glTF files, stored once by content hash.
+"""Uploaded assets: meshes (OBJ, STL, PLY, glTF), pictures (PNG, JPEG) and videos (MP4,
+WebM, QuickTime), stored once by content hash.
 
 ``DIR/assets/HASH.EXT`` is the uploaded file (HASH: the SHA-256 of its bytes, 64
 hex digits; EXT its format) and ``DIR/assets/HASH.json`` what was read from it
-(``asset``, ``name``, ``format``, ``vertices``, ``faces``). The same file uploaded
+(``asset``, ``name``, ``format``, ``kind``, and ``vertices``, ``faces`` for a mesh or
+``width``, ``height`` (pixels) for a picture or video, and ``frames`` (decoded at
+upload, at most :data:`MAX_COUNTED_FRAMES` counted), ``fps`` for a video). The same file uploaded
 twice, to one project or several, is stored once. Which projects use which asset is
 a table of each project's database, ``kinegraph_assets`` (``asset``, ``name``,
 ``added``). Files are parsed with kinegraph's loaders (:func:`load_mesh`,
-:func:`load_gltf`; a glTF scene is merged into one mesh at t = 0); a file that does
-not parse is not kept.
+:func:`load_gltf`; a glTF scene is merged into one mesh at t = 0), pictures with
+Pillow and videos with PyAV (a video stream whose first frame decodes); a file that
+does not open is not kept.
 
 A recipe ``{"type": "mesh_asset", "asset": HASH}`` builds that mesh
-(:meth:`AssetStore.mesh`).
+(:meth:`AssetStore.mesh`); a render job's ``matte`` names a picture or video
+(:meth:`AssetStore.matte_file`).
 """
 
 from __future__ import annotations
 
 import hashlib
+import io
 import json
 import os
 import re
@@ -25,7 +31,14 @@ from pathlib import Path
 
 from kinegraph.errors import KinegraphError
 
-FORMATS = ("obj", "stl", "ply", "glb", "gltf")
+MESH_FORMATS = ("obj", "stl", "ply", "glb", "gltf")
+PICTURE_FORMATS = ("png", "jpg", "jpeg")
+VIDEO_FORMATS = ("mp4", "webm", "mov")
+FORMATS = MESH_FORMATS + PICTURE_FORMATS + VIDEO_FORMATS
+KINDS = {**{f: "mesh" for f in MESH_FORMATS}, **{f: "image" for f in PICTURE_FORMATS},
+         **{f: "video" for f in VIDEO_FORMATS}}
+MAX_COUNTED_FRAMES = 100_000   # a video's frames counted at upload (decoding them all)
+MAX_PICTURE_PIXELS = 64_000_000  # width × height of a picture or video frame
 MAX_ASSET_BYTES = 32 * 1024 * 1024
 HASH = re.compile(r"[0-9a-f]{64}")
 MAX_NAME = 200
@@ -50,9 +63,78 @@ def asset_format(name) -> str:
                          f"(1–{MAX_NAME} printable characters)")
     ext = Path(name).suffix.lower().lstrip(".")
     if ext not in FORMATS:
-        raise AssetError(f"name = {name[:60]!r}: unknown mesh format {ext or '(none)'!r}; "
-                         "valid: ." + ", .".join(FORMATS))
+        raise AssetError(f"name = {name[:60]!r}: unknown format {ext or '(none)'!r}; valid: "
+                         "meshes ." + ", .".join(MESH_FORMATS) + "; pictures ."
+                         + ", .".join(PICTURE_FORMATS) + "; videos ." + ", .".join(VIDEO_FORMATS))
     return ext
+
+
+def _picture_info(path: Path, name: str) -> dict:
+    """Width and height of a picture file, opened (and fully decoded) by Pillow."""
+    from PIL import Image  # Pillow on first use: start-up speed
+
+    try:
+        with Image.open(path) as picture:
+            if picture.width * picture.height > MAX_PICTURE_PIXELS:
+                raise AssetError(f"{name[:60]!r}: {picture.width}×{picture.height} pixels; at "
+                                 f"most {MAX_PICTURE_PIXELS} pixels are accepted")
+            picture.load()
+            return {"width": int(picture.width), "height": int(picture.height)}
+    except AssetError:
+        raise
+    except Exception as exc:  # Pillow's own errors on a broken file: one line
+        raise AssetError(f"{name[:60]!r}: not a readable picture ({' '.join(str(exc).split())[:200]}); "
+                         "valid pictures are PNG or JPEG files") from None
+
+
+def _video_info(path: Path, name: str) -> dict:
+    """Size, frame count and rate of a video file, opened by PyAV (its first video
+    stream; the frames are decoded to count them, up to MAX_COUNTED_FRAMES)."""
+    import av  # PyAV on first use: start-up speed
+
+    try:
+        with av.open(str(path)) as container:
+            if not container.streams.video:
+                raise AssetError(f"{name[:60]!r}: the file has no video stream; valid videos "
+                                 "are MP4, WebM or QuickTime files with one")
+            stream = container.streams.video[0]
+            frames, width, height = 0, 0, 0
+            for frame in container.decode(stream):
+                if not frames:
+                    width, height = frame.width, frame.height
+                frames += 1
+                if frames >= MAX_COUNTED_FRAMES:
+                    break
+            rate = float(stream.average_rate) if stream.average_rate else None
+    except AssetError:
+        raise
+    except Exception as exc:  # PyAV's own errors on a broken file: one line
+        raise AssetError(f"{name[:60]!r}: not a readable video ({' '.join(str(exc).split())[:200]}); "
+                         "valid videos are MP4, WebM or QuickTime files") from None
+    if not frames:
+        raise AssetError(f"{name[:60]!r}: no video frame decodes; valid videos are MP4, WebM or "
+                         "QuickTime files with at least one frame")
+    if width * height > MAX_PICTURE_PIXELS:
+        raise AssetError(f"{name[:60]!r}: {width}×{height} pixels; at most "
+                         f"{MAX_PICTURE_PIXELS} pixels a frame are accepted")
+    return {"width": int(width), "height": int(height), "frames": frames, "fps": rate}
+
+
+def _inspect(path: Path, fmt: str, name: str) -> dict:
+    """What is read from an uploaded file: mesh counts, or picture/video size."""
+    kind = KINDS[fmt]
+    if kind == "image":
+        return {"kind": kind, **_picture_info(path, name)}
+    if kind == "video":
+        return {"kind": kind, **_video_info(path, name)}
+    mesh = _read(path, fmt)
+    return {"kind": kind, "vertices": int(len(mesh.vertices)), "faces": int(len(mesh.triangles))}
+
+
+def kind_of(info: dict) -> str:
+    """An asset's kind (``mesh``, ``image``, ``video``); entries stored before kinds
+    existed are meshes."""
+    return info.get("kind") or KINDS.get(info.get("format"), "mesh")
 
 
 def _read(path: Path, fmt: str):
@@ -96,7 +178,10 @@ class AssetStore:
         staged = self.folder / f".{asset}.{os.getpid()}.{fmt}"
         staged.write_bytes(data)
         try:
-            mesh = _read(staged, fmt)
+            read = _inspect(staged, fmt, name)
+        except AssetError:
+            staged.unlink(missing_ok=True)
+            raise
         except KinegraphError as exc:
             staged.unlink(missing_ok=True)
             raise AssetError(f"{name[:60]!r}: {exc.one_line()}") from None
@@ -104,8 +189,7 @@ class AssetStore:
             staged.unlink(missing_ok=True)
             raise AssetError(f"{name[:60]!r}: not a readable {fmt.upper()} file "
                              f"({' '.join(str(exc).split())[:200]})") from None
-        info = {"asset": asset, "name": name, "format": fmt,
-                "vertices": int(len(mesh.vertices)), "faces": int(len(mesh.triangles))}
+        info = {"asset": asset, "name": name, "format": fmt, **read}
         os.replace(staged, self.folder / f"{asset}.{fmt}")
         meta = self.folder / f".{asset}.json.tmp"
         meta.write_text(json.dumps(info), encoding="utf-8")
@@ -121,6 +205,9 @@ class AssetStore:
         if info is None or not (self.folder / f"{asset}.{info['format']}").is_file():
             raise AssetError(f"{where} {asset!r}: no such asset in this studio; upload the file "
                              "first (POST /api/projects/ID/assets?name=FILE)")
+        if kind_of(info) != "mesh":
+            raise AssetError(f"{where} {asset!r}: {info['name'][:60]!r} is a {kind_of(info)}, not "
+                             "a mesh; give a mesh asset (." + ", .".join(MESH_FORMATS) + ")")
         mesh = _read(self.folder / f"{asset}.{info['format']}", info["format"])
         if len(self._meshes) > 64:
             self._meshes.clear()
@@ -157,5 +244,50 @@ class AssetStore:
         for asset, name, added in rows:
             info = self.info(asset)
             if info is not None:
-                out.append({**info, "name": name, "added": added})
+                out.append({**info, "kind": kind_of(info), "name": name, "added": added})
         return out
+
+    def file(self, asset: str) -> Path | None:
+        """The stored file of an asset, or None."""
+        info = self.info(asset)
+        path = None if info is None else self.folder / f"{asset}.{info['format']}"
+        return path if path is not None and path.is_file() else None
+
+    def matte_file(self, db_path, asset, where: str = "matte") -> Path:
+        """The stored picture or video of ``asset``, which the project of database
+        ``db_path`` uploaded; AssetError naming ``where`` otherwise."""
+        asset = check_hash(asset, where)
+        entry = next((a for a in self.of_project(db_path) if a["asset"] == asset), None)
+        if entry is None:
+            raise AssetError(f"{where} = {asset!r}: not an asset of this project; upload a "
+                             "picture or video first (POST /api/projects/ID/assets?name=FILE)")
+        if entry["kind"] not in ("image", "video"):
+            raise AssetError(f"{where} = {asset!r}: {entry['name'][:60]!r} is a {entry['kind']}; "
+                             "a matte is a picture (." + ", .".join(PICTURE_FORMATS)
+                             + ") or a video (." + ", .".join(VIDEO_FORMATS) + ")")
+        path = self.file(asset)
+        if path is None:
+            raise AssetError(f"{where} = {asset!r}: the file is missing from the studio's assets; "
+                             "upload it again")
+        return path
+
+    def thumbnail(self, asset, side: int = 96) -> bytes:
+        """A PNG at most ``side`` pixels across of a picture or a video's first frame."""
+        from PIL import Image  # Pillow on first use: start-up speed
+
+        asset = check_hash(asset)
+        info, path = self.info(asset), self.file(asset)
+        if info is None or path is None or kind_of(info) == "mesh":
+            raise AssetError(f"asset {asset!r}: no such picture or video in this studio")
+        if kind_of(info) == "image":
+            with Image.open(path) as picture:
+                small = picture.convert("RGB")
+        else:
+            import av  # PyAV on first use: start-up speed
+
+            with av.open(str(path)) as container:
+                small = next(container.decode(video=0)).to_image().convert("RGB")
+        small.thumbnail((side, side))
+        out = io.BytesIO()
+        small.save(out, format="PNG")
+        return out.getvalue()

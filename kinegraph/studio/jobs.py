@@ -37,13 +37,14 @@ import anyio
 
 from kinegraph.errors import KinegraphError
 from kinegraph.render.api import SHADING_MODES, check_pixels
+from kinegraph.studio.assets import check_hash
 from kinegraph.studio.render_worker import RESULT_NAMES, render_job
 
 log = logging.getLogger("kinegraph.studio")
 STATES = ("queued", "running", "done", "failed", "cancelled")
 FINAL = ("done", "failed", "cancelled")
 FORMATS = {"mp4": "video/mp4", "gif": "image/gif", "png": "application/zip"}
-SETTINGS = ("size", "fps", "shading", "aa", "format", "frames", "fade_in", "fade_out")
+SETTINGS = ("size", "fps", "shading", "aa", "format", "frames", "fade_in", "fade_out", "matte")
 JOB_ID = re.compile(r"[0-9a-f]{16}")
 MAX_SIDE = 8192            # pixels
 MAX_FADE = 100_000         # frames
@@ -72,7 +73,7 @@ def check_settings(data: dict) -> dict:
     if fmt not in FORMATS:
         raise JobError(f"format = {json.dumps(fmt)[:40]}: expected one of " + ", ".join(FORMATS))
     out = {"format": fmt, "size": None, "fps": None, "shading": "phong", "aa": 1,
-           "frames": None, "fade_in": 0, "fade_out": 0}
+           "frames": None, "fade_in": 0, "fade_out": 0, "matte": None}
     size = data.get("size")
     if size is not None:
         if not isinstance(size, list) or len(size) != 2:
@@ -104,6 +105,10 @@ def check_settings(data: dict) -> dict:
     for key in ("fade_in", "fade_out"):
         if data.get(key) is not None:
             out[key] = _whole(data[key], key, 0, MAX_FADE)
+    if data.get("matte") is not None:
+        # the hash's form here; that it is a picture or video of the project, where the
+        # project's assets are known (the submit route)
+        out["matte"] = check_hash(data["matte"], "matte")
     if out["size"] is not None:
         try:   # the pixels budget, counting the supersampling, before anything starts
             check_pixels(out["size"], out["aa"], "size")

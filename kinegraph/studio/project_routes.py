@@ -16,7 +16,7 @@ from starlette.routing import Route
 
 from kinegraph.errors import KinegraphError
 from kinegraph.studio import evaluate, exports, history
-from kinegraph.studio.assets import MAX_ASSET_BYTES, asset_format
+from kinegraph.studio.assets import MAX_ASSET_BYTES, asset_format, check_hash, kind_of
 
 
 def safe_filename(name: str, fallback: str) -> str:
@@ -62,15 +62,28 @@ def routes(ctx) -> list[Route]:
         name = request.query_params.get("name")
         if name is None:
             raise ctx.HTTPError(400, "name: missing; give ?name=FILE.obj (or .stl, .ply, .glb, "
-                                     ".gltf)")
+                                     ".gltf; a picture .png, .jpg; a video .mp4, .webm, .mov)")
         asset_format(name)   # a bad name is refused before the body is read
         body = await ctx.read_body(request, MAX_ASSET_BYTES)
         if not body:
             raise ctx.HTTPError(400, "request body: empty; send the file's bytes")
         info = await ctx.blocking(services.assets.add, name, body)
         await ctx.blocking(services.assets.link, projects.require(pid), info)
-        return JSONResponse({k: info[k] for k in ("asset", "name", "format", "vertices", "faces")},
+        kind = kind_of(info)
+        keys = ("asset", "name", "format") + (
+            ("vertices", "faces") if kind == "mesh" else ("width", "height", "frames", "fps"))
+        return JSONResponse({"kind": kind, **{k: info[k] for k in keys if k in info}},
                             status_code=201)
+
+    async def asset_thumbnail(request):
+        # a picture's or video's small PNG (the render panel's matte chooser)
+        pid = ctx.project_id(request)
+        asset = check_hash(request.path_params["asset"])
+        listed = await ctx.blocking(services.assets.of_project, projects.require(pid))
+        if not any(a["asset"] == asset for a in listed):
+            raise ctx.HTTPError(404, f"asset {asset!r}: no such asset in this project")
+        data = await ctx.blocking(services.assets.thumbnail, asset)
+        return Response(data, media_type="image/png", headers={"Cache-Control": "max-age=86400"})
 
     async def list_assets(request):
         pid = ctx.project_id(request)
@@ -143,6 +156,7 @@ def routes(ctx) -> list[Route]:
         Route(base + "/export.{fmt}", h(export), methods=["GET"]),
         Route(base + "/assets", h(upload_asset), methods=["POST"]),
         Route(base + "/assets", h(list_assets), methods=["GET"]),
+        Route(base + "/assets/{asset}/thumbnail.png", h(asset_thumbnail), methods=["GET"]),
         Route(base + "/history", h(list_history), methods=["GET"]),
         Route(base + "/history", h(take_snapshot), methods=["POST"]),
         Route(base + "/history/{sid}", h(snapshot_document), methods=["GET"]),

@@ -23,6 +23,9 @@ def routes(ctx) -> list[Route]:
     async def submit(request):
         pid = ctx.project_id(request)
         settings = check_settings(await ctx.body_json(request))
+        if settings["matte"] is not None:   # a picture or video this project uploaded
+            await ctx.blocking(services.assets.matte_file, services.projects.require(pid),
+                               settings["matte"])
         doc = await services.document(pid)
         status = jobs.submit(pid, doc, settings)   # on the loop, like the runner
         return JSONResponse({"job": status["job"]}, status_code=201)

@@ -5,7 +5,8 @@
 nothing with the server's threads and can be stopped by terminating it). It reads
 ``job.json`` (the settings) and ``document.json`` (the document as it was when the
 job was submitted) from the job folder, builds the animation with the studio's
-builder, renders it with :func:`kinegraph.render.film.render_film`, and writes:
+builder, renders it with :func:`kinegraph.render.film.render_film` (over the
+settings' ``matte``, an uploaded picture or video, scaled to the frame size), and writes:
 
 - ``progress.json`` — ``{"frames_done", "frames_total", "fps", "eta"}`` (frames,
   frames per second, seconds left), replaced atomically at most ten times a second;
@@ -109,7 +110,8 @@ def _render(folder: Path, assets_folder, scheduler: str | None) -> None:
     film = folder / ("frames" if fmt == "png" else f"film.{fmt}")
     look = dict(frames=(first, stop), fps=fps, size=size, shading=settings.get("shading") or "phong",
                 aa=settings.get("aa") or 1, fade_in=settings.get("fade_in") or 0,
-                fade_out=settings.get("fade_out") or 0, progress=False, on_frame=progress.frame)
+                fade_out=settings.get("fade_out") or 0, progress=False, on_frame=progress.frame,
+                matte=_matte(folder, assets_folder, settings.get("matte"), size, stop - first))
     if scheduler is None:
         render_film(animation, film, **look)
     else:
@@ -117,6 +119,7 @@ def _render(folder: Path, assets_folder, scheduler: str | None) -> None:
 
         with open_client(scheduler=scheduler) as client:
             render_film(animation, film, client=client, **look)
+    shutil.rmtree(folder / "matte", ignore_errors=True)
     if fmt == "png":
         staged = folder / ".result.zip.tmp"
         with zipfile.ZipFile(staged, "w", zipfile.ZIP_STORED) as archive:  # PNGs are compressed
@@ -126,3 +129,40 @@ def _render(folder: Path, assets_folder, scheduler: str | None) -> None:
         os.replace(staged, target)
     else:
         os.replace(film, target)
+
+
+def _matte(folder: Path, assets_folder, asset, size, count: int):
+    """The matte file ``render_film`` composites the frames over: the uploaded picture
+    or video ``asset`` as it is when it has the frame size, else scaled to it (cover:
+    the picture fills the frame, cropped to keep its proportions) into the job folder,
+    a PNG for a picture, a PNG sequence of the first ``count`` frames for a video
+    (a shorter one loops). None without a matte."""
+    if asset is None:
+        return None
+    from kinegraph.studio.assets import AssetStore, kind_of
+
+    store = AssetStore(assets_folder) if assets_folder is not None else None
+    info = store.info(asset) if store is not None else None
+    path = store.file(asset) if store is not None else None
+    if info is None or path is None:
+        raise RenderError(f"matte {asset!r}: no such picture or video in the studio's assets; "
+                          "upload it again")
+    width, height = size
+    if (info.get("width"), info.get("height")) == (width, height):
+        return path
+    from PIL import Image, ImageOps  # the worker's own: server start-up speed
+
+    out = folder / "matte"
+    out.mkdir(exist_ok=True)
+    if kind_of(info) == "image":
+        with Image.open(path) as picture:
+            ImageOps.fit(picture.convert("RGB"), (width, height)).save(out / "matte.png")
+        return out / "matte.png"
+    import av  # PyAV: the worker's own
+
+    with av.open(str(path)) as container:
+        for n, frame in enumerate(container.decode(video=0)):
+            if n >= count:
+                break
+            ImageOps.fit(frame.to_image().convert("RGB"), (width, height)).save(out / f"{n:06d}.png")
+    return out
