@@ -10,6 +10,7 @@ background of a 4-frame render (decoded with PyAV).
 from __future__ import annotations
 
 import json
+import re
 import subprocess
 import sys
 import time
@@ -167,6 +168,58 @@ def test_a_nested_board_opens_in_place_and_times_as_the_cli(studio, studio_brows
         crumbs.get_by_text(jump).wait_for()
         page.keyboard.press("Escape")
         wait_for(lambda: crumbs.inner_text().strip() == "Storyboard", "the breadcrumb back at the top")
+        sp.assert_clean()
+    finally:
+        sp.close()
+
+
+def test_a_png_matte_uploaded_in_the_render_panel_is_the_films_background(studio, studio_browser, tmp_path):  # noqa: F811
+    import io
+
+    import av
+    import numpy as np
+    from PIL import Image
+
+    w, h = 64, 48
+    picture = np.zeros((h, w, 3), np.uint8)   # four flat quadrants: they survive the codec
+    picture[: h // 2, : w // 2], picture[: h // 2, w // 2:] = (200, 40, 40), (40, 180, 60)
+    picture[h // 2:, : w // 2], picture[h // 2:, w // 2:] = (30, 60, 200), (230, 200, 40)
+    png = tmp_path / "sky.png"
+    Image.fromarray(picture).save(png)
+    pid = studio.create_project("matte", "empty")
+    sp = open_page(studio_browser, studio, f"/p/{pid}")
+    try:
+        page = sp.page
+        panel = page.get_by_role("group", name="Render settings")
+        chooser = panel.get_by_role("group", name="Background (matte)")
+        chooser.scroll_into_view_if_needed()
+        chooser.get_by_label("Upload matte picture or video").set_input_files(str(png))
+        thumb = chooser.get_by_role("img", name="Matte thumbnail")
+        thumb.wait_for()
+        (asset,) = [a["asset"] for a in studio.api("GET", f"/api/projects/{pid}/assets")]
+        assert thumb.get_attribute("data-asset") == asset
+        assert chooser.get_by_role("combobox", name="Matte").input_value() == asset
+        for name, value in (("Width", str(w)), ("Height", str(h)), ("First frame", "0"), ("Last frame", "3")):
+            panel.get_by_role("spinbutton", name=name).fill(value)
+        panel.get_by_role("combobox", name="Format").select_option("mp4")
+        panel.get_by_role("button", name="Render", exact=True).click()
+        status = panel.get_by_role("status", name="Render status")
+        wait_for(lambda: re.search(r"done|failed|cancelled", status.inner_text()),
+                 lambda: f"the render (status: {status.inner_text()!r})", timeout=120, every=0.5)
+        assert "4/4 frames (100 %)" in status.inner_text(), status.inner_text()
+        (job,) = studio.api("GET", f"/api/projects/{pid}/renders")
+        assert job["settings"]["matte"] == asset
+        code, film, _ = studio.request("GET", f"/api/renders/{job['job']}/result")
+        assert code == 200
+        with av.open(io.BytesIO(film)) as container:
+            frames = [f.to_ndarray(format="rgb24").astype(int) for f in container.decode(video=0)]
+        assert len(frames) == 4
+        # nothing is drawn in an empty scene: every pixel is the picture's, within codec
+        # error (away from the quadrant edges, which chroma subsampling blurs)
+        inside = np.ones((h, w), bool)
+        inside[h // 2 - 3: h // 2 + 3, :] = inside[:, w // 2 - 3: w // 2 + 3] = False
+        for frame in frames:
+            assert np.abs(frame - picture)[inside].max() <= 12
         sp.assert_clean()
     finally:
         sp.close()

@@ -1,6 +1,7 @@
 /**
  * The render panel: settings (size in pixels, fps, shading, anti-aliasing samples
- * per pixel 1/4/16, frame range, fades in and out in frames, format), "Render" starts a server job
+ * per pixel 1/4/16, frame range, fades in and out in frames, format, a background picture
+ * or video for a matte), "Render" starts a server job
  * (`POST /api/projects/{id}/renders`) whose progress events
  * (`GET /api/renders/{job}/events`, Server-Sent Events read through `studio.api` so
  * the token goes along) drive a progress bar with frames done, frames per second and
@@ -12,6 +13,7 @@
 import type { Studio } from "../studio";
 import * as D from "./docmodel";
 import { el } from "./dom";
+import { createMatteChooser } from "./matte";
 
 export interface RenderJob {
   job: string; project?: string; state: "queued" | "running" | "done" | "failed" | "cancelled";
@@ -62,11 +64,13 @@ export function createRenderPanel(studio: Studio): { root: HTMLElement; refreshL
   const barText = el("span", { role: "status", "aria-label": "Render status" });
   const result = el("div", { class: "kg-render-result", "aria-label": "Render result", role: "region" });
   const list = el("ul", { "aria-label": "Past renders" });
+  const matte = createMatteChooser(studio);
   const field = (label: string, input: HTMLElement) => el("label", { class: "kg-field" }, el("span", { text: label }), input);
   const root = el("div", { class: "kg-render", role: "group", "aria-label": "Render settings" },
     el("div", { class: "kg-panel-row" }, field("W", width), field("H", height), field("fps", fps), field("shading", shading),
       field("AA", aa), field("format", format)),
     el("div", { class: "kg-panel-row" }, field("frames", first), last, field("fade in", fadeIn), field("fade out", fadeOut)),
+    matte.root,
     el("div", { class: "kg-panel-row" }, renderButton, previewButton, cancelButton),
     el("div", { class: "kg-panel-row" }, bar, barText), result, list);
 
@@ -76,11 +80,13 @@ export function createRenderPanel(studio: Studio): { root: HTMLElement; refreshL
     if (preview) {
       const m = D.meta(studio.doc);
       const f0 = Math.round(studio.time.get() * m.fps);
-      return { size: [160, 120], fps: m.fps, shading: "gouraud", aa: 1, format: "gif", frames: [f0, f0 + 23], fade_in: 0, fade_out: 0 };
+      return { size: [160, 120], fps: m.fps, shading: "gouraud", aa: 1, format: "gif", frames: [f0, f0 + 23], fade_in: 0, fade_out: 0,
+        matte: matte.value() };
     }
     return { size: [Number(width.value), Number(height.value)], fps: Number(fps.value), shading: shading.value, aa: Number(aa.value),
       format: format.value, frames: first.value === "" || last.value === "" ? null : [Number(first.value), Number(last.value)],
-      fade_in: Math.max(0, Math.round(Number(fadeIn.value) || 0)), fade_out: Math.max(0, Math.round(Number(fadeOut.value) || 0)) };
+      fade_in: Math.max(0, Math.round(Number(fadeIn.value) || 0)), fade_out: Math.max(0, Math.round(Number(fadeOut.value) || 0)),
+      matte: matte.value() };
   }
 
   function show(j: RenderJob): void {
@@ -173,7 +179,7 @@ export function createRenderPanel(studio: Studio): { root: HTMLElement; refreshL
   });
   // list past renders once the panel is first shown (not before: the page may never need them)
   const seen = new IntersectionObserver((entries) => {
-    if (entries.some((e) => e.isIntersecting)) { seen.disconnect(); void refreshList(); }
+    if (entries.some((e) => e.isIntersecting)) { seen.disconnect(); void refreshList(); void matte.refresh(); }
   });
   seen.observe(list);
   return { root, refreshList };
