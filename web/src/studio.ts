@@ -59,4 +59,7 @@ export interface Studio {
   /** fetch relative to the server, with the token */
   api(path: string, init?: RequestInit): Promise<Response>;
   notify(message: string, kind?: "info" | "error"): void;
+  /** the status line's own items: `set(id, text)` shows (or replaces) one, keyed by a
+   * feature's id (e.g. "playback"); an empty text or null removes it */
+  status: { set(id: string, text: string | null): void };
 }

@@ -21,7 +21,7 @@ import { createMenubar } from "./ui/menubar";
 import { installHistory } from "./ui/history";
 import { installOutliner } from "./ui/outliner";
 import { installProperties } from "./ui/properties";
-import { installStatusLine } from "./ui/statusline";
+import { installStatusLine, statusItems } from "./ui/statusline";
 import { h } from "./ui/dom";
 import { installGizmo } from "./viewport/gizmo";
 import { installLiveTransforms } from "./viewport/live";
@@ -74,6 +74,7 @@ export function openWorkspace(root: HTMLElement, projectId: string): Workspace {
     properties: { addSection: (title, render) => sectionRenderers.push({ title, render }) },
     api,
     notify,
+    status: statusItems(layout.status),
   };
   let previewing = false;
   const ws: Workspace = {

@@ -17,14 +17,7 @@ import { createStoryboardPanel } from "./storyboard_panel";
 import { createTimeline } from "./timeline";
 
 export function install(studio: Studio): void {
-  const statusLine = () => {
-    const footer = document.querySelector<HTMLElement>('footer[aria-label="Status"]');
-    if (!footer) return null;
-    let span = footer.querySelector<HTMLElement>(".kg-playback");
-    if (!span) { span = document.createElement("span"); span.className = "kg-playback"; footer.append(span); }
-    return span;
-  };
-  const timeline = createTimeline(studio, statusLine);
+  const timeline = createTimeline(studio);
   studio.panels.register("timeline", "Timeline", (el) => el.append(timeline.root), "bottom");
   const curves = createCurveEditor(studio);
   studio.panels.register("curves", "Curves", (el) => el.append(curves.root), "bottom");
@@ -62,15 +55,8 @@ export function install(studio: Studio): void {
   // publishing our time and following another user's (camera and time) is the
   // workspace's presence (collab/follow.ts): scrubbing sets studio.time, which it sends
 
-  // the glb's film plays in a repeating loop, so setting the mixer to exactly its end
-  // wraps to frame 0: hold the last pose there instead (a microsecond before the end)
-  const holdEnd = () => {
-    const mixer = studio.viewport.mixer(), t = studio.time.get();
-    const end = Math.max(0, ...studio.viewport.clips().map((c) => c.duration));
-    if (mixer && end > 0 && t >= end - 1e-9) { mixer.setTime(end - 1e-6); studio.viewport.requestRender(); }
-  };
-  studio.time.subscribe(holdEnd);
-  studio.sceneVersion.subscribe(() => requestAnimationFrame(holdEnd));
+  // the film is posed by the playhead as a non-repeating action that holds its last
+  // pose at the end (viewport/film.ts), so the playhead's time is the pose's
 
   // editing a keyed property at one of its keys' times updates that key
   studio.doc.getMap("nodes").observeDeep((events, txn) => {

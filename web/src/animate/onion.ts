@@ -89,11 +89,11 @@ export function createOnion(studio: Studio, segmentEnds: () => number[]): { root
     for (const [id, t, tint] of poses) {
       const obj = vp.nodeObject(id);
       if (!obj) continue;
-      mixer.setTime(Math.min(t, end - 1e-6));
+      mixer.setTime(t);
       group.add(ghost(obj, 0.25, tint));
     }
-    // back to the playhead (held a microsecond before the film's end, as playback does)
-    mixer.setTime(end > 0 ? Math.min(now, end - 1e-6) : now);
+    // back to the playhead (the film holds its last pose past the end)
+    mixer.setTime(now);
     vp.requestRender();
   }
 

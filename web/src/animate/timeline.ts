@@ -35,7 +35,7 @@ export interface Timeline {
   setSegmentBars(bars: { label: string; start: number; end: number; colour: string; critical: boolean }[]): void;
 }
 
-export function createTimeline(studio: Studio, statusTarget: () => HTMLElement | null): Timeline {
+export function createTimeline(studio: Studio): Timeline {
   style("kg-timeline", TIMELINE_CSS);
   const doc = studio.doc;
   const selection: KeySelection = new Map();
@@ -132,8 +132,7 @@ export function createTimeline(studio: Studio, statusTarget: () => HTMLElement |
     rangeBand.style.width = `${(100 * (hi - lo)) / duration()}%`;
     const text = describe({ ...state, time: t }, f);
     status.textContent = text;
-    const target = statusTarget();
-    if (target) target.textContent = text;
+    studio.status.set("playback", text);   // the status line shows the frame and dropped frames too
   }
 
   function nodeName(id: string): string {

@@ -8,6 +8,24 @@ import { peers } from "../collab/presence";
 import type { Workspace } from "../workspace";
 import { h } from "./dom";
 
+/** The status line's feature items (`studio.status`): one span per id, in the order
+ * first set, after the line's own parts. */
+export function statusItems(line: HTMLElement): { set(id: string, text: string | null): void } {
+  const items = new Map<string, HTMLElement>();
+  return {
+    set(id, text) {
+      let span = items.get(id);
+      if (!text) { span?.remove(); items.delete(id); return; }
+      if (!span) {
+        span = h("span", { class: "status-item", "data-status": id });
+        items.set(id, span);
+        line.append(span);
+      }
+      if (span.textContent !== text) span.textContent = text;
+    },
+  };
+}
+
 export function installStatusLine(ws: Workspace, presence: Presence): void {
   const { studio, layout } = ws;
   const connection = h("span", { class: "connection", "aria-label": "Connection", text: "Connecting…" });

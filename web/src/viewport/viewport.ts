@@ -10,6 +10,7 @@ import { GLTFLoader } from "three/examples/jsm/loaders/GLTFLoader.js";
 import { OrbitControls } from "three/examples/jsm/controls/OrbitControls.js";
 import type { MaterialFactory, Viewport } from "../studio";
 import type { CameraState } from "../collab/presence";
+import { FilmMixer } from "./film";
 
 const Z_UP_ROOT = "kinegraph_z_up";
 
@@ -177,12 +178,12 @@ export function createViewport(element: HTMLElement, isNode: (name: string) => b
     studioLights.visible = !lit;
     mixer?.stopAllAction();
     clips = gltf.animations;
-    mixer = clips.length ? new THREE.AnimationMixer(root) : null;
-    if (mixer) {
-      const film = clips.find((c) => c.name === "film") ?? clips[0];
-      mixer.clipAction(film).play();
-      mixer.setTime(time);
+    const filmMixer = clips.length ? new FilmMixer(root) : null;
+    if (filmMixer) {
+      filmMixer.playFilm(clips.find((c) => c.name === "film") ?? clips[0]!);
+      filmMixer.setTime(time);
     }
+    mixer = filmMixer;
     applyMaterials();
     rebuildOutlines();
     if (!framedOnce) {
