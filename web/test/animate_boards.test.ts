@@ -1,7 +1,7 @@
 import { describe, expect, it } from "vitest";
 import * as Y from "yjs";
 import { boardJson, boardMode, boardSegments, breadcrumb, deleteBoardSegment, existingPath, isNested, makeNested,
-  MAX_NESTING, setBoardMode, timingAt, twoEventBoard, writeBoardSegment } from "../src/animate/boards";
+  MAX_NESTING, setBoardMode, timingAt, twoEventBoard, writeBoardSegment } from "../src/doc/boards";
 import { writeSegment } from "../src/animate/docmodel";
 import { normalizeTiming } from "../src/animate/storyboard";
 

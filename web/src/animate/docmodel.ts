@@ -5,10 +5,15 @@
  * each field a plain JSON value replaced whole. Writes go through one transaction
  * with the caller's origin, so they are undoable and merge with other users' edits.
  * Times stored in the document are in its unit (seconds, or frames when
- * `meta.timing` is "frames"); the helpers here convert at the edges.
+ * `meta.timing` is "frames"); the helpers here convert at the edges. Items are read and
+ * written through `doc/items.ts` and the storyboard through `doc/boards.ts` (the one
+ * way to do either); this module adds the animation's views of them.
  */
 
 import * as Y from "yjs";
+import { boardSegments, deleteBoardSegment, writeBoardSegment } from "../doc/boards";
+import { newId as makeId } from "../doc/ids";
+import { deleteItems, itemsMap, listItems, readMeta, type ItemMapKey, writeItem as writeItemFields } from "../doc/items";
 import type { DocKey } from "./channel";
 import type { DocSequence } from "./increments";
 import type { DocSegment } from "./storyboard";
@@ -25,11 +30,10 @@ export interface PathItem {
 }
 export interface IncrementsItem { id: string; target: string; start: number; sequences: DocSequence[] }
 
+/** The timing part of the project settings (`doc/items.ts` reads them all). */
 export function meta(doc: Y.Doc): Meta {
-  const m = doc.getMap("meta");
-  const fps = Number(m.get("fps") ?? 24);
-  return { fps: fps > 0 ? fps : 24, timing: m.get("timing") === "frames" ? "frames" : "seconds",
-    duration: typeof m.get("duration") === "number" ? (m.get("duration") as number) : null };
+  const m = readMeta(doc);
+  return { fps: m.fps > 0 ? m.fps : 24, timing: m.timing, duration: m.duration };
 }
 
 /** Seconds per document time unit. */
@@ -37,29 +41,21 @@ export function secondsPerUnit(m: Meta): number {
   return m.timing === "frames" ? 1 / m.fps : 1;
 }
 
-/** A random id from the allowed alphabet, so two clients never collide. */
+/** A random id from the allowed alphabet (`prefix-` and random characters), so two
+ * clients never collide. */
 export function newId(prefix: string): string {
-  const bytes = new Uint8Array(8);
-  crypto.getRandomValues(bytes);
-  return `${prefix}-${[...bytes].map((b) => b.toString(16).padStart(2, "0")).join("")}`;
+  return makeId(`${prefix}-`);
 }
 
-function field<T>(item: unknown, name: string, fallback: T): T {
-  if (item instanceof Y.Map) {
-    const v = item.get(name);
-    return (v === undefined || v === null ? fallback : v) as T;
-  }
-  return fallback;
-}
+type Fields = Record<string, unknown>;
 
-function items(doc: Y.Doc, name: string): [string, Y.Map<unknown>][] {
-  const out: [string, Y.Map<unknown>][] = [];
-  doc.getMap(name).forEach((v, k) => { if (v instanceof Y.Map) out.push([k, v as Y.Map<unknown>]); });
-  return out.sort((a, b) => (a[0] < b[0] ? -1 : a[0] > b[0] ? 1 : 0));
+function field<T>(item: Fields, name: string, fallback: T): T {
+  const v = item[name];
+  return (v === undefined || v === null ? fallback : v) as T;
 }
 
 export function tracks(doc: Y.Doc): Track[] {
-  return items(doc, "tracks").flatMap(([id, m]) => {
+  return listItems<Fields>(itemsMap(doc, "tracks")).flatMap(([id, m]) => {
     const keys = field<DocKey[]>(m, "keys", []);
     const target = field<string>(m, "target", ""), property = field<string>(m, "property", "");
     return Array.isArray(keys) && target && property
@@ -68,7 +64,7 @@ export function tracks(doc: Y.Doc): Track[] {
 }
 
 export function paths(doc: Y.Doc): PathItem[] {
-  return items(doc, "paths").flatMap(([id, m]) => {
+  return listItems<Fields>(itemsMap(doc, "paths")).flatMap(([id, m]) => {
     const cp = field<number[][]>(m, "control_points", []);
     const target = field<string>(m, "target", "");
     if (!target || !Array.isArray(cp)) return [];
@@ -80,59 +76,33 @@ export function paths(doc: Y.Doc): PathItem[] {
 }
 
 export function incrementsItems(doc: Y.Doc): IncrementsItem[] {
-  return items(doc, "increments").flatMap(([id, m]) => {
+  return listItems<Fields>(itemsMap(doc, "increments")).flatMap(([id, m]) => {
     const seqs = field<DocSequence[]>(m, "sequences", []);
     const target = field<string>(m, "target", "");
     return target && Array.isArray(seqs) ? [{ id, target, start: field<number>(m, "start", 0), sequences: seqs }] : [];
   });
 }
 
+/** The top board's segments (nested boards: doc/boards.ts). */
 export function segments(doc: Y.Doc): Record<string, DocSegment> {
-  const sb = doc.getMap("storyboard");
-  const segs = sb.get("segments");
-  const out: Record<string, DocSegment> = {};
-  if (segs instanceof Y.Map) {
-    segs.forEach((v, k) => {
-      if (v instanceof Y.Map) out[k] = v.toJSON() as DocSegment;
-    });
-  }
-  return out;
+  return boardSegments(doc, []);
 }
 
-/** Write fields of an item (creating the item's Y.Map when missing). */
-export function writeItem(doc: Y.Doc, collection: string, id: string, fields: Record<string, unknown>,
-  origin: unknown): void {
-  doc.transact(() => {
-    const top = doc.getMap(collection);
-    let item = top.get(id);
-    if (!(item instanceof Y.Map)) { item = new Y.Map(); top.set(id, item); }
-    for (const [k, v] of Object.entries(fields)) (item as Y.Map<unknown>).set(k, v);
-  }, origin);
+/** Write fields of an item (creating the item when missing; null: the default). */
+export function writeItem(doc: Y.Doc, collection: ItemMapKey, id: string, fields: Fields, origin: unknown): void {
+  writeItemFields(doc, itemsMap(doc, collection), id, fields, origin as object | null);
 }
 
-export function deleteItem(doc: Y.Doc, collection: string, id: string, origin: unknown): void {
-  doc.transact(() => doc.getMap(collection).delete(id), origin);
-}
-
-/** The storyboard's segments map, created on first use. */
-function segmentMap(doc: Y.Doc): Y.Map<unknown> {
-  const sb = doc.getMap("storyboard");
-  let segs = sb.get("segments");
-  if (!(segs instanceof Y.Map)) { segs = new Y.Map(); sb.set("segments", segs); }
-  return segs as Y.Map<unknown>;
+export function deleteItem(doc: Y.Doc, collection: ItemMapKey, id: string, origin: unknown): void {
+  deleteItems(doc, itemsMap(doc, collection), [id], origin as object | null);
 }
 
 export function writeSegment(doc: Y.Doc, id: string, fields: Partial<DocSegment>, origin: unknown): void {
-  doc.transact(() => {
-    const segs = segmentMap(doc);
-    let item = segs.get(id);
-    if (!(item instanceof Y.Map)) { item = new Y.Map(); segs.set(id, item); }
-    for (const [k, v] of Object.entries(fields)) (item as Y.Map<unknown>).set(k, v);
-  }, origin);
+  writeBoardSegment(doc, [], id, fields, origin);
 }
 
 export function deleteSegment(doc: Y.Doc, id: string, origin: unknown): void {
-  doc.transact(() => segmentMap(doc).delete(id), origin);
+  deleteBoardSegment(doc, [], id, origin);
 }
 
 /** The node's current value of a transform property (the document's, or the default). */

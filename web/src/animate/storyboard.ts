@@ -8,18 +8,10 @@
  * document's time unit.
  */
 
-export type EventId = string | number;
+import type { DocSegment } from "../doc/boards";
 
-export interface DocSegment {
-  from: EventId;
-  to: EventId;
-  duration?: number;
-  actor?: string | null;
-  subtiming?: number[] | null;
-  tracks?: string[];
-  /** A nested board (same shape as the top-level storyboard), or null. */
-  storyboard?: { mode?: string; segments?: Record<string, DocSegment> } | null;
-}
+export type EventId = string | number;
+export type { DocSegment } from "../doc/boards";
 
 /** Storyboard timing, in seconds: the server's answer (`GET
  * /api/projects/{id}/storyboard`: events a list of {id, earliest, latest, average,

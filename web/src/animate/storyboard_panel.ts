@@ -12,7 +12,7 @@
  */
 
 import type { Studio } from "../studio";
-import * as B from "./boards";
+import * as B from "../doc/boards";
 import * as D from "./docmodel";
 import { el, svg } from "./dom";
 import { actorColour, MODES, normalizeTiming, offendingSegments, StoryboardGraph, type DocSegment, type StoryboardTiming } from "./storyboard";

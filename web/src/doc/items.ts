@@ -5,6 +5,7 @@
  * `meta.timing` is "frames"); every writer runs in one transaction with `origin`.
  */
 import * as Y from "yjs";
+import { boardMode, setBoardMode } from "./boards";
 import { newId } from "./ids";
 
 export type ItemMapKey = "tracks" | "paths" | "increments";
@@ -76,6 +77,19 @@ export function setItemFields(doc: Y.Doc, map: Y.Map<Y.Map<unknown>>, id: string
   }, origin);
 }
 
+/** Sets fields of one item, creating the item when missing (null or undefined deletes
+ * the field: its default). */
+export function writeItem(doc: Y.Doc, map: Y.Map<Y.Map<unknown>>, id: string, fields: Fields, origin: object | null): void {
+  doc.transact(() => {
+    let item = map.get(id);
+    if (!(item instanceof Y.Map)) { item = new Y.Map<unknown>(); map.set(id, item); }
+    for (const [k, v] of Object.entries(fields)) {
+      if (v === undefined || v === null) item.delete(k);
+      else item.set(k, v);
+    }
+  }, origin);
+}
+
 export function deleteItems(doc: Y.Doc, map: Y.Map<Y.Map<unknown>>, ids: string[], origin: object | null): void {
   doc.transact(() => ids.forEach((id) => map.delete(id)), origin);
 }
@@ -106,13 +120,15 @@ export function segmentsMap(doc: Y.Doc, origin: object | null = null): Y.Map<Y.M
   return segments as Y.Map<Y.Map<unknown>>;
 }
 
+/** The top board's timing mode (nested boards: doc/boards.ts, which reads and writes
+ * every board, the top one included). */
 export function storyboardMode(doc: Y.Doc): StoryboardMode {
-  const mode = storyboardMap(doc).get("mode");
-  return (["earliest", "latest", "fluid", "average"].includes(mode as string) ? mode : "average") as StoryboardMode;
+  const mode = boardMode(doc, []);
+  return (["earliest", "latest", "fluid", "average"].includes(mode) ? mode : "average") as StoryboardMode;
 }
 
 export function setStoryboardMode(doc: Y.Doc, mode: StoryboardMode, origin: object | null): void {
-  doc.transact(() => storyboardMap(doc).set("mode", mode), origin);
+  setBoardMode(doc, [], mode, origin);
 }
 
 // ------------------------------------------------------------------ meta

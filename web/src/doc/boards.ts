@@ -10,7 +10,19 @@
  */
 
 import * as Y from "yjs";
-import type { DocSegment } from "./storyboard";
+
+/** One segment of a board, as JSON (docs/studio.md): durations in the document's unit. */
+export interface DocSegment {
+  from: string | number;
+  to: string | number;
+  duration?: number;
+  actor?: string | null;
+  subtiming?: number[] | null;
+  timing?: string | null;
+  tracks?: string[];
+  /** A nested board (same shape as the top-level storyboard), or null. */
+  storyboard?: DocBoard | null;
+}
 
 export type BoardPath = readonly string[];
 
