@@ -109,7 +109,6 @@ class Builder:
         self.last_good: dict = {}
         self.mesh_builds = 0
         self.max_cached = int(max_cached)
-        self._open_boards: list = []   # nested boards being read (one inside itself is refused)
 
     # ------------------------------------------------------------------ entry point
     def build(self, doc) -> BuildResult:
@@ -414,7 +413,7 @@ class Builder:
         if board is None:
             return None, {}
         try:
-            sb, drives = self._board(board, errors, scale_t, None, ())
+            sb, drives = self._board(board, errors, scale_t, None, (), ())
         except KinegraphError as exc:
             errors.add("storyboard", _message(exc))
             return None, {}
@@ -428,11 +427,13 @@ class Builder:
         placed = dict(_placed(timeline.segments, ()))
         return timeline, {item: placed[path] for item, path in drives.items() if path in placed}
 
-    def _board(self, board, errors: _Errors, scale_t: float, top: str | None, outer: tuple):
+    def _board(self, board, errors: _Errors, scale_t: float, top: str | None, outer: tuple,
+               holders: tuple):
         """A :class:`Storyboard` of a document board (None without segments) and
         {driven item id: segment path (ids from the top board)}. ``top``: the top-level
         segment holding this board (errors are listed under it), ``outer``: the path
-        of the segment holding it. Raises for a bad ``mode`` or ``segments``."""
+        of the segment holding it; ``holders``: the boards it is nested in (a board
+        inside itself is refused). Raises for a bad ``mode`` or ``segments``."""
         where_board = "storyboard" if not outer else _where(outer) + " storyboard"
         board = S.mapping(board, where_board)
         mode = S.choice(S.get(board, "mode", "average"), S.STORYBOARD_MODES, f"{where_board} mode")
@@ -457,15 +458,11 @@ class Builder:
                     if len(path) > MAX_NESTING:
                         raise S.DocumentError(f"{where} storyboard: nested more than "
                                               f"{MAX_NESTING} levels deep; nest fewer boards")
-                    if any(seg["storyboard"] is b for b in self._open_boards):
+                    if any(seg["storyboard"] is b for b in (*holders, board)):
                         raise S.DocumentError(f"{where} storyboard: the board is nested inside "
                                               "itself; nesting must end somewhere")
-                    self._open_boards.append(seg["storyboard"])
-                    try:
-                        inner, inner_drives = self._board(seg["storyboard"], errors, scale_t,
-                                                          key, path)
-                    finally:
-                        self._open_boards.pop()
+                    inner, inner_drives = self._board(seg["storyboard"], errors, scale_t,
+                                                      key, path, (*holders, board))
                     if inner is None:
                         raise S.DocumentError(f"{where} storyboard: it has no segments; give it "
                                               "one or more, or remove the storyboard")
