@@ -25,6 +25,7 @@ import zipfile
 from pathlib import Path
 
 from kinegraph.errors import KinegraphError, RenderError
+from kinegraph.studio.assets import AssetStore, kind_of
 from kinegraph.studio.builder import Builder
 
 RESULT_NAMES = {"mp4": "result.mp4", "gif": "result.gif", "png": "result.zip"}
@@ -139,8 +140,6 @@ def _matte(folder: Path, assets_folder, asset, size, count: int):
     (a shorter one loops). None without a matte."""
     if asset is None:
         return None
-    from kinegraph.studio.assets import AssetStore, kind_of
-
     store = AssetStore(assets_folder) if assets_folder is not None else None
     info = store.info(asset) if store is not None else None
     path = store.file(asset) if store is not None else None
@@ -158,7 +157,7 @@ def _matte(folder: Path, assets_folder, asset, size, count: int):
         with Image.open(path) as picture:
             ImageOps.fit(picture.convert("RGB"), (width, height)).save(out / "matte.png")
         return out / "matte.png"
-    import av  # PyAV: the worker's own
+    import av  # PyAV, the worker's own: server start-up speed
 
     with av.open(str(path)) as container:
         for n, frame in enumerate(container.decode(video=0)):
