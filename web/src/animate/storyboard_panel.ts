@@ -142,8 +142,10 @@ export function createStoryboardPanel(studio: Studio,
       const t = timing?.segments.find((q) => q.id === id) ?? timing?.segments.find((q) => q.from === `${s.from}` && q.to === `${s.to}`);
       // bold: on the critical path (its two events consecutive there) and without slack
       const isCrit = !!t && t.critical && critical.has(`${s.from}>${s.to}`);
-      const hover = t ? `${id}: ${s.from} → ${s.to}, duration ${s.duration ?? 0}, start ${t.start}, end ${t.end}, slack ${t.slack}` : `${id}: ${s.from} → ${s.to}, duration ${s.duration ?? 0}`;
       const nested = B.isNested(s);
+      // a nested board's total is the duration (the server's, in seconds of the film)
+      const duration = nested && t ? t.duration : s.duration ?? 0;
+      const hover = t ? `${id}: ${s.from} → ${s.to}, duration ${duration}, start ${t.start}, end ${t.end}, slack ${t.slack}` : `${id}: ${s.from} → ${s.to}, duration ${duration}`;
       const g = svg("g", { role: "button", tabindex: "0", "aria-label": nested ? `segment ${id} (nested storyboard)` : `segment ${id}`,
         "data-segment": id, "data-nested": nested ? "true" : null,
         "data-critical": String(isCrit), "data-start": t?.start, "data-end": t?.end, "data-slack": t?.slack, "data-error": bad.has(id) ? "true" : null, class: "kg-arc" });
