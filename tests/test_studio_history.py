@@ -52,7 +52,7 @@ def test_uploaded_meshes_are_stored_once_and_build_as_mesh_asset(server):
         assert r.status_code == 201, r.text
         tet = r.json()
         assert tet == {"asset": hashlib.sha256(TETRAHEDRON).hexdigest(), "name": "tet.obj",
-                       "format": "obj", "vertices": 4, "faces": 4}
+                       "format": "obj", "kind": "mesh", "vertices": 4, "faces": 4}
         again = http.post(f"/api/projects/{pid}/assets?name=same.obj", content=TETRAHEDRON)
         assert again.status_code == 201 and again.json()["asset"] == tet["asset"]
         vase = new_project(server, "vase", "vase")
