@@ -59,7 +59,9 @@ def _run(args) -> int:
 
         # the script's own `keyframes` list, else the animation's key times
         image = superimpose(animation, namespace.get("keyframes"), size=size,
-                            shading=shading, aa=aa, backend=backend, show_paths=args.show_paths)
+                            shading=shading, aa=aa, backend=backend, show_paths=args.show_paths,
+                            edges=look["edges"], line_color=look["line_color"], cull=look["cull"],
+                            shadows=look["shadows"], matte=look["matte"])
     else:
         time = 0.0 if args.time is None else args.time
         if not 0 <= time <= animation.duration:

@@ -109,7 +109,9 @@ def _times(times) -> np.ndarray:
 
 def superimpose(animation, times=None, size=(640, 480), shading: str = "phong", fade: float = 0.6,
                 aa: int = 1, backend: str = "auto", min_opacity: float = 0.15,
-                renderer=None, show_paths: bool = False) -> np.ndarray:
+                renderer=None, show_paths: bool = False, edges: str = "feature",
+                line_color=None, cull: bool = False, shadows: bool = False,
+                matte=None) -> np.ndarray:
     """An H×W×3 uint8 picture of the animation at several ``times`` (s) at once.
 
     ``animation`` is an :class:`~kinegraph.animation.Animation` (evaluated at ``times``;
@@ -120,7 +122,13 @@ def superimpose(animation, times=None, size=(640, 480), shading: str = "phong", 
     ``size``, ``shading``, ``aa`` and ``backend`` are the renderer's; a ready
     ``renderer`` (a :class:`~kinegraph.render.api.Renderer`) may be passed instead.
     ``show_paths`` draws the animation's motion paths over the picture, with a tick
-    per frame (:mod:`kinegraph.render.overlay`).
+    per frame (:mod:`kinegraph.render.overlay`). ``edges``, ``line_color``, ``cull``
+    and ``shadows`` are the renderer's too (see :class:`~kinegraph.render.api.Renderer`):
+    with ``shadows`` every pose casts its shadow, the faded ones included (translucent
+    objects cast none, so faded poses cast only when ``fade`` is 1). ``matte`` (a
+    picture or video file, whose first frame is used) goes under the picture, as in
+    :func:`~kinegraph.render.film.render_still`; it needs the built-in renderer (no
+    ``renderer``).
     """
     fade = _check_fade(fade)
     if isinstance(animation, Sequence) and not isinstance(animation, (str, bytes)):
@@ -139,13 +147,25 @@ def superimpose(animation, times=None, size=(640, 480), shading: str = "phong", 
     else:
         raise RenderError(f"superimpose needs an Animation or a list of Frames; got a "
                           f"{type(animation).__name__}")
+    under = None
+    if matte is not None:
+        if renderer is not None:
+            raise RenderError("superimpose: give a matte or a ready renderer, not both (the "
+                              "matte needs the picture's alpha, which the renderer's settings fix)")
+        from kinegraph.render.film import _matte  # the film module (video I/O): start-up speed
+
+        under = _matte(matte)       # read now: a bad matte fails before anything renders
     merged = merge_frames(frames, fade=fade, min_opacity=min_opacity)
     if renderer is not None:
         image = renderer.render(merged)
         image = image[:, :, :3] if image.shape[2] == 4 else image
     else:
-        image = render(merged, size=size, shading=shading, aa=aa, backend=backend)
+        image = render(merged, size=size, shading=shading, aa=aa, backend=backend, cull=cull,
+                       line_color=line_color, edges=edges, shadows=shadows,
+                       alpha=under is not None)
     if show_paths and hasattr(animation, "bindings"):
         image = draw_paths(np.array(image), frames[-1], path_overlays(animation),
                            scale=max(1, image.shape[1] // 640))
+    if under is not None:
+        image = next(iter(under([image])))
     return image
