@@ -31,6 +31,8 @@ PICTURES = [
     ("scissors.png", ["still", EX / "scissors.py", "--time", "1.1", "--size", "480x270", "--show-paths"]),
     ("arm-cs.png", ["still", EX / "arm_cs.py", "--time", "1.5", "--size", "480x270"]),
     ("puppet.png", ["still", EX / "puppet.py", "--time", "0.75", "--size", "480x270"]),
+    # the PLaSM++ paper's Figure 9: the Luxo storyboard in the (x, y) plane of its CS
+    ("luxo-cs.png", ["storyboard", EX / "luxo_cs.py", "--plot-cs", "x", "y", "-o"]),
 ]
 
 
@@ -45,7 +47,7 @@ def main() -> int:
         if not script.exists():
             print(f"skipping {name}: {script.name} not found", file=sys.stderr)
             continue
-        if argv[0] == "storyboard":  # a picture of the graph, not a render
+        if argv[0] == "storyboard":  # a picture of the graph or the CS plane, not a render
             code = kinegraph([str(a) for a in argv] + [str(IMAGES / name)])
         else:
             code = kinegraph([str(a) for a in argv] + ["-o", str(IMAGES / name), "--aa", "4"])
