@@ -66,3 +66,77 @@ def test_a_superimposed_still_goes_over_its_matte(tmp_path):
     assert image[0, 0].tolist() == [200, 40, 90]         # the sky is the matte's
     row, col = _pixel((0.5, 0.0, 1.5))
     assert image[row, col].tolist() != [200, 40, 90]     # the newest box is drawn over it
+
+
+# ------------------------------------------------------------ the CPU's kept maps
+def _reference_maps(prep, lights):
+    """Every caster drawn into each map by the picture's general clipper: the maps as
+    they were made before the still layer and the depth set-up kernel."""
+    from types import SimpleNamespace
+
+    import numba
+
+    from kinegraph.render import raster_cpu as k
+    from kinegraph.render.clip import screen_triangles
+    from kinegraph.render.prepare import to_clip
+    from kinegraph.render.shadow import MAP_SIZE, caster_triangles, plan_shadows
+
+    frusta = plan_shadows(prep, lights, True)
+    tris = caster_triangles(prep.triangles, prep.triangle_offsets, prep.casts, prep.n_opaque)
+    maps = np.ones((len(frusta), MAP_SIZE, MAP_SIZE), dtype=np.float32)
+    ids = np.empty((MAP_SIZE, MAP_SIZE), dtype=np.int32)
+    for s in range(len(frusta)):
+        view = SimpleNamespace(clip=to_clip(prep.positions, frusta[s, :16].reshape(4, 4)),
+                               positions=prep.positions, triangles=tris, eye=np.zeros(3),
+                               view_dir=np.array([0.0, 0.0, -1.0]), orthographic=True,
+                               front=np.empty(len(tris), dtype=np.bool_), width=MAP_SIZE,
+                               height=MAP_SIZE)
+        st = screen_triangles(view, 0, len(tris))
+        offsets, items = k.bin_bands(st.x, st.y, MAP_SIZE, MAP_SIZE, k.BAND_ROWS)
+        k.rasterize(st.coef, st.box, offsets, items, MAP_SIZE, k.BAND_ROWS,
+                    numba.get_num_threads(), maps[s], ids)
+    return maps, frusta
+
+
+def _moving_frames(n=4):
+    """The golden shadow scene with its sphere moving, and a second spot light low
+    inside the scene, so that the ground crosses its near plane (cut triangles)."""
+    from render_scenes import shadow_frame
+
+    from kinegraph.animation import Frame
+    from kinegraph.scene import SpotLight
+
+    base = shadow_frame()
+    low = SpotLight(position=(0.0, -1.2, 0.4), direction=(0.0, 1.0, -0.25), angle=0.7,
+                    intensity=0.5, cast_shadows=True)
+    for step in range(n):
+        m = base.matrices.copy()
+        m[0, 0, 3] = 0.05 * step          # the sphere moves; the cube, post and ground stay
+        m[0, 2, 3] = 1.0 + 0.02 * step
+        yield Frame(0.0, 0, base.paths, m, base.meshes, base.materials, base.nodes, base.camera,
+                    (*base.lights, low), base.background)
+
+
+def test_kept_still_layers_give_the_same_maps_as_drawing_everything():
+    import numba
+
+    from kinegraph.render import shadow_cpu
+    from kinegraph.render.prepare import MeshCache, prepare
+
+    maps, cache = shadow_cpu.ShadowMaps(), MeshCache()
+    for frame in _moving_frames():
+        prep = prepare(frame, 96, 72, cache, facing=False)
+        got, frusta = maps.draw(prep, frame.lights, True, numba.get_num_threads())
+        prep_ref = prepare(frame, 96, 72, MeshCache(), facing=False)
+        want, want_frusta = _reference_maps(prep_ref, frame.lights)
+        assert np.array_equal(frusta, want_frusta)
+        assert np.array_equal(got, want)              # texel for texel
+        assert (got < 1.0).sum() > 1000               # and not empty
+    assert maps._still                                 # the still casters were kept
+    # the low spot light's map needed the general clipper for the ground
+    clip = shadow_cpu.to_clip(prep.positions, frusta[-1, :16].reshape(4, 4))
+    rows = shadow_cpu._Rows()
+    x, y, z, w, coef, box, state = rows.get(len(prep.triangles))
+    shadow_cpu._depth_setup(clip, prep.positions, prep.triangles, shadow_cpu._VIEW_DIR, 1024, 1024,
+                            x, y, z, w, coef, box, state)
+    assert (state == shadow_cpu.CUT).any() and (state == shadow_cpu.DRAW).any()

@@ -7,8 +7,6 @@ per-mesh data (normals, edges) of recently drawn meshes.
 
 from __future__ import annotations
 
-from types import SimpleNamespace
-
 # (OMP_WAIT_POLICY=PASSIVE, which keeps numba's idle workers from spinning, is set
 # in kinegraph/__init__.py, before any kernel can start the thread pool.)
 import numba
@@ -18,14 +16,12 @@ from kinegraph.render import lines as line_kernels
 from kinegraph.render import raster_cpu as k
 from kinegraph.render.clip import ScreenBuffers, screen_triangles
 from kinegraph.render.image import background_rows
-from kinegraph.render.prepare import MeshCache, parse_background, prepare, to_clip
-from kinegraph.render.shadow import MAP_SIZE, caster_triangles, plan_shadows
+from kinegraph.render.prepare import MeshCache, parse_background, prepare
+from kinegraph.render.shadow_cpu import _NO_FRUSTA, _NO_MAPS, ShadowMaps
 
 SURFACE_MODES = {"flat": k.FLAT, "gouraud": k.GOURAUD, "phong": k.PHONG}
 _NO_FACES = np.zeros((1, 3))
 _NO_VERTICES = np.zeros((1, 12))
-_NO_MAPS = np.ones((1, 1, 1), dtype=np.float32)
-_NO_FRUSTA = np.zeros((1, 18))
 
 
 class CpuBackend:
@@ -71,37 +67,10 @@ class CpuBackend:
     # ------------------------------------------------------------- shadows
     def _shadow_maps(self, prep, lights, force, chunks):
         """The frame's shadow maps (see :mod:`kinegraph.render.shadow`), rasterized
-        by the picture's own kernels from each light, and their frusta."""
-        frusta = plan_shadows(prep, lights, force)
-        if len(frusta) == 0:
-            return _NO_MAPS, _NO_FRUSTA
-        # a still scene (the world-space arrays reused by prepare) under the same
-        # lights keeps its maps: they do not depend on the camera
-        key = (frusta.tobytes(), tuple(prep.casts))
-        last = getattr(self, "_last_maps", None)
-        if last is not None and last[0] is prep.positions and last[1] == key:
-            return last[2], frusta
-        tris = caster_triangles(prep.triangles, prep.triangle_offsets, prep.casts, prep.n_opaque)
-        maps = np.empty((len(frusta), MAP_SIZE, MAP_SIZE), dtype=np.float32)
-        if getattr(self, "_map_ids", None) is None:
-            self._map_ids = np.empty((MAP_SIZE, MAP_SIZE), dtype=np.int32)
-            self._map_screen = ScreenBuffers()
-        front = np.empty(len(tris), dtype=np.bool_)
-        for s in range(len(frusta)):
-            view = SimpleNamespace(
-                clip=to_clip(prep.positions, frusta[s, :16].reshape(4, 4)),
-                positions=prep.positions, triangles=tris, eye=np.zeros(3),
-                view_dir=np.array([0.0, 0.0, -1.0]), orthographic=True, front=front,
-                width=MAP_SIZE, height=MAP_SIZE)
-            maps[s].fill(1.0)
-            st = screen_triangles(view, 0, len(tris), False, 0.0, 0.0, self._map_screen)
-            if len(st) == 0:
-                continue
-            offsets, items = k.bin_bands(st.x, st.y, MAP_SIZE, MAP_SIZE, k.BAND_ROWS)
-            k.rasterize(st.coef, st.box, offsets, items, MAP_SIZE, k.BAND_ROWS, chunks, maps[s],
-                        self._map_ids)
-        self._last_maps = (prep.positions, key, maps)
-        return maps, frusta
+        from each light by :mod:`kinegraph.render.shadow_cpu`, and their frusta."""
+        if getattr(self, "_shadows", None) is None:
+            self._shadows = ShadowMaps()
+        return self._shadows.draw(prep, lights, force, chunks)
 
     # ------------------------------------------------------------ surfaces
     def _surfaces(self, prep, mode, cull, depth, ids, color, chunks, maps=_NO_MAPS,
