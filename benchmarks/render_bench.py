@@ -363,12 +363,15 @@ def main(argv=None) -> int:
 
 def shadow_cost(frame: Frame, size, frames: int, out) -> None:
     """Frame times with the directional light casting shadows (``shadows=True``; the
-    point light casts none) against without, per backend."""
+    point light casts none) against without, per backend. The two renderers take
+    turns frame by frame, so that other work on the machine slows both alike."""
     out(f"Shadows ({size[0]}×{size[1]}, {frame.triangle_count:,} triangles, one shadowed "
         "directional light): ms/frame, best of the frames")
     out()
     out("A still scene keeps its shadow maps from frame to frame (they do not depend on the "
-        "camera); in the moving one the ball moves every frame, so the map is redrawn.")
+        "camera); in the moving one the ball moves every frame, so its depth is redrawn over "
+        "the kept depth of the ground (the CPU), or the map is redrawn with the ball's faces "
+        "turned from the light culled (GL).")
     out()
     out("| backend | scene | no shadows | shadows | ratio (target ≤ 1.6×) |")
     out("|---|---|---:|---:|---:|")
@@ -380,24 +383,34 @@ def shadow_cost(frame: Frame, size, frames: int, out) -> None:
             out(f"| {backend} | | unavailable ({exc}) | | |")
             continue
         for scene in ("still", "moving"):
-            step = [0]
-
-            def frame_now(step=step, scene=scene):
-                if scene == "still":
-                    return frame
-                step[0] += 1        # the ball moves a little every frame
-                m = frame.matrices.copy()
-                m[0, 0, 3] = 1e-3 * step[0]
-                return Frame(0.0, 0, frame.paths, m, frame.meshes, frame.materials,
-                             frame.nodes, frame.camera, frame.lights, frame.background)
-
-            a = best_time(lambda: plain.render(frame_now()), frames)  # noqa: B023 - called here
-            b = best_time(lambda: shadowed.render(frame_now()), frames)  # noqa: B023
+            a, b = paired_times(plain, shadowed, frame, scene == "moving", frames)
             verdict = "met" if b <= 1.6 * a else "not met"
             out(f"| {backend} | {scene} | {a * 1000:.1f} | {b * 1000:.1f} | {b / a:.2f}× "
                 f"({verdict}) |")
         plain.close()
         shadowed.close()
+
+
+def paired_times(plain, shadowed, frame: Frame, moving: bool, frames: int) -> tuple[float, float]:
+    """Best frame times (s) of two renderers drawing the same frames in turn; with
+    ``moving`` the ball moves a little every frame (both see the same motion)."""
+    def frame_at(step):
+        if not moving:
+            return frame
+        m = frame.matrices.copy()
+        m[0, 0, 3] = 1e-3 * step
+        return Frame(0.0, 0, frame.paths, m, frame.meshes, frame.materials, frame.nodes,
+                     frame.camera, frame.lights, frame.background)
+
+    best = [float("inf"), float("inf")]
+    for step in range(-2, frames):          # two warm-up frames each
+        for k, renderer in enumerate((plain, shadowed)):
+            f = frame_at(step)
+            t = time.perf_counter()
+            renderer.render(f)
+            if step >= 0:
+                best[k] = min(best[k], time.perf_counter() - t)
+    return best[0], best[1]
 
 
 def _write(args, lines) -> int:

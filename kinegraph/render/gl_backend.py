@@ -35,7 +35,7 @@ from kinegraph.render.gl_shaders import (
 from kinegraph.render.image import to_uint8
 from kinegraph.render.prepare import MeshCache, parse_background, plan
 from kinegraph.render.shading import specular_cutoff
-from kinegraph.render.shadow import MAP_SIZE, SHADOW_COLUMN, plan_shadows
+from kinegraph.render.shadow import MAP_SIZE, SHADOW_COLUMN, closed_outward, plan_shadows
 
 
 def gl_unavailable_reason() -> str | None:
@@ -305,6 +305,11 @@ class GlBackend:
         ctx.enable(gl.DEPTH_TEST)
         ctx.depth_func = "<"
         ctx.polygon_offset = (0.0, 0.0)
+        # a closed mesh's faces turned from the light never show in its map: culled,
+        # they cost nothing (a software GL pays per triangle). The map is flipped as
+        # the picture, so faces towards the light wind clockwise there.
+        ctx.front_face = "cw"
+        ctx.cull_face = "back"
         for s, row in enumerate(frusta):
             tex, fbo = self._shadow_targets[s]
             fbo.depth_mask = True
@@ -320,7 +325,25 @@ class GlBackend:
                 gm = self._gpu_mesh(data)
                 kind = "mirrored" if np.linalg.det(m[:3, :3]) < 0 else "plain"
                 prog["model"].write(_mat4(m))
+                if self._closed_mesh(data):   # (mirrored indices keep the outside out)
+                    ctx.enable(gl.CULL_FACE)
+                else:
+                    ctx.disable(gl.CULL_FACE)
                 gm.vao(ctx, (id(prog), kind), prog, kind).render(gl.TRIANGLES)
+        ctx.disable(gl.CULL_FACE)
+
+    def _closed_mesh(self, data) -> bool:
+        """Whether a mesh is closed with its outside out (:func:`shadow.closed_outward`),
+        found once per mesh; the MeshData is kept, so that an id cannot be stale."""
+        known = getattr(self, "_closed", None)
+        if known is None:
+            known = self._closed = {}
+        hit = known.get(id(data))
+        if hit is None or hit[0] is not data:
+            if len(known) > 256:
+                known.clear()
+            hit = known[id(data)] = (data, closed_outward(data.vertices, data.triangles))
+        return hit[1]
 
     def _shadow_uniforms(self, prog, frusta):
         if frusta is None or len(frusta) == 0 or "shadow_vp" not in prog:

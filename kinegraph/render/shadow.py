@@ -190,3 +190,34 @@ def caster_triangles(triangles, triangle_offsets, casts, n_opaque) -> np.ndarray
     parts = [triangles[triangle_offsets[k]:triangle_offsets[k + 1]]
              for k in range(n_opaque) if casts[k]]
     return np.ascontiguousarray(np.concatenate(parts)) if parts else triangles[:0]
+
+
+def closed_outward(vertices, triangles) -> bool:
+    """Whether a mesh bounds a solid with its faces' outsides (counter-clockwise
+    sides) out: with corners welded by position, every edge is used once in each
+    direction and the enclosed volume is positive.
+
+    From a light, the first surface a ray meets on such a mesh faces the light, so
+    its faces turned away from the light can be left out of a shadow map without
+    changing it (a cheaper depth pass, for renderers that pay per triangle).
+    Degenerate triangles (two corners welded together) are ignored.
+    """
+    v = np.asarray(vertices, dtype=np.float64).reshape(-1, 3)
+    t = np.asarray(triangles, dtype=np.int64).reshape(-1, 3)
+    if len(t) < 4:
+        return False
+    p, weld = np.unique(v, axis=0, return_inverse=True)    # one position per weld
+    t = weld.reshape(-1)[t]
+    t = t[(t[:, 0] != t[:, 1]) & (t[:, 1] != t[:, 2]) & (t[:, 2] != t[:, 0])]
+    if len(t) < 4:
+        return False
+    n = int(t.max()) + 1
+    a = t.reshape(-1)
+    b = t[:, [1, 2, 0]].reshape(-1)
+    edges = np.sort(a * n + b)
+    if np.any(edges[1:] == edges[:-1]):          # a directed edge used twice
+        return False
+    if not np.array_equal(edges, np.sort(b * n + a)):   # one without its reverse
+        return False
+    volume = np.einsum("ij,ij->i", p[t[:, 0]], np.cross(p[t[:, 1]], p[t[:, 2]])).sum()
+    return bool(volume > 0.0)
