@@ -373,27 +373,33 @@ def shadow_cost(frame: Frame, size, frames: int, out) -> None:
         "the kept depth of the ground (the CPU), or the map is redrawn with the ball's faces "
         "turned from the light culled (GL).")
     out()
-    out("| backend | scene | no shadows | shadows | ratio (target ≤ 1.6×) |")
-    out("|---|---|---:|---:|---:|")
+    out("Wall-clock times, and the processor time the frame took over all of its threads "
+        "(numba's, llvmpipe's): on a machine shared with other work the second is the "
+        "steadier measure of what a frame costs.")
+    out()
+    out("| backend | scene | no shadows | shadows | ratio (target ≤ 1.6×) | processor time: "
+        "no shadows | shadows | ratio |")
+    out("|---|---|---:|---:|---:|---:|---:|---:|")
     for backend in ("cpu", "gl"):
         try:
             plain = Renderer(size, backend=backend)
             shadowed = Renderer(size, backend=backend, shadows=True)
         except Exception as exc:  # noqa: BLE001 - report and carry on with the others
-            out(f"| {backend} | | unavailable ({exc}) | | |")
+            out(f"| {backend} | | unavailable ({exc}) | | | | | |")
             continue
         for scene in ("still", "moving"):
-            a, b = paired_times(plain, shadowed, frame, scene == "moving", frames)
+            (a, b), (ca, cb) = paired_times(plain, shadowed, frame, scene == "moving", frames)
             verdict = "met" if b <= 1.6 * a else "not met"
             out(f"| {backend} | {scene} | {a * 1000:.1f} | {b * 1000:.1f} | {b / a:.2f}× "
-                f"({verdict}) |")
+                f"({verdict}) | {ca * 1000:.1f} | {cb * 1000:.1f} | {cb / ca:.2f}× |")
         plain.close()
         shadowed.close()
 
 
-def paired_times(plain, shadowed, frame: Frame, moving: bool, frames: int) -> tuple[float, float]:
-    """Best frame times (s) of two renderers drawing the same frames in turn; with
-    ``moving`` the ball moves a little every frame (both see the same motion)."""
+def paired_times(plain, shadowed, frame: Frame, moving: bool, frames: int):
+    """Best frame times (s) of two renderers drawing the same frames in turn, wall
+    clock and processor time (all threads): ((plain, shadowed), (plain, shadowed)).
+    With ``moving`` the ball moves a little every frame (both see the same motion)."""
     def frame_at(step):
         if not moving:
             return frame
@@ -403,14 +409,16 @@ def paired_times(plain, shadowed, frame: Frame, moving: bool, frames: int) -> tu
                      frame.camera, frame.lights, frame.background)
 
     best = [float("inf"), float("inf")]
+    cpu = [float("inf"), float("inf")]
     for step in range(-2, frames):          # two warm-up frames each
         for k, renderer in enumerate((plain, shadowed)):
             f = frame_at(step)
-            t = time.perf_counter()
+            t, c = time.perf_counter(), time.process_time()
             renderer.render(f)
             if step >= 0:
                 best[k] = min(best[k], time.perf_counter() - t)
-    return best[0], best[1]
+                cpu[k] = min(cpu[k], time.process_time() - c)
+    return (best[0], best[1]), (cpu[0], cpu[1])
 
 
 def _write(args, lines) -> int:
