@@ -140,3 +140,42 @@ def test_kept_still_layers_give_the_same_maps_as_drawing_everything():
     shadow_cpu._depth_setup(clip, prep.positions, prep.triangles, shadow_cpu._VIEW_DIR, 1024, 1024,
                             x, y, z, w, coef, box, state)
     assert (state == shadow_cpu.CUT).any() and (state == shadow_cpu.DRAW).any()
+
+
+# ------------------------------------------------------------ GL: culled maps
+def test_closed_outward_meshes():
+    from render_scenes import box, quad, uv_sphere
+
+    from kinegraph.render.shadow import closed_outward
+
+    sphere = uv_sphere()
+    assert closed_outward(sphere.vertices, sphere.triangles)
+    assert closed_outward(box().vertices, box().triangles)      # corners welded by position
+    assert not closed_outward(quad().vertices, quad().triangles)   # open
+    inverted = np.asarray(sphere.triangles)[:, ::-1]
+    assert not closed_outward(sphere.vertices, inverted)          # inside out
+    assert not closed_outward(sphere.vertices, np.asarray(sphere.triangles)[1:])   # a hole
+    doubled = np.concatenate([box().triangles, box().triangles])
+    assert not closed_outward(box().vertices, doubled)            # every edge used twice
+
+
+def test_gl_maps_without_the_faces_turned_from_the_light_draw_the_same_pictures(gl, monkeypatch):
+    from render_scenes import shadow_frame
+
+    from kinegraph.render import Renderer, gl_backend
+
+    frames = list(_moving_frames(2)) + [shadow_frame(orthographic=True)]
+
+    def pictures():
+        renderer = Renderer((192, 144), backend="gl", shadows=True)
+        try:
+            return [renderer.render(f) for f in frames], renderer._backend
+        finally:
+            renderer.close()
+
+    culled, backend = pictures()
+    assert any(closed for _, closed in backend._closed.values())      # the sphere, the boxes
+    monkeypatch.setattr(gl_backend.GlBackend, "_closed_mesh", lambda self, data: False)
+    whole, _ = pictures()
+    for a, b in zip(culled, whole):
+        assert np.array_equal(a, b)
