@@ -137,7 +137,7 @@ class ShadowMaps:
         self._last = None         # (positions, key, maps) of the last frame drawn
         self._previous = None     # the last frame's casters: {(mesh data id, matrix)}
         self._kept = []           # its mesh data, so that a compared id cannot be stale
-        self._still = {}          # light slot → (frustum, still casters, still layer depth)
+        self._still = {}          # light slot → (frustum, still casters, depth, mesh data)
 
     def draw(self, prep, lights, force: bool, chunks: int):
         """(maps (n, S, S) float32, frusta (n, 18)) of the frame ``prep`` under
@@ -167,7 +167,9 @@ class ShadowMaps:
                 maps[s].fill(1.0)
                 if still:
                     self._depth(prep, clip, _rows_of(prep, still), maps[s], chunks)
-                    self._still[s] = (frusta[s].tobytes(), still_key, maps[s].copy())
+                    # (its mesh data kept too: an id in still_key cannot be reused)
+                    self._still[s] = (frusta[s].tobytes(), still_key, maps[s].copy(),
+                                      [prep.objects[c][0] for c in still])
             self._depth(prep, clip, _rows_of(prep, moving), maps[s], chunks)
         for s in [s for s in self._still if s >= len(frusta)]:
             del self._still[s]
