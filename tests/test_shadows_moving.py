@@ -99,9 +99,10 @@ def _reference_maps(prep, lights):
 
 
 def _moving_frames(n=4):
-    """The golden shadow scene with its sphere moving, and a second spot light low
-    inside the scene, so that the ground crosses its near plane (cut triangles)."""
-    from render_scenes import shadow_frame
+    """The golden shadow scene with its sphere moving, its post rebuilt as a new mesh
+    of another height every other frame (at the same place), and a second spot light
+    low inside the scene, so that the ground crosses its near plane (cut triangles)."""
+    from render_scenes import box, shadow_frame
 
     from kinegraph.animation import Frame
     from kinegraph.scene import SpotLight
@@ -113,7 +114,10 @@ def _moving_frames(n=4):
         m = base.matrices.copy()
         m[0, 0, 3] = 0.05 * step          # the sphere moves; the cube, post and ground stay
         m[0, 2, 3] = 1.0 + 0.02 * step
-        yield Frame(0.0, 0, base.paths, m, base.meshes, base.materials, base.nodes, base.camera,
+        meshes = list(base.meshes)
+        if step % 2:
+            meshes[2] = box((0.6, 0.6, 1.4 + 0.2 * step), name="post")
+        yield Frame(0.0, 0, base.paths, m, meshes, base.materials, base.nodes, base.camera,
                     (*base.lights, low), base.background)
 
 
@@ -124,7 +128,7 @@ def test_kept_still_layers_give_the_same_maps_as_drawing_everything():
     from kinegraph.render.prepare import MeshCache, prepare
 
     maps, cache = shadow_cpu.ShadowMaps(), MeshCache()
-    for frame in _moving_frames():
+    for frame in _moving_frames(6):
         prep = prepare(frame, 96, 72, cache, facing=False)
         got, frusta = maps.draw(prep, frame.lights, True, numba.get_num_threads())
         prep_ref = prepare(frame, 96, 72, MeshCache(), facing=False)
