@@ -140,9 +140,9 @@ def test_kept_still_layers_give_the_same_maps_as_drawing_everything():
     # the low spot light's map needed the general clipper for the ground
     clip = shadow_cpu.to_clip(prep.positions, frusta[-1, :16].reshape(4, 4))
     rows = shadow_cpu._Rows()
-    x, y, z, w, coef, box, state = rows.get(len(prep.triangles))
+    coef, box, state = rows.get(len(prep.triangles))
     shadow_cpu._depth_setup(clip, prep.positions, prep.triangles, shadow_cpu._VIEW_DIR, 1024, 1024,
-                            x, y, z, w, coef, box, state)
+                            3, coef, box, state)
     assert (state == shadow_cpu.CUT).any() and (state == shadow_cpu.DRAW).any()
 
 

@@ -20,6 +20,7 @@ spot light inside the scene) go through the general clipper.
 
 from __future__ import annotations
 
+import math
 from types import SimpleNamespace
 
 import numpy as np
@@ -47,45 +48,55 @@ SKIP, DRAW, CUT = 0, 1, 2
 
 
 @njit(parallel=True, cache=True, error_model="numpy")
-def _depth_setup(clip, pos, tris, view_dir, width, height, x, y, z, inv_w, coef, box, state):
+def _depth_setup(clip, pos, tris, view_dir, width, height, n_chunks, coef, box, state):
     """Screen set-up of every triangle for a depth pass into a width × height map:
     ``state`` DRAW (coef, box ready, some texel centre inside its box), SKIP (outside
     the frustum, or over no texel centre) or CUT (crosses the near plane: left to the
-    general clipper). Row q of the outputs is triangle q."""
+    general clipper). Row q of the outputs is triangle q. The corners go through a
+    small scratch row per chunk of triangles: only what rasterization reads is kept."""
     tx, ty, tz = -view_dir[0], -view_dir[1], -view_dir[2]
-    for q in prange(len(tris)):
-        state[q] = SKIP
-        a, b, c = tris[q, 0], tris[q, 1], tris[q, 2]
-        ux, uy, uz = pos[b, 0] - pos[a, 0], pos[b, 1] - pos[a, 1], pos[b, 2] - pos[a, 2]
-        vx, vy, vz = pos[c, 0] - pos[a, 0], pos[c, 1] - pos[a, 1], pos[c, 2] - pos[a, 2]
-        nx, ny, nz = uy * vz - uz * vy, uz * vx - ux * vz, ux * vy - uy * vx
-        front = nx * tx + ny * ty + nz * tz >= 0.0
-        n_in = 0
-        out_px = out_nx = out_py = out_ny = out_far = True
-        for j in range(3):
-            v = tris[q, j]
-            cx, cy, cz, cw = clip[v, 0], clip[v, 1], clip[v, 2], clip[v, 3]
-            if cz + cw > 0.0:
-                n_in += 1
-            out_px = out_px and cx > cw
-            out_nx = out_nx and cx < -cw
-            out_py = out_py and cy > cw
-            out_ny = out_ny and cy < -cw
-            out_far = out_far and cz > cw
-        if n_in == 0 or out_px or out_nx or out_py or out_ny or out_far:
-            continue
-        if n_in < 3:
-            state[q] = CUT
-            continue
-        for j in range(3):
-            _store(clip[tris[q, j]], width, height, q, j, x, y, z, inv_w, False)
-        if front:
-            _setup(q, x, y, z, width, height, 0.0, 0.0, coef, box)
-        else:
-            _setup(q, x, y, z, width, height, 0.0 + BACK_OFFSET_FACTOR, 0.0 + BACK_OFFSET_UNITS,
-                   coef, box)
-        if box[q, 1] >= box[q, 0] and box[q, 3] >= box[q, 2]:
-            state[q] = DRAW
+    n = len(tris)
+    for chunk in prange(n_chunks):
+        x, y, z, inv_w = np.empty((1, 3)), np.empty((1, 3)), np.empty((1, 3)), np.empty((1, 3))
+        for q in range(chunk * n // n_chunks, (chunk + 1) * n // n_chunks):
+            state[q] = SKIP
+            a, b, c = tris[q, 0], tris[q, 1], tris[q, 2]
+            n_in = 0
+            out_px = out_nx = out_py = out_ny = out_far = True
+            for j in range(3):
+                v = tris[q, j]
+                cx, cy, cz, cw = clip[v, 0], clip[v, 1], clip[v, 2], clip[v, 3]
+                if cz + cw > 0.0:
+                    n_in += 1
+                out_px = out_px and cx > cw
+                out_nx = out_nx and cx < -cw
+                out_py = out_py and cy > cw
+                out_ny = out_ny and cy < -cw
+                out_far = out_far and cz > cw
+            if n_in == 0 or out_px or out_nx or out_py or out_ny or out_far:
+                continue
+            if n_in < 3:
+                state[q] = CUT
+                continue
+            for j in range(3):
+                _store(clip[tris[q, j]], width, height, 0, j, x, y, z, inv_w, False)
+            # the pixel box as _setup finds it: none (most tiny triangles) ends here
+            if (max(0.0, math.ceil(min(x[0, 0], x[0, 1], x[0, 2]) - 0.5))
+                    > min(width - 1.0, math.floor(max(x[0, 0], x[0, 1], x[0, 2]) - 0.5))
+                    or max(0.0, math.ceil(min(y[0, 0], y[0, 1], y[0, 2]) - 0.5))
+                    > min(height - 1.0, math.floor(max(y[0, 0], y[0, 1], y[0, 2]) - 0.5))):
+                continue
+            # facing as the picture's clipper judges it in a world-space view
+            ux, uy, uz = pos[b, 0] - pos[a, 0], pos[b, 1] - pos[a, 1], pos[b, 2] - pos[a, 2]
+            vx, vy, vz = pos[c, 0] - pos[a, 0], pos[c, 1] - pos[a, 1], pos[c, 2] - pos[a, 2]
+            nx, ny, nz = uy * vz - uz * vy, uz * vx - ux * vz, ux * vy - uy * vx
+            if nx * tx + ny * ty + nz * tz >= 0.0:
+                _setup(0, x, y, z, width, height, 0.0, 0.0, coef[q:q + 1], box[q:q + 1])
+            else:
+                _setup(0, x, y, z, width, height, 0.0 + BACK_OFFSET_FACTOR,
+                       0.0 + BACK_OFFSET_UNITS, coef[q:q + 1], box[q:q + 1])
+            if box[q, 1] >= box[q, 0] and box[q, 3] >= box[q, 2]:
+                state[q] = DRAW
 
 
 @njit(cache=True, error_model="numpy")
@@ -118,13 +129,11 @@ class _Rows:
     def get(self, n: int):
         if n > self.n:
             m = max(n, int(self.n * 1.5))
-            self.x, self.y, self.z, self.w = (np.empty((m, 3)) for _ in range(4))
             self.coef = np.empty((m, 12))
             self.box = np.empty((m, 5), dtype=np.int64)
             self.state = np.empty(m, dtype=np.uint8)
             self.n = m
-        return (self.x[:n], self.y[:n], self.z[:n], self.w[:n], self.coef[:n], self.box[:n],
-                self.state[:n])
+        return self.coef[:n], self.box[:n], self.state[:n]
 
 
 class ShadowMaps:
@@ -157,7 +166,7 @@ class ShadowMaps:
         still = [c for c, kk in zip(casters, keys) if kk in previous]
         moving = [c for c, kk in zip(casters, keys) if kk not in previous]
         still_key = frozenset(kk for kk in keys if kk in previous)
-        maps = np.empty((len(frusta), MAP_SIZE, MAP_SIZE), dtype=np.float32)
+        maps = self._next_maps(len(frusta))
         for s in range(len(frusta)):
             clip = to_clip(prep.positions, frusta[s, :16].reshape(4, 4))
             kept = self._still.get(s)
@@ -177,6 +186,16 @@ class ShadowMaps:
         self._remember(prep, casters, keys)
         return maps, frusta
 
+    def _next_maps(self, n: int) -> np.ndarray:
+        """Room for n maps, taking turns between two buffers: the one the last frame
+        returned stays as it is (a still frame may return it again), and the other
+        is reused rather than allocated afresh (new pages cost a fault each)."""
+        self._turn = 1 - getattr(self, "_turn", 0)
+        buffers = self.__dict__.setdefault("_buffers", [None, None])
+        if buffers[self._turn] is None or len(buffers[self._turn]) != n:
+            buffers[self._turn] = np.empty((n, MAP_SIZE, MAP_SIZE), dtype=np.float32)
+        return buffers[self._turn]
+
     def _remember(self, prep, casters, keys) -> None:
         self._previous = set(keys)
         self._kept = [prep.objects[c][0] for c in casters]
@@ -185,8 +204,8 @@ class ShadowMaps:
         """Draw triangles ``tris`` (rows of vertex indices) into ``depth`` (min)."""
         if len(tris) == 0:
             return
-        x, y, z, w, coef, box, state = self._rows.get(len(tris))
-        _depth_setup(clip, prep.positions, tris, _VIEW_DIR, MAP_SIZE, MAP_SIZE, x, y, z, w, coef,
+        coef, box, state = self._rows.get(len(tris))
+        _depth_setup(clip, prep.positions, tris, _VIEW_DIR, MAP_SIZE, MAP_SIZE, 4 * chunks, coef,
                      box, state)
         offsets, items = _bins(state, box, k.BAND_ROWS, (MAP_SIZE + k.BAND_ROWS - 1) // k.BAND_ROWS)
         if len(items):
