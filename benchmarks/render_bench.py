@@ -18,7 +18,7 @@ frames after two warm-up frames (numba compiles or loads its cache, GL uploads t
 
 Then how the time grows with triangle count (10k, 100k, 1M at 720p) and with
 resolution (480p, 720p, 1080p at 100k), and what shadows cost: the same frame with
-its directional light casting (one 1024² shadow map, 3×3 PCF) against it without,
+its directional light casting (one 1024² shadow map, 2×2 bilinear PCF) against it without,
 on both backends (target: at most 1.6× the unshadowed time).
 
 Run:  .venv/bin/python benchmarks/render_bench.py [--frames 10] [--quick]
