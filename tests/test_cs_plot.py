@@ -30,7 +30,8 @@ def _model(animation, name):
 def test_events_stand_at_the_configurations_of_their_times(luxo):
     animation, timeline = luxo
     cs = project_storyboard(animation, timeline, "x", "y")
-    assert cs.labels == ("x (dm)", "y (dm)") and cs.actors == ["luxo", "friend"]
+    assert cs.labels == ("x (dm)", "y (dm)") and cs.units == ("dm", "dm")
+    assert cs.actors == ["luxo", "friend"]
     points = {(e.actor, e.event): e for e in cs.events}
     assert sorted(points) == sorted([("luxo", k) for k in range(5)] +
                                     [("friend", k) for k in range(5, 9)])

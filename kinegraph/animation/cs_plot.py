@@ -59,8 +59,9 @@ class EventPoint:
 
 @dataclass(frozen=True, eq=False)
 class CSProjection:
-    """The storyboard in the plane of the DOFs ``axes`` (as given); ``labels`` are
-    the axis labels, with units; ``actors`` in the order they first act."""
+    """The storyboard in the plane of the DOFs ``axes`` (as given); ``units`` their
+    units ("" when unnamed or when the models disagree), ``labels`` the axis labels
+    with them; ``actors`` in the order they first act."""
 
     axes: tuple
     labels: tuple
@@ -68,6 +69,7 @@ class CSProjection:
     events: list
     actors: list = field(default_factory=list)
     title: str = ""
+    units: tuple = ("", "")
 
 
 def _bound_models(animation) -> dict[str, Model]:
@@ -112,15 +114,14 @@ def _check_axis(name, models: dict[str, Model], animation) -> str:
     return name
 
 
-def _label(name: str, models: dict[str, Model]) -> str:
-    """The axis label: the name and its DOF's unit, when every model using it agrees."""
+def _unit(name: str, models: dict[str, Model]) -> str:
+    """The unit of axis ``name``: its DOF's, when every model using it agrees."""
     units = set()
     for model in models.values():
         found = _resolve(name, models, model)
         if found is not None:
             units.add(found[1].unit)
-    unit = units.pop() if len(units) == 1 else ""
-    return f"{name} ({unit})" if unit else name
+    return units.pop() if len(units) == 1 else ""
 
 
 def _values(animation, model: Model, dof: str, times: np.ndarray) -> np.ndarray:
@@ -171,8 +172,10 @@ def project_storyboard(animation, timeline, x: str, y: str, samples: int = 96,
         raise AnimationError(f"no segment of the storyboard moves a model with both DOFs "
                              f"{axes[0]!r} and {axes[1]!r}; valid DOFs: "
                              f"{', '.join(dof_names(animation))}")
-    return CSProjection(axes, tuple(_label(a, models) for a in axes), arcs, _events(arcs), actors,
-                        title if title is not None else "")
+    units = tuple(_unit(a, models) for a in axes)
+    labels = tuple(f"{a} ({u})" if u else a for a, u in zip(axes, units))
+    return CSProjection(axes, labels, arcs, _events(arcs), actors,
+                        title if title is not None else "", units)
 
 
 def _key_times(animation, model: Model, seg) -> np.ndarray:
@@ -239,8 +242,7 @@ def plot_projection(projection: CSProjection, path, size=(7.5, 6.0), dpi: int = 
     ax.legend(unique.values(), unique.keys(), title="actor", loc="best", frameon=True)
     ax.set_xlabel(projection.labels[0])
     ax.set_ylabel(projection.labels[1])
-    units = [label.rpartition("(")[2] for label in projection.labels]
-    if "(" in projection.labels[0] and units[0] == units[1]:
+    if projection.units[0] and projection.units[0] == projection.units[1]:
         ax.set_aspect("equal", adjustable="datalim")   # one unit on both axes: a true plan
     ax.grid(True, color="#dddddd", linewidth=0.6)
     ax.set_title(projection.title or f"storyboard in the ({projection.axes[0]}, "
