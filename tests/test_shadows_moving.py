@@ -98,9 +98,9 @@ def _reference_maps(prep, lights):
     return maps, frusta
 
 
-def _moving_frames(n=4):
+def _moving_frames(n=4, light_moves=False):
     """The golden shadow scene with its sphere moving, its post rebuilt as a new mesh
-    of another height every other frame (at the same place), and a second spot light
+    of another width every other frame (at the same place), and a second spot light
     low inside the scene, so that the ground crosses its near plane (cut triangles)."""
     from render_scenes import box, shadow_frame
 
@@ -108,15 +108,16 @@ def _moving_frames(n=4):
     from kinegraph.scene import SpotLight
 
     base = shadow_frame()
-    low = SpotLight(position=(0.0, -1.2, 0.4), direction=(0.0, 1.0, -0.25), angle=0.7,
-                    intensity=0.5, cast_shadows=True)
     for step in range(n):
+        low = SpotLight(position=(0.1 * step if light_moves else 0.0, -1.2, 0.4),
+                        direction=(0.0, 1.0, -0.25), angle=0.7, intensity=0.5, cast_shadows=True)
         m = base.matrices.copy()
-        m[0, 0, 3] = 0.05 * step          # the sphere moves; the cube, post and ground stay
-        m[0, 2, 3] = 1.0 + 0.02 * step
+        # the sphere moves, the cube and ground stay, all within the ground's bounds
+        # (so that the lights' frusta, fitted to the bounds, stay too)
+        m[0, 0, 3] = 0.05 * step
         meshes = list(base.meshes)
         if step % 2:
-            meshes[2] = box((0.6, 0.6, 1.4 + 0.2 * step), name="post")
+            meshes[2] = box((0.6 - 0.05 * step, 0.6, 1.4), name="post")
         yield Frame(0.0, 0, base.paths, m, meshes, base.materials, base.nodes, base.camera,
                     (*base.lights, low), base.background)
 
@@ -128,7 +129,9 @@ def test_kept_still_layers_give_the_same_maps_as_drawing_everything():
     from kinegraph.render.prepare import MeshCache, prepare
 
     maps, cache = shadow_cpu.ShadowMaps(), MeshCache()
-    for frame in _moving_frames(6):
+    # lights holding still (their still layers kept), then the low spot on the move
+    layers = []
+    for frame in [*_moving_frames(6), *_moving_frames(3, light_moves=True)]:
         prep = prepare(frame, 96, 72, cache, facing=False)
         got, frusta = maps.draw(prep, frame.lights, True, numba.get_num_threads())
         prep_ref = prepare(frame, 96, 72, MeshCache(), facing=False)
@@ -136,7 +139,11 @@ def test_kept_still_layers_give_the_same_maps_as_drawing_everything():
         assert np.array_equal(frusta, want_frusta)
         assert np.array_equal(got, want)              # texel for texel
         assert (got < 1.0).sum() > 1000               # and not empty
-    assert maps._still                                 # the still casters were kept
+        layers.append(maps._still.get(0, (None,) * 3)[2])
+    # the sun's still layer (ground, cube, and the post when it is the old one) was
+    # kept and used again on some frames
+    assert any(a is not None and a is b for a, b in zip(layers, layers[1:]))
+    assert set(maps._still) == {0, 1}                  # none for the spot on the move
     # the low spot light's map needed the general clipper for the ground
     clip = shadow_cpu.to_clip(prep.positions, frusta[-1, :16].reshape(4, 4))
     rows = shadow_cpu._Rows()

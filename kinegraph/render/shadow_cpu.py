@@ -147,6 +147,7 @@ class ShadowMaps:
         self._previous = None     # the last frame's casters: {(mesh data id, matrix)}
         self._kept = []           # its mesh data, so that a compared id cannot be stale
         self._still = {}          # light slot → (frustum, still casters, depth, mesh data)
+        self._frusta = {}         # light slot → the last frame's frustum (bytes)
 
     def draw(self, prep, lights, force: bool, chunks: int):
         """(maps (n, S, S) float32, frusta (n, 18)) of the frame ``prep`` under
@@ -172,16 +173,21 @@ class ShadowMaps:
             kept = self._still.get(s)
             if still and kept is not None and kept[0] == frusta[s].tobytes() and kept[1] == still_key:
                 maps[s] = kept[2]
-            else:
+            elif still and self._frusta.get(s) == frusta[s].tobytes():
+                # the light held still since the last frame: keep the still layer
                 maps[s].fill(1.0)
-                if still:
-                    self._depth(prep, clip, _rows_of(prep, still), maps[s], chunks)
-                    # (its mesh data kept too: an id in still_key cannot be reused)
-                    self._still[s] = (frusta[s].tobytes(), still_key, maps[s].copy(),
-                                      [prep.objects[c][0] for c in still])
+                self._depth(prep, clip, _rows_of(prep, still), maps[s], chunks)
+                # (its mesh data kept too: an id in still_key cannot be reused)
+                self._still[s] = (frusta[s].tobytes(), still_key, maps[s].copy(),
+                                  [prep.objects[c][0] for c in still])
+            else:       # a light on the move (or nothing still): no layer worth keeping
+                self._still.pop(s, None)
+                maps[s].fill(1.0)
+                self._depth(prep, clip, _rows_of(prep, still), maps[s], chunks)
             self._depth(prep, clip, _rows_of(prep, moving), maps[s], chunks)
         for s in [s for s in self._still if s >= len(frusta)]:
             del self._still[s]
+        self._frusta = {s: frusta[s].tobytes() for s in range(len(frusta))}
         self._last = (prep.positions, key, maps)
         self._remember(prep, casters, keys)
         return maps, frusta
