@@ -18,7 +18,7 @@ frames after two warm-up frames (numba compiles or loads its cache, GL uploads t
 
 Then how the time grows with triangle count (10k, 100k, 1M at 720p) and with
 resolution (480p, 720p, 1080p at 100k), and what shadows cost: the same frame with
-its directional light casting (one 1024² shadow map, 3×3 PCF) against it without,
+its directional light casting (one 1024² shadow map, 2×2 bilinear PCF) against it without,
 on both backends (target: at most 1.6× the unshadowed time).
 
 Run:  .venv/bin/python benchmarks/render_bench.py [--frames 10] [--quick]
@@ -363,41 +363,62 @@ def main(argv=None) -> int:
 
 def shadow_cost(frame: Frame, size, frames: int, out) -> None:
     """Frame times with the directional light casting shadows (``shadows=True``; the
-    point light casts none) against without, per backend."""
+    point light casts none) against without, per backend. The two renderers take
+    turns frame by frame, so that other work on the machine slows both alike."""
     out(f"Shadows ({size[0]}×{size[1]}, {frame.triangle_count:,} triangles, one shadowed "
         "directional light): ms/frame, best of the frames")
     out()
     out("A still scene keeps its shadow maps from frame to frame (they do not depend on the "
-        "camera); in the moving one the ball moves every frame, so the map is redrawn.")
+        "camera); in the moving one the ball moves every frame, so its depth is redrawn over "
+        "the kept depth of the ground (the CPU), or the map is redrawn with the ball's faces "
+        "turned from the light culled (GL).")
     out()
-    out("| backend | scene | no shadows | shadows | ratio (target ≤ 1.6×) |")
-    out("|---|---|---:|---:|---:|")
+    out("Wall-clock times, and the processor time the frame took over all of its threads "
+        "(numba's, llvmpipe's): on a machine shared with other work the second is the "
+        "steadier measure of what a frame costs.")
+    out()
+    out("| backend | scene | no shadows | shadows | ratio (target ≤ 1.6×) | processor time: "
+        "no shadows | shadows | ratio |")
+    out("|---|---|---:|---:|---:|---:|---:|---:|")
     for backend in ("cpu", "gl"):
         try:
             plain = Renderer(size, backend=backend)
             shadowed = Renderer(size, backend=backend, shadows=True)
         except Exception as exc:  # noqa: BLE001 - report and carry on with the others
-            out(f"| {backend} | | unavailable ({exc}) | | |")
+            out(f"| {backend} | | unavailable ({exc}) | | | | | |")
             continue
         for scene in ("still", "moving"):
-            step = [0]
-
-            def frame_now(step=step, scene=scene):
-                if scene == "still":
-                    return frame
-                step[0] += 1        # the ball moves a little every frame
-                m = frame.matrices.copy()
-                m[0, 0, 3] = 1e-3 * step[0]
-                return Frame(0.0, 0, frame.paths, m, frame.meshes, frame.materials,
-                             frame.nodes, frame.camera, frame.lights, frame.background)
-
-            a = best_time(lambda: plain.render(frame_now()), frames)  # noqa: B023 - called here
-            b = best_time(lambda: shadowed.render(frame_now()), frames)  # noqa: B023
+            (a, b), (ca, cb) = paired_times(plain, shadowed, frame, scene == "moving", frames)
             verdict = "met" if b <= 1.6 * a else "not met"
             out(f"| {backend} | {scene} | {a * 1000:.1f} | {b * 1000:.1f} | {b / a:.2f}× "
-                f"({verdict}) |")
+                f"({verdict}) | {ca * 1000:.1f} | {cb * 1000:.1f} | {cb / ca:.2f}× |")
         plain.close()
         shadowed.close()
+
+
+def paired_times(plain, shadowed, frame: Frame, moving: bool, frames: int):
+    """Best frame times (s) of two renderers drawing the same frames in turn, wall
+    clock and processor time (all threads): ((plain, shadowed), (plain, shadowed)).
+    With ``moving`` the ball moves a little every frame (both see the same motion)."""
+    def frame_at(step):
+        if not moving:
+            return frame
+        m = frame.matrices.copy()
+        m[0, 0, 3] = 1e-3 * step
+        return Frame(0.0, 0, frame.paths, m, frame.meshes, frame.materials, frame.nodes,
+                     frame.camera, frame.lights, frame.background)
+
+    best = [float("inf"), float("inf")]
+    cpu = [float("inf"), float("inf")]
+    for step in range(-2, frames):          # two warm-up frames each
+        for k, renderer in enumerate((plain, shadowed)):
+            f = frame_at(step)
+            t, c = time.perf_counter(), time.process_time()
+            renderer.render(f)
+            if step >= 0:
+                best[k] = min(best[k], time.perf_counter() - t)
+                cpu[k] = min(cpu[k], time.process_time() - c)
+    return (best[0], best[1]), (cpu[0], cpu[1])
 
 
 def _write(args, lines) -> int:
