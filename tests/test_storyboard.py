@@ -91,6 +91,25 @@ def test_to_dict_has_exactly_the_cli_json_shape():
     json.dumps(data)  # serializable as it is
 
 
+def test_to_dict_reports_a_nested_storyboard_in_global_seconds():
+    inner = Storyboard(mode="earliest")
+    inner.segment("a", "b", 1.0, name="crouch")
+    inner.segment("b", "c", 3.0, name="leap")
+    outer = Storyboard(mode="earliest")
+    outer.segment(0, 1, 2.0, name="wait")
+    outer.segment(1, 2, 8.0, name="jump", storyboard=inner)  # 8 s for a 4 s board: ×2
+    data = outer.schedule().to_dict()
+    jump = data["segments"][1]
+    nested = jump["storyboard"]
+    assert (jump["start"], jump["end"]) == (2.0, 10.0)
+    assert nested["total"] == 4.0  # its own seconds
+    assert nested["events"]["b"] == {"t": 4.0, "T": 4.0, "tm": 4.0}
+    leap = nested["segments"][1]
+    assert (leap["name"], leap["start"], leap["end"], leap["duration"]) == ("leap", 4.0, 10.0, 6.0)
+    assert "storyboard" not in data["segments"][0]
+    json.dumps(data)
+
+
 def test_array_solver_matches_the_luxo_numbers():
     src, dst, dur = (np.array(c) for c in zip(*LUXO_ARCS))
     cp = critical_path_method(src, dst, dur, 9)

@@ -95,17 +95,33 @@ class Timeline:
     segments: list
     actors: dict = field(default_factory=dict)
 
-    def to_dict(self) -> dict:
-        """The JSON object of ``kinegraph storyboard --json``."""
+    def to_dict(self, start: float = 0.0, scale: float = 1.0) -> dict:
+        """The JSON object of ``kinegraph storyboard --json``: times in seconds.
+
+        A segment holding a nested storyboard gets ``"storyboard"``: that board's
+        object, its times in global seconds (its local times scaled into the
+        segment's interval; ``total`` stays its own). ``start`` and ``scale`` place
+        this board's local times ``x`` at ``start + x * scale`` (0 and 1 at the top).
+        """
+        def at(x: float) -> float:
+            return float(start + x * scale)
+
+        segments = []
+        for s in self.segments:
+            entry = {"name": s.name, "from": s.source, "to": s.target,
+                     "duration": float(s.duration * scale), "slack": float(s.slack * scale),
+                     "critical": s.critical, "timing": s.timing or self.mode,
+                     "start": at(s.start), "end": at(s.end)}
+            if s.inner is not None:
+                span, total = (s.end - s.start) * scale, s.inner.total
+                entry["storyboard"] = s.inner.to_dict(at(s.start), span / total if total > 0 else 0.0)
+            segments.append(entry)
         return {
             "total": float(self.total),
             "critical_path": list(self.critical_path),
-            "events": {str(k): {"t": v.t, "T": v.T, "tm": v.tm}
+            "events": {str(k): {"t": at(v.t), "T": at(v.T), "tm": at(v.tm)}
                        for k, v in self.events.items()},
-            "segments": [{"name": s.name, "from": s.source, "to": s.target,
-                          "duration": s.duration, "slack": s.slack, "critical": s.critical,
-                          "timing": s.timing or self.mode, "start": s.start, "end": s.end}
-                         for s in self.segments],
+            "segments": segments,
         }
 
     def flatten(self, dummies: bool = False) -> list[ScheduledSegment]:
