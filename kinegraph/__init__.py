@@ -26,8 +26,8 @@ _EXPORTS = {
         "difference", "intersection", "load_mesh", "save_mesh")},
     # scene
     **{name: "kinegraph.scene" for name in (
-        "Node", "Material", "AmbientLight", "DirectionalLight", "PointLight", "SpotLight",
-        "PerspectiveCamera", "OrthographicCamera", "Model", "DOF")},
+        "Node", "Material", "Texture", "AmbientLight", "DirectionalLight", "PointLight",
+        "SpotLight", "PerspectiveCamera", "OrthographicCamera", "Model", "DOF")},
     # motion
     **{name: "kinegraph.motion" for name in (
         "Polyline", "Bezier", "BSpline", "CatmullRom", "KochanekBartels", "Hermite",

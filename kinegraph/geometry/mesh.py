@@ -3,7 +3,8 @@
 A :class:`Mesh` holds numpy arrays and nothing else: vertex positions (N×3 float64,
 scene units — metres by convention), triangles (M×3 int64 indices, counter-clockwise
 seen from outside), optional per-vertex normals, optional colours per face (M×3) or
-per vertex (N×3), RGB floats in [0, 1]. It is immutable: the arrays are read-only and
+per vertex (N×3), RGB floats in [0, 1], and optional texture coordinates per vertex
+(N×2: u to the right, v up, v = 0 the image's bottom row). It is immutable: the arrays are read-only and
 every operation returns a new mesh; derived properties are computed once and cached.
 """
 
@@ -64,15 +65,18 @@ class Mesh:
     face_colors : optional (M, 3) RGB in [0, 1], one colour per triangle.
     vertex_colors : optional (N, 3) RGB in [0, 1], one colour per vertex.
     name : optional label, used in error messages and exported files.
+    uvs : optional (N, 2) texture coordinates, one (u, v) per vertex: u runs to the
+        right of the image and v up (v = 0 is the image's bottom row, as in OBJ and
+        OpenGL); values outside [0, 1] repeat or clamp as the texture says.
     """
 
     # No __dict__: the fields below are all a mesh has (derived values go in _cache,
     # see _cached), and __setattr__ refuses to rebind them.
     __slots__ = ("vertices", "triangles", "_normals", "face_colors", "vertex_colors",
-                 "name", "_cache")
+                 "name", "uvs", "_cache")
 
     def __init__(self, vertices, triangles, normals=None, face_colors=None,
-                 vertex_colors=None, name: str = "mesh"):
+                 vertex_colors=None, name: str = "mesh", uvs=None):
         v = np.asarray(vertices, dtype=np.float64)
         if v.size == 0:
             v = v.reshape(0, 3)
@@ -99,7 +103,8 @@ class Mesh:
             face_colors=(None if face_colors is None
                          else self._check(face_colors, len(t), "face_colors", name)),
             vertex_colors=(None if vertex_colors is None
-                           else self._check(vertex_colors, len(v), "vertex_colors", name)))
+                           else self._check(vertex_colors, len(v), "vertex_colors", name)),
+            uvs=None if uvs is None else self._check(uvs, len(v), "uvs", name, width=2))
 
     def _set_fields(self, **fields) -> None:
         for key, value in fields.items():
@@ -113,16 +118,20 @@ class Mesh:
     def __reduce__(self):
         # copies and pickles are built anew: arrays read-only again, an empty cache
         return (Mesh, (self.vertices, self.triangles, self._normals, self.face_colors,
-                       self.vertex_colors, self.name))
+                       self.vertex_colors, self.name, self.uvs))
 
     @staticmethod
-    def _check(array, rows: int, what: str, name: str) -> np.ndarray:
-        a = np.asarray(array, dtype=np.float64)
-        if a.ndim == 1 and a.shape == (3,):
-            a = np.broadcast_to(a, (rows, 3))
-        if a.shape != (rows, 3):
+    def _check(array, rows: int, what: str, name: str, width: int = 3) -> np.ndarray:
+        try:
+            a = np.asarray(array, dtype=np.float64)
+        except (TypeError, ValueError) as exc:
+            raise GeometryError(f"mesh {name!r}: {what} are not numbers ({exc}); expected "
+                                f"a ({rows}, {width}) array") from None
+        if a.ndim == 1 and a.shape == (width,):
+            a = np.broadcast_to(a, (rows, width))
+        if a.shape != (rows, width):
             raise GeometryError(f"mesh {name!r}: {what} have shape {a.shape}; "
-                                f"expected ({rows}, 3)")
+                                f"expected ({rows}, {width})")
         if not np.all(np.isfinite(a)):
             raise GeometryError(f"mesh {name!r}: {what} contain non-finite values")
         return _frozen(a)
@@ -140,11 +149,17 @@ class Mesh:
     def triangle_count(self) -> int:
         return len(self.triangles)
 
+    @property
+    def has_uvs(self) -> bool:
+        """True when the mesh carries texture coordinates (``uvs``)."""
+        return self.uvs is not None
+
     def replace(self, **changes) -> Mesh:
-        """A copy with some fields replaced (vertices, triangles, normals, colours, name)."""
+        """A copy with some fields replaced (vertices, triangles, normals, colours,
+        name, uvs)."""
         fields = dict(vertices=self.vertices, triangles=self.triangles,
                       normals=self._normals, face_colors=self.face_colors,
-                      vertex_colors=self.vertex_colors, name=self.name)
+                      vertex_colors=self.vertex_colors, name=self.name, uvs=self.uvs)
         fields.update(changes)
         return Mesh(**fields)
 
@@ -280,7 +295,8 @@ class Mesh:
             length = np.linalg.norm(n, axis=1, keepdims=True)
             normals = np.divide(n, length, out=np.zeros_like(n), where=length > 0)
         face_colors = self.face_colors
-        return Mesh(vertices, triangles, normals, face_colors, self.vertex_colors, self.name)
+        return Mesh(vertices, triangles, normals, face_colors, self.vertex_colors, self.name,
+                    self.uvs)
 
     def translated(self, offset) -> Mesh:
         """The mesh moved by an (x, y, z) offset."""
@@ -309,16 +325,22 @@ class Mesh:
         """One mesh holding this and the others (no vertices are welded).
 
         Colours survive when every part has them of the same kind; explicit normals
-        survive when every part has them.
+        survive when every part has them; texture coordinates survive when any part
+        has them (parts without contribute (0, 0)).
         """
         return merge([self, *others], name=self.name)
 
     def welded(self, tolerance: float = 1e-9) -> Mesh:
         """Vertices closer than ``tolerance`` merged; triangles left degenerate by
-        the merge are dropped. Face colours are kept, vertex normals re-derived."""
+        the merge are dropped. Face colours are kept, vertex normals re-derived.
+
+        Vertices with texture coordinates merge only when their (u, v) agree within
+        ``tolerance`` too, so a texture seam stays a seam."""
         if len(self.vertices) == 0:
             return self
         keys = np.round(self.vertices / tolerance).astype(np.int64)
+        if self.uvs is not None:
+            keys = np.hstack([keys, np.round(self.uvs / tolerance).astype(np.int64)])
         _, first, inverse = np.unique(keys, axis=0, return_index=True, return_inverse=True)
         inverse = inverse.reshape(-1)
         tris = inverse[self.triangles]
@@ -326,14 +348,20 @@ class Mesh:
                 & (tris[:, 2] != tris[:, 0]))
         vcol = None if self.vertex_colors is None else self.vertex_colors[first]
         fcol = None if self.face_colors is None else self.face_colors[keep]
-        return Mesh(self.vertices[first], tris[keep], None, fcol, vcol, self.name)
+        uvs = None if self.uvs is None else self.uvs[first]
+        return Mesh(self.vertices[first], tris[keep], None, fcol, vcol, self.name, uvs)
 
     def to_trimesh(self):
-        """This mesh as a ``trimesh.Trimesh`` (no processing, same vertex order)."""
+        """This mesh as a ``trimesh.Trimesh`` (no processing, same vertex order).
+
+        Colours go to ``visual`` as colours; otherwise texture coordinates go to
+        ``visual.uv`` (trimesh holds one kind of visual)."""
         import trimesh  # imported on first use: start-up speed
 
         kwargs = {}
-        if self.face_colors is not None:
+        if self.uvs is not None and self.face_colors is None and self.vertex_colors is None:
+            kwargs["visual"] = trimesh.visual.TextureVisuals(uv=np.array(self.uvs))
+        elif self.face_colors is not None:
             kwargs["face_colors"] = np.clip(np.round(self.face_colors * 255), 0, 255).astype(np.uint8)
         elif self.vertex_colors is not None:
             kwargs["vertex_colors"] = np.clip(np.round(self.vertex_colors * 255), 0, 255).astype(np.uint8)
@@ -342,16 +370,20 @@ class Mesh:
 
     @classmethod
     def from_trimesh(cls, tm, name: str = "mesh") -> Mesh:
-        """A Mesh from a ``trimesh.Trimesh``, keeping face or vertex colours."""
-        face_colors = vertex_colors = None
+        """A Mesh from a ``trimesh.Trimesh``, keeping face or vertex colours and
+        texture coordinates (``visual.uv``)."""
+        face_colors = vertex_colors = uvs = None
         visual = getattr(tm, "visual", None)
         kind = getattr(visual, "kind", None)
+        uv = getattr(visual, "uv", None) if kind == "texture" else None
+        if uv is not None and len(uv) == len(tm.vertices):
+            uvs = np.asarray(uv, dtype=np.float64)[:, :2]
         if kind == "face":
             face_colors = np.asarray(visual.face_colors)[:, :3] / 255.0
         elif kind == "vertex":
             vertex_colors = np.asarray(visual.vertex_colors)[:, :3] / 255.0
         return cls(np.asarray(tm.vertices), np.asarray(tm.faces), None, face_colors,
-                   vertex_colors, name)
+                   vertex_colors, name, uvs)
 
 
 def merge(meshes: Iterable[Mesh], name: str = "merged") -> Mesh:
@@ -380,4 +412,8 @@ def merge(meshes: Iterable[Mesh], name: str = "merged") -> Mesh:
             else:
                 parts.append(np.ones((m.triangle_count, 3)))
         face_colors = np.concatenate(parts)
-    return Mesh(vertices, triangles, normals, face_colors, vertex_colors, name)
+    uvs = None
+    if any(m.uvs is not None for m in meshes):
+        uvs = np.concatenate([m.uvs if m.uvs is not None else np.zeros((m.vertex_count, 2))
+                              for m in meshes])
+    return Mesh(vertices, triangles, normals, face_colors, vertex_colors, name, uvs)

@@ -7,6 +7,7 @@ from dataclasses import dataclass
 from kinegraph import validate
 from kinegraph.errors import SceneError
 from kinegraph.scene.fields import Record
+from kinegraph.scene.texture import Texture
 from kinegraph.validate import COLORS  # re-exported: kinegraph.scene.COLORS
 
 
@@ -21,6 +22,10 @@ class Material(Record):
     opacity : 1 opaque, 0 invisible; translucent objects are sorted and blended.
     emissive : RGB light the surface gives off by itself.
     flat : shading hint — True asks for one colour per polygon (Puppet Theater's look).
+    texture : optional :class:`~kinegraph.scene.texture.Texture`; the base colour is
+        then the texture's colour at the mesh's (u, v) × ``color`` (and its alpha ×
+        ``opacity``), so ``color`` white shows the image as it is. The mesh must carry
+        texture coordinates (``Mesh.uvs``).
     """
 
     color: tuple = (0.8, 0.8, 0.8)
@@ -32,6 +37,7 @@ class Material(Record):
     emissive: tuple = (0.0, 0.0, 0.0)
     flat: bool = False
     name: str = "material"
+    texture: Texture | None = None
 
     def __post_init__(self):
         what = f"material {self.name!r}"
@@ -44,6 +50,17 @@ class Material(Record):
                                                               low=0, low_open=True, high=10000,
                                                               kind="exponent"))
         object.__setattr__(self, "opacity", validate.fraction(self.opacity, f"{what} opacity", SceneError))
+        if self.texture is not None and not isinstance(self.texture, Texture):
+            raise SceneError(f"{what} texture = {type(self.texture).__name__}; expected a "
+                             "kinegraph Texture (kinegraph.Texture('image.png')) or None")
+
+    def check_uvs(self, mesh) -> None:
+        """A SceneError when this material has a texture and ``mesh`` has no texture
+        coordinates (renderers and exporters call it before drawing ``mesh``)."""
+        if self.texture is not None and getattr(mesh, "uvs", None) is None:
+            raise SceneError(f"mesh {mesh.name!r} with textured material {self.name!r} "
+                             "has no texture coordinates; build it with a builder that "
+                             "makes UVs or give uvs=")
 
 
 DEFAULT_MATERIAL = Material(name="default")
