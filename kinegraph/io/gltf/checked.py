@@ -19,7 +19,9 @@ WIDTH = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT2": 4, "MAT3": 9, "MA
 _KINDS = {"accessors": ("accessor", "accessors"), "bufferViews": ("buffer view", "buffer views"),
           "buffers": ("buffer", "buffers"), "nodes": ("node", "nodes"), "meshes": ("mesh", "meshes"),
           "materials": ("material", "materials"), "cameras": ("camera", "cameras"),
-          "scenes": ("scene", "scenes"), "animations": ("animation", "animations")}
+          "scenes": ("scene", "scenes"), "animations": ("animation", "animations"),
+          "images": ("image", "images"), "samplers": ("sampler", "samplers"),
+          "textures": ("texture", "textures")}
 _REQUIRED = object()
 
 

@@ -82,7 +82,10 @@ def seen_surfaces(frame, limit: int = 4000, seed: int = 0):
         elif mesh.vertex_colors is not None:
             colors.append(np.asarray(mesh.vertex_colors, dtype=np.float64)[t].mean(axis=1)[:, :3])
         else:
-            colors.append(np.tile(np.asarray(mat.color, dtype=np.float64), (len(t), 1)))
+            color = np.asarray(mat.color, dtype=np.float64)
+            if getattr(mat, "texture", None) is not None:   # its mean tone × the colour
+                color = color * mat.texture.pixels[..., :3].reshape(-1, 3).mean(axis=0) / 255.0
+            colors.append(np.tile(color, (len(t), 1)))
         ka.append(np.full(len(t), float(mat.ambient)))
         kd.append(np.full(len(t), float(mat.diffuse)))
     if not normals:

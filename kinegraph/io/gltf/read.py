@@ -22,6 +22,7 @@ from kinegraph.animation import Animation
 from kinegraph.errors import FormatError, KinegraphError
 from kinegraph.geometry.mesh import Mesh
 from kinegraph.io.gltf.checked import Document
+from kinegraph.io.gltf.images import flip_v, read_texture
 from kinegraph.io.gltf.look import linear_to_srgb
 from kinegraph.motion import Channel
 from kinegraph.scene.camera import OrthographicCamera, PerspectiveCamera
@@ -146,7 +147,8 @@ def _morphed(base, deltas: np.ndarray, weights):
     """The base mesh with its morph-target deltas (T, N, 3) blended by ``weights`` (T,)."""
     w = np.asarray(weights, dtype=np.float64).reshape(-1)
     return Mesh(base.vertices + np.tensordot(w, deltas, axes=1), base.triangles,
-                face_colors=base.face_colors, vertex_colors=base.vertex_colors, name=base.name)
+                face_colors=base.face_colors, vertex_colors=base.vertex_colors, uvs=base.uvs,
+                name=base.name)
 
 
 class MorphedMesh:
@@ -160,26 +162,36 @@ class MorphedMesh:
         return _morphed(self.base, self.deltas, self.weights(t))
 
 
-def _material(d: Document, index: int, entry: dict):
+def _material(d: Document, index: int, entry: dict, folder: Path | None = None, textures=None):
     """A kinegraph Material: the one kinegraph wrote in the extras when there is one,
-    else from the PBR factors (linear colours back to display values)."""
+    else from the PBR factors (linear colours back to display values); its
+    ``baseColorTexture`` as its texture (images as buffer views, data URIs or files
+    in ``folder``; ``textures`` caches them by texture index)."""
     owner = f"material {index}"
+    pbr = d.field(entry, "pbrMetallicRoughness", owner, dict, {})
+    texture = None
+    if "baseColorTexture" in pbr:
+        info = d.field(pbr, "baseColorTexture", owner, dict)
+        texture = read_texture(d, info, f"{owner} baseColorTexture", folder or Path("."),
+                               {} if textures is None else textures)
     extra = d.extras(entry)
-    known = {f.name for f in fields(Material)}
+    known = {f.name for f in fields(Material)} - {"texture"}
     if extra and set(extra) - {"type"} <= known:
         try:
-            return Material(**{k: (tuple(v) if isinstance(v, list) else v) for k, v in extra.items()
-                               if k != "type"})
+            values = {k: (tuple(v) if isinstance(v, list) else v) for k, v in extra.items() if k != "type"}
+            if texture is not None:
+                values["texture"] = texture
+            return Material(**values)
         except KinegraphError:
             extra = None  # values kinegraph would not make: the PBR terms below instead
-    pbr = d.field(entry, "pbrMetallicRoughness", owner, dict, {})
     base = d.numbers(pbr, "baseColorFactor", owner, 4, [1, 1, 1, 1])
     rough = float(d.field(pbr, "roughnessFactor", owner, "number", 1.0))
     shininess = float(np.clip(2.0 / max(rough, 1e-3) ** 4 - 2.0, 1.0, 1000.0))
     emissive = d.numbers(entry, "emissiveFactor", owner, 3, [0, 0, 0])
+    extra = {} if texture is None else {"texture": texture}
     return Material(color=tuple(linear_to_srgb(base[:3])), opacity=float(np.clip(base[3], 0, 1)),
                     shininess=shininess, emissive=tuple(linear_to_srgb(emissive)),
-                    name=str(entry.get("name", "material")))
+                    name=str(entry.get("name", "material")), **extra)
 
 
 def _primitive_mesh(d: Document, mesh_index: int, p_index: int, prim: dict, name: str):
@@ -221,8 +233,10 @@ def _primitive_mesh(d: Document, mesh_index: int, p_index: int, prim: dict, name
 
     normals = attribute("NORMAL", (3,))
     colors = attribute("COLOR_0", (3, 4))
+    uvs = attribute("TEXCOORD_0", (2,))
     mesh = Mesh(pos, idx.reshape(-1, 3), normals=normals,
-                vertex_colors=None if colors is None else colors[:, :3], name=name)
+                vertex_colors=None if colors is None else colors[:, :3],
+                uvs=None if uvs is None else flip_v(uvs), name=name)
     deltas = None
     targets = d.items("targets", prim, owner)
     if targets:
@@ -254,7 +268,7 @@ def load_gltf(path, animation: str | int | None = None):
     doc, blobs = read_gltf(path)
     d = Document(doc, blobs, repr(str(path)))
     try:
-        return _Reader(d, Path(path).stem).animation(animation)
+        return _Reader(d, Path(path).stem, Path(path).parent).animation(animation)
     except FormatError:
         raise
     except KinegraphError as exc:  # values the scene refuses (a NaN, a zero-length axis …)
@@ -264,10 +278,11 @@ def load_gltf(path, animation: str | int | None = None):
 class _Reader:
     """The state of one import: the checked document and what has been built."""
 
-    def __init__(self, d: Document, name: str):
+    def __init__(self, d: Document, name: str, folder: Path | None = None):
         self.d, self.name = d, name
         self.nodes = d.items("nodes")
-        self.materials = [_material(d, i, m) for i, m in enumerate(d.items("materials"))]
+        textures: dict = {}            # glTF texture index → Texture, shared by materials
+        self.materials = [_material(d, i, m, folder, textures) for i, m in enumerate(d.items("materials"))]
         self.made: dict = {}           # glTF node index → Node (scene nodes only)
         self.morphs: dict = {}         # glTF node index → [(holder Node, base mesh, deltas)]
         self.camera_nodes: list = []   # (camera index, world matrix)

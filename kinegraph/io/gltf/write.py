@@ -14,6 +14,7 @@ from kinegraph.errors import FormatError
 from kinegraph.io._text import output_path
 from kinegraph.io.atomic import atomic_path
 from kinegraph.io.gltf.common import UP_NODE, Z_TO_Y, xyzw
+from kinegraph.io.gltf.images import flip_v, sampler_entry
 from kinegraph.io.gltf.look import fit_light_levels, light_color, light_level, material_factors, seen_surfaces
 from kinegraph.io.sampling import (
     Sampled,
@@ -24,6 +25,7 @@ from kinegraph.io.sampling import (
     sample,
     segment_paths,
 )
+from kinegraph.io.texture_files import TextureFiles, image_bytes
 from kinegraph.scene.camera import OrthographicCamera
 from kinegraph.scene.lights import AmbientLight, DirectionalLight, SpotLight
 from kinegraph.scene.material import DEFAULT_MATERIAL
@@ -69,6 +71,18 @@ class _Buffer:
         self.doc.setdefault("accessors", []).append(acc)
         return len(self.doc["accessors"]) - 1
 
+    def add_bytes(self, data: bytes) -> int:
+        """A buffer view of raw bytes (an image); returns its index."""
+        pad = (-self.length) % 4
+        if pad:
+            self.chunks.append(b"\0" * pad)
+            self.length += pad
+        self.doc.setdefault("bufferViews", []).append({"buffer": 0, "byteOffset": self.length,
+                                                        "byteLength": len(data)})
+        self.chunks.append(data)
+        self.length += len(data)
+        return len(self.doc["bufferViews"]) - 1
+
     def bytes(self) -> bytes:
         blob = b"".join(self.chunks)
         return blob + b"\0" * ((-len(blob)) % 4)
@@ -100,8 +114,14 @@ def _mesh_arrays(mesh, flat: bool):
 
 
 class _Writer:
-    def __init__(self, sampled: Sampled, name: str, animate: bool = True):
+    def __init__(self, sampled: Sampled, name: str, animate: bool = True,
+                 image_files: TextureFiles | None = None):
         self.s = sampled
+        # textures: one image, sampler and texture per distinct Texture.key; images in
+        # the buffer, or (image_files) files beside a .gltf
+        self.image_files = image_files
+        self.textures: dict[str, int] = {}
+        self.samplers: dict[tuple, int] = {}
         self.animate = animate
         self.doc: dict = {"asset": {"version": "2.0", "generator": "kinegraph"},
                           "scene": 0, "scenes": [{"name": name, "nodes": [0]}],
@@ -124,7 +144,10 @@ class _Writer:
         None) seen from one side or, for open surfaces, from both (kinegraph draws
         both sides of every triangle; a viewer culls back faces unless told)."""
         mat = DEFAULT_MATERIAL if mat is None else mat
-        key = (tuple(sorted((k, str(v)) for k, v in mat.to_dict().items())), double_sided)
+        texture = getattr(mat, "texture", None)
+        fields = {k: v for k, v in mat.to_dict().items() if k != "texture"}  # the image: baseColorTexture
+        key = (tuple(sorted((k, str(v)) for k, v in fields.items())), double_sided,
+               None if texture is None else texture.key)
         if key in self.materials:
             return self.materials[key]
         f = material_factors(mat)
@@ -132,7 +155,9 @@ class _Writer:
                  "pbrMetallicRoughness": {"baseColorFactor": f["baseColorFactor"],
                                           "metallicFactor": 0.0, "roughnessFactor": f["roughnessFactor"]},
                  "extras": {"kinegraph": {k: (list(v) if isinstance(v, tuple) else v)
-                                          for k, v in mat.to_dict().items()}}}
+                                          for k, v in fields.items()}}}
+        if texture is not None:
+            entry["pbrMetallicRoughness"]["baseColorTexture"] = {"index": self.texture(texture)}
         if any(f["emissiveFactor"]):
             entry["emissiveFactor"] = f["emissiveFactor"]
         if mat.opacity < 1.0:
@@ -142,6 +167,28 @@ class _Writer:
         self.doc.setdefault("materials", []).append(entry)
         self.materials[key] = len(self.doc["materials"]) - 1
         return self.materials[key]
+
+    def texture(self, texture) -> int:
+        """The glTF texture (image + sampler) of a kinegraph Texture."""
+        if texture.key in self.textures:
+            return self.textures[texture.key]
+        if self.image_files is not None:
+            image = {"uri": quote(self.image_files.name(texture))}
+        else:
+            data, mime = image_bytes(texture)
+            image = {"bufferView": self.buf.add_bytes(data), "mimeType": mime}
+        image["name"] = texture.name
+        self.doc.setdefault("images", []).append(image)
+        spec = sampler_entry(texture)
+        skey = tuple(sorted(spec.items()))
+        if skey not in self.samplers:
+            self.doc.setdefault("samplers", []).append(spec)
+            self.samplers[skey] = len(self.doc["samplers"]) - 1
+        self.doc.setdefault("textures", []).append({"sampler": self.samplers[skey],
+                                                     "source": len(self.doc["images"]) - 1,
+                                                     "name": texture.name})
+        self.textures[texture.key] = len(self.doc["textures"]) - 1
+        return self.textures[texture.key]
 
     def mesh(self, mesh, mat, morphs=None) -> int:
         """A glTF mesh (one primitive); ``morphs`` are later shapes of the same
@@ -155,6 +202,11 @@ class _Writer:
                  "NORMAL": self.buf.add(nrm, target=_ARRAY)}
         if col is not None:
             attrs["COLOR_0"] = self.buf.add(np.clip(col, 0, 1), target=_ARRAY)
+        if mat is not None:
+            mat.check_uvs(mesh)   # a texture needs coordinates
+        if mesh.has_uvs:
+            uv = mesh.uvs if corners is None else np.asarray(mesh.uvs)[corners]
+            attrs["TEXCOORD_0"] = self.buf.add(flip_v(uv), target=_ARRAY)
         prim = {"attributes": attrs, "mode": 4}
         if idx is not None:
             prim["indices"] = self.buf.add(idx, target=_ELEMENTS, integer=True)
@@ -413,11 +465,16 @@ def to_gltf(animation, samples: float | None = None, time: float | None = None) 
     """The glTF JSON document and its binary buffer for an Animation (see the module
     docstring for what is written). ``samples``: samples per second for sampled
     motion (default the animation's fps); ``time``: only the scene at that time
-    (seconds), without animations."""
+    (seconds), without animations. Texture images are buffer views of the buffer."""
+    return _document(animation, samples, time)
+
+
+def _document(animation, samples, time, image_files: TextureFiles | None = None) -> tuple[dict, bytes]:
     if time is None:
-        w = _Writer(sample(animation, samples), animation.name)
+        w = _Writer(sample(animation, samples), animation.name, image_files=image_files)
     else:
-        w = _Writer(sample(animation, times=[float(time)]), animation.name, animate=False)
+        w = _Writer(sample(animation, times=[float(time)]), animation.name, animate=False,
+                    image_files=image_files)
     w.build()
     blob = w.buf.bytes()
     if blob:
@@ -429,7 +486,9 @@ def save_gltf(animation, path, samples: float | None = None, time: float | None 
     """Write ``animation`` to ``path`` (.glb binary, or .gltf JSON with a .bin beside
     it). With ``time``, only the scene at that time is written, without animations."""
     path = output_path(path, (".glb", ".gltf"), "a glTF file")
-    doc, blob = to_gltf(animation, samples, time)
+    # a .gltf's texture images are files beside it, as its buffer is
+    images = None if path.suffix.lower() == ".glb" else TextureFiles(path.stem)
+    doc, blob = _document(animation, samples, time, images)
     try:
         # atomic: a .gltf and its .bin replace the old ones together, when whole
         with atomic_path(path, sidecars=True, make_folder=False) as staged:
@@ -440,6 +499,7 @@ def save_gltf(animation, path, samples: float | None = None, time: float | None 
                     bin_path = staged.with_suffix(".bin")
                     doc["buffers"][0]["uri"] = quote(bin_path.name)  # a URI: spaces etc. escaped
                     bin_path.write_bytes(blob)
+                images.write(staged.parent)
                 staged.write_text(json.dumps(doc, indent=1))
     except OSError as exc:
         raise FormatError(f"cannot write {str(path)!r}: {exc.strerror or exc}") from None
