@@ -4,17 +4,19 @@
 ext       format                      motion     files written
 ========  ==========================  =========  =================================
 .glb      glTF 2.0 binary             animated   one file
-.gltf     glTF 2.0 JSON + .bin        animated   FILE.gltf, FILE.bin
+.gltf     glTF 2.0 JSON + .bin        animated   FILE.gltf, FILE.bin, FILE_*.png
 .wrl      VRML97                      animated   FILE.wrl, FILE.SEGMENT.motion
 .iv       Open Inventor 2.1           animated   FILE.iv, FILE.SEGMENT.motion
-.obj      Wavefront OBJ + MTL         still      FILE.obj, FILE.mtl
+.obj      Wavefront OBJ + MTL         still      FILE.obj, FILE.mtl, FILE_*.png
 .stl      STL                         still      one file
 .ply      PLY                         still      one file
 ========  ==========================  =========  =================================
 
-The mesh rows come from :data:`kinegraph.geometry.meshio.FORMATS`. Every export is
-atomic (see :mod:`kinegraph.io.atomic`): the files are written under temporary names
-and moved over the old ones only when all are complete.
+``FILE_*.png`` (or ``.jpg``): one image per distinct texture, beside the file; the
+.wrl and .iv exports write them too, a .glb holds them inside. The mesh rows come
+from :data:`kinegraph.geometry.meshio.FORMATS`. Every export is atomic (see
+:mod:`kinegraph.io.atomic`): the files are written under temporary names and moved
+over the old ones only when all are complete.
 """
 
 from __future__ import annotations
@@ -29,7 +31,7 @@ from kinegraph.geometry.meshio import save_mesh
 from kinegraph.io.atomic import ensure_folder
 from kinegraph.io.gltf import save_gltf
 from kinegraph.io.inventor import save_inventor
-from kinegraph.io.meshfiles import frame_mesh
+from kinegraph.io.meshfiles import frame_mesh_textures
 from kinegraph.io.vrml import save_vrml
 
 
@@ -95,7 +97,8 @@ def export(animation_or_scene, path, *, time: float | None = None,
         if target.is_dir():
             raise FormatError(f"cannot write {str(target)!r}: it is a folder")
         ensure_folder(target.parent, target)
-        return save_mesh(frame_mesh(animation, time or 0.0), target, ascii=ascii)
+        mesh, textures = frame_mesh_textures(animation, time or 0.0)
+        return save_mesh(mesh, target, ascii=ascii, textures=textures if ext == ".obj" else None)
     if target.is_dir():
         raise FormatError(f"cannot write {str(target)!r}: it is a folder")
     ensure_folder(target.parent, target)

@@ -11,6 +11,12 @@ What is written
   ``specularColor`` = specular·white, ``shininess`` = exponent/128, ``transparency`` =
   1 − opacity, ``emissiveColor``; face colours as a diffuse list with
   ``MaterialBinding PER_FACE``. Flat materials get ``creaseAngle 0`` and no normals.
+  A textured material adds ``Texture2 { filename "<stem>_<texture>.rgb" wrapS wrapT }``
+  (REPEAT or CLAMP; the image written beside the .iv as SGI RGB, which SGI's Inventor
+  reads and PNG it does not, or as its JPEG source; Inventor modulates it by the
+  material colour, as kinegraph does), the mesh's uvs as ``TextureCoordinate2`` and
+  ``TextureCoordinateBinding PER_VERTEX_INDEXED`` (indexed by the ``coordIndex``),
+  all in a Separator of their own so that the texture does not reach the children.
 * Lights: DirectionalLight, PointLight, SpotLight; the ambient light becomes the
   ``Environment`` node's ambient intensity. The camera: ``PerspectiveCamera``
   (heightAngle = fov) or ``OrthographicCamera`` (height).
@@ -46,6 +52,7 @@ from kinegraph.io._text import (
 )
 from kinegraph.io.atomic import atomic_path
 from kinegraph.io.sampling import Sampled, decompose_many, mesh_key, sample
+from kinegraph.io.texture_files import TextureFiles
 from kinegraph.io.vrml import save_motion_files
 from kinegraph.scene.camera import OrthographicCamera
 from kinegraph.scene.lights import AmbientLight, DirectionalLight, PointLight, SpotLight
@@ -54,8 +61,9 @@ CLOCK = "KINEGRAPH_SAMPLE"
 
 
 class _Writer:
-    def __init__(self, sampled: Sampled, animate: bool):
+    def __init__(self, sampled: Sampled, animate: bool, images: TextureFiles):
         self.s = sampled
+        self.images = images            # the texture files beside the .iv
         self.animate = animate and len(sampled.times) > 1
         self.count = 0                  # nodes as ivinfo counts them (USE counts again)
         self.defs: dict[int, tuple[str, int]] = {}
@@ -105,7 +113,19 @@ class _Writer:
 
     def shape(self, mesh, mat) -> list[str]:
         flat = bool(mat is not None and mat.flat)
+        if mat is not None:
+            mat.check_uvs(mesh)
+        textured = mat is not None and mat.texture is not None
+        if textured:
+            self.count += 1   # the shape's own Separator
         out = self.material(mat, mesh)
+        if textured:
+            wrap = "REPEAT" if mat.texture.wrap == "repeat" else "CLAMP"
+            out.append(f"Texture2 {{ filename {quoted(self.images.name(mat.texture))} "
+                       f"wrapS {wrap} wrapT {wrap} }}")
+            out.append(f"TextureCoordinate2 {{ point [\n{rows(mesh.uvs)} ] }}")
+            out.append("TextureCoordinateBinding { value PER_VERTEX_INDEXED }")
+            self.count += 3
         solid = "SOLID" if mesh.is_watertight else "UNKNOWN_SHAPE_TYPE"
         out.append(f"ShapeHints {{ vertexOrdering COUNTERCLOCKWISE shapeType {solid} faceType CONVEX "
                    f"creaseAngle {'0' if flat else '0.5'} }}")
@@ -120,6 +140,8 @@ class _Writer:
                            for i in range(0, len(tri), 6))
         out.append(f"IndexedFaceSet {{ coordIndex [\n{index} ] }}")
         self.count += 1
+        if textured:
+            return ["Separator {\n" + "\n".join(out) + "\n}"]
         return out
 
     def geometry(self, n, base: str) -> list[str]:
@@ -229,9 +251,15 @@ def _uniform_times(animation, samples):
 
 def to_inventor(animation, samples: float | None = None, time: float | None = None) -> tuple[str, int]:
     """The .iv text of an Animation and the number of nodes under its root (as
-    ``ivinfo`` counts them: a USE counts its subtree again, engines do not count)."""
+    ``ivinfo`` counts them: a USE counts its subtree again, engines do not count).
+    Texture images are named ``<animation name>_<texture name>.rgb``;
+    :func:`save_inventor` names them after the file and writes them."""
+    return _inventor(animation, samples, time, TextureFiles(animation.name, lossless="rgb"))
+
+
+def _inventor(animation, samples, time, images: TextureFiles) -> tuple[str, int]:
     times = [float(time)] if time is not None else _uniform_times(animation, samples)
-    w = _Writer(sample(animation, times=times), animate=time is None)
+    w = _Writer(sample(animation, times=times), animate=time is None, images=images)
     text = w.write()
     return text, w.count
 
@@ -241,10 +269,12 @@ def save_inventor(animation, path, samples: float | None = None, time: float | N
     """Write an ``.iv`` file (a still at ``time`` when given; otherwise animated by
     engines, with the ``.motion`` files beside it)."""
     path = output_path(path, (".iv",), "an Open Inventor file")
-    text, _ = to_inventor(animation, samples, time)
+    images = TextureFiles(path.stem, lossless="rgb")
+    text, _ = _inventor(animation, samples, time, images)
     # atomic: the .iv and its .motion files replace the old ones together, when whole
     with atomic_path(path, sidecars=True, make_folder=False) as staged:
         write_text(staged, text)
+        images.write(staged.parent)
         if motion_files and time is None:
             save_motion_files(animation, staged, samples)
     return path

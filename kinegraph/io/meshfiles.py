@@ -3,8 +3,9 @@
 
 A frame is written as one mesh in world coordinates (Z-up, metres): every drawn item
 placed by its world matrix, its material colour baked into per-face colours (mesh
-colours win where the mesh has them), so OBJ gets one MTL material per colour and PLY
-coloured faces; STL keeps geometry only. The file formats themselves are read and
+colours win where the mesh has them), so OBJ gets one MTL material per colour (and
+per texture: its ``map_Kd`` image written beside the MTL) and PLY coloured faces; STL
+keeps geometry only. The file formats themselves are read and
 written by :mod:`kinegraph.geometry.meshio`; this module adds frames and glTF.
 """
 
@@ -36,23 +37,37 @@ def _colored(mesh: Mesh, material) -> Mesh:
 
 def frame_mesh(animation, time: float = 0.0) -> Mesh:
     """Everything drawn at ``time`` (seconds) as one world-space mesh with face colours."""
+    return frame_mesh_textures(animation, time)[0]
+
+
+def frame_mesh_textures(animation, time: float = 0.0) -> tuple[Mesh, list | None]:
+    """:func:`frame_mesh` and each of its triangles' texture (a Texture or None; None
+    for the whole list when nothing drawn is textured). A textured item must have
+    texture coordinates (a SceneError names it otherwise); untextured items get
+    (0, 0) when others have coordinates."""
     frame = animation.evaluate(float(time))
-    parts = []
+    parts, textures = [], []
     for m, mesh, mat in zip(frame.matrices, frame.meshes, frame.materials):
         if mesh is None or mesh.triangle_count == 0 or abs(np.linalg.det(m[:3, :3])) < 1e-300:
             continue  # nothing, or collapsed to a point
+        texture = getattr(mat, "texture", None)
+        if texture is not None:
+            mat.check_uvs(mesh)
         parts.append(_colored(mesh.transformed(m), mat))
+        textures += [texture] * mesh.triangle_count
     if not parts:
         raise FormatError(f"animation {animation.name!r} draws nothing at t = {time:g} s; "
                           "there is no mesh to write")
-    return merge(parts, name=animation.name)
+    merged = merge(parts, name=animation.name)
+    return merged, (textures if any(t is not None for t in textures) else None)
 
 
 def save_frame(animation, path, time: float = 0.0, ascii: bool = False) -> Path:
-    """Write the frame at ``time`` to an .obj (+ .mtl), .stl or .ply file; ``ascii``
-    picks text STL/PLY instead of binary."""
-    mesh_format(path)  # a bad extension fails before the frame is built
-    return save_mesh(frame_mesh(animation, time), path, ascii=ascii)
+    """Write the frame at ``time`` to an .obj (+ .mtl and its texture images), .stl
+    or .ply file; ``ascii`` picks text STL/PLY instead of binary."""
+    ext = mesh_format(path)  # a bad extension fails before the frame is built
+    mesh, textures = frame_mesh_textures(animation, time)
+    return save_mesh(mesh, path, ascii=ascii, textures=textures if ext == ".obj" else None)
 
 
 def gltf_meshes(path, time: float = 0.0) -> dict[str, Mesh]:

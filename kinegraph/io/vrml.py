@@ -13,6 +13,12 @@ What is written
   ``shininess`` = exponent/128, ``transparency`` = 1 − opacity, ``emissiveColor``;
   face colours as ``Color`` with ``colorPerVertex FALSE``; smooth meshes carry their
   vertex normals, flat ones ``creaseAngle 0``; open meshes are ``solid FALSE``.
+  A textured material adds ``texture ImageTexture { url "<stem>_<texture>.png" repeatS
+  repeatT }`` (FALSE for a clamped texture) to the Appearance, the image written
+  beside the .wrl, and the mesh's uvs as ``texCoord TextureCoordinate`` with a
+  ``texCoordIndex`` equal to the ``coordIndex`` (VRML's (0, 0) is the image's
+  bottom-left corner, as kinegraph's). VRML browsers show an RGB texture in place of
+  ``diffuseColor`` (they do not multiply the two, as kinegraph does).
 * Lights: DirectionalLight, PointLight, SpotLight (VRML intensities are clipped to
   [0, 1]); kinegraph's ambient light becomes a DirectionalLight of intensity 0 whose
   ``ambientIntensity`` carries it. The camera is a ``Viewpoint``; ``Background``.
@@ -66,6 +72,7 @@ from kinegraph.io._text import (
 )
 from kinegraph.io.atomic import atomic_path
 from kinegraph.io.sampling import Sampled, decompose_many, direct_tracks, mesh_key, sample, sample_times
+from kinegraph.io.texture_files import TextureFiles
 from kinegraph.scene.lights import AmbientLight, DirectionalLight, PointLight, SpotLight
 
 # names this writer DEFs itself, and VRML97's keywords: no scene node may take them
@@ -82,8 +89,9 @@ def _step_keys(times, values):
 
 
 class _Writer:
-    def __init__(self, sampled: Sampled, animate: bool):
+    def __init__(self, sampled: Sampled, animate: bool, images: TextureFiles):
         self.s = sampled
+        self.images = images               # the texture files beside the .wrl
         self.animate = animate and len(sampled.times) > 1
         self.names = Names(_RESERVED)
         self.defs: dict[int, str] = {}     # id(Node) → DEF name of a shared node
@@ -127,11 +135,17 @@ class _Writer:
         if mat is None:
             return "Appearance { material Material { } }"
         color = np.clip(mat.color, 0, 1)
+        texture = ""
+        if mat.texture is not None:
+            repeat = "TRUE" if mat.texture.wrap == "repeat" else "FALSE"
+            texture = (f" texture ImageTexture {{ url {quoted(self.images.name(mat.texture))} "
+                       f"repeatS {repeat} repeatT {repeat} }}")
         return ("Appearance { material Material { "
                 f"diffuseColor {vec(color)} ambientIntensity {num(min(mat.ambient, 1.0))} "
                 f"specularColor {vec(np.clip([mat.specular] * 3, 0, 1))} "
                 f"shininess {num(np.clip(mat.shininess / 128.0, 0.0, 1.0))} "
-                f"transparency {num(1.0 - mat.opacity)} emissiveColor {vec(np.clip(mat.emissive, 0, 1))} }} }}")
+                f"transparency {num(1.0 - mat.opacity)} emissiveColor {vec(np.clip(mat.emissive, 0, 1))} }}"
+                f"{texture} }}")
 
     def shape(self, mesh, mat, coord_def: str | None = None) -> str:
         tri = mesh.triangles
@@ -139,6 +153,12 @@ class _Writer:
                            for i in range(0, len(tri), 8))
         coord = f"DEF {coord_def} Coordinate" if coord_def else "Coordinate"
         parts = [f"coord {coord} {{ point [\n{rows(mesh.vertices)} ] }}", f"coordIndex [\n{index} ]"]
+        if mat is not None:
+            mat.check_uvs(mesh)
+        if mat is not None and mat.texture is not None:
+            # uvs are per vertex: each corner's coordinate has the vertex's index
+            parts.append(f"texCoord TextureCoordinate {{ point [\n{rows(mesh.uvs)} ] }}")
+            parts.append(f"texCoordIndex [\n{index} ]")
         flat = bool(mat is not None and mat.flat)
         if flat:
             parts.append("creaseAngle 0")
@@ -279,20 +299,28 @@ class _Writer:
 
 
 def to_vrml(animation, samples: float | None = None, time: float | None = None) -> str:
-    """The VRML97 text of an Animation (a still at ``time`` when given)."""
+    """The VRML97 text of an Animation (a still at ``time`` when given). Texture
+    images are named ``<animation name>_<texture name>.png``; :func:`save_vrml`
+    names them after the file and writes them."""
+    return _vrml(animation, samples, time, TextureFiles(animation.name))
+
+
+def _vrml(animation, samples, time, images: TextureFiles) -> str:
     sampled = sample(animation, times=[float(time)]) if time is not None else sample(animation, samples)
-    return _Writer(sampled, animate=time is None).write()
+    return _Writer(sampled, animate=time is None, images=images).write()
 
 
 def save_vrml(animation, path, samples: float | None = None, time: float | None = None,
               motion_files: bool = True) -> Path:
     """Write a ``.wrl`` file (and, for an animated export, the ``.motion`` files beside
-    it, see :func:`save_motion_files`)."""
+    it, see :func:`save_motion_files`; and the texture images)."""
     path = output_path(path, (".wrl",), "a VRML97 file")
-    text = to_vrml(animation, samples, time)
+    images = TextureFiles(path.stem)
+    text = _vrml(animation, samples, time, images)
     # atomic: the .wrl and its .motion files replace the old ones together, when whole
     with atomic_path(path, sidecars=True, make_folder=False) as staged:
         write_text(staged, text)
+        images.write(staged.parent)
         if motion_files and time is None:
             save_motion_files(animation, staged, samples)
     return path
