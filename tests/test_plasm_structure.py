@@ -113,7 +113,9 @@ def test_material_texture_and_light(tmp_path):
     mats = [mat for _, _, mat in sorted(leaves(x), key=lambda leaf: leaf[0][0, 3])]
     assert mats[0].shininess == 80 and mats[0].color == pytest.approx((0.2, 0.3, 0.4))
     assert mats[1].name == "texture:wood.png"
-    assert mats[1].color == pytest.approx((1.0, 128 / 255, 0.0))
+    # the image itself, on a white material (no longer its mean colour)
+    assert mats[1].color == pytest.approx((1.0, 1.0, 1.0))
+    assert mats[1].texture.pixels[0, 0].tolist() == [255, 128, 0, 255]
     (light,) = lights_of(x)
     assert light.position == pytest.approx((3, 0, 5))  # moved by the T before it
 

@@ -12,9 +12,14 @@ it (a later attribute of the same sort overrides it). What each one keeps:
   ``"point"``, ``"spot"``, or a light object). Its position and direction are in the
   coordinates of the place it has in the structure; ``ANIMATION`` collects the
   lights of the scene (:func:`lights_of`) and uses them instead of the default ones.
-* ``TEXTURE(path)`` — kinegraph's materials carry no images, so a texture keeps its
-  *file name* (as the material's name, ``"texture:<file>"``, for exporters) and its
-  *mean colour* (as the material colour, so renders show the texture's tone).
+* ``TEXTURE(url)`` or ``TEXTURE([url, repeatS, repeatT, cx, cy, rot, sx, sy, tx, ty])``
+  — pyplasm's texture: a white :class:`~kinegraph.scene.Material` whose ``texture``
+  is the PNG/JPEG image at ``url`` (named ``"texture:<file>"``), mapped by
+  :func:`texture_uvs`. ``repeatS``/``repeatT`` (default True): the image tiles
+  (``wrap="repeat"``) or its border extends (``"clamp"``); kinegraph wraps both axes
+  alike, so the two must agree. The other values (defaults 0, 0, 0, 1, 1, 0, 0) move
+  the coordinates: translated by (tx, ty), then rotated by −rot radians and scaled by
+  (sx, sy) about the centre (cx, cy).
 """
 
 from __future__ import annotations
@@ -41,6 +46,7 @@ class Attribute:
     label: str
     material: object = None
     light: object = None
+    uv_map: tuple | None = None     # TEXTURE's (cx, cy, rot, sx, sy, tx, ty)
 
     def __call__(self, value):
         """pyplasm's ``COLOR(c)(pol)``: the value in a structure carrying this attribute
@@ -126,23 +132,96 @@ def LIGHT(kind="point", **fields) -> Attribute:
     return Attribute("light", f"light_{light.name}", light=light)
 
 
-@operator
-def TEXTURE(path) -> Attribute:
-    """A texture image for what follows: kept as its file name and mean colour."""
-    file = Path(str(path))
-    if not file.is_file():
-        raise PlasmError(f"TEXTURE: no image file {str(path)!r}; give the path of an existing "
-                         "PNG or JPEG image")
-    try:
-        from PIL import Image  # imported on first use: start-up speed
+_TEXTURE_DEFAULTS = (True, True, 0.0, 0.0, 0.0, 1.0, 1.0, 0.0, 0.0)
+_TEXTURE_FIELDS = "[url, repeatS, repeatT, cx, cy, rot, sx, sy, tx, ty]"
 
-        with Image.open(file) as image:
-            rgb = np.asarray(image.convert("RGB"), dtype=np.float64).reshape(-1, 3).mean(axis=0) / 255
-    except Exception as exc:  # noqa: BLE001 - any unreadable file gets one clear message
-        raise PlasmError(f"TEXTURE: {str(path)!r} is not a readable image ({type(exc).__name__}); "
-                         "give a PNG or JPEG file") from None
-    material = Material(color=tuple(np.clip(rgb, 0, 1)), name=f"texture:{file.name}")
-    return Attribute("material", "texture", material=material)
+
+@operator
+def TEXTURE(params) -> Attribute:
+    """pyplasm's texture for what follows: an image file mapped by the bounding-box
+    projection of :func:`texture_uvs` (see the module docstring for ``params``)."""
+    if isinstance(params, (str, Path)):
+        url, rest = params, []
+    elif isinstance(params, (list, tuple)) and params and isinstance(params[0], (str, Path)):
+        url, rest = params[0], list(params[1:])
+    else:
+        raise PlasmError(f"TEXTURE: {params!r:.60} is neither an image path nor a list "
+                         f"{_TEXTURE_FIELDS}")
+    if len(rest) > len(_TEXTURE_DEFAULTS):
+        raise PlasmError(f"TEXTURE: {len(rest) + 1} values; at most 10: {_TEXTURE_FIELDS}")
+    values = rest + list(_TEXTURE_DEFAULTS[len(rest):])
+    repeat_s, repeat_t = values[0], values[1]
+    if bool(repeat_s) != bool(repeat_t):
+        raise PlasmError(f"TEXTURE: repeatS {repeat_s!r} and repeatT {repeat_t!r} differ; kinegraph "
+                         "wraps both axes alike: give both True (repeat) or both False (clamp)")
+    try:
+        numbers = tuple(validate.number(v, f"TEXTURE: {name}", PlasmError)
+                        for v, name in zip(values[2:], ("cx", "cy", "rot", "sx", "sy", "tx", "ty")))
+    except KinegraphError as exc:
+        raise PlasmError(exc.one_line()) from None
+    file = Path(str(url))
+    if not file.is_file():
+        raise PlasmError(f"TEXTURE: no image file {str(url)!r}; give the path of an existing "
+                         "PNG or JPEG image")
+    from kinegraph.scene.texture import Texture  # Pillow behind it: start-up speed
+
+    try:
+        texture = Texture(file, wrap="repeat" if repeat_s else "clamp")
+    except KinegraphError as exc:
+        raise PlasmError(f"TEXTURE: {exc.one_line()}") from None
+    material = Material(color=(1.0, 1.0, 1.0), texture=texture, name=f"texture:{file.name}")
+    return Attribute("material", "texture", material=material, uv_map=numbers)
+
+
+def texture_uvs(vertices, box_min, box_size, uv_map=(0.0, 0.0, 0.0, 1.0, 1.0, 0.0, 0.0)) -> np.ndarray:
+    """pyplasm's texture coordinates of ``vertices`` (N, 3) in a bounding box
+    (``box_min``, ``box_size``): u runs 0 → 1 along the box's longest side, v along
+    its second longest (the first axis wins ties), both as fractions of the side;
+    then ``uv_map`` = (cx, cy, rot, sx, sy, tx, ty) moves them by (tx, ty) and
+    rotates them by −rot radians and scales them by (sx, sy) about (cx, cy)."""
+    size = np.asarray(box_size, dtype=np.float64)
+    order = sorted(range(3), key=lambda axis: (-size[axis], axis))
+    ref0, ref1 = order[0], order[1]
+    v = np.asarray(vertices, dtype=np.float64).reshape(-1, 3)
+    scale = np.where(size > 0, size, 1.0)
+    unit = (v - np.asarray(box_min, dtype=np.float64)) / scale
+    return move_uvs(unit[:, [ref0, ref1]], uv_map)
+
+
+def move_uvs(uvs, uv_map) -> np.ndarray:
+    """TEXTURE's (cx, cy, rot, sx, sy, tx, ty) applied to (N, 2) coordinates."""
+    cx, cy, rot, sx, sy, tx, ty = uv_map
+    uv = np.asarray(uvs, dtype=np.float64).reshape(-1, 2) + (tx - cx, ty - cy)
+    c, s = np.cos(rot), np.sin(rot)
+    turned = np.column_stack([c * uv[:, 0] + s * uv[:, 1], -s * uv[:, 0] + c * uv[:, 1]])
+    return turned * (sx, sy) + (cx, cy)
+
+
+def map_texture(root, uv_map) -> None:
+    """Give the meshes under ``root`` (the node a TEXTURE applies to) texture
+    coordinates: those without any get :func:`texture_uvs` in the bounding box of
+    everything under ``root`` (in its coordinates); those with their own (a builder's)
+    keep them, moved by ``uv_map``. Each node's mesh is replaced once (a node under
+    several parents takes its first placement), and never again by an enclosing
+    TEXTURE (the nearer texture is the one drawn there); a Model's meshes are built
+    later and keep theirs."""
+    placed = [(node, world) for _, node, world in root.walk()
+              if getattr(node, "mesh", None) is not None and not callable(node.mesh)
+              and node.mesh.vertex_count]
+    if not placed:
+        return
+    points = np.concatenate([node.mesh.vertices @ w[:3, :3].T + w[:3, 3] for node, w in placed])
+    low, high = points.min(axis=0), points.max(axis=0)
+    for node, world in placed:
+        if getattr(node, "plasm_texture_mapped", False):
+            continue
+        node.plasm_texture_mapped = True
+        mesh = node.mesh
+        if mesh.has_uvs:
+            node.mesh = mesh.replace(uvs=move_uvs(mesh.uvs, uv_map))
+        else:
+            local = mesh.vertices @ world[:3, :3].T + world[:3, 3]
+            node.mesh = mesh.replace(uvs=texture_uvs(local, low, high - low, uv_map))
 
 
 def lights_of(root) -> tuple:

@@ -98,6 +98,7 @@ def _build(items, op: str, extended: bool, name: str):
     root = Node(name)
     current = root
     geometric = 0
+    textured = []     # (node, uv map) of each TEXTURE: mapped once what follows it is built
     for k, item in enumerate(items):
         if isinstance(item, Transform):
             child = Node(f"{k}_{item.label.replace('~', '.')}", matrix=item.matrix)
@@ -113,6 +114,8 @@ def _build(items, op: str, extended: bool, name: str):
                 child = Node(f"{k}_{item.label}", material=item.material)
                 current.add(child)
                 current = child
+                if item.uv_map is not None:
+                    textured.append((child, item.uv_map))
         elif callable(item) and not hasattr(item, "dofs"):
             # pyplasm's STRUCT applies any other function to the structure of the items
             # after it; one that gives no geometric value was meant to be applied first
@@ -126,6 +129,8 @@ def _build(items, op: str, extended: bool, name: str):
     if not geometric:
         raise PlasmError(f"{op}: the sequence has transforms or attributes but no geometry to "
                          "apply them to")
+    for node, uv_map in reversed(textured):   # a later TEXTURE maps its part first
+        attributes.map_texture(node, uv_map)
     return root
 
 
