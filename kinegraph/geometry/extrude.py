@@ -15,8 +15,10 @@ import numpy as np
 from kinegraph import validate
 from kinegraph.errors import GeometryError
 from kinegraph.geometry.mesh import Mesh
+from kinegraph.geometry.revolve import check_flag
 from kinegraph.geometry.surface_grid import check_triangles, compact, grid_index
 from kinegraph.geometry.triangulate import check_simple, signed_area, triangulate_polygon
+from kinegraph.geometry.uv_grid import arc_fractions
 from kinegraph.vectors import unit_rows
 
 
@@ -48,11 +50,16 @@ def _outline(polygon, what: str) -> np.ndarray:
     return p if area > 0 else p[::-1]
 
 
-def extrude(polygon, height: float = 1.0, name: str = "extrusion") -> Mesh:
+def extrude(polygon, height: float = 1.0, name: str = "extrusion", uvs: bool = False) -> Mesh:
     """A closed prism: the (x, y) outline ``polygon`` raised from z = 0 to z = height.
 
     The outline may be non-convex and given in either winding (it is turned
     counter-clockwise); the caps are ear-clipped. ``height`` > 0, scene units.
+
+    With ``uvs`` the mesh carries texture coordinates: the caps mapped flat from the
+    outline's bounding box (x → u, y → v), the sides u = arc length around the
+    (counter-clockwise) outline from its first point, 0 → 1, and v = z / height. The
+    caps and sides then have vertices of their own (not watertight by vertex indices).
     """
     h = validate.positive(height, "extrude: height", GeometryError, kind="length in scene units")
     p = _points(polygon, 2, "extrude polygon", 3)
@@ -69,8 +76,31 @@ def extrude(polygon, height: float = 1.0, name: str = "extrusion") -> Mesh:
     # (edge × z) points out of the region.
     sides = np.concatenate([np.stack([k, k1, k1 + n], 1), np.stack([k, k1 + n, k + n], 1)])
     cap = triangulate_polygon(p, "extrude polygon")
+    if check_flag(uvs, "uvs", "extrude"):
+        return _extrude_uv(p, bottom, top, cap, h, name)
     triangles = np.concatenate([sides, cap[:, ::-1], cap + n])
     return Mesh(np.vstack([bottom, top]), triangles, name=name)
+
+
+def _extrude_uv(p, bottom, top, cap, h: float, name: str) -> Mesh:
+    """:func:`extrude` with texture coordinates: sides (n + 1 columns, the first point
+    repeated at u = 1) then the bottom and top caps, each with vertices of its own."""
+    n = len(p)
+    ring = np.vstack([p, p[:1]])
+    u = arc_fractions(ring)
+    k = np.arange(n)
+    side_v = np.vstack([np.column_stack([ring, np.zeros(n + 1)]),
+                        np.column_stack([ring, np.full(n + 1, h)])])
+    side_uv = np.vstack([np.column_stack([u, np.zeros(n + 1)]),
+                         np.column_stack([u, np.ones(n + 1)])])
+    m = n + 1
+    sides = np.concatenate([np.stack([k, k + 1, k + 1 + m], 1), np.stack([k, k + 1 + m, k + m], 1)])
+    lo, size = p.min(axis=0), np.ptp(p, axis=0)
+    flat = (p - lo) / np.where(size > 0, size, 1.0)
+    base = 2 * m
+    triangles = np.concatenate([sides, cap[:, ::-1] + base, cap + base + n])
+    return Mesh(np.vstack([side_v, bottom, top]), triangles, name=name,
+                uvs=np.vstack([side_uv, flat, flat]))
 
 
 def _tangents(x: np.ndarray, closed: bool) -> np.ndarray:

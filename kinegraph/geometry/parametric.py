@@ -11,7 +11,9 @@ import numpy as np
 
 from kinegraph.errors import GeometryError
 from kinegraph.geometry.mesh import Mesh
+from kinegraph.geometry.revolve import check_flag
 from kinegraph.geometry.surface_grid import check_triangles, collapse_tolerance, grid_mesh, rows_coincide
+from kinegraph.geometry.uv_grid import parameter_fractions, uv_grid_mesh
 
 
 def _domain(values, what: str) -> np.ndarray:
@@ -82,7 +84,7 @@ def _evaluate(f, uu: np.ndarray, vv: np.ndarray) -> np.ndarray:
     return np.ascontiguousarray(points)
 
 
-def parametric_surface(f, u, v, name: str = "surface") -> Mesh:
+def parametric_surface(f, u, v, name: str = "surface", uvs: bool = False) -> Mesh:
     """The surface ``f(u, v)`` sampled over the grid ``u`` × ``v``.
 
     Parameters
@@ -97,6 +99,11 @@ def parametric_surface(f, u, v, name: str = "surface") -> Mesh:
     vertices); a grid line collapsed to one point (a pole) becomes one vertex, its
     degenerate triangles dropped. Triangles wind as ∂f/∂u × ∂f/∂v, except that a
     closed surface is turned to face outward (positive volume).
+
+    With ``uvs`` the mesh carries texture coordinates: the parameters mapped onto
+    [0, 1] (u from the first to the last u value, v likewise). A closed direction
+    then keeps both seam rows, at 0 and at 1 (not watertight by vertex indices; the
+    same surface).
     """
     us, vs = _domain(u, "u"), _domain(v, "v")
     check_triangles(2 * (len(us) - 1) * (len(vs) - 1),
@@ -114,6 +121,12 @@ def parametric_surface(f, u, v, name: str = "surface") -> Mesh:
     if len(mesh.triangles) == 0:
         raise GeometryError("parametric_surface: every grid cell collapsed to a point or a "
                             "line; f(u, v) must vary with both u and v")
-    if mesh.is_watertight and mesh.volume < 0:
+    inward = mesh.is_watertight and mesh.volume < 0
+    if check_flag(uvs, "uvs", "parametric_surface"):
+        # the full grid, seam rows included: the same triangles, cut open at the seams
+        full = _evaluate(f, uu, vv)
+        return uv_grid_mesh(full, parameter_fractions(us), parameter_fractions(vs),
+                            name=name, tol=tol, flip=inward)
+    if inward:
         mesh = mesh.flipped()
     return mesh

@@ -16,6 +16,7 @@ from kinegraph.errors import GeometryError
 from kinegraph.geometry.mesh import MAX_LENGTH, Mesh
 from kinegraph.geometry.surface_grid import check_triangles, compact, grid_index
 from kinegraph.geometry.triangulate import check_simple, triangulate_polygon
+from kinegraph.geometry.uv_grid import arc_fractions, uv_grid_parts
 
 TAU = 2.0 * math.pi
 
@@ -108,7 +109,7 @@ def _axis_touch(p: np.ndarray, cycle: list[int]):
 
 
 def revolve(profile, segments: int = 24, angle: float = TAU, caps: bool = False,
-            name: str = "revolution") -> Mesh:
+            name: str = "revolution", uvs: bool = False) -> Mesh:
     """Revolve a (radius, height) polyline about the z axis.
 
     Parameters
@@ -126,6 +127,14 @@ def revolve(profile, segments: int = 24, angle: float = TAU, caps: bool = False,
         Close the solid: the profile's open ends are joined to the axis (giving
         flat discs at those heights), and a partial turn gets its two planar
         profile faces (ear-clipped, so non-convex profiles work).
+    uvs:
+        Give the mesh texture coordinates: u runs 0 → 1 with the angle over the
+        swept angle, v 0 → 1 with the arc length along the profile (as drawn, after
+        the axis points ``caps`` adds); the two profile faces of a partial turn are
+        mapped flat from the profile's bounding box (u along the radius, v up). The
+        seam of a full turn (and of a closed profile) then has two rows of vertices,
+        at u = 0 and u = 1, so the mesh is no longer watertight by vertex indices
+        (its volume and area are unchanged).
 
     Orientation is outward whichever way the profile is drawn: the profile is
     reversed when needed so that, closed along the axis, it runs counter-clockwise
@@ -153,6 +162,7 @@ def revolve(profile, segments: int = 24, angle: float = TAU, caps: bool = False,
                             "swept angle in radians, e.g. math.pi for half a turn")
     full = angle >= TAU * (1 - 1e-12)
     caps = check_flag(caps, "caps", "revolve")
+    uvs = check_flag(uvs, "uvs", "revolve")
     segments = validate.count(segments, f"revolve: segments for {'a full' if full else 'a partial'} turn",
                               GeometryError, low=3 if full else 1)
 
@@ -188,6 +198,8 @@ def revolve(profile, segments: int = 24, angle: float = TAU, caps: bool = False,
     # two profile faces of a partial turn with caps
     check_triangles(2 * (len(p) - 1 + loop) * segments + (2 * len(p) if caps and not full else 0),
                     f"revolve: {len(p)} profile points × {segments} segments")
+    if uvs:
+        return _revolve_uv(p, segments, angle, loop, moment >= 0, caps and not full, tol, name)
     count = segments if full else segments + 1
     theta = angle * np.arange(count) / segments
     cos, sin = np.cos(theta), np.sin(theta)
@@ -215,3 +227,38 @@ def revolve(profile, segments: int = 24, angle: float = TAU, caps: bool = False,
                             "radius > 0 that are not all on one horizontal line through "
                             "the axis")
     return Mesh(vertices, triangles, name=name)
+
+
+def _revolve_uv(p: np.ndarray, segments: int, angle: float, loop: bool, reverse: bool,
+                end_faces: bool, tol: float, name: str) -> Mesh:
+    """:func:`revolve` with texture coordinates: the grid is cut open along its seams
+    (an extra angle column at u = 1, and for a loop an extra profile row at v = 1)."""
+    rows = np.vstack([p, p[:1]]) if loop else p
+    theta = angle * np.arange(segments + 1) / segments
+    grid = np.empty((len(rows), segments + 1, 3))
+    grid[..., 0] = rows[:, :1] * np.cos(theta)
+    grid[..., 1] = rows[:, :1] * np.sin(theta)
+    grid[..., 2] = rows[:, 1:2]
+    vertices, tris, uv, index = uv_grid_parts(grid, arc_fractions(rows), theta / angle,
+                                              swap=True, tol=tol * 10)
+    if reverse:
+        tris = tris[:, ::-1]
+    parts_v, parts_t, parts_uv = [vertices], [tris], [uv]
+    if end_faces:
+        check_simple(p, "profile (as a cap outline)")
+        cap = _cap_triangles(p)
+        lo, size = p.min(axis=0), np.ptp(p, axis=0)
+        flat_uv = (p - lo) / np.where(size > 0, size, 1.0)
+        n = len(vertices)
+        for k, (column, tri) in enumerate(((0, cap), (segments, cap[:, ::-1]))):
+            parts_v.append(grid[: len(p), column])
+            parts_t.append(tri + n + k * len(p))
+            parts_uv.append(flat_uv)
+    all_v, all_uv = np.concatenate(parts_v), np.concatenate(parts_uv)
+    all_t = np.concatenate(parts_t)
+    if len(all_t) == 0:
+        raise GeometryError("profile: revolving it gives no surface; give points with "
+                            "radius > 0 that are not all on one horizontal line through "
+                            "the axis")
+    used, inverse = np.unique(all_t, return_inverse=True)
+    return Mesh(all_v[used], inverse.reshape(-1, 3), name=name, uvs=all_uv[used])
