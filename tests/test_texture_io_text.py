@@ -107,6 +107,11 @@ def test_vrml_writes_image_texture_and_coordinates(tmp_path):
         assert (tmp_path / name).read_bytes()[:4] == b"\x89PNG"
     # the child box has a plain Appearance
     assert text.count("ImageTexture") == 2
+    # an independent parser (view3dscene's tovrmlx3d) reads it without a word (it does not
+    # open images, so the PNGs are checked above)
+    r = S.run([S.tool("tovrmlx3d"), path, "--encoding=classic"])
+    assert r.returncode == 0 and r.stderr == "", r.stderr
+    assert "ImageTexture" in r.stdout and "tex_photo.png" in r.stdout
 
 
 def test_inventor_writes_texture2_read_by_ivcat_and_ivinfo(tmp_path):

@@ -24,7 +24,9 @@ Conventions
   matches kinegraph's over the surfaces the camera sees; the ambient light, which glTF
   lacks, is ``scene.extras.kinegraph.ambient_light`` for players that add one.
   kinegraph's own material, light and ambient values ride along in the extras for the
-  importer. docs/formats.md gives the whole mapping.
+  importer. Textures (:mod:`~kinegraph.io.gltf.images`): ``TEXCOORD_0`` with v
+  turned over, ``baseColorTexture`` with its sampler, one image per distinct texture
+  (inside a .glb, beside a .gltf). docs/formats.md gives the whole mapping.
 * **Animation**: a node's translation/rotation/scale keyframe channel is written with
   its own keys (LINEAR or STEP); a cubic Hermite / Catmull–Rom / TCB curve on
   translation or scale as CUBICSPLINE; everything else (curves, increments, paths,
