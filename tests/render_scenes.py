@@ -18,6 +18,7 @@ from kinegraph.scene import (
     PerspectiveCamera,
     PointLight,
     SpotLight,
+    Texture,
 )
 
 GOLDEN_SIZE = (96, 72)
@@ -122,6 +123,47 @@ def shadow_frame(orthographic: bool = False) -> Frame:
     return frame
 
 
+def uv_sphere_textured(radius=1.0, segments=24, rings=12, name="checkered") -> Mesh:
+    """A UV sphere with texture coordinates: u around z from +x, v from the south
+    pole (0) to the north (1); the seam and the poles have a vertex per column."""
+    theta = np.linspace(np.pi, 0, rings + 1)            # south → north
+    phi = np.linspace(0, 2 * np.pi, segments + 1)
+    t, p = np.meshgrid(theta, phi, indexing="ij")
+    n = np.stack([np.sin(t) * np.cos(p), np.sin(t) * np.sin(p), np.cos(t)], -1).reshape(-1, 3)
+    uv = np.stack(np.meshgrid(np.linspace(0, 1, rings + 1), np.linspace(0, 1, segments + 1),
+                              indexing="ij")[::-1], -1).reshape(-1, 2)
+    tris = []
+    for r in range(rings):
+        for j in range(segments):
+            a, b = r * (segments + 1) + j, r * (segments + 1) + j + 1
+            c, d = a + segments + 1, b + segments + 1
+            if r > 0:
+                tris.append((a, b, d))
+            if r < rings - 1:
+                tris.append((a, d, c))
+    return Mesh(n * radius, tris, normals=n, uvs=uv, name=name)
+
+
+def textured_frame() -> Frame:
+    """A checkered sphere on a tiled, receding ground (mipmapped, repeated 6 times)."""
+    ground = Mesh([(-6, -6, 0), (6, -6, 0), (6, 6, 0), (-6, 6, 0)], [(0, 1, 2), (0, 2, 3)],
+                  uvs=[(0, 0), (6, 0), (6, 6), (0, 6)], name="tiles")
+    tiles = Texture.checkerboard(squares=4, size=64, colors=((0.9, 0.85, 0.7), (0.3, 0.35, 0.5)),
+                                 name="tiles")
+    checks = Texture.checkerboard(squares=8, size=128, colors=("white", (0.8, 0.1, 0.1)),
+                                  filter="linear", name="checks")
+    items = [
+        (uv_sphere_textured(1.0), translate(0, 0, 1.0),
+         Material(color=(1.0, 1.0, 0.9), shininess=40, texture=checks)),
+        (ground, np.eye(4), Material(color=(1, 1, 1), specular=0.0, texture=tiles)),
+    ]
+    lights = (AmbientLight(intensity=0.35),
+              DirectionalLight(direction=(-0.5, 0.6, -1.0), intensity=0.75))
+    camera = PerspectiveCamera(fov=np.radians(45), position=(3.0, -5.0, 2.2),
+                               target=(0, 0, 0.8), near=0.5, far=40.0)
+    return make_frame(items, camera, lights, background=((0.55, 0.65, 0.85), (0.95, 0.95, 0.9)))
+
+
 # name → (frame builder, render keyword arguments)
 GOLDEN = {
     "flat": (golden_frame, dict(shading="flat")),
@@ -133,4 +175,5 @@ GOLDEN = {
     "flat-ortho": (lambda: golden_frame(orthographic=True), dict(shading="flat")),
     "shadows-phong": (shadow_frame, dict(shading="phong")),
     "shadows-phong-ortho": (lambda: shadow_frame(orthographic=True), dict(shading="phong")),
+    "textured-phong": (textured_frame, dict(shading="phong")),
 }

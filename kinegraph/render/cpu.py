@@ -20,9 +20,10 @@ from kinegraph.render.clip import ScreenBuffers, screen_triangles
 from kinegraph.render.image import background_rows
 from kinegraph.render.prepare import MeshCache, parse_background, prepare, to_clip
 from kinegraph.render.shadow import MAP_SIZE, caster_triangles, plan_shadows
+from kinegraph.render.texture_maps import TexturePack
 
 SURFACE_MODES = {"flat": k.FLAT, "gouraud": k.GOURAUD, "phong": k.PHONG}
-_NO_FACES = np.zeros((1, 3))
+_NO_FACES = np.zeros((1, 9))
 _NO_VERTICES = np.zeros((1, 12))
 _NO_MAPS = np.ones((1, 1, 1), dtype=np.float32)
 _NO_FRUSTA = np.zeros((1, 18))
@@ -108,12 +109,13 @@ class CpuBackend:
                   frusta=_NO_FRUSTA):
         flat_rgb, vert_light = _NO_FACES, _NO_VERTICES
         if mode == k.FLAT and len(prep.triangles):
-            flat_rgb = np.empty((len(prep.triangles), 3))
+            flat_rgb = np.empty((len(prep.triangles), 9))
         elif mode == k.GOURAUD and len(prep.positions):
             vert_light = np.empty((len(prep.positions), 12))
             k.shade_vertices(prep.positions, prep.normals, prep.vertex_object,
                              prep.object_materials, prep.lights, prep.eye, prep.view_dir,
                              prep.orthographic, vert_light, maps, frusta)
+        pack = self._textures(prep.textures)
         for first, end, opacity, _ in prep.passes:
             st = self._raster(prep, first, end, cull, depth, ids, chunks, 0.0, 0.0)
             if st is None:
@@ -129,7 +131,15 @@ class CpuBackend:
                       prep.face_colors, prep.triangle_object, prep.object_uses_vertex_colors,
                       prep.object_materials, prep.front, flat_rgb, vert_light, prep.lights,
                       prep.eye, prep.view_dir, prep.orthographic, color, opacity, chunks, maps,
-                      frusta)
+                      frusta, prep.uvs, prep.object_textures, pack.texels, pack.levels, pack.info)
+
+    def _textures(self, textures) -> TexturePack:
+        """The frame's textures packed for the kernels (the last pack is kept)."""
+        key = tuple(t.key for t in textures)
+        if getattr(self, "_pack_key", None) != key:
+            self._pack = TexturePack(textures)
+            self._pack_key = key
+        return self._pack
 
     def _raster(self, prep, first, end, cull, depth, ids, chunks, bias_factor, bias_units):
         if first > 0:       # a later pass: forget the triangles of the one before

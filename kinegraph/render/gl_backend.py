@@ -29,6 +29,7 @@ from kinegraph.render.gl_shaders import (
     MAX_SHADOWS,
     SHADOW_FRAGMENT,
     SHADOW_VERTEX,
+    TEXTURE_UNIT,
     VERTEX,
     shader_source,
 )
@@ -36,6 +37,10 @@ from kinegraph.render.image import to_uint8
 from kinegraph.render.prepare import MeshCache, parse_background, plan
 from kinegraph.render.shading import specular_cutoff
 from kinegraph.render.shadow import MAP_SIZE, SHADOW_COLUMN, plan_shadows
+from kinegraph.render.texture_maps import mip_chain
+
+#: GL textures kept across frames (by Texture.key); the least recently used go first.
+TEXTURE_CAPACITY = 64
 
 
 def gl_unavailable_reason() -> str | None:
@@ -79,6 +84,8 @@ class _GpuMesh:
         self.nrm = ctx.buffer(data.normals.astype("f4").tobytes())
         vc = data.vertex_colors if data.vertex_colors is not None else np.zeros((n, 3))
         self.col = ctx.buffer(vc.astype("f4").tobytes())
+        uv = data.uvs if data.uvs is not None else np.zeros((n, 2))
+        self.uv = ctx.buffer(uv.astype("f4").tobytes())
         self.tris = ctx.buffer(data.triangles.astype("i4").tobytes())
         self.tris_mirrored = ctx.buffer(data.triangles_mirrored.astype("i4").tobytes())
         self.faces = None
@@ -107,6 +114,8 @@ class _GpuMesh:
                 content = [(buf, "3f", name) for buf, name in
                            ((self.pos, "in_pos"), (self.nrm, "in_normal"), (self.col, "in_color"))
                            if name in program]
+                if "in_uv" in program:
+                    content.append((self.uv, "2f", "in_uv"))
                 vao = ctx.vertex_array(program, content,
                                        index_buffer=self.tris_mirrored if kind == "mirrored"
                                        else self.tris)
@@ -116,7 +125,7 @@ class _GpuMesh:
     def release(self):
         for vao in self.vaos.values():
             vao.release()
-        for buf in (self.pos, self.nrm, self.col, self.tris, self.tris_mirrored, self.faces,
+        for buf in (self.pos, self.nrm, self.col, self.uv, self.tris, self.tris_mirrored, self.faces,
                     self.edges, self.all_edges):
             if buf is not None:
                 buf.release()
@@ -165,15 +174,17 @@ class GlBackend:
                                            fragment_shader=SHADOW_FRAGMENT)
         self._shadow_targets = []     # (depth texture, framebuffer) per shadow map
         self._maps_key = None         # what the maps in them show
+        self._textures = {}           # Texture.key → GL texture, oldest first
 
     def _program(self, shading: str, kinds: tuple, ortho: bool = False, color_source: int = 0,
-                 shadowed: tuple = ()):
+                 shadowed: tuple = (), textured: bool = False):
         """The surface program for a shading mode, a light set (and which lights have
-        shadow maps), the camera type and a colour source (compiled once, then kept)."""
-        key = (shading, kinds, ortho, color_source, shadowed)
+        shadow maps), the camera type, a colour source and whether a texture
+        multiplies it (compiled once, then kept)."""
+        key = (shading, kinds, ortho, color_source, shadowed, textured)
         prog = self._surface_programs.get(key)
         if prog is None:
-            args = (kinds, ortho, color_source, shadowed)
+            args = (kinds, ortho, color_source, shadowed, textured)
             stages = dict(vertex_shader=shader_source(shading, VERTEX, *args),
                           fragment_shader=shader_source(shading, FRAGMENT, *args))
             if shading == "flat":
@@ -213,6 +224,32 @@ class GlBackend:
             gm.release()
         gm = self._gpu[key] = _GpuMesh(self.ctx, data)
         return gm
+
+    def _texture(self, texture):
+        """The GL texture of a kinegraph Texture: the mip chain of
+        :mod:`kinegraph.render.texture_maps` uploaded level by level (not the
+        driver's own mipmaps), so both backends filter the same texels."""
+        gl = self._gl
+        key = texture.key
+        tex = self._textures.pop(key, None)
+        if tex is None:
+            chain = mip_chain(texture)
+            base = chain[0]
+            tex = self.ctx.texture((base.shape[1], base.shape[0]), 4, base.tobytes())
+            if len(chain) > 1:
+                tex.build_mipmaps(0, len(chain) - 1)     # allocates the levels
+                for level, pixels in enumerate(chain[1:], start=1):
+                    tex.write(pixels.tobytes(), level=level)
+                tex.filter = (gl.LINEAR_MIPMAP_LINEAR, gl.LINEAR)
+            elif texture.filter == "nearest":
+                tex.filter = (gl.NEAREST, gl.NEAREST)
+            else:
+                tex.filter = (gl.LINEAR, gl.LINEAR)
+            tex.repeat_x = tex.repeat_y = texture.wrap == "repeat"   # else clamp to edge
+            while len(self._textures) >= TEXTURE_CAPACITY:
+                self._textures.pop(next(iter(self._textures))).release()
+        self._textures[key] = tex      # now the most recently used
+        return tex
 
     # --------------------------------------------------------------- frame
     def draw(self, frame, width: int, height: int, factor: int, shading: str, alpha: bool,
@@ -400,7 +437,9 @@ class GlBackend:
         shadowed = _shadowed(p) if frusta is not None and len(frusta) else ()
         ready = set()
         for k, (data, m, material) in enumerate(p.objects):
-            prog = self._program(shading, kinds, p.orthographic, _color_source(data), shadowed)
+            texture = getattr(material, "texture", None)
+            prog = self._program(shading, kinds, p.orthographic, _color_source(data), shadowed,
+                                 texture is not None)
             if id(prog) not in ready:
                 self._common_uniforms(prog, p)
                 self._shadow_uniforms(prog, frusta)
@@ -411,6 +450,9 @@ class GlBackend:
             self._object_uniforms(prog, gm, m, material)
             if "receive_shadows" in prog:
                 prog["receive_shadows"].value = bool(p.receives[k])
+            if texture is not None and "base_texture" in prog:
+                self._texture(texture).use(location=TEXTURE_UNIT)
+                prog["base_texture"].value = TEXTURE_UNIT
             if k < p.n_opaque:
                 vao.render(gl.TRIANGLES)
                 continue
@@ -470,4 +512,7 @@ class GlBackend:
         for gm in self._gpu.values():
             gm.release()
         self._gpu.clear()
+        for tex in self._textures.values():
+            tex.release()
+        self._textures.clear()
         self.ctx.release()

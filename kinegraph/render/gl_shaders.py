@@ -13,6 +13,7 @@ from kinegraph.render.clip import BACK_OFFSET_FACTOR, BACK_OFFSET_UNITS
 
 MAX_LIGHTS = 16
 MAX_SHADOWS = 4     # lights with shadow maps a frame may have on GL
+TEXTURE_UNIT = 1 + MAX_SHADOWS   # the base-colour texture's unit (after the shadow maps)
 
 _UNIFORMS = """
 uniform vec4 lights[4 * MAX_LIGHTS_VALUE];
@@ -31,6 +32,9 @@ uniform sampler2D shadow_maps[MAX_SHADOWS_VALUE];
 uniform mat4 shadow_vp[MAX_SHADOWS_VALUE];
 uniform vec2 shadow_texel[MAX_SHADOWS_VALUE];   // texel scale, 1 for perspective
 uniform bool receive_shadows;
+#ifdef TEXTURED
+uniform sampler2D base_texture;   // the material's texture: base colour × texture
+#endif
 
 // kinegraph.render.shadow.light_visibility, line by line
 float light_visibility(int s, vec3 P, vec3 L, float ndl, vec3 lpos, vec3 ldir) {
@@ -149,6 +153,10 @@ uniform mat4 view_projection;
 out vec3 v_world;
 out vec3 v_normal;
 out vec3 v_color;
+#ifdef TEXTURED
+in vec2 in_uv;
+out vec2 v_uv;
+#endif
 #ifdef GOURAUD
 out vec3 v_fd; out vec3 v_fs; out vec3 v_bd; out vec3 v_bs;
 #endif
@@ -159,6 +167,9 @@ void main() {
     float len = length(n);
     v_normal = len > 0.0 ? n / len : n;
     v_color = in_color;
+#ifdef TEXTURED
+    v_uv = in_uv;
+#endif
     gl_Position = view_projection * w;
 #ifdef GOURAUD
     vec3 V = towards_eye(v_world);
@@ -174,6 +185,12 @@ layout(triangle_strip, max_vertices = 3) out;
 in vec3 v_world[];
 in vec3 v_color[];
 flat out vec3 g_color;
+#ifdef TEXTURED
+in vec2 v_uv[];
+out vec2 g_uv;
+flat out vec3 g_d;   // base × D and S: the texture multiplies D per pixel
+flat out vec3 g_s;
+#endif
 void main() {
     vec3 a = v_world[0], b = v_world[1], c = v_world[2];
     vec3 n = cross(b - a, c - a);
@@ -190,6 +207,11 @@ void main() {
     for (int i = 0; i < 3; ++i) {
         gl_Position = gl_in[i].gl_Position;
         g_color = col;
+#ifdef TEXTURED
+        g_uv = v_uv[i];
+        g_d = base * D;
+        g_s = S;
+#endif
         EmitVertex();
     }
     EndPrimitive();
@@ -206,6 +228,17 @@ in vec3 v_fd; in vec3 v_fs; in vec3 v_bd; in vec3 v_bs;
 #ifdef FLAT
 flat in vec3 g_color;
 #endif
+#ifdef TEXTURED
+#ifdef FLAT
+in vec2 g_uv;
+flat in vec3 g_d;
+flat in vec3 g_s;
+#define UV g_uv
+#else
+in vec2 v_uv;
+#define UV v_uv
+#endif
+#endif
 out vec4 f_color;
 // a back side loses a depth tie with a front side: the polygon offset of
 // clip.BACK_OFFSET_FACTOR and BACK_OFFSET_UNITS, as the CPU backend applies it
@@ -214,11 +247,21 @@ void main() {
     float slope = max(abs(dFdx(gl_FragCoord.z)), abs(dFdy(gl_FragCoord.z)));
     gl_FragDepth = gl_FragCoord.z
         + (gl_FrontFacing ? 0.0 : BACK_OFFSET_FACTOR_VALUE * slope + BACK_OFFSET_UNITS_VALUE);
+#ifdef TEXTURED
+    vec3 tex = texture(base_texture, UV).rgb;
+#endif
 #ifdef FLAT
+#ifdef TEXTURED
+    vec3 col = clamp(emissive + tex * g_d + g_s, 0.0, 1.0);
+#else
     vec3 col = g_color;
+#endif
 #else
     vec3 base = color_source == 1 ? v_color
               : color_source == 2 ? face_colors[gl_PrimitiveID].rgb : base_color;
+#ifdef TEXTURED
+    base *= tex;
+#endif
 #ifdef GOURAUD
     vec3 D = gl_FrontFacing ? v_fd : v_bd;
     vec3 S = gl_FrontFacing ? v_fs : v_bs;
@@ -300,10 +343,11 @@ void main() { }
 
 
 def shader_source(mode: str, stage: str, kinds, ortho: bool, color_source: int,
-                  shadowed=()) -> str:
+                  shadowed=(), textured: bool = False) -> str:
     """One shader stage, specialised (by constants the compiler folds away) for a
-    shading mode, a light set (and which lights have shadow maps), the camera type
-    and where base colours come from."""
+    shading mode, a light set (and which lights have shadow maps), the camera type,
+    where base colours come from and whether a texture multiplies them."""
     return (f"#version 430\n#define {mode.upper()}\n#define ORTHO {str(ortho).lower()}\n"
+            + ("#define TEXTURED\n" if textured else "") +
             f"#define COLOR_SOURCE {color_source}\n{_UNIFORMS}\n"
             f"{lighting_glsl(kinds, shadowed)}\n{stage}")

@@ -63,7 +63,7 @@ class MeshData:
     be kept across frames): float64 arrays and, on demand, its drawable edges."""
 
     __slots__ = ("mesh", "vertices", "triangles", "triangles_mirrored", "normals", "face_colors",
-                 "vertex_colors", "_edges", "_all_edges", "_world_key", "_world")
+                 "vertex_colors", "uvs", "_edges", "_all_edges", "_world_key", "_world")
 
     def __init__(self, mesh):
         self.mesh = mesh
@@ -77,6 +77,7 @@ class MeshData:
         self.face_colors = None if mesh.face_colors is None else np.asarray(mesh.face_colors, np.float64)
         self.vertex_colors = (None if mesh.vertex_colors is None
                               else np.asarray(mesh.vertex_colors, np.float64))
+        self.uvs = None if getattr(mesh, "uvs", None) is None else np.asarray(mesh.uvs, np.float64)
         self._edges = None
         self._all_edges = None
         self._world_key = None
@@ -203,6 +204,9 @@ class Prepared:
     n_opaque: int = 0          # objects[:n_opaque] are opaque
     vertex_offsets: np.ndarray = None  # (K + 1,) first vertex of each object
     triangle_offsets: np.ndarray = None
+    uvs: np.ndarray = None     # (N, 2) texture coordinates, zero for objects without
+    object_textures: np.ndarray = None  # (K,) int32 index into textures, −1 for none
+    textures: list = field(default_factory=list)  # distinct Textures, by first use
 
 
 def parse_background(background):
@@ -277,6 +281,7 @@ def plan(frame, width: int, height: int, cache: MeshCache) -> Plan:
             material = DEFAULT_MATERIAL
         if material.opacity <= 0.0:
             continue  # invisible: nothing to draw, nothing hidden behind it
+        material.check_uvs(mesh)
         node = frame.nodes[k] if k < len(getattr(frame, "nodes", ()) or ()) else None
         items.append((cache.get(mesh), m, material, bool(getattr(node, "cast_shadows", True)),
                       bool(getattr(node, "receive_shadows", True))))
@@ -298,8 +303,10 @@ def plan(frame, width: int, height: int, cache: MeshCache) -> Plan:
 
 def _geometry(objects, receives):
     """World-space arrays of all objects, concatenated in drawing order."""
-    pos, nrm, vcol, tris, fcol = [], [], [], [], []
+    pos, nrm, vcol, tris, fcol, uvs = [], [], [], [], [], []
     uses_vc = np.zeros(len(objects), dtype=bool)
+    textures, texture_index = [], {}
+    obj_tex = np.full(len(objects), -1, dtype=np.int32)
     mats = np.zeros((len(objects), 10), dtype=np.float64)
     v_off = np.zeros(len(objects) + 1, dtype=np.int64)
     t_off = np.zeros(len(objects) + 1, dtype=np.int64)
@@ -319,6 +326,13 @@ def _geometry(objects, receives):
             fc = data.face_colors if data.face_colors is not None else \
                 np.broadcast_to(np.asarray(material.color, np.float64), (nt, 3))
             fcol.append(fc)
+        uvs.append(data.uvs if data.uvs is not None else np.zeros((nv, 2)))
+        texture = getattr(material, "texture", None)
+        if texture is not None:
+            if texture.key not in texture_index:
+                texture_index[texture.key] = len(textures)
+                textures.append(texture)
+            obj_tex[k] = texture_index[texture.key]
         mats[k] = (material.ambient, material.diffuse, material.specular, material.shininess,
                    *material.emissive, material.opacity, specular_cutoff(material.shininess),
                    1.0 if receives[k] else 0.0)
@@ -337,7 +351,7 @@ def _geometry(objects, receives):
         vertex_object=np.repeat(np.arange(len(objects), dtype=np.int32), np.diff(v_off)),
         triangle_object=np.repeat(np.arange(len(objects), dtype=np.int32), np.diff(t_off)),
         object_uses_vertex_colors=uses_vc, object_materials=mats, vertex_offsets=v_off,
-        triangle_offsets=t_off)
+        triangle_offsets=t_off, uvs=cat(uvs, (0, 2)), object_textures=obj_tex, textures=textures)
 
 
 def prepare(frame, width: int, height: int, cache: MeshCache, facing: bool = True) -> Prepared:

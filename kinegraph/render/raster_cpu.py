@@ -29,6 +29,7 @@ from numba.extending import register_jitable
 
 from kinegraph.render import shading, shadow
 from kinegraph.render.clip import _edge
+from kinegraph.render.raster_texture import sample
 
 # surface_light calls light_visibility: registered so that numba compiles it there
 register_jitable(inline="always")(shadow.light_visibility)
@@ -135,7 +136,9 @@ def rasterize(coef, box, offsets, items, height, band_rows, n_chunks, depth, ids
 def shade_faces(tris, pos, vcol, fcol, tri_obj, obj_vc, obj_mat, front, lights, eye, view_dir,
                 ortho, first, end, out, maps, frusta):
     """Flat shading: one colour per triangle ``first ≤ t < end``, lit at its
-    centroid with its own normal turned towards the camera."""
+    centroid with its own normal turned towards the camera (``out[t, :3]``), and
+    the light it gets, D and S (``out[t, 3:9]``: a textured polygon multiplies its
+    texture into D per pixel)."""
     for t in prange(first, end):
         a, b, c = tris[t, 0], tris[t, 1], tris[t, 2]
         ux, uy, uz = pos[b, 0] - pos[a, 0], pos[b, 1] - pos[a, 1], pos[b, 2] - pos[a, 2]
@@ -164,6 +167,8 @@ def shade_faces(tris, pos, vcol, fcol, tri_obj, obj_vc, obj_mat, front, lights, 
         out[t, 0] = _clamp01(obj_mat[o, 4] + br * dr + sr)
         out[t, 1] = _clamp01(obj_mat[o, 5] + bg * dg + sg)
         out[t, 2] = _clamp01(obj_mat[o, 6] + bb * db + sb)
+        out[t, 3], out[t, 4], out[t, 5] = br * dr, bg * dg, bb * db
+        out[t, 6], out[t, 7], out[t, 8] = sr, sg, sb
 
 
 @njit(parallel=True, cache=True, error_model="numpy")
@@ -210,9 +215,14 @@ def _clamp01(v):
 @njit(parallel=True, cache=True, error_model="numpy")
 def resolve(mode, ids, x, y, inv_w, source, cut, bary, tris, pos, nrm, vcol, fcol, tri_obj,
             obj_vc, obj_mat, front, flat_rgb, vert_light, lights, eye, view_dir, ortho,
-            color, opacity, n_chunks, maps, frusta):
+            color, opacity, n_chunks, maps, frusta, uvs, obj_tex, texels, tex_levels, tex_info):
     """Shade every pixel ``ids`` marks and write it to ``color`` (H×W×4 float32,
-    premultiplied RGBA), blending with ``opacity`` when it is below 1."""
+    premultiplied RGBA), blending with ``opacity`` when it is below 1.
+
+    An object with a texture (``obj_tex[o]`` ≥ 0, an index into the pack
+    ``texels``/``tex_levels``/``tex_info`` of :mod:`kinegraph.render.texture_maps`)
+    multiplies its base colour by the texture at the pixel's perspective-correct
+    (u, v), filtered with the level of detail of the analytic derivatives of (u, v)."""
     height, width = ids.shape
     for chunk in prange(n_chunks):
         for j in range(chunk, height, n_chunks):
@@ -223,8 +233,19 @@ def resolve(mode, ids, x, y, inv_w, source, cut, bary, tris, pos, nrm, vcol, fco
                     continue
                 t = source[r]
                 o = tri_obj[t]
+                tex = obj_tex[o]
+                if tex >= 0:
+                    tr, tg, tb = _texel(i + 0.5, py, r, t, x, y, inv_w, cut, bary, tris, uvs,
+                                        tex, texels, tex_levels, tex_info)
+                else:
+                    tr = tg = tb = 1.0
                 if mode == FLAT:
-                    cr, cg, cb = flat_rgb[t, 0], flat_rgb[t, 1], flat_rgb[t, 2]
+                    if tex >= 0:
+                        cr = _clamp01(obj_mat[o, 4] + tr * flat_rgb[t, 3] + flat_rgb[t, 6])
+                        cg = _clamp01(obj_mat[o, 5] + tg * flat_rgb[t, 4] + flat_rgb[t, 7])
+                        cb = _clamp01(obj_mat[o, 6] + tb * flat_rgb[t, 5] + flat_rgb[t, 8])
+                    else:
+                        cr, cg, cb = flat_rgb[t, 0], flat_rgb[t, 1], flat_rgb[t, 2]
                 else:
                     px = i + 0.5
                     x0, x1, x2 = x[r, 0], x[r, 1], x[r, 2]
@@ -248,6 +269,7 @@ def resolve(mode, ids, x, y, inv_w, source, cut, bary, tris, pos, nrm, vcol, fco
                         bb = b0 * vcol[va, 2] + b1 * vcol[vb, 2] + b2 * vcol[vc, 2]
                     else:
                         br, bg, bb = fcol[t, 0], fcol[t, 1], fcol[t, 2]
+                    br, bg, bb = br * tr, bg * tg, bb * tb
                     if mode == GOURAUD:
                         off = 0 if front[t] else 6
                         dr = _blend3(vert_light, va, vb, vc, off, b0, b1, b2)
@@ -286,6 +308,48 @@ def resolve(mode, ids, x, y, inv_w, source, cut, bary, tris, pos, nrm, vcol, fco
                     color[j, i, 1] = opacity * cg + keep * color[j, i, 1]
                     color[j, i, 2] = opacity * cb + keep * color[j, i, 2]
                     color[j, i, 3] = opacity + keep * color[j, i, 3]
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _texel(px, py, r, t, x, y, inv_w, cut, bary, tris, uvs, tex, texels, tex_levels, tex_info):
+    """The texture colour at pixel centre (px, py) of screen triangle ``r`` (a piece
+    of source triangle ``t`` when cut): (u, v) = N / S with N = Σ w_k u_k and
+    S = Σ w_k, w_k = e_k · (1/w_k) the perspective weights, so its derivatives are
+    exact: ∂u/∂x = (∂N/∂x − u ∂S/∂x) / S, each e_k being linear in (x, y)."""
+    x0, x1, x2 = x[r, 0], x[r, 1], x[r, 2]
+    y0, y1, y2 = y[r, 0], y[r, 1], y[r, 2]
+    q0, q1, q2 = inv_w[r, 0], inv_w[r, 1], inv_w[r, 2]
+    va, vb, vc = tris[t, 0], tris[t, 1], tris[t, 2]
+    k = cut[r]
+    if k >= 0:   # the piece's corners as blends of the source's: their (u, v)
+        u0 = bary[k, 0, 0] * uvs[va, 0] + bary[k, 0, 1] * uvs[vb, 0] + bary[k, 0, 2] * uvs[vc, 0]
+        v0 = bary[k, 0, 0] * uvs[va, 1] + bary[k, 0, 1] * uvs[vb, 1] + bary[k, 0, 2] * uvs[vc, 1]
+        u1 = bary[k, 1, 0] * uvs[va, 0] + bary[k, 1, 1] * uvs[vb, 0] + bary[k, 1, 2] * uvs[vc, 0]
+        v1 = bary[k, 1, 0] * uvs[va, 1] + bary[k, 1, 1] * uvs[vb, 1] + bary[k, 1, 2] * uvs[vc, 1]
+        u2 = bary[k, 2, 0] * uvs[va, 0] + bary[k, 2, 1] * uvs[vb, 0] + bary[k, 2, 2] * uvs[vc, 0]
+        v2 = bary[k, 2, 0] * uvs[va, 1] + bary[k, 2, 1] * uvs[vb, 1] + bary[k, 2, 2] * uvs[vc, 1]
+    else:
+        u0, v0 = uvs[va, 0], uvs[va, 1]
+        u1, v1 = uvs[vb, 0], uvs[vb, 1]
+        u2, v2 = uvs[vc, 0], uvs[vc, 1]
+    w0 = _edge(x1, y1, x2, y2, px, py) * q0
+    w1 = _edge(x2, y2, x0, y0, px, py) * q1
+    w2 = _edge(x0, y0, x1, y1, px, py) * q2
+    sw = w0 + w1 + w2
+    if sw == 0.0:
+        return 1.0, 1.0, 1.0
+    inv = 1.0 / sw
+    u = (w0 * u0 + w1 * u1 + w2 * u2) * inv
+    v = (w0 * v0 + w1 * v1 + w2 * v2) * inv
+    # ∂e_k/∂x and ∂e_k/∂y of the edge functions, times 1/w_k
+    ax0, ax1, ax2 = (y1 - y2) * q0, (y2 - y0) * q1, (y0 - y1) * q2
+    ay0, ay1, ay2 = (x2 - x1) * q0, (x0 - x2) * q1, (x1 - x0) * q2
+    sx, sy = ax0 + ax1 + ax2, ay0 + ay1 + ay2
+    dudx = (ax0 * u0 + ax1 * u1 + ax2 * u2 - u * sx) * inv
+    dvdx = (ax0 * v0 + ax1 * v1 + ax2 * v2 - v * sx) * inv
+    dudy = (ay0 * u0 + ay1 * u1 + ay2 * u2 - u * sy) * inv
+    dvdy = (ay0 * v0 + ay1 * v1 + ay2 * v2 - v * sy) * inv
+    return sample(texels, tex_levels, tex_info, tex, u, v, dudx, dvdx, dudy, dvdy)
 
 
 @njit(parallel=True, cache=True, error_model="numpy")

@@ -1,0 +1,86 @@
+"""Texture sampling in the CPU rasterizer, as OpenGL samples (numba, inlined).
+
+The rules are OpenGL's, so that the GL backend's sampler gives the same colours:
+
+* wrap "repeat" takes texel indices modulo the size, "clamp" clamps them to the
+  border (GL_REPEAT, GL_CLAMP_TO_EDGE);
+* "nearest" reads the texel holding (u·W, v·H); bilinear reads the four around
+  (u·W − ½, v·H − ½) and weights them by the fractions;
+* "mipmap" is trilinear (GL_LINEAR_MIPMAP_LINEAR): the level of detail is
+  λ = log2 ρ with ρ the longer of the two screen-space derivative vectors
+  (∂u/∂x·W, ∂v/∂x·H) and (∂u/∂y·W, ∂v/∂y·H), in level-0 texels per pixel. For
+  λ ≤ 0 (magnified) it is bilinear on level 0; otherwise bilinear on levels ⌊λ⌋
+  and ⌊λ⌋ + 1 (λ clamped to the last level), blended by λ − ⌊λ⌋.
+
+The derivatives come from the perspective-correct interpolants analytically (see
+``resolve`` in :mod:`kinegraph.render.raster_cpu`), where GL takes differences
+over 2 × 2 pixel quads; for a planar mapping seen in perspective the two differ by
+second-order terms only.
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _wrap(i, n, clamp):
+    if clamp:
+        return min(max(i, 0), n - 1)
+    i = i % n
+    return i + n if i < 0 else i
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _bilinear(texels, levels, lv, u, v, clamp):
+    off, w, h = levels[lv, 0], levels[lv, 1], levels[lv, 2]
+    x = u * w - 0.5
+    y = v * h - 0.5
+    fx, fy = math.floor(x), math.floor(y)
+    ax, ay = x - fx, y - fy
+    i0 = _wrap(int(fx), w, clamp)
+    i1 = _wrap(int(fx) + 1, w, clamp)
+    j0 = _wrap(int(fy), h, clamp)
+    j1 = _wrap(int(fy) + 1, h, clamp)
+    p00, p10 = off + j0 * w + i0, off + j0 * w + i1
+    p01, p11 = off + j1 * w + i0, off + j1 * w + i1
+    out0 = (texels[p00, 0] * (1 - ax) + texels[p10, 0] * ax) * (1 - ay) + \
+        (texels[p01, 0] * (1 - ax) + texels[p11, 0] * ax) * ay
+    out1 = (texels[p00, 1] * (1 - ax) + texels[p10, 1] * ax) * (1 - ay) + \
+        (texels[p01, 1] * (1 - ax) + texels[p11, 1] * ax) * ay
+    out2 = (texels[p00, 2] * (1 - ax) + texels[p10, 2] * ax) * (1 - ay) + \
+        (texels[p01, 2] * (1 - ax) + texels[p11, 2] * ax) * ay
+    return out0, out1, out2
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def sample(texels, levels, info, t, u, v, dudx, dvdx, dudy, dvdy):
+    """RGB (0–1) of texture ``t`` at (u, v), with the screen derivatives of (u, v)
+    per pixel along x and y (for the level of detail)."""
+    first, count, clamp, filt = info[t, 0], info[t, 1], info[t, 2] == 1, info[t, 3]
+    if not (math.isfinite(u) and math.isfinite(v)):
+        u = v = 0.0
+    if filt == 2:       # nearest
+        off, w, h = levels[first, 0], levels[first, 1], levels[first, 2]
+        i = _wrap(int(math.floor(u * w)), w, clamp)
+        j = _wrap(int(math.floor(v * h)), h, clamp)
+        p = off + j * w + i
+        return texels[p, 0], texels[p, 1], texels[p, 2]
+    if filt == 1 or count == 1:
+        return _bilinear(texels, levels, first, u, v, clamp)
+    w0, h0 = levels[first, 1], levels[first, 2]
+    ax, ay = dudx * w0, dvdx * h0
+    bx, by = dudy * w0, dvdy * h0
+    rho = max(math.sqrt(ax * ax + ay * ay), math.sqrt(bx * bx + by * by))
+    if not (rho > 1.0):     # magnified (or no derivative): bilinear on level 0
+        return _bilinear(texels, levels, first, u, v, clamp)
+    lod = min(math.log2(rho), count - 1.0)
+    k = int(math.floor(lod))
+    if k >= count - 1:
+        return _bilinear(texels, levels, first + count - 1, u, v, clamp)
+    f = lod - k
+    r0, g0, b0 = _bilinear(texels, levels, first + k, u, v, clamp)
+    r1, g1, b1 = _bilinear(texels, levels, first + k + 1, u, v, clamp)
+    return r0 + (r1 - r0) * f, g0 + (g1 - g0) * f, b0 + (b1 - b0) * f
