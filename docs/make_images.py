@@ -31,6 +31,7 @@ PICTURES = [
     ("scissors.png", ["still", EX / "scissors.py", "--time", "1.1", "--size", "480x270", "--show-paths"]),
     ("arm-cs.png", ["still", EX / "arm_cs.py", "--time", "1.5", "--size", "480x270"]),
     ("puppet.png", ["still", EX / "puppet.py", "--time", "0.75", "--size", "480x270"]),
+    ("textured-torus.png", ["still", EX / "textured_torus.py", "--time", "1", "--size", "480x270"]),
 ]
 
 

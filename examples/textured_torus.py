@@ -46,7 +46,10 @@ floor = kg.Node("floor", mesh=kg.grid(10.0, 10.0, 5, 5),
 stage = kg.Node("stage", children=[floor, stand])
 
 camera = kg.PerspectiveCamera(fov=np.radians(38), position=(0.0, -7.0, 3.6), target=(0.0, 0.0, 1.35))
-animation = kg.Animation(stage, duration=FRAMES / 24, fps=24, camera=camera,
+# a key light from the camera's side, above and to the left, and some fill
+lights = [kg.AmbientLight(intensity=0.45),
+          kg.DirectionalLight(direction=(0.4, 0.6, -0.7), intensity=0.95, name="key")]
+animation = kg.Animation(stage, duration=FRAMES / 24, fps=24, camera=camera, lights=lights,
                          background=((0.93, 0.94, 0.97), (0.78, 0.8, 0.85)))
 # a full turn about the torus's own axis over the film, and a slow quarter turn of
 # its stand about the vertical

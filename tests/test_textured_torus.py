@@ -12,6 +12,33 @@ from kinegraph.render.film import render_film, render_still
 SIZE = (160, 120)
 
 
+def test_the_texture_is_visible_on_the_torus():
+    names = load_example("textured_torus")
+    animation, ring = names["animation"], names["ring"]
+    textured = render_still(animation, 1.0, size=SIZE, aa=1).astype(np.float64)
+    ring.material = names["skin"].with_(texture=None)
+    plain = render_still(animation, 1.0, size=SIZE, aa=1).astype(np.float64)
+    mesh, ring.mesh = ring.mesh, None
+    empty = render_still(animation, 1.0, size=SIZE, aa=1).astype(np.float64)
+    ring.mesh = mesh
+    on_torus = np.abs(plain - empty).sum(axis=2) > 12      # where the torus is drawn
+    assert on_torus.mean() > 0.08                          # it fills a good part of the frame
+
+    def spread(img):
+        """The spread of the torus's chromaticity (r, g, b over their sum): lighting
+        scales a colour and leaves it unchanged, so an untextured torus has almost
+        none and the image's hue bands a lot."""
+        rgb = img[on_torus]
+        rgb = rgb[rgb.sum(axis=1) > 60]                  # not the dark grid lines
+        return float((rgb / rgb.sum(axis=1, keepdims=True)).std(axis=0).mean())
+
+    def chroma(img):
+        return float(np.ptp(img[on_torus], axis=1).mean())   # 0 for greys
+
+    assert spread(textured) > 5 * spread(plain) + 0.02, (spread(textured), spread(plain))
+    assert chroma(textured) > 40 > 8 > chroma(plain), (chroma(textured), chroma(plain))
+
+
 def test_the_film_turns_the_pattern(tmp_path):
     names = load_example("textured_torus")
     animation = names["animation"]
