@@ -83,6 +83,9 @@ def test_document_holds_one_image_per_texture_and_the_samplers(files):
     used = [m["pbrMetallicRoughness"].get("baseColorTexture") for m in doc["materials"]]
     assert sum(u is not None for u in used) == 3                # tiles, checked, blue_check
     assert all("texture" not in m["extras"]["kinegraph"] for m in doc["materials"])
+    # the photo has a translucent texel: its material blends; the checkerboard's do not
+    modes = {m["name"]: m.get("alphaMode", "OPAQUE") for m in doc["materials"]}
+    assert modes["tiles"] == "BLEND" and modes["checked"] == "OPAQUE"
     # the image bytes are a PNG inside the binary chunk
     view = doc["bufferViews"][doc["images"][0]["bufferView"]]
     assert blob[view["byteOffset"]:view["byteOffset"] + 8] == b"\x89PNG\r\n\x1a\n"
@@ -176,3 +179,13 @@ def test_missing_or_damaged_image_names_it(tmp_path):
         load_gltf(path)
     doc, _ = read_gltf(path)
     assert doc["textures"][0]["source"] == 0
+
+
+def test_equal_shapes_with_other_coordinates_stay_apart():
+    sheet = grid()
+    turned = sheet.replace(uvs=sheet.uvs[:, ::-1])
+    mat = Material(texture=photo())
+    root = Node("r", children=[Node("a", mesh=sheet, material=mat), Node("b", mesh=turned, material=mat),
+                               Node("c", mesh=sheet, material=mat)])
+    doc, _ = to_gltf(Animation(root, duration=1.0))
+    assert len(doc["meshes"]) == 2 and len(doc["images"]) == 1

@@ -160,7 +160,8 @@ class _Writer:
             entry["pbrMetallicRoughness"]["baseColorTexture"] = {"index": self.texture(texture)}
         if any(f["emissiveFactor"]):
             entry["emissiveFactor"] = f["emissiveFactor"]
-        if mat.opacity < 1.0:
+        # a texture's own alpha multiplies the opacity, as in kinegraph's renderer
+        if mat.opacity < 1.0 or (texture is not None and bool((texture.pixels[..., 3] < 255).any())):
             entry["alphaMode"] = "BLEND"
         if double_sided:
             entry["doubleSided"] = True
@@ -194,7 +195,9 @@ class _Writer:
         """A glTF mesh (one primitive); ``morphs`` are later shapes of the same
         topology, written as morph targets."""
         flat = bool(mat is not None and mat.flat)
-        key = (mesh_key(mesh), id(mat), flat) if morphs is None else None
+        # mesh_key leaves texture coordinates out: equal shapes mapped differently differ
+        uv_key = None if not mesh.has_uvs else hash(np.ascontiguousarray(mesh.uvs).tobytes())
+        key = (mesh_key(mesh), uv_key, id(mat), flat) if morphs is None else None
         if key is not None and key in self.meshes:
             return self.meshes[key]
         pos, nrm, col, idx, corners = _mesh_arrays(mesh, flat)
