@@ -28,6 +28,7 @@ from kinegraph.errors import FormatError, GeometryError
 from kinegraph.geometry.mesh import Mesh
 from kinegraph.geometry.polyhedron import polyhedron
 from kinegraph.io.atomic import AtomicFile, AtomicFiles
+from kinegraph.io.texture_files import TextureFiles
 
 #: extension → what is written (the one table of mesh formats; order is the order shown)
 FORMATS = {".obj": "Wavefront OBJ + MTL", ".stl": "STL", ".ply": "PLY"}
@@ -202,8 +203,6 @@ def _obj_materials(mesh: Mesh, face_textures):
 
 
 def _write_obj(mesh: Mesh, path: Path, face_textures=None) -> None:
-    from kinegraph.io.texture_files import TextureFiles  # the image files beside the MTL
-
     lines = [f"# written by kinegraph: {mesh.vertex_count} vertices, "
              f"{mesh.triangle_count} triangles"]
     face_mtl, materials = _obj_materials(mesh, face_textures)
@@ -325,7 +324,7 @@ def load_obj(path, name: str | None = None):
                           f"({_READABLE})") from None
     if image is None:
         return mesh, None
-    from kinegraph.scene.texture import Texture  # scene's image record, for this reader only
+    from kinegraph.scene.texture import Texture  # Pillow behind it, on first use: start-up speed
 
     file, clamp = image
     texture = Texture(file, wrap="clamp" if clamp else "repeat", name=Path(file).stem)

@@ -12,6 +12,7 @@ same image used by several materials is written once.
 
 from __future__ import annotations
 
+import io
 import re
 from pathlib import Path
 
@@ -31,8 +32,6 @@ def image_bytes(texture, lossless: str = "png") -> tuple[bytes, str]:
             raise FormatError(f"texture {texture.name!r}: cannot read its image {str(source)!r} "
                               f"({exc.strerror or exc}); a PNG or JPEG file is expected") from None
     if lossless == "rgb":
-        import io
-
         from PIL import Image  # Pillow on first use: start-up speed
 
         pixels = texture.pixels if not (texture.pixels[..., 3] == 255).all() else texture.pixels[..., :3]

@@ -100,7 +100,7 @@ def image_data(d, index: int, folder: Path) -> bytes:
 def read_texture(d, info: dict, owner: str, folder: Path, cache: dict):
     """The :class:`~kinegraph.scene.texture.Texture` a ``baseColorTexture`` info
     object names (``cache``: texture index → Texture, shared across materials)."""
-    from kinegraph.scene.texture import Texture
+    from kinegraph.scene.texture import Texture  # Pillow behind it, on first use: start-up speed
 
     t_index, entry = d.ref("textures", d.field(info, "index", owner, int), owner, "index")
     if t_index in cache:
