@@ -81,11 +81,11 @@ def seen_surfaces(frame, limit: int = 4000, seed: int = 0):
             colors.append(np.asarray(mesh.face_colors, dtype=np.float64)[:, :3])
         elif mesh.vertex_colors is not None:
             colors.append(np.asarray(mesh.vertex_colors, dtype=np.float64)[t].mean(axis=1)[:, :3])
+        elif getattr(mat, "texture", None) is not None and mesh.has_uvs:
+            colors.append(_texel_colors(mat.texture, np.asarray(mesh.uvs)[t].mean(axis=1))
+                          * np.asarray(mat.color, dtype=np.float64))
         else:
-            color = np.asarray(mat.color, dtype=np.float64)
-            if getattr(mat, "texture", None) is not None:   # its mean tone × the colour
-                color = color * mat.texture.pixels[..., :3].reshape(-1, 3).mean(axis=0) / 255.0
-            colors.append(np.tile(color, (len(t), 1)))
+            colors.append(np.tile(np.asarray(mat.color, dtype=np.float64), (len(t), 1)))
         ka.append(np.full(len(t), float(mat.ambient)))
         kd.append(np.full(len(t), float(mat.diffuse)))
     if not normals:
@@ -96,6 +96,19 @@ def seen_surfaces(frame, limit: int = 4000, seed: int = 0):
     pick = np.random.default_rng(seed).choice(len(w), size=min(limit, len(w)), p=w / w.sum())
     return (np.concatenate(normals)[pick], np.concatenate(colors)[pick],
             np.concatenate(ka)[pick], np.concatenate(kd)[pick])
+
+
+def _texel_colors(texture, uv) -> np.ndarray:
+    """The texture's display RGB (0–1) at each (u, v) (nearest texel, wrapped): the
+    colour a textured triangle shows at its centre."""
+    pixels = texture.pixels
+    h, w = pixels.shape[:2]
+    uv = np.asarray(uv, dtype=np.float64)
+    if texture.wrap == "repeat":
+        uv = uv - np.floor(uv)
+    col = np.clip((uv[:, 0] * w).astype(np.int64), 0, w - 1)
+    row = np.clip(((1.0 - uv[:, 1]) * h).astype(np.int64), 0, h - 1)   # v up, rows down
+    return pixels[row, col, :3].astype(np.float64) / 255.0
 
 
 def _sphere(n: int = 1500) -> np.ndarray:
