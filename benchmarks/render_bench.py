@@ -19,10 +19,12 @@ frames after two warm-up frames (numba compiles or loads its cache, GL uploads t
 Then how the time grows with triangle count (10k, 100k, 1M at 720p) and with
 resolution (480p, 720p, 1080p at 100k), and what shadows cost: the same frame with
 its directional light casting (one 1024² shadow map, 3×3 PCF) against it without,
-on both backends (target: at most 1.6× the unshadowed time).
+on both backends (target: at most 1.6× the unshadowed time), and what a texture
+costs: the same frame with the ball and the ground textured (UVs from the builders,
+one 1024² mipmapped checkerboard) against it untextured.
 
 Run:  .venv/bin/python benchmarks/render_bench.py [--frames 10] [--quick]
-      [--shadows-only] [--markdown render.md]   (the figures are kept in docs/performance.md)
+      [--shadows-only] [--textures-only] [--markdown render.md]   (the figures are kept in docs/performance.md)
 """
 
 from __future__ import annotations
@@ -42,16 +44,23 @@ import numpy as np
 from kinegraph.animation import Frame
 from kinegraph.geometry.primitives import grid, sphere
 from kinegraph.render import Renderer
-from kinegraph.scene import DirectionalLight, Material, PerspectiveCamera, PointLight
+from kinegraph.scene import DirectionalLight, Material, PerspectiveCamera, PointLight, Texture
 
 SPHERE_RINGS = {10_000: (100, 51), 100_000: (316, 160), 1_000_000: (1000, 501)}
 RESOLUTIONS = {"480p": (854, 480), "720p": (1280, 720), "1080p": (1920, 1080)}
 
 
-def bench_frame(triangles: int = 100_000) -> Frame:
+def bench_frame(triangles: int = 100_000, textured: bool = False) -> Frame:
+    """The benchmark scene; ``textured``: the ball and the ground carry UVs and one
+    1024² mipmapped checkerboard (on the ground repeated 4 × 4 times)."""
     segments, rings = SPHERE_RINGS[triangles]
-    ball = sphere(1.0, segments=segments, rings=rings, name="ball")
-    ground = grid(8.0, 8.0, 1, 1, name="ground")
+    ball = sphere(1.0, segments=segments, rings=rings, name="ball", uvs=textured)
+    ground = grid(8.0, 8.0, 1, 1, name="ground", uvs=textured)
+    materials = [Material(color=(0.85, 0.3, 0.2), shininess=40), Material(specular=0.1)]
+    if textured:
+        ground = ground.replace(uvs=ground.uvs * 4)
+        checks = Texture.checkerboard(squares=32, size=1024, name="checks")
+        materials = [m.with_(texture=checks) for m in materials]
     m_ball = np.eye(4)
     m_ball[2, 3] = 1.0
     camera = PerspectiveCamera(fov=np.radians(40), position=(3.2, -4.2, 2.6), target=(0, 0, 0.7),
@@ -59,8 +68,7 @@ def bench_frame(triangles: int = 100_000) -> Frame:
     lights = [DirectionalLight(direction=(-0.4, 0.5, -1.0), intensity=0.8),
               PointLight(position=(2.0, -2.0, 3.0), intensity=0.7, attenuation=(1.0, 0.05, 0.02))]
     return Frame(0.0, 0, ["/ball", "/ground"], np.stack([m_ball, np.eye(4)]), [ball, ground],
-                 [Material(color=(0.85, 0.3, 0.2), shininess=40), Material(specular=0.1)],
-                 [None, None], camera, lights, (0.6, 0.7, 0.9))
+                 materials, [None, None], camera, lights, (0.6, 0.7, 0.9))
 
 
 def frame_times(fn, frames: int, warmup: int = 2) -> tuple[float, float]:
@@ -260,6 +268,8 @@ def main(argv=None) -> int:
     parser.add_argument("--markdown", default=None, help="also write the tables to this file")
     parser.add_argument("--shadows-only", action="store_true",
                         help="only the cost of shadows (720p, 100k triangles)")
+    parser.add_argument("--textures-only", action="store_true",
+                        help="only the cost of a texture (720p, 100k triangles)")
     args = parser.parse_args(argv)
 
     lines = []
@@ -277,6 +287,9 @@ def main(argv=None) -> int:
     frame = bench_frame(100_000)
     if args.shadows_only:
         shadow_cost(frame, size, args.frames, out)
+        return _write(args, lines)
+    if args.textures_only:
+        texture_cost(frame, size, args.frames, out)
         return _write(args, lines)
     out(f"scene: {frame.triangle_count} triangles, {size[0]}×{size[1]}, Phong, 1 directional "
         "+ 1 point light, aa=1")
@@ -358,7 +371,31 @@ def main(argv=None) -> int:
         out("| " + " | ".join(row) + " |")
     out()
     shadow_cost(frame, size, args.frames, out)
+    out()
+    texture_cost(frame, size, args.frames, out)
     return _write(args, lines)
+
+
+def texture_cost(frame: Frame, size, frames: int, out) -> None:
+    """Frame times of the scene textured (one 1024² mipmapped checkerboard on both
+    objects) against untextured, per backend and shading mode."""
+    textured = bench_frame(100_000, textured=True)
+    out(f"Textures ({size[0]}×{size[1]}, {textured.triangle_count:,} triangles, one 1024² "
+        "mipmapped texture): ms/frame, best of the frames")
+    out()
+    out("| backend | shading | untextured | textured | ratio |")
+    out("|---|---|---:|---:|---:|")
+    for backend in ("cpu", "gl"):
+        for shading in ("phong", "gouraud", "flat"):
+            try:
+                r = Renderer(size, backend=backend, shading=shading)
+            except Exception as exc:  # noqa: BLE001 - report and carry on with the others
+                out(f"| {backend} | {shading} | unavailable ({exc}) | | |")
+                break
+            a = best_time(lambda: r.render(frame), frames)  # noqa: B023 - called here
+            b = best_time(lambda: r.render(textured), frames)  # noqa: B023
+            out(f"| {backend} | {shading} | {a * 1000:.1f} | {b * 1000:.1f} | {b / a:.2f}× |")
+            r.close()
 
 
 def shadow_cost(frame: Frame, size, frames: int, out) -> None:

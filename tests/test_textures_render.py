@@ -195,3 +195,13 @@ def test_a_textured_material_on_a_mesh_without_uvs_is_an_error():
     with pytest.raises(SceneError, match="mesh 'bare' with textured material 'checks' has no "
                                          "texture coordinates"):
         render(frame, size=(16, 16), backend="cpu")
+
+
+def test_far_out_texture_coordinates_read_the_border_or_wrap():
+    tex = Texture.checkerboard(squares=2, size=4, filter="linear", colors=("white", "black"))
+    for wrap, uv_max in (("clamp", 1e12), ("repeat", 1e6)):
+        image = render(head_on(square(uv_max=uv_max), unlit(tex.with_(wrap=wrap), (1, 1, 1))),
+                       size=(32, 32), backend="cpu")
+        assert image.dtype == np.uint8 and np.all(np.isin(image[..., 1], np.arange(256)))
+        if wrap == "clamp":     # all but the first texel's corner is the far corner: white
+            assert np.all(image[:28, 4:] == 255)

@@ -24,50 +24,67 @@ import math
 
 from numba import njit
 
+_INV255 = 1.0 / 255.0   # texels are 8-bit: value / 255 is the colour in [0, 1]
+
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _wrap(i, n, clamp):
+def _pair(x, n, clamp):
+    """Texel indices (i0, i1) either side of texel coordinate ``x`` (already in
+    [−½, n − ½) for "repeat"), and the weight of i1."""
+    if clamp:       # far outside: the border texel (and no overflow in int())
+        x = min(max(x, -1.0), n + 0.0)
+    f = math.floor(x)
+    i0 = int(f)
+    i1 = i0 + 1
     if clamp:
-        return min(max(i, 0), n - 1)
-    i = i % n
-    return i + n if i < 0 else i
+        i0 = min(max(i0, 0), n - 1)
+        i1 = min(max(i1, 0), n - 1)
+    else:
+        if i0 < 0:
+            i0 = n - 1
+        if i1 >= n:
+            i1 = 0
+    return i0, i1, x - f
 
 
 @njit(cache=True, inline="always", error_model="numpy")
 def _bilinear(texels, levels, lv, u, v, clamp):
     off, w, h = levels[lv, 0], levels[lv, 1], levels[lv, 2]
-    x = u * w - 0.5
-    y = v * h - 0.5
-    fx, fy = math.floor(x), math.floor(y)
-    ax, ay = x - fx, y - fy
-    i0 = _wrap(int(fx), w, clamp)
-    i1 = _wrap(int(fx) + 1, w, clamp)
-    j0 = _wrap(int(fy), h, clamp)
-    j1 = _wrap(int(fy) + 1, h, clamp)
+    if not clamp:       # repeat: the fraction of u and v, as GL_REPEAT takes it
+        u -= math.floor(u)
+        v -= math.floor(v)
+    i0, i1, ax = _pair(u * w - 0.5, w, clamp)
+    j0, j1, ay = _pair(v * h - 0.5, h, clamp)
     p00, p10 = off + j0 * w + i0, off + j0 * w + i1
     p01, p11 = off + j1 * w + i0, off + j1 * w + i1
-    out0 = (texels[p00, 0] * (1 - ax) + texels[p10, 0] * ax) * (1 - ay) + \
-        (texels[p01, 0] * (1 - ax) + texels[p11, 0] * ax) * ay
-    out1 = (texels[p00, 1] * (1 - ax) + texels[p10, 1] * ax) * (1 - ay) + \
-        (texels[p01, 1] * (1 - ax) + texels[p11, 1] * ax) * ay
-    out2 = (texels[p00, 2] * (1 - ax) + texels[p10, 2] * ax) * (1 - ay) + \
-        (texels[p01, 2] * (1 - ax) + texels[p11, 2] * ax) * ay
+    w00, w10 = (1.0 - ax) * (1.0 - ay), ax * (1.0 - ay)
+    w01, w11 = (1.0 - ax) * ay, ax * ay
+    out0 = (w00 * texels[p00, 0] + w10 * texels[p10, 0] + w01 * texels[p01, 0]
+            + w11 * texels[p11, 0]) * _INV255
+    out1 = (w00 * texels[p00, 1] + w10 * texels[p10, 1] + w01 * texels[p01, 1]
+            + w11 * texels[p11, 1]) * _INV255
+    out2 = (w00 * texels[p00, 2] + w10 * texels[p10, 2] + w01 * texels[p01, 2]
+            + w11 * texels[p11, 2]) * _INV255
     return out0, out1, out2
 
 
 @njit(cache=True, inline="always", error_model="numpy")
 def sample(texels, levels, info, t, u, v, dudx, dvdx, dudy, dvdy):
-    """RGB (0–1) of texture ``t`` at (u, v), with the screen derivatives of (u, v)
-    per pixel along x and y (for the level of detail)."""
+    """RGB (0–1) of texture ``t`` (``texels`` uint8, see
+    :class:`~kinegraph.render.texture_maps.TexturePack`) at (u, v), with the
+    screen derivatives of (u, v) per pixel along x and y (for the level of detail)."""
     first, count, clamp, filt = info[t, 0], info[t, 1], info[t, 2] == 1, info[t, 3]
     if not (math.isfinite(u) and math.isfinite(v)):
         u = v = 0.0
     if filt == 2:       # nearest
         off, w, h = levels[first, 0], levels[first, 1], levels[first, 2]
-        i = _wrap(int(math.floor(u * w)), w, clamp)
-        j = _wrap(int(math.floor(v * h)), h, clamp)
+        if not clamp:
+            u -= math.floor(u)
+            v -= math.floor(v)
+        i = int(min(max(math.floor(u * w), 0.0), w - 1.0))
+        j = int(min(max(math.floor(v * h), 0.0), h - 1.0))
         p = off + j * w + i
-        return texels[p, 0], texels[p, 1], texels[p, 2]
+        return texels[p, 0] * _INV255, texels[p, 1] * _INV255, texels[p, 2] * _INV255
     if filt == 1 or count == 1:
         return _bilinear(texels, levels, first, u, v, clamp)
     w0, h0 = levels[first, 1], levels[first, 2]
