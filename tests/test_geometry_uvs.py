@@ -30,6 +30,11 @@ BUILDERS = {
     "revolve_loop": lambda uvs: kg.revolve([(1, 0), (2, 0), (2, 1), (1, 1), (1, 0)], segments=8,
                                            uvs=uvs),
     "extrude": lambda uvs: kg.extrude([(0, 0), (2, 0), (2, 1), (1, 1), (1, 2), (0, 2)], 2, uvs=uvs),
+    "sweep": lambda uvs: kg.sweep([(0.3, 0), (0, 0.3), (-0.3, 0), (0, -0.3)],
+                                  [(0, 0, 0), (1, 0, 0), (2, 1, 0), (2, 2, 1)], uvs=uvs),
+    "sweep_ring": lambda uvs: kg.sweep([(0.2, 0), (0, 0.2), (-0.2, 0), (0, -0.2)],
+                                       lambda t: np.stack([np.cos(2 * np.pi * t), np.sin(2 * np.pi * t),
+                                                           0 * t], 1), samples=17, uvs=uvs),
     "parametric": lambda uvs: kg.parametric_surface(sphere_f, (0, 2 * math.pi, 13),
                                                     (-math.pi / 2, math.pi / 2, 7), uvs=uvs),
 }

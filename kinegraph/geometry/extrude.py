@@ -18,7 +18,7 @@ from kinegraph.geometry.mesh import Mesh
 from kinegraph.geometry.revolve import check_flag
 from kinegraph.geometry.surface_grid import check_triangles, compact, grid_index
 from kinegraph.geometry.triangulate import check_simple, signed_area, triangulate_polygon
-from kinegraph.geometry.uv_grid import arc_fractions
+from kinegraph.geometry.uv_grid import arc_fractions, close_grid, uv_grid_parts
 from kinegraph.vectors import unit_rows
 
 
@@ -188,7 +188,8 @@ def _sample_path(path, samples: int, domain) -> np.ndarray:
 
 
 def sweep(profile, path, closed_profile: bool = True, caps: bool = True,
-          samples: int = 64, domain=(0.0, 1.0), up=None, name: str = "sweep") -> Mesh:
+          samples: int = 64, domain=(0.0, 1.0), up=None, name: str = "sweep",
+          uvs: bool = False) -> Mesh:
     """A 2D ``profile`` carried along a 3D ``path`` without twisting.
 
     Parameters
@@ -209,6 +210,12 @@ def sweep(profile, path, closed_profile: bool = True, caps: bool = True,
     up:
         Optional vector fixing the first frame's normal.
 
+    uvs:
+        Give the mesh texture coordinates: u = arc length around the profile from
+        its first point, 0 → 1, v = arc length along the path, 0 → 1; the caps are
+        mapped flat from the profile's bounding box. Seams (a closed profile's, a
+        closed path's) then have two rows of vertices, at 0 and at 1.
+
     A closed profile is turned counter-clockwise so normals point out of the tube;
     an open profile's normals point to the right of its drawing direction.
     """
@@ -226,6 +233,8 @@ def sweep(profile, path, closed_profile: bool = True, caps: bool = True,
     t, r, s = rotation_minimizing_frames(x, up=up, closed=closed_path)
     grid = (x[:, None, :] + prof[None, :, 0:1] * r[:, None, :]
             + prof[None, :, 1:2] * s[:, None, :])
+    if check_flag(uvs, "uvs", "sweep"):
+        return _sweep_uv(grid, x, prof, closed_path, closed_profile, caps, name)
     index, tris = grid_index(grid, closed_u=closed_path, closed_v=closed_profile)
     # ∂P/∂path × ∂P/∂profile points to the left of the profile direction (into a
     # counter-clockwise tube); outward is the reverse winding.
@@ -236,3 +245,26 @@ def sweep(profile, path, closed_profile: bool = True, caps: bool = True,
         parts += [index[0][cap][:, ::-1], index[-1][cap]]
     vertices, triangles, _ = compact(grid.reshape(-1, 3), np.concatenate(parts))
     return Mesh(vertices, triangles, name=name)
+
+
+def _sweep_uv(grid, x, prof, closed_path: bool, closed_profile: bool, caps: bool,
+              name: str) -> Mesh:
+    """:func:`sweep` with texture coordinates: the grid cut open along its seams."""
+    full = close_grid(grid, closed_path, closed_profile)
+    along = arc_fractions(np.vstack([x, x[:1]]) if closed_path else x)
+    around = arc_fractions(np.vstack([prof, prof[:1]]) if closed_profile else prof)
+    vertices, tris, uv, index = uv_grid_parts(full, along, around, swap=True)
+    parts_v, parts_t, parts_uv = [vertices], [tris[:, ::-1]], [uv]
+    if closed_profile and caps and not closed_path:
+        cap = triangulate_polygon(prof, "sweep profile")
+        lo, size = prof.min(axis=0), np.ptp(prof, axis=0)
+        flat = (prof - lo) / np.where(size > 0, size, 1.0)
+        n = len(vertices)
+        for k, (row, tri) in enumerate(((0, cap[:, ::-1]), (-1, cap))):
+            parts_v.append(grid[row])
+            parts_t.append(tri + n + k * len(prof))
+            parts_uv.append(flat)
+    all_v, all_t, all_uv = (np.concatenate(parts_v), np.concatenate(parts_t),
+                            np.concatenate(parts_uv))
+    used, inverse = np.unique(all_t, return_inverse=True)
+    return Mesh(all_v[used], inverse.reshape(-1, 3), name=name, uvs=all_uv[used])

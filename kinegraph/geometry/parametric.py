@@ -109,7 +109,7 @@ def parametric_surface(f, u, v, name: str = "surface", uvs: bool = False) -> Mes
     check_triangles(2 * (len(us) - 1) * (len(vs) - 1),
                     f"parametric_surface: {len(us)} × {len(vs)} parameter values")
     uu, vv = np.meshgrid(us, vs, indexing="ij")
-    points = _evaluate(f, uu, vv)
+    points = full = _evaluate(f, uu, vv)
     tol = collapse_tolerance(points)
     closed_u = len(us) > 2 and rows_coincide(points[0], points[-1], tol)
     if closed_u:
@@ -124,7 +124,6 @@ def parametric_surface(f, u, v, name: str = "surface", uvs: bool = False) -> Mes
     inward = mesh.is_watertight and mesh.volume < 0
     if check_flag(uvs, "uvs", "parametric_surface"):
         # the full grid, seam rows included: the same triangles, cut open at the seams
-        full = _evaluate(f, uu, vv)
         return uv_grid_mesh(full, parameter_fractions(us), parameter_fractions(vs),
                             name=name, tol=tol, flip=inward)
     if inward:
