@@ -205,3 +205,21 @@ def test_far_out_texture_coordinates_read_the_border_or_wrap():
         assert image.dtype == np.uint8 and np.all(np.isin(image[..., 1], np.arange(256)))
         if wrap == "clamp":     # all but the first texel's corner is the far corner: white
             assert np.all(image[:28, 4:] == 255)
+
+
+@pytest.mark.parametrize("wrap", ["repeat", "clamp"])
+def test_backends_agree_on_a_noisy_odd_sized_texture_at_a_grazing_angle(wrap, gl):
+    """Every mip level of a 300 × 200 image (odd sizes on the way down) is read, far
+    beyond [0, 1]: the two backends' levels, wraps and LOD agree."""
+    rng = np.random.default_rng(1)
+    image = rng.integers(0, 256, (200, 300, 3), dtype=np.uint8)
+    image[::7] = 255
+    plane = Mesh([(-3, -3, 0), (3, -3, 0), (3, 3, 0), (-3, 3, 0)], [(0, 1, 2), (0, 2, 3)],
+                 uvs=[(-0.5, -0.5), (2.5, -0.5), (2.5, 2.5), (-0.5, 2.5)], name="plane")
+    camera = PerspectiveCamera(fov=math.radians(50), position=(0, -4, 1.5), target=(0, 0, 0),
+                               near=0.3, far=50.0)
+    frame = make_frame([(plane, np.eye(4), unlit(Texture(image, wrap=wrap), (1, 1, 1)))],
+                       camera, LIGHTS)
+    cpu = render(frame, size=(200, 150), backend="cpu")
+    gpu = render(frame, size=(200, 150), backend="gl")
+    assert mean_difference(cpu, gpu) <= 1.5 and ssim(cpu, gpu) >= 0.99
