@@ -138,3 +138,22 @@ def test_text_exporters_refuse_a_texture_without_uvs(tmp_path):
     for ext in (".wrl", ".iv", ".obj"):
         with pytest.raises(SceneError, match="bare"):
             export(anim, tmp_path / f"x{ext}")
+
+
+def test_view3dscene_draws_the_vrml_texture_the_right_way_up(tmp_path):
+    from test_export_vrml import _screenshot, _warnings
+    from test_texture_io_browser import _card
+
+    path = save_vrml(_card(), tmp_path / "card.wrl", time=0.5)
+    image, log = _screenshot(path, 0.5, tmp_path, "card")
+    assert _warnings(log) == [], log
+    h, w = image.shape[:2]
+    # the card spans about ±82 pixels about the middle; its quadrants' middles:
+    want = {"red": (0, -1, -1), "green": (1, -1, 1), "blue": (2, 1, -1), "yellow": (None, 1, 1)}
+    for colour, (channel, down, right) in want.items():
+        r, g, b = image[h // 2 + 40 * down, w // 2 + 40 * right]
+        if channel is None:
+            assert min(r, g) > b + 60, (colour, (r, g, b))
+        else:
+            rgb = (r, g, b)
+            assert rgb[channel] > max(v for i, v in enumerate(rgb) if i != channel) + 60, (colour, rgb)
