@@ -33,6 +33,7 @@ PICTURES = [
     ("puppet.png", ["still", EX / "puppet.py", "--time", "0.75", "--size", "480x270"]),
     # the PLaSM++ paper's Figure 9: the Luxo storyboard in the (x, y) plane of its CS
     ("luxo-cs.png", ["storyboard", EX / "luxo_cs.py", "--plot-cs", "x", "y", "-o"]),
+    ("textured-torus.png", ["still", EX / "textured_torus.py", "--time", "1", "--size", "480x270"]),
 ]
 
 
