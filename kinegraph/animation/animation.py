@@ -320,6 +320,18 @@ class Animation:
         # meanwhile is not absorbed: the next evaluation sees it
         return self._evaluate(t, index, camera=True)
 
+    def evaluate_many(self, times) -> list[Frame]:
+        """The frames at ``times`` (seconds), equal to ``[evaluate(t) for t in
+        times]``: each binding is evaluated over all the times at once and the
+        matrices of all samples are composed together (see
+        :mod:`kinegraph.animation.batch`); scenes holding Models, whose instance
+        table is rebuilt per configuration, are evaluated frame by frame."""
+        from kinegraph.animation import batch  # batch reads this module's caches
+
+        times = np.atleast_1d(np.asarray(times, dtype=np.float64)).reshape(-1)
+        frames = batch.evaluate_many(self, times)
+        return frames if frames is not None else [self.evaluate(float(t)) for t in times]
+
     def _fresh(self):
         """Drop the caches when the scene changed since they were made."""
         if revision.current() != self._revision:

@@ -21,6 +21,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from kinegraph import budgets, validate
+from kinegraph.animation.batch import evaluate_many
 from kinegraph.animation.binding import ChannelMotion, CurveMotion
 from kinegraph.animation.plan import node_properties, packable
 from kinegraph.errors import FormatError
@@ -194,9 +195,13 @@ def sample(animation, samples: float | None = None, times=None) -> Sampled:
     seen: set = set()
     per_sample = []
     cameras, lights = [], []
-    # a long export shows a bar on a terminal (nothing in pipes and tests)
-    for t in progress(times, total=len(times), label="sampling", unit="sample"):
-        frame = animation.evaluate(float(t))
+    # every binding over the whole grid at once; frame by frame (a long export shows
+    # a bar on a terminal, nothing in pipes and tests) when the scene holds Models
+    frames = evaluate_many(animation, times)
+    if frames is None:
+        frames = (animation.evaluate(float(t))
+                  for t in progress(times, total=len(times), label="sampling", unit="sample"))
+    for frame in frames:
         paths, world = _frame_instances(frame)
         drawn = {p: (mesh, mat, node) for p, mesh, mat, node in
                  zip(frame.paths, frame.meshes, frame.materials, frame.nodes)}

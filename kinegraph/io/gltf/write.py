@@ -326,7 +326,12 @@ class _Writer:
                     "perspective": {"yfov": float(cam.fov), "znear": float(cam.near), "zfar": float(cam.far)}}
         spec["name"] = cam.name
         self.doc["cameras"] = [spec]
-        mats = np.array([c.world_matrix for c in cams])
+        # a camera nothing animates is one object in every sample: one matrix for all
+        placed: dict[int, np.ndarray] = {}
+        for c in cams:
+            if id(c) not in placed:
+                placed[id(c)] = c.world_matrix
+        mats = np.array([placed[id(c)] for c in cams])
         t, q, _ = decompose_many(mats)
         q = continuous_quaternions(q)
         entry = {"name": cam.name, "camera": 0, "translation": [float(x) for x in t[0]],
