@@ -193,7 +193,6 @@ def sample(animation, samples: float | None = None, times=None) -> Sampled:
 
     order: list[str] = []
     seen: set = set()
-    per_sample = []
     cameras, lights = [], []
     # every binding over the whole grid at once; frame by frame (a long export shows
     # a bar on a terminal, nothing in pipes and tests) when the scene holds Models
@@ -201,15 +200,28 @@ def sample(animation, samples: float | None = None, times=None) -> Sampled:
     if frames is None:
         frames = (animation.evaluate(float(t))
                   for t in progress(times, total=len(times), label="sampling", unit="sample"))
+    # Consecutive frames often share their instance list and draw list (the same
+    # objects): each distinct one is read once. (index of the instance list, rows,
+    # draw dict) per sample; ``worlds`` the world matrices per sample.
+    layouts: list = []      # (instance paths, path → row)
+    draws: list = []        # (frame, path → (mesh, material, node))
+    layout_of, draw_of, worlds = [], [], []
     for frame in frames:
         paths, world = _frame_instances(frame)
-        drawn = {p: (mesh, mat, node) for p, mesh, mat, node in
-                 zip(frame.paths, frame.meshes, frame.materials, frame.nodes)}
-        for p in paths:
-            if p not in seen:
-                seen.add(p)
-                order.append(p)
-        per_sample.append((dict(zip(paths, range(len(paths)))), world, drawn))
+        if not layouts or frame.instance_paths is not layouts[-1][0]:
+            layouts.append((frame.instance_paths, dict(zip(paths, range(len(paths))))))
+            for p in paths:
+                if p not in seen:
+                    seen.add(p)
+                    order.append(p)
+        last = draws[-1][0] if draws else None
+        if last is None or not (frame.paths is last.paths and frame.meshes is last.meshes
+                                and frame.materials is last.materials and frame.nodes is last.nodes):
+            draws.append((frame, {p: (mesh, mat, node) for p, mesh, mat, node in
+                                  zip(frame.paths, frame.meshes, frame.materials, frame.nodes)}))
+        layout_of.append(len(layouts) - 1)
+        draw_of.append(len(draws) - 1)
+        worlds.append(world)
         cameras.append(frame.camera)
         lights.append(frame.lights)
 
@@ -220,16 +232,18 @@ def sample(animation, samples: float | None = None, times=None) -> Sampled:
     s_count, k = len(times), len(order)
     world_all = np.tile(np.eye(4), (s_count, k, 1, 1))
     present = np.zeros((s_count, k), dtype=bool)
-    for s, (where, world, _) in enumerate(per_sample):
+    layout_of = np.asarray(layout_of)
+    for j, (_, where) in enumerate(layouts):
+        samples = np.flatnonzero(layout_of == j)
         rows = [index[p] for p in where]
-        world_all[s, rows] = world[list(where.values())]
-        present[s, rows] = True
+        world_all[np.ix_(samples, rows)] = np.stack([worlds[s] for s in samples])[:, list(where.values())]
+        present[np.ix_(samples, rows)] = True
     parent = np.array([index.get(p.rsplit("/", 1)[0], -1) if "/" in p else -1 for p in order])
     local = world_all.copy()
     has_parent = parent >= 0
     if has_parent.any():
         pw = world_all[:, parent[has_parent]]
-        local[:, has_parent] = np.linalg.solve(pw, world_all[:, has_parent])
+        local[:, has_parent] = _relative(pw, world_all[:, has_parent])
 
     # where an instance is absent, hold its nearest present transform (so nothing
     # drifts while it is hidden or about to appear) and collapse it with scale 0
@@ -238,17 +252,20 @@ def sample(animation, samples: float | None = None, times=None) -> Sampled:
         if len(here):
             nearest = here[np.clip(np.searchsorted(here, np.arange(s_count), side="right") - 1, 0, None)]
             local[:, i] = local[nearest, i]
+    # one decomposition of all samples of all instances
+    t_all, q_all, s_all = (a.reshape(s_count, k, -1) for a in decompose_many(local.reshape(-1, 4, 4)))
     nodes = []
     for i, p in enumerate(order):
-        t_, q_, s_ = decompose_many(local[:, i])
+        t_, q_, s_ = t_all[:, i].copy(), q_all[:, i].copy(), s_all[:, i].copy()
         s_[~present[:, i]] = 0.0
-        meshes, material, node = [], None, static_node.get(p)
-        for _, _, drawn in per_sample:
-            item = drawn.get(p)
-            meshes.append(item[0] if item is not None else None)
+        material, node = None, static_node.get(p)
+        items = [drawn.get(p) for _, drawn in draws]
+        for item in items:   # distinct draw lists in the order they were first met
             if item is not None:
                 material = material or item[1]
                 node = node or item[2]
+        drawn_meshes = [None if item is None else item[0] for item in items]
+        meshes = [drawn_meshes[d] for d in draw_of] if len(draws) > 1 else drawn_meshes * s_count
         sn = SampledNode(path=p, name=p.rsplit("/", 1)[-1], parent=int(parent[i]), node=node,
                          translation=t_, rotation=continuous_quaternions(q_), scale=s_, meshes=meshes,
                          material=material,
@@ -260,6 +277,24 @@ def sample(animation, samples: float | None = None, times=None) -> Sampled:
             nodes[n.parent].children.append(i)
     return Sampled(animation=animation, times=times, nodes=nodes, cameras=cameras, lights=lights,
                    segments=dict(animation.segments), index=index)
+
+
+def _relative(parent: np.ndarray, world: np.ndarray) -> np.ndarray:
+    """parent⁻¹ · world for stacks of affine 4×4 matrices (the local matrices): the
+    3×3 part inverted by cross products, which numpy does for all of them at once;
+    a solve where a parent is (nearly) singular, as before."""
+    a = parent[..., :3, :3]
+    c0, c1, c2 = a[..., :, 0], a[..., :, 1], a[..., :, 2]
+    rows = np.stack([np.cross(c1, c2), np.cross(c2, c0), np.cross(c0, c1)], axis=-2)
+    det = np.einsum("...i,...i->...", c0, rows[..., 0, :])
+    scale = np.abs(a).max(axis=(-1, -2)) ** 3
+    if not np.all(np.abs(det) > 1e-9 * scale):
+        return np.linalg.solve(parent, world)
+    inv = np.zeros(parent.shape)
+    inv[..., :3, :3] = rows / det[..., None, None]
+    inv[..., :3, 3] = -np.einsum("...ij,...j->...i", inv[..., :3, :3], parent[..., :3, 3])
+    inv[..., 3, 3] = 1.0
+    return inv @ world
 
 
 def _tree_order(paths: list[str]) -> list[str]:

@@ -3,6 +3,7 @@ a .bin beside it (see the package docstring for what is written and how)."""
 
 from __future__ import annotations
 
+import hashlib
 import json
 import struct
 from pathlib import Path
@@ -370,7 +371,7 @@ class _Writer:
                 levels.append(light_level(light) / (c + lin * d + q * d * d))
                 reach.append(d)
         surfaces = seen_surfaces(s.animation.evaluate(float(s.times[0])))
-        g_ambient, g = fit_light_levels(ambient, np.reshape(towards, (-1, 3)), levels, surfaces)
+        g_ambient, g = _fitted_levels(ambient, np.reshape(towards, (-1, 3)), levels, surfaces)
         if ambient > 0:
             glow = sum(np.asarray(light.color, dtype=np.float64) * light.intensity
                        for light in s.lights[0] if isinstance(light, AmbientLight))
@@ -412,6 +413,26 @@ class _Writer:
         if specs:
             self.doc.setdefault("extensions", {})["KHR_lights_punctual"] = {"lights": specs}
             self.doc["extensionsUsed"] = ["KHR_lights_punctual"]
+
+
+_FITS: dict = {}   # fingerprint of a light fit's inputs → its levels (a studio re-exports often)
+
+
+def _fitted_levels(ambient, towards, levels, surfaces):
+    """:func:`fit_light_levels`, remembered for the last few distinct inputs: an edit
+    that moves nothing at the first sample (most key edits) reuses the fit."""
+    h = hashlib.sha1(repr(float(ambient)).encode())
+    for a in (towards, levels, *(surfaces if surfaces is not None else ())):
+        a = np.ascontiguousarray(a, dtype=np.float64)
+        h.update(str(a.shape).encode())
+        h.update(a.tobytes())
+    key = h.hexdigest()
+    if key not in _FITS:
+        if len(_FITS) >= 16:
+            _FITS.pop(next(iter(_FITS)))
+        _FITS[key] = fit_light_levels(ambient, towards, levels, surfaces)
+    g_ambient, g = _FITS[key]
+    return g_ambient, list(g)
 
 
 def to_gltf(animation, samples: float | None = None, time: float | None = None) -> tuple[dict, bytes]:
