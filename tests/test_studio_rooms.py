@@ -71,3 +71,48 @@ def test_the_store_validates_ids_and_keeps_deleted_projects(tmp_path):
     assert [p["id"] for p in store.list()] == [copy]
     with pytest.raises(ProjectError, match="no such project"):
         store.info(pid)
+
+
+def test_rebuilds_in_a_worker_process_survive_its_crash(tmp_path):
+    """Builds run in a worker process; when it dies, the room says so in its status
+    and the next edit builds in a fresh worker."""
+    import os
+    import signal
+
+    store = ProjectStore(tmp_path)
+    pid = store.create("vase")
+
+    async def main():
+        async with anyio.create_task_group() as tg:
+            rooms = Rooms(store, idle_close=None, build_workers=1)
+            rooms.attach(tg)
+            try:
+                room = await rooms.get(pid)
+                doc = template("vase")
+                room.write(doc)
+                await _until(lambda: room.version is not None and "vase" in _scene_nodes(store, pid), 90)
+                status = room.ydoc.get("status", type=Map).to_py()
+                assert status["errors"] == {} and status["scene_version"] == room.version
+                assert room.builder.mesh_builds == 0     # built in the worker, not here
+                first = rooms.pool.worker_pids()
+                assert first and os.getpid() not in first
+                for p in first:
+                    os.kill(p, signal.SIGKILL)
+                nodes = room.ydoc.get("nodes", type=Map)
+                nodes["vase"]["name"] = "crashed"
+                await _until(lambda: "export" in (room.ydoc.get("status", type=Map).to_py()
+                                                  .get("errors") or {}), 60)
+                status = room.ydoc.get("status", type=Map).to_py()
+                assert "build worker stopped" in status["errors"]["export"]
+                crashed, written = status["scene_version"], store.scene_path(pid).stat().st_mtime_ns
+                nodes["vase"]["name"] = "again"
+                await _until(lambda: room.ydoc.get("status", type=Map).to_py()["scene_version"] != crashed,
+                             90)
+                status = room.ydoc.get("status", type=Map).to_py()
+                assert status["errors"] == {} and status["scene_version"] == room.version
+                assert store.scene_path(pid).stat().st_mtime_ns != written
+                assert set(rooms.pool.worker_pids()).isdisjoint(first)
+            finally:
+                await rooms.close_all()
+                tg.cancel_scope.cancel()
+    anyio.run(main)

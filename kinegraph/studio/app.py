@@ -177,13 +177,14 @@ class _Channel:
 
 
 def create_app(root, token: str | None = None, allowed_origins=(), debounce: float = 0.05,
-               render_workers: int = 2, scheduler: str | None = None):
+               render_workers: int = 2, scheduler: str | None = None, build_workers: int = 1):
     """The Starlette application serving the projects under ``root``; render jobs run
     on ``render_workers`` processes (their frames on the Dask cluster at ``scheduler``
-    when one is given)."""
+    when one is given); rooms rebuild their scenes in ``build_workers`` processes (0:
+    in threads of the server's process)."""
     projects = ProjectStore(root)
     services = Services(projects, workers=render_workers, scheduler=scheduler)
-    rooms = services.make_rooms(debounce=debounce)
+    rooms = services.make_rooms(debounce=debounce, build_workers=build_workers)
     allowed = frozenset(allowed_origins)
 
     async def blocking(fn, *args):

@@ -4,11 +4,14 @@ A :class:`ProjectRoom` is a ``pycrdt-websocket`` YRoom whose updates are persist
 ``pycrdt-store``'s SQLiteYStore in the project's database, each committed before it
 is relayed to the other clients (:mod:`kinegraph.studio.relay`). Every change to the
 document schedules a rebuild, debounced (at most one per ``debounce`` seconds): the
-document is built into a Scene + Animation and exported to glTF in a worker thread
-(never on the event loop), then ``status.scene_version`` (a hash of the document
-that was built) and ``status.errors`` are written back into the document, so every
-client sees them. Status writes do not trigger rebuilds: a build is skipped when
-the document (without ``status``) is unchanged.
+document is built into a Scene + Animation and exported to glTF off the event loop
+(in a worker process of a :class:`~kinegraph.studio.build_pool.BuildPool`, so that
+relaying never waits for an export's GIL; or in a worker thread without one), then
+``status.scene_version`` (a hash of the document that was built) and
+``status.errors`` are written back into the document, so every client sees them.
+Status writes do not trigger rebuilds: a build is skipped when the document
+(without ``status``) is unchanged. One rebuild per room runs at a time; edits that
+arrive meanwhile are coalesced into the next one, which reads the newest document.
 """
 
 from __future__ import annotations
@@ -26,6 +29,7 @@ from pycrdt.store import SQLiteYStore, YDocNotFound
 
 from kinegraph.io.gltf import save_gltf
 from kinegraph.studio import ydoc as Y
+from kinegraph.studio.build_pool import BuildPool, WorkerCrashed
 from kinegraph.studio.builder import Builder
 from kinegraph.studio.relay import CommitFirstRoom
 from kinegraph.studio.schema import TOP_LEVEL
@@ -60,7 +64,7 @@ class _ProjectYStore(SQLiteYStore):
 
 def export_scene(builder: Builder, doc: dict, glb: Path) -> dict:
     """Build ``doc`` and write its glTF to ``glb`` (atomically); the errors. Runs in a
-    worker thread."""
+    build worker process (or a worker thread)."""
     result = builder.build(doc)
     errors = dict(result.errors)
     try:
@@ -72,9 +76,10 @@ def export_scene(builder: Builder, doc: dict, glb: Path) -> dict:
 
 class ProjectRoom:
     """One open project: ``room`` (its YRoom), ``store`` (its YStore), a mesh
-    ``builder``, and the ``version`` of the last scene exported."""
+    ``builder`` (used in this process when there is no ``pool``; its ``assets`` are
+    passed to the pool's worker), and the ``version`` of the last scene exported."""
 
-    def __init__(self, pid: str, projects: ProjectStore, debounce: float):
+    def __init__(self, pid: str, projects: ProjectStore, debounce: float, pool: BuildPool | None = None):
         self.pid = pid
         self.projects = projects
         self.debounce = debounce
@@ -82,6 +87,7 @@ class ProjectRoom:
         # commits each update to the store before relaying it, and screens what comes in
         self.room = CommitFirstRoom(self.store, pid)
         self.builder = Builder()
+        self.pool = pool
         self.version: str | None = None
         self.last_used = time.monotonic()
         self.built = anyio.Event()  # set after the first export
@@ -129,7 +135,14 @@ class ProjectRoom:
         if version == self.version:
             return
         glb = self.projects.scene_path(self.pid)
-        errors = await anyio.to_thread.run_sync(export_scene, self.builder, doc, glb)
+        if self.pool is None:
+            errors = await anyio.to_thread.run_sync(export_scene, self.builder, doc, glb)
+        else:
+            try:
+                errors = await self.pool.build(self.pid, doc, glb, self.builder.assets)
+            except WorkerCrashed as exc:   # the last good scene stays; say why
+                log.error("project %s: %s", self.pid, exc)
+                errors = {"export": str(exc)}
         self.version = version
         with self.ydoc.transaction(origin=SERVER_ORIGIN):
             status = self.ydoc.get("status", type=Map)
@@ -166,11 +179,14 @@ class Rooms:
     """The open projects of a server. :meth:`attach` a task group first (the server's
     lifespan's). A room stays open while clients are connected; ``idle_close``
     seconds after the last one left (and no request used it) it is flushed and closed,
-    and opened again from its database when needed."""
+    and opened again from its database when needed. With ``build_workers`` > 0 the
+    rebuilds run in that many worker processes (:class:`BuildPool`); with 0 in worker
+    threads of this process."""
 
     def __init__(self, projects: ProjectStore, debounce: float = 0.05,
-                 idle_close: float | None = 300.0):
+                 idle_close: float | None = 300.0, build_workers: int = 0):
         self.projects = projects
+        self.pool = BuildPool(build_workers) if build_workers > 0 else None
         self.debounce = debounce
         self.idle_close = idle_close
         self.rooms: dict[str, ProjectRoom] = {}
@@ -188,7 +204,7 @@ class Rooms:
             if room is None:
                 # a damaged database is a ProjectError here, not a failure inside the room
                 await anyio.to_thread.run_sync(self.projects.check_database, pid)
-                room = ProjectRoom(pid, self.projects, self.debounce)
+                room = ProjectRoom(pid, self.projects, self.debounce, self.pool)
                 # each room gets its own task group, so that one failing room is alone
                 await room.open(self._tg)
                 self.rooms[pid] = room
@@ -208,6 +224,8 @@ class Rooms:
             idle = time.monotonic() - room.last_used >= self.idle_close
             if self.rooms.get(pid) is room and not room.room.clients and idle:
                 del self.rooms[pid]
+                if self.pool is not None:
+                    self.pool.forget(pid)
                 try:
                     await room.close()
                 except Exception:
@@ -218,6 +236,8 @@ class Rooms:
         async with lock:
             room = self.rooms.pop(pid, None)
             if room is not None:
+                if self.pool is not None:
+                    self.pool.forget(pid)
                 await room.close()
 
     async def close_all(self) -> None:
@@ -226,3 +246,5 @@ class Rooms:
                 await self.close(pid)
             except Exception:
                 log.exception("project %s: closing its room failed", pid)
+        if self.pool is not None:   # its workers stop (a later build starts new ones)
+            await anyio.to_thread.run_sync(self.pool.shutdown)
