@@ -312,6 +312,23 @@ class _Writer:
             child = self.node(entry, g)
             self.sampled_channel(child, "scale", np.repeat(shown[:, None], 3, axis=1), "STEP", owner=n.path)
 
+    def light_motion(self, gnode: int, slot: int):
+        """Translation and rotation tracks for the light node ``gnode`` when the light
+        at ``slot`` of the animation's lights moves over the samples."""
+        s = self.s
+        if not self.animate or len(s.lights) < 2:
+            return
+        track = [lights[slot] for lights in s.lights]
+        if all(light is track[0] for light in track):
+            return
+        t, q, _ = decompose_many(_light_placements(track))
+        q = continuous_quaternions(q)
+        owner = f"light {slot}"   # in no segment: the film clip only
+        if np.ptp(t, axis=0).max() > 1e-9:
+            self.sampled_channel(gnode, "translation", t, owner=owner)
+        if getattr(track[0], "direction", None) is not None and np.ptp(q, axis=0).max() > 1e-9:
+            self.sampled_channel(gnode, "rotation", q, owner=owner)
+
     def camera(self):
         s = self.s
         cams = s.cameras
@@ -344,10 +361,12 @@ class _Writer:
             self.sampled_channel(g, "rotation", q, owner="camera")
 
     def lights(self):
-        """KHR_lights_punctual lights at their first-sample placement, and the ambient
-        light for the scene extras, their levels fitted to kinegraph's shading (see
-        :mod:`~kinegraph.io.gltf.look`). Each light node keeps kinegraph's own light
-        in its extras for the importer."""
+        """KHR_lights_punctual lights, and the ambient light for the scene extras,
+        their levels fitted to kinegraph's shading at the first sample (see
+        :mod:`~kinegraph.io.gltf.look`). A light whose position or direction moves
+        (bound to follow a node, say) sits on a node with sampled translation and
+        rotation tracks, like other nodes. Each light node keeps kinegraph's own
+        light (at the first sample) in its extras for the importer."""
         s = self.s
         if not s.lights:
             return
@@ -379,7 +398,8 @@ class _Writer:
             lum = 0.2126 * color[0] + 0.7152 * color[1] + 0.0722 * color[2]
             self.ambient_light = {"color": color, "intensity": float(np.pi * g_ambient / max(lum, 1e-9))}
         specs = []
-        for light, level, d in zip(punctual, g, reach):
+        slots = [i for i, light in enumerate(s.lights[0]) if not isinstance(light, AmbientLight)]
+        for slot, light, level, d in zip(slots, punctual, g, reach):
             color = light_color(light)
             lum = 0.2126 * color[0] + 0.7152 * color[1] + 0.0722 * color[2]
             lux = np.pi * level / max(lum, 1e-9)       # the Lambert term divides by π
@@ -409,13 +429,36 @@ class _Writer:
                 spec["spot"] = {"innerConeAngle": inner, "outerConeAngle": outer}
             specs.append(spec)
             entry["extensions"] = {"KHR_lights_punctual": {"light": len(specs) - 1}}
-            self.node(entry, None)
+            node = self.node(entry, None)
+            self.light_motion(node, slot)
         if specs:
             self.doc.setdefault("extensions", {})["KHR_lights_punctual"] = {"lights": specs}
             self.doc["extensionsUsed"] = ["KHR_lights_punctual"]
 
 
 _FITS: dict = {}   # fingerprint of a light fit's inputs → its levels (a studio re-exports often)
+
+
+def _light_placements(lights: list) -> np.ndarray:
+    """(S, 4, 4) placements of one light over the samples: at its position (the
+    origin for a directional light), its −Z axis along its direction."""
+    out = np.tile(np.eye(4), (len(lights), 1, 1))
+    placed: dict = {}
+    for k, light in enumerate(lights):
+        position = getattr(light, "position", None) if not isinstance(light, DirectionalLight) else None
+        eye = np.zeros(3) if position is None else np.asarray(position, dtype=np.float64)
+        direction = getattr(light, "direction", None)
+        key = (tuple(eye), None if direction is None else tuple(direction))
+        if key not in placed:
+            if direction is None:
+                m = np.eye(4)
+                m[:3, 3] = eye
+            else:
+                up = (0.0, 0.0, 1.0) if abs(direction[2]) < 0.99 else (0.0, 1.0, 0.0)
+                m = look_at_matrix(eye, eye + np.asarray(direction, dtype=np.float64), up)
+            placed[key] = m
+        out[k] = placed[key]
+    return out
 
 
 def _fitted_levels(ambient, towards, levels, surfaces):
