@@ -227,3 +227,36 @@ def test_the_server_snapshots_every_200_edits(server):
                 return await until(lambda: http.get(f"/api/projects/{pid}/history").json())
     listed = asyncio.run(main())
     assert [s["author"] for s in listed] == ["auto"] and listed[0]["updates"] == history.EVERY
+
+
+def test_an_asset_in_use_is_409_naming_its_nodes_and_a_free_one_is_deleted(server):
+    pid = new_project(server, "delete assets")
+    folder = Path(server.proc.args[4]) / "assets"
+    tall = TETRAHEDRON.replace(b"v 0 0 1", b"v 0 0 3")   # a file no other test uploads
+    with server.http() as http:
+        tet = http.post(f"/api/projects/{pid}/assets?name=tet.obj", content=tall).json()["asset"]
+        other = new_project(server, "shares it")
+        assert http.post(f"/api/projects/{other}/assets?name=t.obj", content=tall).status_code == 201
+
+    async def use(on: bool):
+        async with client(server, pid) as doc:
+            nodes = doc.get("nodes", type=Map)
+            if on:
+                nodes["pyramid"] = mesh_node({"type": "mesh_asset", "asset": tet})
+            else:
+                del nodes["pyramid"]
+            await asyncio.sleep(0.3)
+    asyncio.run(use(True))
+    with server.http() as http:
+        r = http.delete(f"/api/projects/{pid}/assets/{tet}")
+        assert r.status_code == 409 and "'pyramid'" in r.json()["error"]
+        asyncio.run(use(False))
+        r = http.delete(f"/api/projects/{pid}/assets/{tet}")
+        assert r.status_code == 200 and r.json() == {"deleted": tet, "file_removed": False}
+        assert http.get(f"/api/projects/{pid}/assets").json() == []
+        assert (folder / f"{tet}.obj").is_file()              # the other project still has it
+        assert http.delete(f"/api/projects/{pid}/assets/{tet}").status_code == 404
+        r = http.delete(f"/api/projects/{other}/assets/{tet}")
+        assert r.status_code == 200 and r.json()["file_removed"] is True
+        assert not (folder / f"{tet}.obj").exists() and not (folder / f"{tet}.json").exists()
+        assert http.delete(f"/api/projects/{pid}/assets/not-a-hash").status_code == 400

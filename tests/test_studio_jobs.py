@@ -48,9 +48,19 @@ def render_children(server) -> list[int]:
             cmdline = Path(f"/proc/{child}/cmdline").read_bytes()
         except OSError:
             continue
-        if b"spawn_main" in cmdline:
+        if b"spawn_main" in cmdline and not _build_worker(child):
             out.append(int(child))
     return out
+
+
+def _build_worker(pid) -> bool:
+    """Whether a child is the server's scene build worker (it names itself)."""
+    from kinegraph.studio.build_pool import PROCESS_NAME
+
+    try:
+        return Path(f"/proc/{pid}/comm").read_text().strip() == PROCESS_NAME
+    except OSError:
+        return False
 
 
 def alive(pid: int) -> bool:
@@ -209,3 +219,25 @@ def test_cancel_stops_the_process_and_a_restart_fails_unfinished_jobs(tmp_path):
         assert status["state"] == "failed" and "interrupted" in status["error"]
         assert http.get(f"/api/renders/{job}").json()["state"] == "cancelled"
         assert {j["job"] for j in http.get(f"/api/projects/{pid}/renders").json()} == {job, other}
+
+
+def test_delete_removes_a_final_job_and_refuses_a_running_one(server):
+    pid = new_project(server, "deleted jobs", "vase")
+    renders = Path(server.proc.args[4]) / "renders"
+    with server.http() as http:
+        small = http.post(f"/api/projects/{pid}/renders", json={**SMALL, "format": "gif"}).json()["job"]
+        assert wait_for(http, small, lambda s: s["state"] in FINAL)["state"] == "done"
+        long_job = http.post(f"/api/projects/{pid}/renders",
+                             json={"format": "mp4", "size": [1280, 720], "aa": 16}).json()["job"]
+        r = http.delete(f"/api/renders/{long_job}")
+        assert r.status_code == 409
+        state = http.get(f"/api/renders/{long_job}").json()["state"]
+        assert state in ("queued", "running") and state in r.json()["error"]
+        assert http.post(f"/api/renders/{long_job}/cancel").json()["state"] == "cancelled"
+        for job in (small, long_job):
+            r = http.delete(f"/api/renders/{job}")
+            assert r.status_code == 200 and r.json() == {"deleted": job}
+            assert not (renders / job).exists()
+            assert http.get(f"/api/renders/{job}").status_code == 404
+            assert http.delete(f"/api/renders/{job}").status_code == 404
+        assert http.get(f"/api/projects/{pid}/renders").json() == []

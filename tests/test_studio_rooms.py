@@ -116,3 +116,27 @@ def test_rebuilds_in_a_worker_process_survive_its_crash(tmp_path):
                 await rooms.close_all()
                 tg.cancel_scope.cancel()
     anyio.run(main)
+
+
+def test_a_room_opened_only_by_requests_is_closed_when_idle(tmp_path):
+    """scene.glb, exports and samples open a room without a WebSocket client: it is
+    closed once idle like a room whose clients left; using it again keeps it open."""
+    store = ProjectStore(tmp_path)
+    pid = store.create("vase")
+
+    async def main():
+        async with anyio.create_task_group() as tg:
+            rooms = Rooms(store, idle_close=0.5)
+            rooms.attach(tg)
+            try:
+                room = await rooms.get(pid)          # as an HTTP route does
+                await _until(lambda: room.version is not None)
+                for _ in range(4):                   # requests keep it in use
+                    await anyio.sleep(0.2)
+                    assert await rooms.get(pid) is room
+                await _until(lambda: pid not in rooms.rooms, 10)
+                assert await rooms.get(pid) is not room
+            finally:
+                await rooms.close_all()
+                tg.cancel_scope.cancel()
+    anyio.run(main)

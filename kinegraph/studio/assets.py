@@ -159,3 +159,42 @@ class AssetStore:
             if info is not None:
                 out.append({**info, "name": name, "added": added})
         return out
+
+    def unlink(self, db_path, asset: str, others=()) -> bool:
+        """Forget that the project of ``db_path`` uses ``asset``; the stored file goes
+        too when none of the projects of databases ``others`` uses it any more.
+        Returns whether the file was removed; AssetError when the project has no
+        such asset."""
+        check_hash(asset)
+        db = sqlite3.connect(db_path, timeout=10)
+        try:
+            with db:
+                self._table(db)
+                gone = db.execute("DELETE FROM kinegraph_assets WHERE asset = ?", (asset,)).rowcount
+        finally:
+            db.close()
+        if not gone:
+            raise AssetError(f"asset {asset!r}: no such asset in this project; its assets are "
+                             "listed by GET /api/projects/ID/assets")
+        for other in others:
+            if Path(other) != Path(db_path) and any(a["asset"] == asset for a in self._linked(other)):
+                return False
+        info = self.info(asset)
+        for name in ([f"{asset}.{info['format']}"] if info else []) + [f"{asset}.json"]:
+            (self.folder / name).unlink(missing_ok=True)
+        self._meshes.pop(asset, None)
+        return True
+
+    def _linked(self, db_path) -> list[dict]:
+        """The asset rows of one project's database (none when it cannot be read)."""
+        try:
+            db = sqlite3.connect(f"file:{Path(db_path)}?mode=ro", uri=True, timeout=10)
+        except sqlite3.Error:
+            return []
+        try:
+            rows = db.execute("SELECT asset FROM kinegraph_assets").fetchall()
+        except sqlite3.Error:
+            return []
+        finally:
+            db.close()
+        return [{"asset": r[0]} for r in rows]

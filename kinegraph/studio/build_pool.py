@@ -36,6 +36,17 @@ class WorkerCrashed(RuntimeError):
     """The worker process building a project stopped before it answered."""
 
 
+#: the name a build worker gives itself (Linux: /proc/PID/comm), to tell it from
+#: the render jobs' processes
+PROCESS_NAME = "kinegraph-build"
+
+
+def _named() -> None:
+    """Worker initializer: name the process (where the system lets it)."""
+    with contextlib.suppress(OSError):
+        Path("/proc/self/comm").write_text(PROCESS_NAME)
+
+
 def _warm() -> int:
     """Import what a build needs, once, when the worker starts; its process id."""
     import kinegraph.io.gltf  # noqa: F401
@@ -75,7 +86,7 @@ class BuildPool:
         pool = self._pools[slot]
         if pool is None:
             pool = self._pools[slot] = concurrent.futures.ProcessPoolExecutor(
-                max_workers=1, mp_context=self._context)
+                max_workers=1, mp_context=self._context, initializer=_named)
             pool.submit(_warm)   # imports run while nothing waits for them
         return pool
 

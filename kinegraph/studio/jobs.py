@@ -55,6 +55,10 @@ class JobError(KinegraphError):
     """Bad render settings, or a job that does not exist."""
 
 
+class JobBusy(JobError):
+    """A job that cannot be removed yet: it is queued or running."""
+
+
 def _whole(value, where: str, lo: int, hi: int) -> int:
     if isinstance(value, bool) or not isinstance(value, (int, float)) or value != int(value) \
             or not lo <= value <= hi:
@@ -235,6 +239,18 @@ class JobRunner:
         status.update(state="cancelled", eta=None)
         self._clean(self.folder / job)
         self._save(status)
+        return status
+
+    def delete(self, job: str) -> dict:
+        """Remove a finished, failed or cancelled job and its folder; its last status.
+        A queued or running one is a JobBusy naming its state (cancel it first)."""
+        status = self.get(job)
+        if status["state"] not in FINAL:
+            raise JobBusy(f"render job {job!r} is {status['state']}; cancel it first "
+                          f"(POST /api/renders/{job}/cancel), then delete it")
+        del self.jobs[job]
+        self._changed.pop(job, None)
+        shutil.rmtree(self.folder / job, ignore_errors=True)
         return status
 
     # ------------------------------------------------------------------ running

@@ -16,7 +16,7 @@ from starlette.routing import Route
 
 from kinegraph.errors import KinegraphError
 from kinegraph.studio import evaluate, exports, history
-from kinegraph.studio.assets import MAX_ASSET_BYTES, asset_format
+from kinegraph.studio.assets import MAX_ASSET_BYTES, asset_format, check_hash
 
 
 def safe_filename(name: str, fallback: str) -> str:
@@ -71,6 +71,21 @@ def routes(ctx) -> list[Route]:
         await ctx.blocking(services.assets.link, projects.require(pid), info)
         return JSONResponse({k: info[k] for k in ("asset", "name", "format", "vertices", "faces")},
                             status_code=201)
+
+    async def delete_asset(request):
+        pid = ctx.project_id(request)
+        asset = check_hash(request.path_params["sha"])
+        doc = await services.document(pid)
+        users = sorted(nid for nid, node in (doc.get("nodes") or {}).items()
+                       if isinstance(node, dict) and isinstance(node.get("recipe"), dict)
+                       and node["recipe"].get("type") == "mesh_asset" and node["recipe"].get("asset") == asset)
+        if users:
+            shown = ", ".join(repr(u) for u in users[:20]) + (" …" if len(users) > 20 else "")
+            raise ctx.HTTPError(409, f"asset {asset[:12]}…: still used by node(s) {shown}; give them "
+                                     "another recipe (or delete them) first")
+        others = [projects.db_path(p["id"]) for p in await ctx.blocking(projects.list)]
+        removed = await ctx.blocking(services.assets.unlink, projects.require(pid), asset, others)
+        return JSONResponse({"deleted": asset, "file_removed": removed})
 
     async def list_assets(request):
         pid = ctx.project_id(request)
@@ -143,6 +158,7 @@ def routes(ctx) -> list[Route]:
         Route(base + "/export.{fmt}", h(export), methods=["GET"]),
         Route(base + "/assets", h(upload_asset), methods=["POST"]),
         Route(base + "/assets", h(list_assets), methods=["GET"]),
+        Route(base + "/assets/{sha}", h(delete_asset), methods=["DELETE"]),
         Route(base + "/history", h(list_history), methods=["GET"]),
         Route(base + "/history", h(take_snapshot), methods=["POST"]),
         Route(base + "/history/{sid}", h(snapshot_document), methods=["GET"]),

@@ -1,4 +1,5 @@
-"""HTTP routes of render jobs: submit, list, status, progress events, cancel, result.
+"""HTTP routes of render jobs: submit, list, status, progress events, cancel, result,
+delete.
 
 See :mod:`kinegraph.studio.jobs` for the job lifecycle and ``docs/studio.md`` for the
 contract. Progress is pushed as Server-Sent Events: one ``data: {status JSON}``
@@ -12,7 +13,7 @@ import json
 from starlette.responses import FileResponse, JSONResponse, StreamingResponse
 from starlette.routing import Route
 
-from kinegraph.studio.jobs import check_settings
+from kinegraph.studio.jobs import JobBusy, check_settings
 from kinegraph.studio.project_routes import not_found_as_404
 
 
@@ -51,6 +52,12 @@ def routes(ctx) -> list[Route]:
     async def cancel(request):
         return JSONResponse(jobs.cancel(request.path_params["job"]))  # on the loop, like the runner
 
+    async def delete(request):
+        try:
+            return JSONResponse({"deleted": jobs.delete(request.path_params["job"])["job"]})
+        except JobBusy as exc:   # queued or running: a conflict with its state
+            raise ctx.HTTPError(409, exc.one_line()) from None
+
     async def result(request):
         job = request.path_params["job"]
         path, media = jobs.result(job)
@@ -63,6 +70,7 @@ def routes(ctx) -> list[Route]:
         Route("/api/projects/{pid}/renders", h(submit), methods=["POST"]),
         Route("/api/projects/{pid}/renders", h(of_project), methods=["GET"]),
         Route("/api/renders/{job}", h(status), methods=["GET"]),
+        Route("/api/renders/{job}", h(delete), methods=["DELETE"]),
         Route("/api/renders/{job}/events", h(events), methods=["GET"]),
         Route("/api/renders/{job}/cancel", h(cancel), methods=["POST"]),
         Route("/api/renders/{job}/result", h(result), methods=["GET"]),

@@ -90,6 +90,8 @@ class ProjectRoom:
         self.pool = pool
         self.version: str | None = None
         self.last_used = time.monotonic()
+        self.idle_watch = False     # a task waits to close the room once it is idle
+        self.building = False
         self.built = anyio.Event()  # set after the first export
         self._dirty = anyio.Event()
         self._subscription = None
@@ -124,10 +126,14 @@ class ProjectRoom:
                 await self._dirty.wait()
                 self._dirty = anyio.Event()
                 await anyio.sleep(self.debounce)  # coalesce a burst of edits into one build
+                self.building = True
                 try:
                     await self._rebuild()
                 except Exception:  # never let one project's build take the server down
                     log.exception("project %s: rebuild failed", self.pid)
+                finally:   # a room is in use while it builds: idle from the end on
+                    self.building = False
+                    self.last_used = time.monotonic()
 
     async def _rebuild(self) -> None:
         doc = Y.read(self.ydoc, CONTENT)
@@ -209,27 +215,49 @@ class Rooms:
                 await room.open(self._tg)
                 self.rooms[pid] = room
             room.last_used = time.monotonic()
-            return room
+        # a room opened by HTTP requests alone (scene.glb, exports, samples) has no
+        # client to release it: it is closed once idle like one whose clients left
+        self._watch_idle(pid, room)
+        return room
 
     def release(self, pid: str) -> None:
         """A client of ``pid`` left: close the room once it has been idle long enough."""
         room = self.rooms.get(pid)
-        if room is not None and self.idle_close is not None and not room.room.clients:
+        if room is not None:
             room.last_used = time.monotonic()
+            self._watch_idle(pid, room)
+
+    def _watch_idle(self, pid: str, room: ProjectRoom) -> None:
+        """Close ``room`` once it has no clients and ``idle_close`` seconds passed
+        since it was last used (one waiting task per room)."""
+        if self.idle_close is not None and not room.room.clients and not room.idle_watch:
+            room.idle_watch = True
             self._tg.start_soon(self._close_if_idle, pid, room)
 
     async def _close_if_idle(self, pid: str, room: ProjectRoom) -> None:
-        await anyio.sleep(self.idle_close)
-        async with self._locks.setdefault(pid, anyio.Lock()):
-            idle = time.monotonic() - room.last_used >= self.idle_close
-            if self.rooms.get(pid) is room and not room.room.clients and idle:
-                del self.rooms[pid]
-                if self.pool is not None:
-                    self.pool.forget(pid)
-                try:
-                    await room.close()
-                except Exception:
-                    log.exception("project %s: closing its idle room failed", pid)
+        try:
+            while True:
+                wait = room.last_used + self.idle_close - time.monotonic()
+                if wait > 0:
+                    await anyio.sleep(wait)
+                    continue
+                async with self._locks.setdefault(pid, anyio.Lock()):
+                    if self.rooms.get(pid) is not room or room.room.clients:
+                        return   # closed meanwhile, or a client came: it releases it later
+                    if room.building or time.monotonic() - room.last_used < self.idle_close:
+                        if room.building:
+                            room.last_used = time.monotonic()
+                        continue   # in use again (or building) while the lock was awaited
+                    del self.rooms[pid]
+                    if self.pool is not None:
+                        self.pool.forget(pid)
+                    try:
+                        await room.close()
+                    except Exception:
+                        log.exception("project %s: closing its idle room failed", pid)
+                    return
+        finally:
+            room.idle_watch = False
 
     async def close(self, pid: str) -> None:
         lock = self._locks.setdefault(pid, anyio.Lock())
