@@ -32,6 +32,7 @@ import contextlib
 import multiprocessing as mp
 import os
 import platform
+import re
 import signal
 import socket
 import statistics
@@ -72,7 +73,8 @@ class Server:
         self.started = time.perf_counter()
         self.proc = subprocess.Popen(
             [sys.executable, "-m", "kinegraph", "studio", str(folder), "--port", str(self.port)],
-            env={**os.environ, "PYTHONPATH": str(ROOT)}, stdout=self.log, stderr=subprocess.STDOUT)
+            env={**os.environ, "PYTHONPATH": str(ROOT), "KINEGRAPH_RELAY_STATS": "1"},
+            stdout=self.log, stderr=subprocess.STDOUT)
         self.served = self._wait_served()
         self.served_cpu = _cpu_seconds(self.proc.pid)   # the server's CPU time until then
 
@@ -223,62 +225,105 @@ def bench_end_to_end(rounds: int) -> list[float]:
 
 
 # ---------------------------------------------------------------------------- (b) load
-def _load_worker(port, pid, ids, total, duration, rate, start_at, queue):
-    """Client process: ``ids`` of the ``total`` clients; puts (latencies, sent, got)."""
-    async def main():
-        from pycrdt import Map
+TAG = re.compile(rb"<(\d+):(\d+):(\d+\.\d+)>")
 
-        latencies, sent = [], [0]
-        got = {}
-        async with contextlib.AsyncExitStack() as stack:
-            docs = {}
-            for i in ids:
-                docs[i] = await stack.enter_async_context(yclient(port, pid))
-                docs[i].get("nodes", type=Map)[f"bench-{i}"] = Map({"kind": "group", "sent": 0.0, "seq": -1})
 
-            def observer(me):
-                def on_change(events):
+def _tag(i: int, seq: int) -> str:
+    """What client ``i`` writes as its ``seq``-th edit: its id, the edit's number and
+    the send time, readable in the raw bytes of any update that carries it."""
+    return f"<{i}:{seq}:{time.time():.6f}>"
+
+
+async def _verifier(port, pid, i, total, t_end, rate, out):
+    """A full client: a pycrdt Provider applies every update to its Y.Doc; an arrival
+    is an observed change of another client's ``tag``."""
+    from pycrdt import Map
+
+    async with yclient(port, pid) as doc:
+        nodes = doc.get("nodes", type=Map)
+        nodes[f"bench-{i}"] = Map({"kind": "group", "tag": ""})
+
+        def on_change(events):
+            now = time.time()
+            for event in events:
+                if "tag" not in getattr(event, "keys", {}):
+                    continue
+                m = TAG.fullmatch(str(event.target.get("tag", "")).encode())
+                if m and int(m[1]) != i:
+                    out["full_latencies"].append(now - float(m[3]))
+                    out["got"].add((i, int(m[1]), int(m[2])))
+        sub = nodes.observe_deep(on_change)
+        await _edits(doc, nodes[f"bench-{i}"], i, total, t_end, rate, out, None)
+        await asyncio.sleep(3.0)   # let the last updates arrive
+        nodes.unobserve(sub)
+        # the document it ends with holds every client's last edit
+        out["final"][i] = {k: str(v.get("tag", "")) for k, v in nodes.items() if k.startswith("bench-")}
+
+
+async def _raw(port, pid, i, total, t_end, rate, out):
+    """A cheap client: it makes its own edits with a small Y.Doc of its own, sends
+    them as Yjs sync updates, and reads what the server relays as raw WebSocket frames
+    without applying them: an arrival is another client's tag found in a frame."""
+    import websockets
+    from pycrdt import Doc, Map, create_update_message
+    from websockets.asyncio.client import connect
+
+    async with connect(f"ws://127.0.0.1:{port}/yjs/{pid}", max_size=None) as ws:
+        doc = Doc()
+        pending = []
+        doc.observe(lambda event: pending.append(event.update))
+        nodes = doc.get("nodes", type=Map)
+        nodes[f"bench-{i}"] = Map({"kind": "group", "tag": ""})
+
+        async def flush():
+            while pending:
+                await ws.send(create_update_message(pending.pop(0)))
+
+        async def receive():
+            with contextlib.suppress(websockets.ConnectionClosed):
+                async for frame in ws:
                     now = time.time()
-                    for event in events:
-                        keys = getattr(event, "keys", {})
-                        if "sent" not in keys:
-                            continue
-                        node = event.target
-                        who = node.get("who")
-                        if who is None or who == me:
-                            continue
-                        latencies.append(now - node["sent"])
-                        got[(who, int(node["seq"]))] = got.get((who, int(node["seq"])), 0) + 1
-                return on_change
+                    for m in TAG.finditer(bytes(frame)):
+                        if int(m[1]) != i and (i, int(m[1]), int(m[2])) not in out["got"]:
+                            out["got"].add((i, int(m[1]), int(m[2])))
+                            out["latencies"].append(now - float(m[3]))
+        reader = asyncio.create_task(receive())
+        await flush()
+        await _edits(doc, nodes[f"bench-{i}"], i, total, t_end, rate, out, flush)
+        await asyncio.sleep(3.0)   # let the last updates arrive
+        reader.cancel()
 
-            maps = {i: docs[i].get("nodes", type=Map) for i in ids}
-            subs = [maps[i].observe_deep(observer(i)) for i in ids]
-            await asyncio.sleep(max(0.0, start_at - time.time()))
-            t_end = time.time() + duration
-            period = 1.0 / rate
 
-            async def edit(i):
-                node = docs[i].get("nodes", type=Map)[f"bench-{i}"]
-                seq = 0
-                await asyncio.sleep(period * (i / total))   # spread the clients over a period
-                while time.time() < t_end:
-                    with docs[i].transaction():
-                        node["who"] = i
-                        node["seq"] = seq
-                        node["sent"] = time.time()
-                    sent[0] += 1
-                    seq += 1
-                    await asyncio.sleep(period)
-            await asyncio.gather(*(edit(i) for i in ids))
-            await asyncio.sleep(3.0)   # let the last updates arrive
-            for i, sub in zip(ids, subs, strict=True):
-                maps[i].unobserve(sub)
-        return latencies, sent[0], got
+async def _edits(doc, node, i, total, t_end, rate, out, flush):
+    period = 1.0 / rate
+    seq = 0
+    await asyncio.sleep(max(0.0, out["start_at"] - time.time()) + period * (i / total))  # spread out
+    while time.time() < t_end:
+        with doc.transaction():
+            node["tag"] = _tag(i, seq)
+        if flush is not None:
+            await flush()
+        out["sent"][i] = seq + 1
+        seq += 1
+        await asyncio.sleep(period)
+
+
+def _load_worker(port, pid, ids, verifiers, total, duration, rate, start_at, queue):
+    """Client process: clients ``ids`` (those in ``verifiers`` full ones, the others
+    raw); puts what they measured."""
+    async def main():
+        out = {"latencies": [], "full_latencies": [], "got": set(), "sent": {}, "final": {},
+               "start_at": start_at}
+        t_end = start_at + duration
+        await asyncio.gather(*((_verifier if i in verifiers else _raw)(port, pid, i, total, t_end, rate, out)
+                               for i in ids))
+        del out["start_at"]
+        return out
 
     queue.put(asyncio.run(main()))
 
 
-def bench_load(clients: int, duration: float, rate: float, processes: int) -> dict:
+def bench_load(clients: int, duration: float, rate: float, processes: int, verifiers: int) -> dict:
     folder = Path(tempfile.mkdtemp()) / "projects"
     server = Server(folder)
     try:
@@ -286,37 +331,77 @@ def bench_load(clients: int, duration: float, rate: float, processes: int) -> di
         ctx = mp.get_context("spawn")
         queue = ctx.Queue()
         start_at = time.time() + 10 + clients * 0.1   # every client connected by then
-        groups = [list(range(clients))[k::processes] for k in range(processes)]
-        workers = [ctx.Process(target=_load_worker, args=(server.port, pid, g, clients, duration, rate,
-                                                          start_at, queue)) for g in groups]
+        full = set(range(min(verifiers, clients)))
+        # the verifiers in a process of their own (they cost the most), the rest spread
+        groups = [sorted(full)] if full and processes > 1 else []
+        rest = [i for i in range(clients) if i not in full or not groups]
+        k = processes - len(groups)
+        groups += [rest[j::k] for j in range(k) if rest[j::k]]
+        workers = [ctx.Process(target=_load_worker, args=(server.port, pid, g, full, clients, duration,
+                                                          rate, start_at, queue)) for g in groups]
         for w in workers:
             w.start()
-        cpu0 = _cpu_seconds(server.proc.pid)
+        time.sleep(max(0.0, start_at - time.time()))
+        cpu0, wcpu0 = _cpu_seconds(server.proc.pid), _worker_cpu_seconds(server.proc.pid)
         results = [queue.get(timeout=duration + 300) for _ in workers]
-        cpu1 = _cpu_seconds(server.proc.pid)
+        cpu1, wcpu1 = _cpu_seconds(server.proc.pid), _worker_cpu_seconds(server.proc.pid)
         for w in workers:
             w.join()
     finally:
         server.stop()
-    latencies = [x for r in results for x in r[0]]
-    sent = sum(r[1] for r in results)
-    got = {}
+    log_text = Path(server.log.name).read_text(errors="replace")
+    relay = [line.split(": ", 2)[-1] for line in log_text.splitlines() if "taken → committed" in line]
+    latencies = sorted(x for r in results for x in r["latencies"])          # raw clients
+    full_latencies = sorted(x for r in results for x in r["full_latencies"])
+    got = set().union(*(r["got"] for r in results))
+    sent = {}
+    final = {}
     for r in results:
-        for k, v in r[2].items():
-            got[k] = got.get(k, 0) + v
-    # an arrival that Yjs coalesced (a newer value of the same field arrived first) counts
-    # as not seen; report how many of the expected arrivals were observed
-    expected = sent * (clients - 1)
-    print(f"(b) {clients} clients editing one luxo project for {duration:.0f} s at {rate:g} updates/s "
-          f"each ({processes} client processes):")
-    print(f"    updates sent {sent} ({sent / duration:.0f}/s), relayed to {clients - 1} others: "
-          f"{len(latencies)} arrivals of {expected} ({100 * len(latencies) / max(expected, 1):.1f} %), "
-          f"{len(latencies) / duration:.0f} deliveries/s")
-    print(f"    send → arrival at another client: p50 {ms(percentile(latencies, 50))}  "
-          f"p99 {ms(percentile(latencies, 99))}  max {ms(max(latencies, default=float('nan')))}")
+        sent.update(r["sent"])
+        final.update(r["final"])
+    total_sent = sum(sent.values())
+    # every client should see every edit of every other client (raw clients: every
+    # relayed frame; verifiers: Yjs may coalesce two values of a field that arrive
+    # together into one change, so their count is a lower bound)
+    expected = {(r, who, seq) for r in range(clients) for who, n in sent.items() if who != r for seq in range(n)}
+    raw_expected = {e for e in expected if e[0] not in full}
+    missing_raw = raw_expected - got
+    last = {f"bench-{who}": n - 1 for who, n in sent.items()}
+    stale = [(v, node) for v, nodes_ in final.items() for node, n in last.items()
+             if not (m := TAG.fullmatch(nodes_.get(node, "").encode())) or int(m[2]) != n]
+    print(f"(b) {clients} clients ({len(full)} full pycrdt clients, {clients - len(full)} raw-frame clients) "
+          f"editing one luxo project for {duration:.0f} s at {rate:g} updates/s each "
+          f"({len(groups)} client processes):")
+    print(f"    updates sent {total_sent} ({total_sent / duration:.0f}/s), relayed to {clients - 1} others: "
+          f"{len(got)} arrivals of {len(expected)} ({100 * len(got) / max(len(expected), 1):.1f} %), "
+          f"{len(got) / duration:.0f} deliveries/s; raw clients missed {len(missing_raw)} of "
+          f"{len(raw_expected)}; verifiers ended with every client's last edit: {not stale}")
+    if latencies:
+        print(f"    send → arrival at a raw client (frame received): p50 {ms(percentile(latencies, 50))}  "
+              f"p99 {ms(percentile(latencies, 99))}  max {ms(max(latencies))}  ({len(latencies)} arrivals)")
+    if full_latencies:
+        print(f"    send → applied in a full client's Y.Doc: p50 {ms(percentile(full_latencies, 50))}  "
+              f"p99 {ms(percentile(full_latencies, 99))}  max {ms(max(full_latencies))}  "
+              f"({len(full_latencies)} arrivals)")
+    for line in relay:
+        print(f"    server relay (its own count): {line}")
     print(f"    server CPU time during the run: {cpu1 - cpu0:.1f} s ({100 * (cpu1 - cpu0) / duration:.0f} % "
-          "of one core, start-up of the clients included)")
-    return {"latencies": latencies, "sent": sent}
+          f"of one core); its build worker {wcpu1 - wcpu0:.1f} s; load average {os.getloadavg()[0]:.1f}")
+    return {"latencies": latencies, "full_latencies": full_latencies, "sent": total_sent}
+
+
+def _worker_cpu_seconds(pid: int) -> float:
+    """CPU time of the server's scene build workers (its children that name
+    themselves so)."""
+    from kinegraph.studio.build_pool import PROCESS_NAME
+
+    total = 0.0
+    with contextlib.suppress(OSError):
+        for child in Path(f"/proc/{pid}/task/{pid}/children").read_text().split():
+            with contextlib.suppress(OSError):
+                if Path(f"/proc/{child}/comm").read_text().strip() == PROCESS_NAME:
+                    total += _cpu_seconds(int(child))
+    return total
 
 
 def _cpu_seconds(pid: int) -> float:
@@ -367,7 +452,10 @@ def main(argv=None) -> None:
     parser.add_argument("--duration", type=float, default=30.0, help="load test length, s (default 30)")
     parser.add_argument("--clients", type=int, default=50)
     parser.add_argument("--rate", type=float, default=2.0, help="updates per second per client")
-    parser.add_argument("--processes", type=int, default=4, help="client processes for the load test")
+    parser.add_argument("--processes", type=int, default=3, help="client processes for the load test")
+    parser.add_argument("--verifiers", type=int, default=2,
+                        help="load-test clients that apply every update to a Y.Doc (the others read raw "
+                             "frames; --verifiers 50 makes them all full clients)")
     parser.add_argument("--rounds", type=int, default=40, help="rebuild rounds")
     parser.add_argument("--rooms", type=int, default=100)
     parser.add_argument("--starts", type=int, default=5)
@@ -381,7 +469,7 @@ def main(argv=None) -> None:
         bench_rebuild(args.rounds)
         bench_end_to_end(max(10, args.rounds // 2))
     if "load" in args.only:
-        bench_load(args.clients, args.duration, args.rate, args.processes)
+        bench_load(args.clients, args.duration, args.rate, args.processes, args.verifiers)
     if "memory" in args.only or "startup" in args.only:
         bench_memory_and_startup(args.rooms, args.starts, args.room_template)
 

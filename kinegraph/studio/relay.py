@@ -25,6 +25,8 @@ from __future__ import annotations
 
 import json
 import logging
+import time
+from collections import deque
 
 import anyio
 from pycrdt import Decoder, YMessageType, create_update_message, merge_updates, read_message
@@ -91,6 +93,11 @@ class CommitFirstRoom(YRoom):
         self.applied = 0     # updates the document has taken and queued for commit
         self.committed = 0   # of those, committed to the store (then relayed)
         self.dropped = 0     # incoming messages dropped as malformed
+        # diagnosis: when each queued update was taken, and the last waits from that
+        # to its commit (seconds) with the size of the batch it was committed in
+        self._taken: deque = deque()
+        self.waits: deque = deque(maxlen=100_000)
+        self.batches = 0
         self._commit = anyio.Event()
         self.on_message = self._screen
         self.on_message_error = self._message_error
@@ -136,7 +143,18 @@ class CommitFirstRoom(YRoom):
             return
         except Exception:   # the room is stopping
             return
+        self._taken.append(time.perf_counter())
         self.applied += 1
+
+    def relay_stats(self) -> str | None:
+        """One line on the updates relayed so far: how many, in how many commits, and
+        the wait from taking an update to its commit (then it is sent), p50/p99."""
+        if not self.waits:
+            return None
+        waits = sorted(self.waits)
+        p50, p99 = waits[len(waits) // 2], waits[min(len(waits) - 1, int(0.99 * len(waits)))]
+        return (f"{self.committed} updates in {self.batches} commits; taken → committed "
+                f"p50 {1e3 * p50:.1f} ms, p99 {1e3 * p99:.1f} ms (last {len(waits)})")
 
     async def committed_up_to(self, count: int) -> None:
         """Return once ``count`` updates are committed."""
@@ -172,6 +190,11 @@ class CommitFirstRoom(YRoom):
                         break
                 merged = batch[0] if len(batch) == 1 else merge_updates(*batch)
                 await self._write(merged)
+                now = time.perf_counter()
+                for _ in batch:
+                    if self._taken:
+                        self.waits.append(now - self._taken.popleft())
+                self.batches += 1
                 self.committed += len(batch)
                 self._commit.set()
                 self._commit = anyio.Event()

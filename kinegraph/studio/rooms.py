@@ -20,6 +20,7 @@ import contextlib
 import hashlib
 import json
 import logging
+import os
 import time
 from pathlib import Path
 
@@ -167,6 +168,10 @@ class ProjectRoom:
 
     async def close(self) -> None:
         """Flush, disconnect the clients (they reconnect to a fresh room) and stop."""
+        stats = self.room.relay_stats()
+        if stats is not None:   # shown when asked for (benchmarks/studio_bench.py does)
+            (log.warning if os.environ.get("KINEGRAPH_RELAY_STATS") else log.info)(
+                "project %s: %s", self.pid, stats)
         try:
             await self.flush()
             for channel in list(self.room.clients):
