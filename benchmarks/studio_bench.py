@@ -7,11 +7,19 @@ load, memory per idle room, and start-up time.
     with the room's warm builder (meshes cached by recipe) and with a new builder
     (a cold build, every mesh made again). Also end to end: a Yjs client's edit of a
     key until its ``status.scene_version`` changes (includes the 50 ms debounce).
-(b) load: ``--clients`` real Yjs clients (pycrdt Provider over ``websockets``, spread
-    over ``--processes`` client processes) edit one luxo project for ``--duration``
-    seconds, each setting its own node's fields ``--rate`` times a second. For every
+(b) load: ``--clients`` Yjs clients (over ``--processes`` client processes) edit one
+    luxo project for ``--duration`` seconds, each setting its own node's ``tag``
+    (``<client:seq:send time>``) ``--rate`` times a second. ``--verifiers`` of them
+    are full clients (a pycrdt Provider applies every update to a Y.Doc; at the end
+    their documents must hold every client's last edit); the others are raw-frame
+    clients: they make their edits with a Y.Doc of their own and send them as Yjs
+    sync updates, but only search the frames the server relays for tags, without
+    applying them — so the measurement is not limited by 50 Y.Docs decoding every
+    update on two cores. Every (receiver, sender, seq) delivery is counted; for every
     update, the time from its send to its arrival at every other client (wall clock,
-    one machine), p50/p99, and the updates per second the server relayed.
+    one machine), p50/p99; the server's own wait from taking an update to its commit
+    (logged at room close with KINEGRAPH_RELAY_STATS=1); the updates per second; the
+    CPU time of the server and of its build worker.
 (c) memory: the server's resident set with 100 rooms open and idle (luxo projects,
     or ``--room-template``, each built once), against the server with none.
 (d) start-up: ``kinegraph studio DIR`` until ``GET /`` answers 200, with an empty
@@ -19,7 +27,7 @@ load, memory per idle room, and start-up time.
     installed package).
 
 Run:  .venv/bin/python benchmarks/studio_bench.py [--duration 30] [--clients 50]
-      [--rate 2] [--processes 4] [--rooms 100] [--room-template luxo]
+      [--rate 2] [--processes 3] [--verifiers 2] [--rooms 100] [--room-template luxo]
       [--only rebuild load memory startup]
 """
 
@@ -96,6 +104,22 @@ class Server:
             if line.startswith("VmRSS:"):
                 return int(line.split()[1]) / 1024
         return float("nan")
+
+    def worker_rss_mb(self) -> float:
+        """The resident set of the server's scene build workers."""
+        from kinegraph.studio.build_pool import PROCESS_NAME
+
+        total = 0.0
+        pid = self.proc.pid
+        with contextlib.suppress(OSError):
+            for child in Path(f"/proc/{pid}/task/{pid}/children").read_text().split():
+                with contextlib.suppress(OSError):
+                    if Path(f"/proc/{child}/comm").read_text().strip() != PROCESS_NAME:
+                        continue
+                    for line in Path(f"/proc/{child}/status").read_text().splitlines():
+                        if line.startswith("VmRSS:"):
+                            total += int(line.split()[1]) / 1024
+        return total
 
     def stop(self) -> None:
         if self.proc.poll() is None:
@@ -425,17 +449,18 @@ def bench_memory_and_startup(rooms: int, starts: int, room_template: str = "luxo
     server = Server(folder)
     try:
         time.sleep(1.0)
-        base = server.rss_mb()
+        base, base_worker = server.rss_mb(), server.worker_rss_mb()
         pids = [new_project(server, f"room {i}", room_template) for i in range(rooms)]
         with httpx.Client(base_url=server.base, timeout=120) as http:
             for pid in pids:   # each room built once, then idle
                 http.get(f"/api/projects/{pid}/scene.glb").raise_for_status()
         time.sleep(1.0)
-        full = server.rss_mb()
+        full, full_worker = server.rss_mb(), server.worker_rss_mb()
     finally:
         server.stop()
     print(f"(c) memory: server alone {base:.0f} MB; with {rooms} idle {room_template} rooms {full:.0f} MB "
-          f"({(full - base) / rooms:.2f} MB per room)")
+          f"({(full - base) / rooms:.2f} MB per room); its build worker {base_worker:.0f} → "
+          f"{full_worker:.0f} MB ({(full_worker - base_worker) / rooms:.2f} MB per room: builders, meshes)")
     loaded = []
     for _ in range(starts):
         server = Server(folder)
