@@ -148,7 +148,7 @@ def test_a_bad_value_raises_the_per_frame_error():
 def test_sampled_tree_equals_the_frame_by_frame_one(name, monkeypatch):
     anim = SCENES[name]()
     fast = sampling.sample(anim)
-    monkeypatch.setattr(sampling, "evaluate_many", lambda animation, times: None)
+    monkeypatch.setattr(sampling, "evaluate_grid", lambda animation, times: None)
     slow = sampling.sample(anim)
     assert [n.path for n in fast.nodes] == [n.path for n in slow.nodes]
     for a, b in zip(fast.nodes, slow.nodes):

@@ -50,6 +50,14 @@ def evaluate_many(animation, times) -> list[Frame] | None:
     """The frames of ``animation`` at ``times`` (seconds, a 1-D array), equal to
     ``[animation.evaluate(t) for t in times]``; None when the scene must be
     evaluated frame by frame (it holds Models, or a value would be refused)."""
+    grid = evaluate_grid(animation, times)
+    return None if grid is None else grid[0]
+
+
+def evaluate_grid(animation, times) -> tuple[list[Frame], np.ndarray] | None:
+    """:func:`evaluate_many`'s frames and the local matrices (S, K, 4, 4) of every
+    instance (in the frames' ``instance_paths`` order, the same at every time);
+    None as for :func:`evaluate_many`."""
     times = np.asarray(times, dtype=np.float64).reshape(-1)
     if len(times) == 0 or not np.all(np.isfinite(times)):
         return None
@@ -61,7 +69,8 @@ def evaluate_many(animation, times) -> list[Frame] | None:
     if anim._has_models or any(isinstance(groups[k][0].target, Model) for k in loose):
         return None
     try:
-        return _Bulk(anim, times, groups, packed, loose, inst).frames()
+        bulk = _Bulk(anim, times, groups, packed, loose, inst)
+        return bulk.frames(), bulk.local
     except _PerFrame:
         return None
 
@@ -165,8 +174,8 @@ class _Bulk:
             for k in range(s_count):
                 node_looks = [(t, paths, v[k]) for t, paths, v in looks if isinstance(t, Node)]
                 camera_looks = [v[k] for t, _, v in looks if not isinstance(t, Node)]
-                lk, wk = local[k].copy(), world[k]
-                world[k], aims[k] = anim._look(inst, rows, lk, wk, node_looks, camera_looks)
+                world[k], aims[k] = anim._look(inst, rows, local[k], world[k], node_looks, camera_looks)
+        self.local = local   # turned by the look-ats
         return self.assemble(world, row_changes, per_sample, aims)
 
     def apply_packed(self, local: np.ndarray) -> None:

@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from kinegraph import budgets, validate
-from kinegraph.animation.batch import evaluate_many
+from kinegraph.animation.batch import evaluate_grid
 from kinegraph.animation.binding import ChannelMotion, CurveMotion
 from kinegraph.animation.plan import node_properties, packable
 from kinegraph.errors import FormatError
@@ -196,7 +196,8 @@ def sample(animation, samples: float | None = None, times=None) -> Sampled:
     cameras, lights = [], []
     # every binding over the whole grid at once; frame by frame (a long export shows
     # a bar on a terminal, nothing in pipes and tests) when the scene holds Models
-    frames = evaluate_many(animation, times)
+    grid = evaluate_grid(animation, times)
+    frames, rows_local = grid if grid is not None else (None, None)
     if frames is None:
         frames = (animation.evaluate(float(t))
                   for t in progress(times, total=len(times), label="sampling", unit="sample"))
@@ -230,20 +231,26 @@ def sample(animation, samples: float | None = None, times=None) -> Sampled:
     order = _tree_order([order[i] for i in depth_sorted])
     index = {p: i for i, p in enumerate(order)}
     s_count, k = len(times), len(order)
-    world_all = np.tile(np.eye(4), (s_count, k, 1, 1))
-    present = np.zeros((s_count, k), dtype=bool)
-    layout_of = np.asarray(layout_of)
-    for j, (_, where) in enumerate(layouts):
-        samples = np.flatnonzero(layout_of == j)
-        rows = [index[p] for p in where]
-        world_all[np.ix_(samples, rows)] = np.stack([worlds[s] for s in samples])[:, list(where.values())]
-        present[np.ix_(samples, rows)] = True
     parent = np.array([index.get(p.rsplit("/", 1)[0], -1) if "/" in p else -1 for p in order])
-    local = world_all.copy()
-    has_parent = parent >= 0
-    if has_parent.any():
-        pw = world_all[:, parent[has_parent]]
-        local[:, has_parent] = _relative(pw, world_all[:, has_parent])
+    if rows_local is not None:
+        # evaluated in bulk: one instance table throughout, whose local matrices are known
+        local = np.empty((s_count, k, 4, 4))
+        local[:, [index[p] for p in layouts[0][0]]] = rows_local
+        present = np.ones((s_count, k), dtype=bool)
+    else:
+        world_all = np.tile(np.eye(4), (s_count, k, 1, 1))
+        present = np.zeros((s_count, k), dtype=bool)
+        layout_of = np.asarray(layout_of)
+        for j, (_, where) in enumerate(layouts):
+            samples = np.flatnonzero(layout_of == j)
+            rows = [index[p] for p in where]
+            world_all[np.ix_(samples, rows)] = np.stack([worlds[s] for s in samples])[:, list(where.values())]
+            present[np.ix_(samples, rows)] = True
+        local = world_all.copy()
+        has_parent = parent >= 0
+        if has_parent.any():
+            pw = world_all[:, parent[has_parent]]
+            local[:, has_parent] = _relative(pw, world_all[:, has_parent])
 
     # where an instance is absent, hold its nearest present transform (so nothing
     # drifts while it is hidden or about to appear) and collapse it with scale 0
