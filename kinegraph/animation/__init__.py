@@ -16,7 +16,10 @@ The package keeps data apart from evaluation:
 * :mod:`~kinegraph.animation.look_at` — the look-at constraint (a node or the camera
   facing a node), resolved after the other motion of each pose;
 * :mod:`~kinegraph.animation.animation` — the :class:`Animation` document and its
-  :meth:`~Animation.evaluate` (and how edits to the scene are seen).
+  :meth:`~Animation.evaluate` (and how edits to the scene are seen);
+* :mod:`~kinegraph.animation.batch` — the same frames at many times at once
+  (:meth:`~Animation.evaluate_many`: each binding over the whole time grid, what
+  exporters sample).
 
 Targets and properties
 ----------------------

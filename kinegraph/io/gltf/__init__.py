@@ -31,7 +31,9 @@ Conventions
   functions, Model DOFs) is sampled (``samples`` per second) into LINEAR keys.
   Time-varying geometry is a set of morph targets (one per sample after the first)
   when the topology stays the same, otherwise a flipbook: one child node per distinct
-  mesh, switched by STEP scale keys (1 shown, 0 hidden). One glTF animation ``film``
+  mesh, switched by STEP scale keys (1 shown, 0 hidden). A light whose position or
+  direction is animated (a lamp's bulb following its head) is on a node with sampled
+  translation and rotation keys. One glTF animation ``film``
   covers the whole animation; one more per storyboard segment/actor label holds the
   keys inside that segment, its times counted from the segment's start (every clip
   starts at 0; ``scene.extras.kinegraph.segments`` gives each segment's start and end
