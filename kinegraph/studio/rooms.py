@@ -21,6 +21,7 @@ import hashlib
 import json
 import logging
 import os
+import sqlite3
 import time
 from pathlib import Path
 
@@ -53,6 +54,7 @@ class _ProjectYStore(SQLiteYStore):
     def __init__(self, db_path: Path):
         super().__init__("project", log=log)
         self.db_path = str(db_path)  # read by SQLiteYStore as an attribute
+        self._writer: sqlite3.Connection | None = None   # see write
 
     async def _init_db(self):
         await super()._init_db()
@@ -61,6 +63,36 @@ class _ProjectYStore(SQLiteYStore):
         # commit (4–10 ms each here); only an OS crash or power loss can lose the last
         # commits. The database stays consistent either way.
         await self._db.execute("PRAGMA synchronous=NORMAL")
+
+    async def write(self, data: bytes) -> None:
+        """Store an update: one row of pycrdt-store's ``yupdates`` table, inserted and
+        committed in one worker-thread call through a connection of its own. (The
+        library's write takes several thread round trips per update — its cursor,
+        its squash and size checks, its insert, its commit — and rebuilds a checkpoint
+        every 100 writes on the event loop; each round trip waits for a core on a busy
+        machine, and the relay waits for the commit. Its reads ignore checkpoints, and
+        this store sets no squashing or size limit, so the row is all it would
+        keep.)"""
+        if self.db_initialized is None:
+            raise RuntimeError("YStore not started")
+        await self.db_initialized.wait()
+        metadata = await self.get_metadata()
+        async with self.lock:
+            await anyio.to_thread.run_sync(self._insert, data, metadata, time.time())
+
+    def _insert(self, data: bytes, metadata: bytes, stamp: float) -> None:
+        if self._writer is None:
+            self._writer = sqlite3.connect(self.db_path, timeout=30, check_same_thread=False)
+            self._writer.execute("PRAGMA synchronous=NORMAL")
+        with self._writer:   # one transaction, committed on leaving
+            self._writer.execute("INSERT INTO yupdates VALUES (?, ?, ?, ?)",
+                                 (self.path, data, metadata, stamp))
+
+    async def stop(self) -> None:
+        await super().stop()
+        if self._writer is not None:
+            await anyio.to_thread.run_sync(self._writer.close)
+            self._writer = None
 
 
 def export_scene(builder: Builder, doc: dict, glb: Path) -> dict:
