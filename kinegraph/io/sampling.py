@@ -194,13 +194,13 @@ def sample(animation, samples: float | None = None, times=None) -> Sampled:
     order: list[str] = []
     seen: set = set()
     cameras, lights = [], []
-    # every binding over the whole grid at once; frame by frame (a long export shows
-    # a bar on a terminal, nothing in pipes and tests) when the scene holds Models
+    # every binding over the whole grid at once; frame by frame when the scene holds
+    # Models (a long export shows a bar on a terminal, nothing in pipes and tests)
     grid = evaluate_grid(animation, times)
     frames, rows_local = grid if grid is not None else (None, None)
     if frames is None:
-        frames = (animation.evaluate(float(t))
-                  for t in progress(times, total=len(times), label="sampling", unit="sample"))
+        frames = (animation.evaluate(float(t)) for t in times)
+    frames = progress(frames, total=len(times), label="sampling", unit="sample")
     # Consecutive frames often share their instance list and draw list (the same
     # objects): each distinct one is read once. (index of the instance list, rows,
     # draw dict) per sample; ``worlds`` the world matrices per sample.
