@@ -29,7 +29,7 @@ from typing import Any
 import numpy as np
 
 from kinegraph import validate
-from kinegraph.animation import framing, look_at, pose, targets
+from kinegraph.animation import batch, framing, look_at, pose, targets
 from kinegraph.animation.binding import Binding, label
 from kinegraph.animation.frame import Frame, check_framable
 from kinegraph.animation.plan import PackedChannels
@@ -326,8 +326,6 @@ class Animation:
         matrices of all samples are composed together (see
         :mod:`kinegraph.animation.batch`); scenes holding Models, whose instance
         table is rebuilt per configuration, are evaluated frame by frame."""
-        from kinegraph.animation import batch  # batch reads this module's caches
-
         times = np.atleast_1d(np.asarray(times, dtype=np.float64)).reshape(-1)
         frames = batch.evaluate_many(self, times)
         return frames if frames is not None else [self.evaluate(float(t)) for t in times]

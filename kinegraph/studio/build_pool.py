@@ -26,6 +26,9 @@ from pathlib import Path
 
 import anyio
 
+from kinegraph.io.gltf import save_gltf
+from kinegraph.studio.builder import Builder
+
 log = logging.getLogger("kinegraph.studio")
 
 # per worker process: project id → its Builder
@@ -47,19 +50,26 @@ def _named() -> None:
         Path("/proc/self/comm").write_text(PROCESS_NAME)
 
 
-def _warm() -> int:
-    """Import what a build needs, once, when the worker starts; its process id."""
-    import kinegraph.io.gltf  # noqa: F401
-    import kinegraph.studio.builder  # noqa: F401
+def export_scene(builder: Builder, doc: dict, glb: Path) -> dict:
+    """Build ``doc`` and write its glTF to ``glb`` (atomically); the errors. Runs in a
+    build worker process (or a worker thread)."""
+    result = builder.build(doc)
+    errors = dict(result.errors)
+    try:
+        save_gltf(result.animation, glb)   # atomic: the last good scene stays until a new one is whole
+    except Exception as exc:  # keep the last good scene; say why on the status line
+        errors["export"] = " ".join(f"glTF export failed: {exc}".split())[:500]
+    return errors
 
+
+def _warm() -> int:
+    """A first task, so that a worker starts (and imports this module) before a build
+    waits for it; its process id."""
     return os.getpid()
 
 
 def _build(pid: str, doc_json: str, glb: str, assets: str | None) -> dict:
     """In the worker: build project ``pid``'s document, write ``glb``; the errors."""
-    from kinegraph.studio.builder import Builder
-    from kinegraph.studio.rooms import export_scene
-
     builder = _BUILDERS.get(pid)
     if builder is None:
         builder = _BUILDERS[pid] = Builder(assets=assets)

@@ -29,9 +29,8 @@ import anyio
 from pycrdt import Map
 from pycrdt.store import SQLiteYStore, YDocNotFound
 
-from kinegraph.io.gltf import save_gltf
 from kinegraph.studio import ydoc as Y
-from kinegraph.studio.build_pool import BuildPool, WorkerCrashed
+from kinegraph.studio.build_pool import BuildPool, WorkerCrashed, export_scene
 from kinegraph.studio.builder import Builder
 from kinegraph.studio.relay import CommitFirstRoom
 from kinegraph.studio.schema import TOP_LEVEL
@@ -93,18 +92,6 @@ class _ProjectYStore(SQLiteYStore):
         if self._writer is not None:
             await anyio.to_thread.run_sync(self._writer.close)
             self._writer = None
-
-
-def export_scene(builder: Builder, doc: dict, glb: Path) -> dict:
-    """Build ``doc`` and write its glTF to ``glb`` (atomically); the errors. Runs in a
-    build worker process (or a worker thread)."""
-    result = builder.build(doc)
-    errors = dict(result.errors)
-    try:
-        save_gltf(result.animation, glb)   # atomic: the last good scene stays until a new one is whole
-    except Exception as exc:  # keep the last good scene; say why on the status line
-        errors["export"] = " ".join(f"glTF export failed: {exc}".split())[:500]
-    return errors
 
 
 class ProjectRoom:
