@@ -97,6 +97,7 @@ class CommitFirstRoom(YRoom):
         # to its commit (seconds) with the size of the batch it was committed in
         self._taken: deque = deque()
         self.waits: deque = deque(maxlen=100_000)
+        self.writes: deque = deque(maxlen=100_000)   # seconds each commit itself took
         self.batches = 0
         self._commit = anyio.Event()
         self.on_message = self._screen
@@ -151,10 +152,14 @@ class CommitFirstRoom(YRoom):
         the wait from taking an update to its commit (then it is sent), p50/p99."""
         if not self.waits:
             return None
-        waits = sorted(self.waits)
-        p50, p99 = waits[len(waits) // 2], waits[min(len(waits) - 1, int(0.99 * len(waits)))]
+        def pct(values, q):
+            values = sorted(values)
+            return 1e3 * values[min(len(values) - 1, int(q * len(values)))]
+
         return (f"{self.committed} updates in {self.batches} commits; taken → committed "
-                f"p50 {1e3 * p50:.1f} ms, p99 {1e3 * p99:.1f} ms (last {len(waits)})")
+                f"p50 {pct(self.waits, 0.5):.1f} ms, p99 {pct(self.waits, 0.99):.1f} ms "
+                f"(last {len(self.waits)}); the commit itself p50 {pct(self.writes, 0.5):.1f} ms, "
+                f"p99 {pct(self.writes, 0.99):.1f} ms")
 
     async def committed_up_to(self, count: int) -> None:
         """Return once ``count`` updates are committed."""
@@ -189,8 +194,10 @@ class CommitFirstRoom(YRoom):
                     except anyio.WouldBlock:
                         break
                 merged = batch[0] if len(batch) == 1 else merge_updates(*batch)
+                began = time.perf_counter()
                 await self._write(merged)
                 now = time.perf_counter()
+                self.writes.append(now - began)
                 for _ in batch:
                     if self._taken:
                         self.waits.append(now - self._taken.popleft())

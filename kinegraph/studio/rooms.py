@@ -47,6 +47,9 @@ def document_version(doc: dict) -> str:
     return hashlib.sha256(data.encode()).hexdigest()[:16]
 
 
+CHECKPOINT_EVERY = 200   # commits between WAL checkpoints (about 1 MB of WAL at most)
+
+
 class _ProjectYStore(SQLiteYStore):
     """The updates of one project, in that project's database (WAL mode)."""
 
@@ -54,6 +57,7 @@ class _ProjectYStore(SQLiteYStore):
         super().__init__("project", log=log)
         self.db_path = str(db_path)  # read by SQLiteYStore as an attribute
         self._writer: sqlite3.Connection | None = None   # see write
+        self._commits = 0
 
     async def _init_db(self):
         await super()._init_db()
@@ -65,27 +69,46 @@ class _ProjectYStore(SQLiteYStore):
 
     async def write(self, data: bytes) -> None:
         """Store an update: one row of pycrdt-store's ``yupdates`` table, inserted and
-        committed in one worker-thread call through a connection of its own. (The
-        library's write takes several thread round trips per update — its cursor,
-        its squash and size checks, its insert, its commit — and rebuilds a checkpoint
-        every 100 writes on the event loop; each round trip waits for a core on a busy
-        machine, and the relay waits for the commit. Its reads ignore checkpoints, and
-        this store sets no squashing or size limit, so the row is all it would
-        keep.)"""
+        committed at once through a connection of its own. (The library's write takes
+        several worker-thread round trips per update — its cursor, its squash and size
+        checks, its insert, its commit — and rebuilds a checkpoint every 100 writes on
+        the event loop; each round trip waits for a core on a busy machine, and the
+        relay waits for the commit. Its reads ignore checkpoints, and this store sets
+        no squashing or size limit, so the row is all it would keep.)"""
         if self.db_initialized is None:
             raise RuntimeError("YStore not started")
         await self.db_initialized.wait()
         metadata = await self.get_metadata()
         async with self.lock:
-            await anyio.to_thread.run_sync(self._insert, data, metadata, time.time())
+            # on the event loop: in WAL mode with synchronous=NORMAL a commit is one
+            # append to the WAL file, no fsync (a fraction of a millisecond), while a
+            # hop to a worker thread and back waits for a core twice on a busy machine
+            self._insert(data, metadata, time.time())
+        self._commits += 1
+        if self._commits % CHECKPOINT_EVERY == 0 and self._task_group is not None:
+            # WAL checkpoints (they fsync) run beside the commits, never inside one
+            self._task_group.start_soon(anyio.to_thread.run_sync, self._checkpoint)
 
     def _insert(self, data: bytes, metadata: bytes, stamp: float) -> None:
         if self._writer is None:
             self._writer = sqlite3.connect(self.db_path, timeout=30, check_same_thread=False)
             self._writer.execute("PRAGMA synchronous=NORMAL")
+            self._writer.execute("PRAGMA wal_autocheckpoint=0")   # see _checkpoint
         with self._writer:   # one transaction, committed on leaving
             self._writer.execute("INSERT INTO yupdates VALUES (?, ?, ?, ?)",
                                  (self.path, data, metadata, stamp))
+
+    def _checkpoint(self) -> None:
+        """Copy the WAL into the database as far as readers allow (PASSIVE: writers go
+        on meanwhile), on a connection of its own."""
+        try:
+            db = sqlite3.connect(self.db_path, timeout=30)
+            try:
+                db.execute("PRAGMA wal_checkpoint(PASSIVE)")
+            finally:
+                db.close()
+        except sqlite3.Error as exc:   # the next one catches up
+            log.warning("project database %s: WAL checkpoint failed: %s", self.db_path, exc)
 
     async def stop(self) -> None:
         await super().stop()
