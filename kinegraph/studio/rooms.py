@@ -91,7 +91,10 @@ class _ProjectYStore(SQLiteYStore):
 
     def _insert(self, data: bytes, metadata: bytes, stamp: float) -> None:
         if self._writer is None:
-            self._writer = sqlite3.connect(self.db_path, timeout=30, check_same_thread=False)
+            # the other writers of a project database (its metadata, assets, history)
+            # hold its lock for milliseconds; a longer wait fails the commit, which the
+            # room retries with pauses that do not block the event loop
+            self._writer = sqlite3.connect(self.db_path, timeout=2.0, check_same_thread=False)
             self._writer.execute("PRAGMA synchronous=NORMAL")
             self._writer.execute("PRAGMA wal_autocheckpoint=0")   # see _checkpoint
         with self._writer:   # one transaction, committed on leaving
