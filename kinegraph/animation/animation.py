@@ -29,7 +29,7 @@ from typing import Any
 import numpy as np
 
 from kinegraph import validate
-from kinegraph.animation import framing, look_at, pose, targets
+from kinegraph.animation import batch, framing, look_at, pose, targets
 from kinegraph.animation.binding import Binding, label
 from kinegraph.animation.frame import Frame, check_framable
 from kinegraph.animation.plan import PackedChannels
@@ -319,6 +319,16 @@ class Animation:
         # without bumping the revision (revision.quiet), so an edit from another thread
         # meanwhile is not absorbed: the next evaluation sees it
         return self._evaluate(t, index, camera=True)
+
+    def evaluate_many(self, times) -> list[Frame]:
+        """The frames at ``times`` (seconds), equal to ``[evaluate(t) for t in
+        times]``: each binding is evaluated over all the times at once and the
+        matrices of all samples are composed together (see
+        :mod:`kinegraph.animation.batch`); scenes holding Models, whose instance
+        table is rebuilt per configuration, are evaluated frame by frame."""
+        times = np.atleast_1d(np.asarray(times, dtype=np.float64)).reshape(-1)
+        frames = batch.evaluate_many(self, times)
+        return frames if frames is not None else [self.evaluate(float(t)) for t in times]
 
     def _fresh(self):
         """Drop the caches when the scene changed since they were made."""
