@@ -111,9 +111,10 @@ class Sampled:
 
 
 def mesh_key(mesh) -> str:
-    """A content fingerprint of a mesh (geometry and colours), to share equal meshes."""
+    """A content fingerprint of a mesh (geometry, colours and texture coordinates), to
+    share equal meshes."""
     h = hashlib.sha1()
-    for a in (mesh.vertices, mesh.triangles, mesh.face_colors, mesh.vertex_colors):
+    for a in (mesh.vertices, mesh.triangles, mesh.face_colors, mesh.vertex_colors, mesh.uvs):
         if a is not None:
             h.update(np.ascontiguousarray(a).tobytes())
             h.update(str(a.shape).encode())

@@ -196,9 +196,7 @@ class _Writer:
         """A glTF mesh (one primitive); ``morphs`` are later shapes of the same
         topology, written as morph targets."""
         flat = bool(mat is not None and mat.flat)
-        # mesh_key leaves texture coordinates out: equal shapes mapped differently differ
-        uv_key = None if not mesh.has_uvs else hash(np.ascontiguousarray(mesh.uvs).tobytes())
-        key = (mesh_key(mesh), uv_key, id(mat), flat) if morphs is None else None
+        key = (mesh_key(mesh), id(mat), flat) if morphs is None else None
         if key is not None and key in self.meshes:
             return self.meshes[key]
         pos, nrm, col, idx, corners = _mesh_arrays(mesh, flat)
