@@ -55,22 +55,22 @@ def _bilinear(texels, levels, lv, u, v, clamp):
         v -= math.floor(v)
     i0, i1, ax = _pair(u * w - 0.5, w, clamp)
     j0, j1, ay = _pair(v * h - 0.5, h, clamp)
-    p00, p10 = off + j0 * w + i0, off + j0 * w + i1
-    p01, p11 = off + j1 * w + i0, off + j1 * w + i1
+    t00, t10 = texels[off + j0 * w + i0], texels[off + j0 * w + i1]
+    t01, t11 = texels[off + j1 * w + i0], texels[off + j1 * w + i1]
     w00, w10 = (1.0 - ax) * (1.0 - ay), ax * (1.0 - ay)
     w01, w11 = (1.0 - ax) * ay, ax * ay
-    out0 = (w00 * texels[p00, 0] + w10 * texels[p10, 0] + w01 * texels[p01, 0]
-            + w11 * texels[p11, 0]) * _INV255
-    out1 = (w00 * texels[p00, 1] + w10 * texels[p10, 1] + w01 * texels[p01, 1]
-            + w11 * texels[p11, 1]) * _INV255
-    out2 = (w00 * texels[p00, 2] + w10 * texels[p10, 2] + w01 * texels[p01, 2]
-            + w11 * texels[p11, 2]) * _INV255
+    out0 = (w00 * (t00 & 255) + w10 * (t10 & 255) + w01 * (t01 & 255)
+            + w11 * (t11 & 255)) * _INV255
+    out1 = (w00 * ((t00 >> 8) & 255) + w10 * ((t10 >> 8) & 255) + w01 * ((t01 >> 8) & 255)
+            + w11 * ((t11 >> 8) & 255)) * _INV255
+    out2 = (w00 * ((t00 >> 16) & 255) + w10 * ((t10 >> 16) & 255)
+            + w01 * ((t01 >> 16) & 255) + w11 * ((t11 >> 16) & 255)) * _INV255
     return out0, out1, out2
 
 
 @njit(cache=True, inline="always", error_model="numpy")
 def sample(texels, levels, info, t, u, v, dudx, dvdx, dudy, dvdy):
-    """RGB (0–1) of texture ``t`` (``texels`` uint8, see
+    """RGB (0–1) of texture ``t`` (``texels`` packed RGBA words, see
     :class:`~kinegraph.render.texture_maps.TexturePack`) at (u, v), with the
     screen derivatives of (u, v) per pixel along x and y (for the level of detail)."""
     first, count, clamp, filt = info[t, 0], info[t, 1], info[t, 2] == 1, info[t, 3]
@@ -83,8 +83,8 @@ def sample(texels, levels, info, t, u, v, dudx, dvdx, dudy, dvdy):
             v -= math.floor(v)
         i = int(min(max(math.floor(u * w), 0.0), w - 1.0))
         j = int(min(max(math.floor(v * h), 0.0), h - 1.0))
-        p = off + j * w + i
-        return texels[p, 0] * _INV255, texels[p, 1] * _INV255, texels[p, 2] * _INV255
+        q = texels[off + j * w + i]
+        return (q & 255) * _INV255, ((q >> 8) & 255) * _INV255, ((q >> 16) & 255) * _INV255
     if filt == 1 or count == 1:
         return _bilinear(texels, levels, first, u, v, clamp)
     w0, h0 = levels[first, 1], levels[first, 2]

@@ -72,8 +72,8 @@ def mip_chain(texture) -> tuple[np.ndarray, ...]:
 class TexturePack:
     """Several textures' mip chains in flat arrays for the numba kernels.
 
-    texels : (S, 4) uint8, every level of every texture (8 bits, as GL stores them:
-        a quarter of the memory traffic of floats).
+    texels : (S,) uint32, every level of every texture, one RGBA texel a word (8 bits
+        a channel as GL stores them, read with one load; red in the low byte).
     levels : (L, 3) int64 — first texel, width, height of each level.
     info : (T, 4) int64 — first level, number of levels, wrap code, filter code.
     """
@@ -90,9 +90,11 @@ class TexturePack:
                 texels.append(lv.reshape(-1, 4))
                 offset += lv.shape[0] * lv.shape[1]
         if texels:
-            self.texels = np.ascontiguousarray(np.concatenate(texels))
+            rgba = np.concatenate(texels).astype(np.uint32)
+            self.texels = np.ascontiguousarray(rgba[:, 0] | (rgba[:, 1] << 8) | (rgba[:, 2] << 16)
+                                               | (rgba[:, 3] << 24))
         else:
-            self.texels = np.zeros((1, 4), np.uint8)
+            self.texels = np.zeros(1, np.uint32)
         self.levels = np.array(levels, dtype=np.int64).reshape(-1, 3) if levels else \
             np.zeros((1, 3), np.int64)
         self.info = np.array(info, dtype=np.int64).reshape(-1, 4) if info else \
