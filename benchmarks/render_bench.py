@@ -392,10 +392,25 @@ def texture_cost(frame: Frame, size, frames: int, out) -> None:
             except Exception as exc:  # noqa: BLE001 - report and carry on with the others
                 out(f"| {backend} | {shading} | unavailable ({exc}) | | |")
                 break
-            a = best_time(lambda: r.render(frame), frames)  # noqa: B023 - called here
-            b = best_time(lambda: r.render(textured), frames)  # noqa: B023
+            a, b = interleaved_best(lambda: r.render(frame),  # noqa: B023 - called here
+                                    lambda: r.render(textured), frames)  # noqa: B023
             out(f"| {backend} | {shading} | {a * 1000:.1f} | {b * 1000:.1f} | {b / a:.2f}× |")
             r.close()
+
+
+def interleaved_best(fa, fb, frames: int, warmup: int = 2) -> tuple[float, float]:
+    """Best seconds per frame of two renders timed alternately (a, b, a, b, …), so a
+    change in the machine's load while measuring touches both alike."""
+    for _ in range(warmup):
+        fa()
+        fb()
+    best = [float("inf"), float("inf")]
+    for _ in range(frames):
+        for k, fn in enumerate((fa, fb)):
+            t = time.perf_counter()
+            fn()
+            best[k] = min(best[k], time.perf_counter() - t)
+    return best[0], best[1]
 
 
 def shadow_cost(frame: Frame, size, frames: int, out) -> None:

@@ -38,6 +38,7 @@ class CpuBackend:
         self.meshes = MeshCache()
         self._screen = ScreenBuffers()
         self._size = None
+        self._packs = {}        # texture keys → TexturePack, the last few frames' sets
 
     def _buffers(self, width: int, height: int):
         if self._size != (width, height):
@@ -134,12 +135,16 @@ class CpuBackend:
                       frusta, prep.uvs, prep.object_textures, pack.texels, pack.levels, pack.info)
 
     def _textures(self, textures) -> TexturePack:
-        """The frame's textures packed for the kernels (the last pack is kept)."""
+        """The frame's textures packed for the kernels (the last few packs are kept)."""
         key = tuple(t.key for t in textures)
-        if getattr(self, "_pack_key", None) != key:
-            self._pack = TexturePack(textures)
-            self._pack_key = key
-        return self._pack
+        packs = self._packs
+        pack = packs.pop(key, None)
+        if pack is None:
+            pack = TexturePack(textures)
+            while len(packs) >= 4:
+                packs.pop(next(iter(packs)))
+        packs[key] = pack           # now the most recently used
+        return pack
 
     def _raster(self, prep, first, end, cull, depth, ids, chunks, bias_factor, bias_units):
         if first > 0:       # a later pass: forget the triangles of the one before

@@ -69,6 +69,27 @@ def mip_chain(texture) -> tuple[np.ndarray, ...]:
     return chain
 
 
+_words: OrderedDict[str, np.ndarray] = OrderedDict()
+
+
+def packed_texels(texture) -> np.ndarray:
+    """The texture's whole mip chain as (S,) uint32 words, level after level, one
+    RGBA texel each (red in the low byte). Kept by ``texture.key`` with the chain."""
+    key = texture.key
+    words = _words.get(key)
+    chain = mip_chain(texture)
+    if words is None:
+        rgba = np.concatenate([lv.reshape(-1, 4) for lv in chain]).astype(np.uint32)
+        words = np.ascontiguousarray(rgba[:, 0] | (rgba[:, 1] << 8) | (rgba[:, 2] << 16)
+                                     | (rgba[:, 3] << 24))
+        words.setflags(write=False)
+        _words[key] = words
+    _words.move_to_end(key)
+    for old in [k for k in _words if k not in _chains]:     # evicted with the chains
+        del _words[old]
+    return words
+
+
 class TexturePack:
     """Several textures' mip chains in flat arrays for the numba kernels.
 
@@ -87,12 +108,12 @@ class TexturePack:
                          FILTER_CODES[texture.filter]))
             for lv in chain:
                 levels.append((offset, lv.shape[1], lv.shape[0]))
-                texels.append(lv.reshape(-1, 4))
                 offset += lv.shape[0] * lv.shape[1]
-        if texels:
-            rgba = np.concatenate(texels).astype(np.uint32)
-            self.texels = np.ascontiguousarray(rgba[:, 0] | (rgba[:, 1] << 8) | (rgba[:, 2] << 16)
-                                               | (rgba[:, 3] << 24))
+            texels.append(packed_texels(texture))
+        if len(texels) == 1:        # the common case: the cached words, not a copy
+            self.texels = texels[0]
+        elif texels:
+            self.texels = np.concatenate(texels)
         else:
             self.texels = np.zeros(1, np.uint32)
         self.levels = np.array(levels, dtype=np.int64).reshape(-1, 3) if levels else \
