@@ -205,6 +205,7 @@ class Prepared:
     vertex_offsets: np.ndarray = None  # (K + 1,) first vertex of each object
     triangle_offsets: np.ndarray = None
     uvs: np.ndarray = None     # (N, 2) texture coordinates, zero for objects without
+    #                            (a (1, 2) placeholder when no object is textured)
     object_textures: np.ndarray = None  # (K,) int32 index into textures, −1 for none
     textures: list = field(default_factory=list)  # distinct Textures, by first use
 
@@ -303,7 +304,7 @@ def plan(frame, width: int, height: int, cache: MeshCache) -> Plan:
 
 def _geometry(objects, receives):
     """World-space arrays of all objects, concatenated in drawing order."""
-    pos, nrm, vcol, tris, fcol, uvs = [], [], [], [], [], []
+    pos, nrm, vcol, tris, fcol = [], [], [], [], []
     uses_vc = np.zeros(len(objects), dtype=bool)
     textures, texture_index = [], {}
     obj_tex = np.full(len(objects), -1, dtype=np.int32)
@@ -326,7 +327,6 @@ def _geometry(objects, receives):
             fc = data.face_colors if data.face_colors is not None else \
                 np.broadcast_to(np.asarray(material.color, np.float64), (nt, 3))
             fcol.append(fc)
-        uvs.append(data.uvs if data.uvs is not None else np.zeros((nv, 2)))
         texture = getattr(material, "texture", None)
         if texture is not None:
             if texture.key not in texture_index:
@@ -351,7 +351,10 @@ def _geometry(objects, receives):
         vertex_object=np.repeat(np.arange(len(objects), dtype=np.int32), np.diff(v_off)),
         triangle_object=np.repeat(np.arange(len(objects), dtype=np.int32), np.diff(t_off)),
         object_uses_vertex_colors=uses_vc, object_materials=mats, vertex_offsets=v_off,
-        triangle_offsets=t_off, uvs=cat(uvs, (0, 2)), object_textures=obj_tex, textures=textures)
+        triangle_offsets=t_off, object_textures=obj_tex, textures=textures,
+        # only textured objects read uvs: an untextured frame copies none
+        uvs=cat([d.uvs if d.uvs is not None else np.zeros((len(d.vertices), 2))
+                 for d, _, _ in objects], (0, 2)) if textures else np.zeros((1, 2)))
 
 
 def prepare(frame, width: int, height: int, cache: MeshCache, facing: bool = True) -> Prepared:
