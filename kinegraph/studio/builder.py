@@ -25,7 +25,8 @@ from kinegraph.storyboard import MODES, Storyboard
 from kinegraph.studio import readers
 from kinegraph.studio import schema as S
 from kinegraph.studio.migrate import migrate
-from kinegraph.studio.recipes import build_recipe, recipe_key
+from kinegraph.studio.recipes import UV_RECIPES, build_recipe, recipe_key
+from kinegraph.studio.textures import TextureCache, scaled_uvs, texture_spec
 
 MAX_DEPTH = 256              # nesting of parents (and instances) below the root
 MAX_EXPANDED = 200_000       # node instances after expanding the instance DAG
@@ -109,6 +110,7 @@ class Builder:
         self.last_good: dict = {}
         self.mesh_builds = 0
         self.max_cached = int(max_cached)
+        self.textures = TextureCache()
 
     # ------------------------------------------------------------------ entry point
     def build(self, doc) -> BuildResult:
@@ -212,6 +214,7 @@ class Builder:
             except KinegraphError as exc:
                 errors.add(str(nid)[:64], _message(exc))
         parents = self._parents(fields, errors)
+        self._inheritors(fields, parents, errors)
         instance_of = self._instance_links(fields, parents, errors)
         nodes = {nid: kg.Node(nid, mesh=f["mesh"], material=f["material"],
                               translation=f["translation"], rotation=f["rotation"],
@@ -269,19 +272,86 @@ class Builder:
                 except KinegraphError as exc:
                     errors.add(nid, _message(exc))
         out["recipe"] = item.get("recipe")
+        out["texture"] = spec = self._texture_spec(nid, item, out["kind"], errors)
         if out["kind"] == "mesh":
-            out["mesh"] = self._mesh(nid, out["recipe"], errors)
+            out["mesh"] = self._mesh(nid, out["recipe"], errors, spec)
+            if spec is not None:
+                out["material"] = self._textured(nid, out, spec, errors)
         elif out["kind"] == "instance" and out["instance_of"] is None:
             errors.add(nid, f"{where} instance_of: missing; an instance node names the node "
                        "it shows")
         return out
 
-    def _mesh(self, nid: str, recipe, errors: _Errors):
+    # ------------------------------------------------------------------ textures
+    def _texture_spec(self, nid: str, item: dict, kind: str, errors: _Errors):
+        """The checked ``material.texture`` of a node, or None (none, or in error)."""
+        material = item.get("material")
+        if not isinstance(material, dict) or material.get("texture") is None:
+            return None
+        where = f"node {nid!r} material.texture"
+        if kind != "mesh":
+            errors.add(nid, f"{where}: a {kind} node has no surface of its own; texture a mesh "
+                       "node")
+            return None
+        try:
+            return texture_spec(material["texture"], where)
+        except KinegraphError as exc:
+            errors.add(nid, _message(exc))
+            return None
+
+    def _textured(self, nid: str, f: dict, spec, errors: _Errors):
+        """The node's material with the texture of ``spec`` (its material untextured, and
+        an error naming the node, when the picture or the mesh's coordinates fail)."""
+        where = f"node {nid!r} material.texture"
+        mesh = f["mesh"]
+        if mesh is None:
+            return f["material"]
+        if mesh.uvs is None:
+            kind = f["recipe"].get("type") if isinstance(f["recipe"], dict) else None
+            errors.add(nid, f"{where}: the {kind!r} recipe makes no texture coordinates; "
+                       "textures go on " + ", ".join(UV_RECIPES)
+                       + " recipes or on uploaded meshes with texture coordinates")
+            return f["material"]
+        try:
+            texture = self.textures.texture(spec, self.assets, where)
+        except KinegraphError as exc:
+            errors.add(nid, _message(exc))
+            return f["material"]
+        base = f["material"] or kg.Material()
+        return base.with_(texture=texture)
+
+    def _inheritors(self, fields: dict, parents: dict, errors: _Errors) -> None:
+        """Mesh nodes without a material of their own below a textured node: rebuilt
+        with that texture's coordinates where their recipe makes them; otherwise given
+        the material without its texture and an error (kinegraph refuses to draw a
+        texture on a mesh without coordinates; the rest of the scene builds)."""
+        for nid, f in fields.items():
+            if nid not in parents or f["material"] is not None or f["mesh"] is None \
+                    or f["mesh"].uvs is not None:
+                continue
+            cur = parents[nid]
+            while cur is not None and fields[cur]["material"] is None:
+                cur = parents[cur]
+            inherited = fields[cur]["material"] if cur is not None else None
+            if inherited is None or inherited.texture is None:
+                continue
+            mesh = self._mesh(nid, f["recipe"], errors, fields[cur]["texture"])
+            if mesh is not None and mesh.uvs is not None:
+                f["mesh"] = mesh
+                continue
+            f["material"] = inherited.with_(texture=None)
+            errors.add(nid, f"node {nid!r} material: inherits the texture of {cur!r} but its "
+                       "mesh has no texture coordinates; it is drawn untextured")
+
+    def _mesh(self, nid: str, recipe, errors: _Errors, texture=None):
+        """The mesh of a node's recipe (cached); with ``texture`` (a TextureSpec) built
+        with natural texture coordinates, multiplied by the texture's scale."""
         if recipe is None:
             errors.add(nid, f"node {nid!r} recipe: missing; a mesh node needs a recipe such as "
                        '{"type": "cuboid"}')
             return self.last_good.get(nid)
-        key = recipe_key(recipe)
+        uvs = texture is not None
+        key = recipe_key(recipe) + (f":uvs{texture.scale!r}" if uvs else "")
         mesh = self.meshes.get(key)
         if mesh is None and self._triangles >= S.MAX_TRIANGLES:
             # the document's budget is spent: nothing more is built (each build costs time
@@ -292,7 +362,9 @@ class Builder:
         if mesh is None:
             try:
                 self.mesh_builds += 1
-                mesh = build_recipe(recipe, f"node {nid!r} recipe", assets=self.assets)
+                mesh = build_recipe(recipe, f"node {nid!r} recipe", assets=self.assets, uvs=uvs)
+                if uvs and mesh.uvs is not None:
+                    mesh = scaled_uvs(mesh, texture.scale)
             except Exception as exc:
                 errors.add(nid, _message(exc))
                 return self.last_good.get(nid)

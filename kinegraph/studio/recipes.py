@@ -43,6 +43,8 @@ from kinegraph.studio.schema import (
 PRIMITIVES = ("cuboid", "sphere", "cylinder", "cone", "torus", "disc", "grid")
 RECIPE_TYPES = PRIMITIVES + ("revolve", "polyhedron", "extrude", "mesh_asset", "plasm",
                              "conjugate")
+# recipes whose builders make natural texture coordinates (with uvs=True)
+UV_RECIPES = PRIMITIVES + ("revolve", "extrude")
 MAX_PLASM_SOURCE = 65536     # characters of a plasm recipe's program
 PLASM_BUDGET = (5.0, 0.1, 30.0)   # a plasm node's build time (s): default, least, most
 _POSITIVE = (1e-9, MAX_COORD)
@@ -63,11 +65,13 @@ def _segments(r: dict, key: str, default: int, where: str, minimum: int = 3,
     return integer(get(r, key, default), f"{where}.{key}", minimum, maximum)
 
 
-def build_recipe(recipe, where: str = "recipe", assets=None):
+def build_recipe(recipe, where: str = "recipe", assets=None, uvs: bool = False):
     """The :class:`kinegraph.geometry.Mesh` of a recipe; raises DocumentError (or a
     kinegraph GeometryError from the geometry builders) naming the field. ``assets``:
     the :class:`kinegraph.studio.assets.AssetStore` (or its folder) of ``mesh_asset``
-    recipes."""
+    recipes. ``uvs``: give the mesh natural texture coordinates where the recipe's
+    builder makes them (:data:`UV_RECIPES`; an uploaded mesh keeps the ones its file
+    has; the other recipes build without)."""
     if not isinstance(recipe, dict):
         raise DocumentError(f"{where} = {recipe!r:.60}: expected an object with a 'type'")
     kind = recipe.get("type")
@@ -85,39 +89,40 @@ def build_recipe(recipe, where: str = "recipe", assets=None):
     if kind == "cuboid":
         size = get(r, "size", [1.0, 1.0, 1.0])
         size = vector(size, 3, f"{w}.size", *_POSITIVE)
-        return geo.cuboid(size, center=boolean(get(r, "center", False), f"{w}.center"))
+        return geo.cuboid(size, center=boolean(get(r, "center", False), f"{w}.center"), uvs=uvs)
     if kind == "sphere":
         return geo.sphere(_length(r, "radius", 1.0, w), _segments(r, "segments", 32, w),
-                          _segments(r, "rings", 16, w, 2))
+                          _segments(r, "rings", 16, w, 2), uvs=uvs)
     if kind == "cylinder":
         return geo.cylinder(_length(r, "radius", 1.0, w), _length(r, "height", 1.0, w),
                             _segments(r, "segments", 32, w),
-                            caps=boolean(get(r, "caps", True), f"{w}.caps"))
+                            caps=boolean(get(r, "caps", True), f"{w}.caps"), uvs=uvs)
     if kind == "cone":
         radius = _length(r, "radius", 1.0, w)
         top = number(get(r, "top_radius", 0.0), f"{w}.top_radius", 0.0, MAX_COORD)
         return geo.cone(radius, _length(r, "height", 1.0, w), top,
-                        _segments(r, "segments", 32, w))
+                        _segments(r, "segments", 32, w), uvs=uvs)
     if kind == "torus":
         return geo.torus(_length(r, "major", 1.0, w), _length(r, "minor", 0.25, w),
-                         _segments(r, "segments", 32, w), _segments(r, "tube_segments", 16, w))
+                         _segments(r, "segments", 32, w), _segments(r, "tube_segments", 16, w), uvs=uvs)
     if kind == "disc":
         inner = number(get(r, "inner_radius", 0.0), f"{w}.inner_radius", 0.0, MAX_COORD)
-        return geo.disc(_length(r, "radius", 1.0, w), _segments(r, "segments", 32, w), inner)
+        return geo.disc(_length(r, "radius", 1.0, w), _segments(r, "segments", 32, w), inner,
+                        uvs=uvs)
     if kind == "grid":
         return geo.grid(_length(r, "size_x", 1.0, w), _length(r, "size_y", 1.0, w),
-                        _segments(r, "nx", 1, w, 1, MAX_GRID), _segments(r, "ny", 1, w, 1, MAX_GRID))
+                        _segments(r, "nx", 1, w, 1, MAX_GRID), _segments(r, "ny", 1, w, 1, MAX_GRID), uvs=uvs)
     if kind == "revolve":
         profile = points(r.get("profile"), 2, f"{w}.profile", 2)
         angle = number(get(r, "angle", 360.0), f"{w}.angle", 1e-6, 360.0)
         return geo.revolve(profile, segments=_segments(r, "segments", 24, w),
                            angle=float(np.radians(angle)),
-                           caps=boolean(get(r, "caps", False), f"{w}.caps"))
+                           caps=boolean(get(r, "caps", False), f"{w}.caps"), uvs=uvs)
     if kind == "polyhedron":
         return _polyhedron(r, w)
     # extrude
     outline = points(r.get("outline"), 2, f"{w}.outline", 3)
-    return geo.extrude(outline, height=_length(r, "height", 1.0, w))
+    return geo.extrude(outline, height=_length(r, "height", 1.0, w), uvs=uvs)
 
 
 def _asset(r: dict, w: str, assets):
@@ -199,4 +204,5 @@ def _polyhedron(r: dict, w: str):
     return geo.polyhedron(vertices, indices, colors=face_colours)
 
 
-__all__ = ["MAX_PROFILE_POINTS", "PRIMITIVES", "RECIPE_TYPES", "build_recipe", "recipe_key"]
+__all__ = ["MAX_PROFILE_POINTS", "PRIMITIVES", "RECIPE_TYPES", "UV_RECIPES", "build_recipe",
+           "recipe_key"]

@@ -28,6 +28,10 @@ LIGHT_TYPES = ("ambient", "directional", "point", "spot")
 MATERIAL_NUMBERS = {"ambient": (0.0, 10.0), "diffuse": (0.0, 10.0), "specular": (0.0, 10.0),
                     "shininess": (0.001, 10000.0), "opacity": (0.0, 1.0)}
 MATERIAL_COLOURS = ("color", "emissive")
+# a material's optional ``texture`` (see kinegraph.studio.textures)
+TEXTURE_WRAPS = ("repeat", "clamp")
+TEXTURE_FILTERS = ("mipmap", "linear", "nearest")
+MAX_TEXTURE_SCALE = 1000.0  # repeats of the image across a mesh's natural coordinates
 
 # Bounds that keep one hostile or mistaken document from exhausting the server.
 MAX_SEGMENTS = 512          # around an axis (revolve, cylinder, sphere, …)
