@@ -1,7 +1,8 @@
 /**
  * Modeling tools: kinegraph's shading in the viewport (with the document's
  * background), the lathe (Add → Lathe), typed polygons (Add → Polygons), mesh import
- * (File → Import mesh…, drag and drop). (The history panel is the workspace's.)
+ * (File → Import mesh…, drag and drop), the properties' Texture section. (The history
+ * panel is the workspace's.)
  */
 import type * as THREE from "three";
 import type { Studio } from "../studio";
@@ -13,6 +14,7 @@ import { installLathe, zUpNode } from "./lathe";
 import { installPolygons } from "./polygons-panel";
 import { lightsOfScene, materialFactory, setLights, sharedUniforms } from "./shading";
 import { button } from "./dom";
+import { installTexture } from "./texture";
 import { addStyles } from "./styles";
 
 declare global {
@@ -61,6 +63,8 @@ export function install(studio: Studio): void {
     else if (recipe?.type === "mesh_asset") el.append(document.createTextNode(`Imported mesh ${String(recipe.asset).slice(0, 12)}…`));
     else el.hidden = true; // nothing to offer for this node
   });
+
+  installTexture(studio);
 
   window.kinegraphCapture = (time, width, height, factor = 1) => capture(studio, time, width, height, factor);
 }

@@ -21,6 +21,11 @@
  * node's extras (`extras.kinegraph.light`, positions and directions in kinegraph's
  * Z-up world) and the ambient lights into the scene's extras. GLTFLoader copies
  * extras into `userData`.
+ *
+ * A textured material (the glb's baseColorTexture, on a mesh with TEXCOORD_0) keeps
+ * its image: the base colour is then texture × colour (alpha × opacity), the texel
+ * values used as they are stored (sRGB-encoded, as kinegraph's renderer uses them),
+ * with the file's sampler (wrap, filters; GLTFLoader reads it).
  */
 import * as THREE from "three";
 
@@ -173,9 +178,13 @@ const VERTEX = /* glsl */ `
 varying vec3 vWorld;
 varying vec3 vNormal;
 varying vec3 vBase;
+varying vec2 vUv;
 uniform vec3 kgColor;
 void main() {
   vec4 w = modelMatrix * vec4(position, 1.0);
+#ifdef KG_MAP
+  vUv = uv;
+#endif
   vWorld = w.xyz;
   vNormal = transpose(inverse(mat3(modelMatrix))) * normal;
 #ifdef KG_VERTEX_COLOR
@@ -198,6 +207,10 @@ uniform float kgSpecCutoff;  // N·H below which the highlight is < 1e-7: skippe
 varying vec3 vWorld;
 varying vec3 vNormal;
 varying vec3 vBase;
+varying vec2 vUv;
+#ifdef KG_MAP
+uniform sampler2D kgMap;
+#endif
 
 void surfaceLight(vec3 P, vec3 N, vec3 V, out vec3 D, out vec3 S) {
   D = vec3(0.0);
@@ -254,7 +267,15 @@ void main() {
 #endif
   vec3 D, S;
   surfaceLight(vWorld, N, V, D, S);
-  gl_FragColor = vec4(clamp(kgEmissive + vBase * D + S, 0.0, 1.0), kgOpacity);
+#ifdef KG_MAP
+  vec4 texel = texture2D(kgMap, vUv);
+  vec3 base = vBase * texel.rgb;
+  float alpha = kgOpacity * texel.a;
+#else
+  vec3 base = vBase;
+  float alpha = kgOpacity;
+#endif
+  gl_FragColor = vec4(clamp(kgEmissive + base * D + S, 0.0, 1.0), alpha);
 }
 `;
 
@@ -263,11 +284,14 @@ export function specularCutoff(shininess: number): number {
   return Math.exp(Math.log(1e-7) / shininess);
 }
 
-/** A three ShaderMaterial drawing `m` with kinegraph's shading under the shared lights. */
-export function kinegraphMaterial(m: KgMaterial, shared: SharedUniforms, vertexColors = false): THREE.ShaderMaterial {
+/** A three ShaderMaterial drawing `m` with kinegraph's shading under the shared lights;
+ * `map`: its texture (the mesh then needs a `uv` attribute). */
+export function kinegraphMaterial(m: KgMaterial, shared: SharedUniforms, vertexColors = false,
+  map: THREE.Texture | null = null, translucent = false): THREE.ShaderMaterial {
   const defines: Record<string, string> = {};
   if (m.flat) defines.KG_FLAT = "";
   if (vertexColors) defines.KG_VERTEX_COLOR = "";
+  if (map) defines.KG_MAP = "";
   const material = new THREE.ShaderMaterial({
     name: "kinegraph",
     defines,
@@ -279,12 +303,14 @@ export function kinegraphMaterial(m: KgMaterial, shared: SharedUniforms, vertexC
       kgEmissive: { value: new THREE.Vector3(...m.emissive) },
       kgOpacity: { value: m.opacity },
       kgSpecCutoff: { value: specularCutoff(m.shininess) },
+      ...(map ? { kgMap: { value: map } } : {}),
     },
     vertexShader: VERTEX,
     fragmentShader: FRAGMENT,
     side: THREE.DoubleSide,
-    transparent: m.opacity < 1,
-    depthWrite: m.opacity >= 1,
+    // a texture with translucent texels blends (the glb says so: alphaMode BLEND)
+    transparent: m.opacity < 1 || (!!map && translucent),
+    depthWrite: m.opacity >= 1 && !(map && translucent),
   });
   material.userData.kinegraph = { ...m };
   return material;
@@ -303,6 +329,23 @@ export function materialFactory(shared: SharedUniforms) {
     const m = materialOfExtras(extras);
     const geometry = mesh.geometry as THREE.BufferGeometry | undefined;
     const colored = !!geometry?.getAttribute?.("color");
-    return kinegraphMaterial(m, shared, colored);
+    const sourceMap = (source as THREE.MeshStandardMaterial).map ?? null;
+    const map = sourceMap && geometry?.getAttribute?.("uv") ? rawTexels(sourceMap) : null;
+    return kinegraphMaterial(m, shared, colored, map, source.transparent);
   };
+}
+
+const raw = new WeakMap<THREE.Texture, THREE.Texture>();
+
+/** The glb's texture sampled without sRGB decoding (the shader works in display values,
+ * as kinegraph does): a copy sharing the image, made once per texture. */
+export function rawTexels(map: THREE.Texture): THREE.Texture {
+  let copy = raw.get(map);
+  if (!copy) {
+    copy = map.clone();
+    copy.colorSpace = THREE.NoColorSpace;
+    copy.needsUpdate = true;
+    raw.set(map, copy);
+  }
+  return copy;
 }
