@@ -290,8 +290,8 @@ class Builder:
             return None
         where = f"node {nid!r} material.texture"
         if kind != "mesh":
-            errors.add(nid, f"{where}: a {kind} node has no surface of its own; texture a mesh "
-                       "node")
+            errors.add(nid, f"{where}: {kind} nodes have no surface of their own; texture a "
+                       "mesh node")
             return None
         try:
             return texture_spec(material["texture"], where)

@@ -88,6 +88,8 @@ export function installTexture(studio: Studio): void {
         const r = await studio.api(`/api/projects/${pid}/assets`);
         if (r.ok) pictures = pictureAssets((await r.json()) as PictureAsset[]);
         listed = Date.now();
+      } catch {
+        // offline: the choices stay as they were, asked again on the next render
       } finally {
         listing = null;
       }
@@ -100,7 +102,7 @@ export function installTexture(studio: Studio): void {
     if (!url) {
       url = studio.api(`/api/projects/${pid}/assets/${asset}/thumbnail.png`)
         .then(async (r) => (r.ok ? URL.createObjectURL(await r.blob()) : null))
-        .catch(() => null);
+        .catch(() => { thumbs.delete(asset); return null; });
       thumbs.set(asset, url);
     }
     return url;
@@ -111,7 +113,13 @@ export function installTexture(studio: Studio): void {
       studio.notify(`${file.name}: a texture is a picture (${TEXTURE_EXTENSIONS.join(", ")})`, "error");
       return;
     }
-    const r = await studio.api(`/api/projects/${pid}/assets?name=${encodeURIComponent(file.name)}`, { method: "POST", body: file });
+    let r: Response;
+    try {
+      r = await studio.api(`/api/projects/${pid}/assets?name=${encodeURIComponent(file.name)}`, { method: "POST", body: file });
+    } catch {
+      studio.notify(`${file.name}: the upload failed (no connection to the server)`, "error");
+      return;
+    }
     const body = (await r.json().catch(() => ({}))) as { asset?: string; kind?: string; error?: string };
     if (!r.ok || !body.asset) {
       studio.notify(`texture refused: ${body.error ?? `HTTP ${r.status}`}`, "error");
