@@ -25,8 +25,8 @@ from kinegraph.storyboard import MODES, Storyboard
 from kinegraph.studio import readers
 from kinegraph.studio import schema as S
 from kinegraph.studio.migrate import migrate
-from kinegraph.studio.recipes import UV_RECIPES, build_recipe, recipe_key
-from kinegraph.studio.textures import TextureCache, scaled_uvs, texture_spec
+from kinegraph.studio.recipes import build_recipe, recipe_key
+from kinegraph.studio.textures import TextureCache, node_texture, scaled_uvs, textured_material
 
 MAX_DEPTH = 256              # nesting of parents (and instances) below the root
 MAX_EXPANDED = 200_000       # node instances after expanding the instance DAG
@@ -285,40 +285,21 @@ class Builder:
     # ------------------------------------------------------------------ textures
     def _texture_spec(self, nid: str, item: dict, kind: str, errors: _Errors):
         """The checked ``material.texture`` of a node, or None (none, or in error)."""
-        material = item.get("material")
-        if not isinstance(material, dict) or material.get("texture") is None:
-            return None
-        where = f"node {nid!r} material.texture"
-        if kind != "mesh":
-            errors.add(nid, f"{where}: {kind} nodes have no surface of their own; texture a "
-                       "mesh node")
-            return None
         try:
-            return texture_spec(material["texture"], where)
+            return node_texture(nid, item, kind)
         except KinegraphError as exc:
             errors.add(nid, _message(exc))
             return None
 
     def _textured(self, nid: str, f: dict, spec, errors: _Errors):
-        """The node's material with the texture of ``spec`` (its material untextured, and
-        an error naming the node, when the picture or the mesh's coordinates fail)."""
-        where = f"node {nid!r} material.texture"
-        mesh = f["mesh"]
-        if mesh is None:
-            return f["material"]
-        if mesh.uvs is None:
-            kind = f["recipe"].get("type") if isinstance(f["recipe"], dict) else None
-            errors.add(nid, f"{where}: the {kind!r} recipe makes no texture coordinates; "
-                       "textures go on " + ", ".join(UV_RECIPES)
-                       + " recipes or on uploaded meshes with texture coordinates")
-            return f["material"]
+        """The node's material with its texture (untextured, with an error naming the
+        node, when the picture or the mesh's coordinates fail)."""
         try:
-            texture = self.textures.texture(spec, self.assets, where)
+            return textured_material(nid, f["recipe"], f["mesh"], f["material"], spec,
+                                     self.textures, self.assets)
         except KinegraphError as exc:
             errors.add(nid, _message(exc))
             return f["material"]
-        base = f["material"] or kg.Material()
-        return base.with_(texture=texture)
 
     def _inheritors(self, fields: dict, parents: dict, errors: _Errors) -> None:
         """Mesh nodes without a material of their own below a textured node: rebuilt

@@ -8,8 +8,9 @@ repeat), ``filter`` ``"mipmap"`` | ``"linear"`` | ``"nearest"`` (default mipmap)
 mesh's natural texture coordinates; the coordinates are multiplied by it).
 
 :func:`texture_spec` checks the field (a :class:`TextureSpec` or DocumentError naming
-the node and the field); :class:`TextureCache` reads a picture asset into a
-:class:`kinegraph.Texture` once per (hash, wrap, filter); :func:`scaled_uvs` gives a
+the node and the field), :func:`node_texture` a node's; :class:`TextureCache` reads a
+picture asset into a :class:`kinegraph.Texture` once per (hash, wrap, filter);
+:func:`textured_material` is a node's material with it; :func:`scaled_uvs` gives a
 mesh its scaled coordinates.
 """
 
@@ -21,6 +22,7 @@ import kinegraph as kg
 from kinegraph.errors import KinegraphError
 from kinegraph.studio import schema as S
 from kinegraph.studio.assets import AssetStore, check_hash, kind_of
+from kinegraph.studio.recipes import UV_RECIPES
 from kinegraph.studio.schema import TEXTURE_FILTERS, TEXTURE_WRAPS
 
 MAX_CACHED = 64         # textures kept in memory by one cache
@@ -50,6 +52,35 @@ def texture_spec(value, where: str) -> TextureSpec:
         filter=S.choice(S.get(value, "filter", "mipmap"), TEXTURE_FILTERS, f"{where}.filter"),
         scale=S.vector(S.get(value, "scale", [1.0, 1.0]), 2, f"{where}.scale",
                        -S.MAX_TEXTURE_SCALE, S.MAX_TEXTURE_SCALE))
+
+
+def node_texture(nid: str, item: dict, kind: str) -> TextureSpec | None:
+    """The checked ``material.texture`` of node ``nid`` (its document ``item``, of
+    ``kind``), or None without one; DocumentError for a bad one or a non-mesh node."""
+    material = item.get("material")
+    if not isinstance(material, dict) or material.get("texture") is None:
+        return None
+    where = f"node {nid!r} material.texture"
+    if kind != "mesh":
+        raise S.DocumentError(f"{where}: {kind} nodes have no surface of their own; texture a "
+                              "mesh node")
+    return texture_spec(material["texture"], where)
+
+
+def textured_material(nid: str, recipe, mesh, material, spec: TextureSpec, cache, assets):
+    """``material`` (a kinegraph Material or None) with the texture of ``spec`` on node
+    ``nid``'s ``mesh``; DocumentError when the mesh has no texture coordinates or the
+    picture fails (read through ``cache``, a :class:`TextureCache`, from ``assets``)."""
+    where = f"node {nid!r} material.texture"
+    if mesh is None:
+        return material
+    if mesh.uvs is None:
+        kind = recipe.get("type") if isinstance(recipe, dict) else None
+        raise S.DocumentError(f"{where}: the {kind!r} recipe makes no texture coordinates; "
+                              "textures go on " + ", ".join(UV_RECIPES)
+                              + " recipes or on uploaded meshes with texture coordinates")
+    texture = cache.texture(spec, assets, where)
+    return (material or kg.Material()).with_(texture=texture)
 
 
 class TextureCache:
@@ -102,4 +133,5 @@ def scaled_uvs(mesh, scale: tuple):
     return mesh.replace(uvs=mesh.uvs * [scale[0], scale[1]])
 
 
-__all__ = ["TextureCache", "TextureSpec", "scaled_uvs", "texture_spec"]
+__all__ = ["TextureCache", "TextureSpec", "node_texture", "scaled_uvs", "texture_spec",
+           "textured_material"]
