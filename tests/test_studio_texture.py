@@ -200,3 +200,18 @@ def test_the_server_builds_textures_into_the_glb_and_the_render(server):
     assert colour_counts(plain) == (0, 0)
     red, yellow = colour_counts(textured)
     assert red >= 20 and yellow >= 20, (red, yellow)
+
+
+def test_an_asset_is_in_use_by_its_mesh_recipes_and_its_textures():
+    from kinegraph.studio.assets import nodes_using
+
+    sha, other = "a" * 64, "b" * 64
+    doc = {"nodes": {
+        "vase": {"recipe": {"type": "revolve"}, "material": {"texture": {"asset": sha}}},
+        "rock": {"recipe": {"type": "mesh_asset", "asset": sha}, "material": {}},
+        "box": {"recipe": {"type": "mesh_asset", "asset": other}, "material": {"texture": {"asset": other}}},
+        "odd": "not a node",
+    }}
+    assert nodes_using(doc, sha) == ["rock", "vase"]
+    assert nodes_using(doc, other) == ["box"]
+    assert nodes_using({"nodes": {}}, sha) == []

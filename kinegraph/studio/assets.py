@@ -330,3 +330,18 @@ class AssetStore:
         finally:
             db.close()
         return [{"asset": r[0]} for r in rows]
+
+
+def nodes_using(doc: dict, asset: str) -> list[str]:
+    """The ids of the document's nodes that use ``asset``: as their ``mesh_asset``
+    recipe or as their material's texture (sorted)."""
+    users = []
+    for nid, node in (doc.get("nodes") or {}).items():
+        if not isinstance(node, dict):
+            continue
+        recipe, material = node.get("recipe"), node.get("material")
+        texture = material.get("texture") if isinstance(material, dict) else None
+        if ((isinstance(recipe, dict) and recipe.get("type") == "mesh_asset" and recipe.get("asset") == asset)
+                or (isinstance(texture, dict) and texture.get("asset") == asset)):
+            users.append(str(nid))
+    return sorted(users)

@@ -16,7 +16,7 @@ from starlette.routing import Route
 
 from kinegraph.errors import KinegraphError
 from kinegraph.studio import evaluate, exports, history
-from kinegraph.studio.assets import MAX_ASSET_BYTES, asset_format, check_hash, kind_of
+from kinegraph.studio.assets import MAX_ASSET_BYTES, asset_format, check_hash, kind_of, nodes_using
 
 
 def safe_filename(name: str, fallback: str) -> str:
@@ -89,13 +89,11 @@ def routes(ctx) -> list[Route]:
         pid = ctx.project_id(request)
         asset = check_hash(request.path_params["sha"])
         doc = await services.document(pid)
-        users = sorted(nid for nid, node in (doc.get("nodes") or {}).items()
-                       if isinstance(node, dict) and isinstance(node.get("recipe"), dict)
-                       and node["recipe"].get("type") == "mesh_asset" and node["recipe"].get("asset") == asset)
+        users = nodes_using(doc, asset)
         if users:
             shown = ", ".join(repr(u) for u in users[:20]) + (" …" if len(users) > 20 else "")
             raise ctx.HTTPError(409, f"asset {asset[:12]}…: still used by node(s) {shown}; give them "
-                                     "another recipe (or delete them) first")
+                                     "another recipe or texture (or delete them) first")
         others = [projects.db_path(p["id"]) for p in await ctx.blocking(projects.list)]
         removed = await ctx.blocking(services.assets.unlink, projects.require(pid), asset, others)
         return JSONResponse({"deleted": asset, "file_removed": removed})
