@@ -24,6 +24,7 @@ from kinegraph.motion import BSpline, Channel, FollowPath, Increments
 from kinegraph.storyboard import MODES, Storyboard
 from kinegraph.studio import readers
 from kinegraph.studio import schema as S
+from kinegraph.studio.builder_errors import Errors, message
 from kinegraph.studio.migrate import migrate
 from kinegraph.studio.recipes import build_recipe, recipe_key
 from kinegraph.studio.textures import TextureCache, node_texture, scaled_uvs, textured_material
@@ -82,17 +83,6 @@ def _scaled(x: float, span: float, total: float) -> float:
     return x / total * span if total > 0 else 0.0
 
 
-def _message(exc: BaseException) -> str:
-    if isinstance(exc, KinegraphError):
-        return exc.one_line()
-    return " ".join(f"{type(exc).__name__}: {exc}".split())[:500]
-
-
-class _Errors(dict):
-    def add(self, key: str, message: str) -> None:
-        self[key] = f"{self[key]}; {message}" if key in self else message
-
-
 class Builder:
     """Builds documents, remembering meshes between builds.
 
@@ -115,29 +105,29 @@ class Builder:
     # ------------------------------------------------------------------ entry point
     def build(self, doc) -> BuildResult:
         """A fresh Scene + Animation of ``doc`` and its errors (never raises)."""
-        errors = _Errors()
+        errors = Errors()
         self._triangles, self._counted = 0, set()
         try:
             return self._build(doc, errors)
         except Exception as exc:  # a bug, not a document problem: still never raise
-            errors.add("document", f"the document could not be built: {_message(exc)}")
+            errors.add("document", f"the document could not be built: {message(exc)}")
             return BuildResult(readers.empty_animation(), dict(errors))
 
     def storyboard(self, doc) -> tuple:
         """``(timeline, errors)``: the document's storyboard scheduled alone (no mesh is
         built); ``timeline`` is None when there are no segments or it cannot be
         scheduled, ``errors`` as for :meth:`build` (``storyboard`` and segment ids)."""
-        errors = _Errors()
+        errors = Errors()
         try:
             doc = migrate(doc) if isinstance(doc, dict) else {}
         except KinegraphError as exc:
-            return None, {"meta": _message(exc)}
+            return None, {"meta": message(exc)}
         meta = self._meta(doc.get("meta"), errors)
         scale_t = 1.0 / meta["fps"] if meta["timing"] == "frames" else 1.0
         timeline, _ = self._storyboard(doc.get("storyboard"), errors, scale_t)
         return timeline, dict(errors)
 
-    def _build(self, doc, errors: _Errors) -> BuildResult:
+    def _build(self, doc, errors: Errors) -> BuildResult:
         if not isinstance(doc, dict):
             errors.add("document", f"the document is {type(doc).__name__}; expected an object "
                        "with meta, nodes, tracks, paths, increments, storyboard")
@@ -145,7 +135,7 @@ class Builder:
         try:
             doc = migrate(doc)
         except KinegraphError as exc:
-            errors.add("meta", _message(exc))
+            errors.add("meta", message(exc))
             return BuildResult(readers.empty_animation(), dict(errors))
         meta = self._meta(doc.get("meta"), errors)
         scale_t = 1.0 / meta["fps"] if meta["timing"] == "frames" else 1.0
@@ -162,7 +152,7 @@ class Builder:
                                      camera=camera, lights=lights or None,
                                      background=meta["background"], name=meta["name"])
         except KinegraphError as exc:
-            errors.add("meta", _message(exc))
+            errors.add("meta", message(exc))
             animation = kg.Animation(root)
         self._tracks(motion["tracks"], nodes, driven, animation, errors, scale_t)
         self._paths(motion["paths"], nodes, driven, animation, errors, scale_t)
@@ -170,7 +160,7 @@ class Builder:
         return BuildResult(animation, dict(errors), nodes, timeline, meta["size"])
 
     # ------------------------------------------------------------------ meta
-    def _meta(self, meta, errors: _Errors) -> dict:
+    def _meta(self, meta, errors: Errors) -> dict:
         out = {"name": "studio", "fps": 24.0, "duration": None, "size": (640, 360),
                "background": (1.0, 1.0, 1.0), "timing": "seconds"}
         if meta is None:
@@ -185,7 +175,7 @@ class Builder:
             try:
                 out[key] = fn(meta[key])
             except KinegraphError as exc:
-                errors.add("meta", _message(exc))
+                errors.add("meta", message(exc))
 
         read("name", lambda v: S.text(v, "meta.name") or "studio")
         read("fps", lambda v: S.number(v, "meta.fps", 1.0, 1000.0))
@@ -198,21 +188,21 @@ class Builder:
                 try:
                     size[n] = S.integer(meta[key], f"meta.{key}", 16, 8192)
                 except KinegraphError as exc:
-                    errors.add("meta", _message(exc))
+                    errors.add("meta", message(exc))
         out["size"] = tuple(size)
         if "/" in out["name"]:
             out["name"] = out["name"].replace("/", "-")
         return out
 
     # ------------------------------------------------------------------ nodes
-    def _nodes(self, items: dict, errors: _Errors):
+    def _nodes(self, items: dict, errors: Errors):
         fields: dict[str, dict] = {}
         for nid, item in items.items():
             try:
                 S.check_id(nid, "node id")
                 fields[nid] = self._node_fields(nid, S.mapping(item, f"node {nid!r}"), errors)
             except KinegraphError as exc:
-                errors.add(str(nid)[:64], _message(exc))
+                errors.add(str(nid)[:64], message(exc))
         parents = self._parents(fields, errors)
         self._inheritors(fields, parents, errors)
         instance_of = self._instance_links(fields, parents, errors)
@@ -242,10 +232,10 @@ class Builder:
                 elif f["kind"] == "light" and f["visible"]:
                     lights.append(readers.light(nid, f))
             except KinegraphError as exc:
-                errors.add(nid, _message(exc))
+                errors.add(nid, message(exc))
         return nodes, roots, camera, lights
 
-    def _node_fields(self, nid: str, item: dict, errors: _Errors) -> dict:
+    def _node_fields(self, nid: str, item: dict, errors: Errors) -> dict:
         where = f"node {nid!r}"
         out = {"name": nid, "parent": None, "order": 0.0, "kind": "group", "recipe": None,
                "translation": (0.0, 0.0, 0.0), "rotation": (1.0, 0.0, 0.0, 0.0),
@@ -270,7 +260,7 @@ class Builder:
                 try:
                     out[key] = read(item[key])
                 except KinegraphError as exc:
-                    errors.add(nid, _message(exc))
+                    errors.add(nid, message(exc))
         out["recipe"] = item.get("recipe")
         out["texture"] = spec = self._texture_spec(nid, item, out["kind"], errors)
         if out["kind"] == "mesh":
@@ -283,25 +273,25 @@ class Builder:
         return out
 
     # ------------------------------------------------------------------ textures
-    def _texture_spec(self, nid: str, item: dict, kind: str, errors: _Errors):
+    def _texture_spec(self, nid: str, item: dict, kind: str, errors: Errors):
         """The checked ``material.texture`` of a node, or None (none, or in error)."""
         try:
             return node_texture(nid, item, kind)
         except KinegraphError as exc:
-            errors.add(nid, _message(exc))
+            errors.add(nid, message(exc))
             return None
 
-    def _textured(self, nid: str, f: dict, spec, errors: _Errors):
+    def _textured(self, nid: str, f: dict, spec, errors: Errors):
         """The node's material with its texture (untextured, with an error naming the
         node, when the picture or the mesh's coordinates fail)."""
         try:
             return textured_material(nid, f["recipe"], f["mesh"], f["material"], spec,
                                      self.textures, self.assets)
         except KinegraphError as exc:
-            errors.add(nid, _message(exc))
+            errors.add(nid, message(exc))
             return f["material"]
 
-    def _inheritors(self, fields: dict, parents: dict, errors: _Errors) -> None:
+    def _inheritors(self, fields: dict, parents: dict, errors: Errors) -> None:
         """Mesh nodes without a material of their own below a textured node: rebuilt
         with that texture's coordinates where their recipe makes them; otherwise given
         the material without its texture and an error (kinegraph refuses to draw a
@@ -324,7 +314,7 @@ class Builder:
             errors.add(nid, f"node {nid!r} material: inherits the texture of {cur!r} but its "
                        "mesh has no texture coordinates; it is drawn untextured")
 
-    def _mesh(self, nid: str, recipe, errors: _Errors, texture=None):
+    def _mesh(self, nid: str, recipe, errors: Errors, texture=None):
         """The mesh of a node's recipe (cached); with ``texture`` (a TextureSpec) built
         with natural texture coordinates, multiplied by the texture's scale."""
         if recipe is None:
@@ -347,7 +337,7 @@ class Builder:
                 if uvs and mesh.uvs is not None:
                     mesh = scaled_uvs(mesh, texture.scale)
             except Exception as exc:
-                errors.add(nid, _message(exc))
+                errors.add(nid, message(exc))
                 return self.last_good.get(nid)
             self.meshes[key] = mesh
             self._cached_triangles += len(mesh.triangles)
@@ -366,7 +356,7 @@ class Builder:
         self.last_good[nid] = mesh
         return mesh
 
-    def _parents(self, fields: dict, errors: _Errors) -> dict:
+    def _parents(self, fields: dict, errors: Errors) -> dict:
         """id → parent id (None at the root) for every node that has a place; nodes in
         a cycle of parents, or below one, or nested too deep, get an error."""
         parents: dict = {}
@@ -397,7 +387,7 @@ class Builder:
                 depth[c] = depth[cur] + k + 1
         return parents
 
-    def _instance_links(self, fields: dict, parents: dict, errors: _Errors) -> dict:
+    def _instance_links(self, fields: dict, parents: dict, errors: Errors) -> dict:
         """instance node id → shown node id, for links that exist, make no cycle and
         keep the expanded scene under MAX_EXPANDED node instances."""
         children: dict = {}
@@ -457,7 +447,7 @@ class Builder:
         return links
 
     # ------------------------------------------------------------------ storyboard
-    def _storyboard(self, board, errors: _Errors, scale_t: float):
+    def _storyboard(self, board, errors: Errors, scale_t: float):
         """The scheduled timeline and {driven item id: ScheduledSegment}.
 
         A segment may hold a nested storyboard (``storyboard``: the same shape,
@@ -468,19 +458,19 @@ class Builder:
         try:
             sb, drives = self._board(board, errors, scale_t, None, (), ())
         except KinegraphError as exc:
-            errors.add("storyboard", _message(exc))
+            errors.add("storyboard", message(exc))
             return None, {}
         if sb is None:
             return None, {}
         try:
             timeline = sb.schedule()
         except KinegraphError as exc:
-            errors.add("storyboard", _message(exc))
+            errors.add("storyboard", message(exc))
             return None, {}
         placed = dict(_placed(timeline.segments, ()))
         return timeline, {item: placed[path] for item, path in drives.items() if path in placed}
 
-    def _board(self, board, errors: _Errors, scale_t: float, top: str | None, outer: tuple,
+    def _board(self, board, errors: Errors, scale_t: float, top: str | None, outer: tuple,
                holders: tuple):
         """A :class:`Storyboard` of a document board (None without segments) and
         {driven item id: segment path (ids from the top board)}. ``top``: the top-level
@@ -548,17 +538,17 @@ class Builder:
                     else:
                         drives[item] = owner
             except KinegraphError as exc:
-                errors.add(key, _message(exc))
+                errors.add(key, message(exc))
         return sb, drives
 
     # ------------------------------------------------------------------ motion
-    def _each(self, items: dict, kind: str, errors: _Errors):
+    def _each(self, items: dict, kind: str, errors: Errors):
         for iid, item in sorted(items.items()):
             try:
                 S.check_id(iid, f"{kind} id")
                 yield iid, S.mapping(item, f"{kind} {iid!r}")
             except KinegraphError as exc:
-                errors.add(str(iid)[:64], _message(exc))
+                errors.add(str(iid)[:64], message(exc))
 
     @staticmethod
     def _target(item: dict, where: str, nodes: dict):
@@ -604,7 +594,7 @@ class Builder:
                                      S.MAX_DURATION / scale_t) * scale_t
                     animation.bind(node, prop, channel, start=start)
             except Exception as exc:
-                errors.add(tid, _message(exc))
+                errors.add(tid, message(exc))
 
     def _interval(self, item, where, seg, scale_t):
         if seg is not None:
@@ -637,7 +627,7 @@ class Builder:
                 animation.bind(node, "path", follow, start=start, end=end, time_map=time_map,
                                segment=label)
             except Exception as exc:
-                errors.add(pid, _message(exc))
+                errors.add(pid, message(exc))
 
     def _increments(self, items, nodes, driven, animation, errors, scale_t):
         for iid, item in self._each(items, "increments", errors):
@@ -666,7 +656,7 @@ class Builder:
                 animation.bind(node, "increments", Increments.sequence(parts), start=start,
                                end=end, time_map=time_map, segment=label)
             except Exception as exc:
-                errors.add(iid, _message(exc))
+                errors.add(iid, message(exc))
 
 
 def build(doc, builder: Builder | None = None) -> BuildResult:
