@@ -11,7 +11,7 @@ import pytest
 
 from kinegraph.storyboard import Storyboard
 from kinegraph.studio import build
-from kinegraph.studio.builder import MAX_NESTING
+from kinegraph.studio.builder_motion import MAX_NESTING
 from kinegraph.studio.evaluate import EvaluationError, storyboard_timing
 
 INNER = {"mode": "earliest", "segments": {
