@@ -15,8 +15,10 @@ The package keeps data apart from evaluation:
   (the whole film's bounds, :class:`Framed`; following a node, :class:`FollowCamera`);
 * :mod:`~kinegraph.animation.look_at` — the look-at constraint (a node or the camera
   facing a node), resolved after the other motion of each pose;
-* :mod:`~kinegraph.animation.animation` — the :class:`Animation` document and its
-  :meth:`~Animation.evaluate` (and how edits to the scene are seen);
+* :mod:`~kinegraph.animation.animation` — the :class:`Animation` document: its scene,
+  bindings, time and camera (and how edits to the scene are seen);
+* :mod:`~kinegraph.animation.evaluation` — its :meth:`~Animation.evaluate` (one time →
+  a Frame) and the caches kept between evaluations;
 * :mod:`~kinegraph.animation.batch` — the same frames at many times at once
   (:meth:`~Animation.evaluate_many`: each binding over the whole time grid, what
   exporters sample).
