@@ -231,3 +231,23 @@ def glb_json(data: bytes) -> dict:
     assert data[:4] == b"glTF", "not a binary glTF file"
     length = int.from_bytes(data[12:16], "little")
     return json.loads(data[20:20 + length])
+
+
+def project_document(server: StudioServer, pid: str) -> dict:
+    """The project's document as the server stores it (its ``.kgproj`` download)."""
+    status, data, _ = server.request("GET", f"/api/projects/{pid}/project.kgproj")
+    assert status == 200, data[:200]
+    return json.loads(data)
+
+
+def wait_for(predicate, what="the condition", timeout: float = 60.0, every: float = 0.25):
+    """Polls ``predicate`` until it returns a true value (returned), or fails after
+    ``timeout`` seconds saying ``what`` (a text, or a function giving it then)."""
+    deadline = time.monotonic() + timeout
+    while True:
+        value = predicate()
+        if value:
+            return value
+        if time.monotonic() > deadline:
+            pytest.fail(f"timed out waiting for {what() if callable(what) else what}")
+        time.sleep(every)

@@ -13,13 +13,12 @@ import re
 import subprocess
 import sys
 import tempfile
-import time
 import tomllib
 from pathlib import Path
 
 import numpy as np
 import pytest
-from studio_fixture import ROOT, open_page, studio, studio_browser  # noqa: F401
+from studio_fixture import ROOT, open_page, project_document, studio, studio_browser, wait_for  # noqa: F401
 
 from kinegraph.io.gltf.read import read_gltf
 from kinegraph.studio import build
@@ -28,23 +27,6 @@ pytestmark = pytest.mark.filterwarnings("ignore::DeprecationWarning")
 LUXO = ROOT / "examples" / "luxo_storyboard.toml"
 
 
-def document(server, pid: str) -> dict:
-    status, data, _ = server.request("GET", f"/api/projects/{pid}/project.kgproj")
-    assert status == 200, data[:200]
-    return json.loads(data)
-
-
-def wait_for(predicate, what, timeout: float = 30.0, every: float = 0.25):
-    """Polls ``predicate`` until it returns a true value (returned), or fails saying
-    ``what`` (a text, or a function giving it then)."""
-    deadline = time.monotonic() + timeout
-    while True:
-        value = predicate()
-        if value:
-            return value
-        if time.monotonic() > deadline:
-            pytest.fail(f"timed out waiting for {what() if callable(what) else what}")
-        time.sleep(every)
 
 
 def assert_clean(sp, server) -> None:
@@ -94,13 +76,13 @@ def keyed(studio, studio_browser):  # noqa: F811
     x.press("Tab")
     timeline.get_by_role("button", name="Insert key").click()
     timeline.get_by_role("button", name=re.compile(r"key Cuboid translation frame 24")).wait_for()
-    nid = only_node(document(studio, pid))
+    nid = only_node(project_document(studio, pid))
     yield {"pid": pid, "sp": sp, "page": page, "node": nid}
     sp.close()
 
 
 def test_keys_at_0_and_24_reach_the_document(studio, keyed):  # noqa: F811
-    doc = wait_for(lambda: (d := document(studio, keyed["pid"])) and any(
+    doc = wait_for(lambda: (d := project_document(studio, keyed["pid"])) and any(
         len(t["keys"]) == 2 for t in d["tracks"].values()) and d, "two keys in the document")
     tracks = {t["property"]: t for t in doc["tracks"].values() if t["target"] == keyed["node"]}
     assert set(tracks) == {"translation", "rotation", "scale"}
@@ -111,7 +93,7 @@ def test_keys_at_0_and_24_reach_the_document(studio, keyed):  # noqa: F811
     y = keyed["page"].get_by_role("spinbutton", name="Translation Y")
     y.fill("1")
     y.press("Tab")
-    wait_for(lambda: [t for t in document(studio, keyed["pid"])["tracks"].values()
+    wait_for(lambda: [t for t in project_document(studio, keyed["pid"])["tracks"].values()
                       if t["property"] == "translation"][0]["keys"][1]["value"] == [3, 1, 0],
              "the key at frame 24 updated")
     assert_clean(keyed["sp"], studio)
@@ -159,11 +141,12 @@ def test_curve_editor_draws_kinegraphs_values(studio, keyed):  # noqa: F811
     lane_keys.first.click()
     lane_keys.last.click(modifiers=["Shift"])
     timeline.get_by_role("combobox", name="Key interpolation").select_option("bezier")
-    wait_for(lambda: all(k.get("interpolation") == "bezier" for t in document(studio, keyed["pid"])["tracks"].values()
+    wait_for(lambda: all(k.get("interpolation") == "bezier"
+                         for t in project_document(studio, keyed["pid"])["tracks"].values()
                          if t["property"] == "translation" for k in t["keys"]), "Bézier keys")
     curves = page.get_by_role("region", name="Curves")
     curves.get_by_role("button", name="Frame all").click()
-    doc = document(studio, keyed["pid"])
+    doc = project_document(studio, keyed["pid"])
     result = build(doc)
     node = result.nodes[keyed["node"]]
     plot = curves.get_by_role("img", name="Curves")
@@ -219,7 +202,7 @@ def test_increments_sequences_accumulate(studio, studio_browser):  # noqa: F811
             panel.get_by_role("button", name="Add sequence").click()
         panel.get_by_role("list", name="Sequences").get_by_role("listitem").nth(1).wait_for()
         page.get_by_role("region", name="Timeline").get_by_role("img", name=re.compile("sequence 2")).wait_for()
-        nid = only_node(document(studio, pid))
+        nid = only_node(project_document(studio, pid))
         angle = math.radians(24 * r1 + 12 * r2)
         expected = np.array([math.cos(angle / 2), 0, 0, math.sin(angle / 2)])
 
@@ -280,14 +263,14 @@ def test_path_points_shape_the_motion(studio, studio_browser):  # noqa: F811
         panel.get_by_role("button", name="Add path").click()
         ticks = panel.get_by_role("status", name="Path ticks")
         ticks.wait_for()
-        nid = only_node(document(studio, pid))
+        nid = only_node(project_document(studio, pid))
 
         def mid_position():
-            doc = document(studio, pid)
+            doc = project_document(studio, pid)
             result = build(doc)
             return result.animation.sample(result.nodes[nid], "path", [0.5])[0]["translation"]
 
-        before = wait_for(lambda: document(studio, pid)["paths"] and [mid_position()], "the path")[0]
+        before = wait_for(lambda: project_document(studio, pid)["paths"] and [mid_position()], "the path")[0]
         spread = float(ticks.get_attribute("data-max")) / float(ticks.get_attribute("data-min"))
         # move control point 2 next to the last one (3, 1, 0): the node slows down to a
         # crawl there, so the ticks crowd at the end
@@ -296,7 +279,7 @@ def test_path_points_shape_the_motion(studio, studio_browser):  # noqa: F811
                 field = panel.get_by_role("spinbutton", name=f"Control point {i} {axis}")
                 field.fill(str(v))
                 field.press("Tab")
-        wait_for(lambda: abs(document(studio, pid)["paths"][next(iter(document(studio, pid)["paths"]))]
+        wait_for(lambda: abs(project_document(studio, pid)["paths"][next(iter(project_document(studio, pid)["paths"]))]
                              ["control_points"][2][0] - 2.95) < 1e-9, "the moved control points")
         after = mid_position()
         assert np.linalg.norm(np.asarray(after) - np.asarray(before)) > 0.1
@@ -331,7 +314,7 @@ def test_storyboard_built_in_the_editor(studio, studio_browser):  # noqa: F811
         panel.get_by_role("combobox", name="Timing mode").select_option(board.get("mode", "average"))
         graph = panel.get_by_role("group", name="Storyboard graph")
         wait_for(lambda: graph.locator("[data-segment]").count() == len(board["segment"]), "all segments drawn")
-        doc = document(studio, pid)
+        doc = project_document(studio, pid)
         assert len(doc["storyboard"]["segments"]) == len(board["segment"])
         cli = json.loads(subprocess.run([sys.executable, "-m", "kinegraph", "storyboard", str(LUXO), "--json"],
                                         capture_output=True, text=True, check=True, cwd=ROOT).stdout)

@@ -13,30 +13,14 @@ import re
 import struct
 import subprocess
 import sys
-import time
 
 import numpy as np
-import pytest
-from studio_fixture import ROOT, open_page, studio, studio_browser  # noqa: F401
+from studio_fixture import ROOT, open_page, project_document, studio, studio_browser, wait_for  # noqa: F401
 
 PROFILE_CANVAS = 320   # px: the lathe canvas (square)
 PROFILE_MARGIN = 24    # px around its drawing area; 4 scene units across by default
 
 
-def wait_for(predicate, timeout=60.0, what="the condition"):
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        value = predicate()
-        if value:
-            return value
-        time.sleep(0.25)
-    pytest.fail(f"timed out waiting for {what}")
-
-
-def document(server, pid) -> dict:
-    status, data, _ = server.request("GET", f"/api/projects/{pid}/project.kgproj")
-    assert status == 200, data[:200]
-    return json.loads(data)
 
 
 def glb(server, pid) -> tuple[dict, bytes]:
@@ -118,7 +102,7 @@ def menu(page, top, item):
 
 
 def node_id_named(server, pid, name, recipe_type):
-    doc = document(server, pid)
+    doc = project_document(server, pid)
     for nid, node in doc["nodes"].items():
         if (node.get("recipe") or {}).get("type") == recipe_type and node.get("name") == name:
             return nid, node
@@ -192,9 +176,9 @@ def test_a_new_user_builds_a_vase(studio, studio_browser):  # noqa: F811
         canvas.dblclick(position=profile_position(canvas, 0.5, 0.0))
         assert lathe.get_by_label("Points").input_value() == "6"
         lathe.get_by_role("button", name="Update").click()
-        wait_for(lambda: abs(document(studio, pid)["nodes"][nid]["recipe"]["profile"][3][0] - 0.5) < 0.02,
+        wait_for(lambda: abs(project_document(studio, pid)["nodes"][nid]["recipe"]["profile"][3][0] - 0.5) < 0.02,
                  what="the dragged point in the document")
-        assert len(document(studio, pid)["nodes"][nid]["recipe"]["profile"]) == 6
+        assert len(project_document(studio, pid)["nodes"][nid]["recipe"]["profile"]) == 6
         # a colleague's pointer over their lathe canvas shows in ours, with their name
         other = open_page(studio_browser, studio, f"/p/{pid}", user=("Bo", "#3cb44b"))
         try:
@@ -323,7 +307,7 @@ def test_viewport_draws_luxo_as_kinegraph_still(studio, studio_browser, tmp_path
     pid = studio.create_project("luxo look", "luxo")
     width, height, t = 320, 180, 1.0
     kgproj = tmp_path / "luxo.kgproj"
-    kgproj.write_text(json.dumps(document(studio, pid)))
+    kgproj.write_text(json.dumps(project_document(studio, pid)))
     still = tmp_path / "still.png"
     run = subprocess.run([sys.executable, "-m", "kinegraph", "still", str(kgproj), "--time", str(t),
                           "--size", f"{width}x{height}", "-o", str(still)],

@@ -13,31 +13,15 @@ import json
 import re
 import subprocess
 import sys
-import time
 import tomllib
 
 import pytest
-from studio_fixture import ROOT, edit_document, open_page, studio, studio_browser  # noqa: F401
+from studio_fixture import ROOT, edit_document, open_page, project_document, studio, studio_browser, wait_for  # noqa: F401
 
 pytestmark = pytest.mark.filterwarnings("ignore::DeprecationWarning")
 LUXO = ROOT / "examples" / "luxo_storyboard.toml"
 
 
-def document(server, pid: str) -> dict:
-    status, data, _ = server.request("GET", f"/api/projects/{pid}/project.kgproj")
-    assert status == 200, data[:200]
-    return json.loads(data)
-
-
-def wait_for(predicate, what, timeout: float = 30.0, every: float = 0.25):
-    deadline = time.monotonic() + timeout
-    while True:
-        value = predicate()
-        if value:
-            return value
-        if time.monotonic() > deadline:
-            pytest.fail(f"timed out waiting for {what() if callable(what) else what}")
-        time.sleep(every)
 
 
 def luxo_segments() -> dict:
@@ -124,7 +108,7 @@ def test_a_nested_board_opens_in_place_and_times_as_the_cli(studio, studio_brows
         form.get_by_role("spinbutton", name="Duration").fill("2")
         form.get_by_role("textbox", name="Actor").fill("")
         form.get_by_role("button", name="Add segment").click()
-        doc = wait_for(lambda: (d := document(studio, pid)) and "land" in (
+        doc = wait_for(lambda: (d := project_document(studio, pid)) and "land" in (
             d["storyboard"]["segments"][jump].get("storyboard") or {}).get("segments", {}) and d,
             "the nested arc in the server's document")
         assert "land" not in doc["storyboard"]["segments"]

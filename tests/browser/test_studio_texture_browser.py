@@ -7,8 +7,8 @@ from __future__ import annotations
 
 import numpy as np
 from PIL import Image
-from studio_fixture import open_page, studio, studio_browser  # noqa: F401
-from test_studio_modeling import capture, document, glb, scene_ready, wait_for
+from studio_fixture import open_page, project_document, studio, studio_browser, wait_for  # noqa: F401
+from test_studio_modeling import capture, glb, scene_ready
 
 RED, YELLOW = (230, 30, 30), (240, 220, 30)
 
@@ -43,8 +43,9 @@ def test_a_user_textures_the_vase_with_an_uploaded_picture(studio, studio_browse
         section = page.get_by_role("group", name="Texture")
         section.get_by_label("Texture picture", exact=True).wait_for()
         section.get_by_label("Upload texture picture").set_input_files(str(picture))
-        texture = wait_for(lambda: (document(studio, pid)["nodes"]["vase"].get("material") or {}).get("texture"),
-                           what="the texture in the document")
+        texture = wait_for(
+            lambda: (project_document(studio, pid)["nodes"]["vase"].get("material") or {}).get("texture"),
+            what="the texture in the document")
         assert set(texture) >= {"asset", "wrap", "filter", "scale"} and texture["wrap"] == "repeat"
         wait_for(lambda: glb(studio, pid)[0].get("images"), what="the glb's image")
         scene_ready(page, studio, pid)
@@ -63,7 +64,7 @@ def test_a_user_textures_the_vase_with_an_uploaded_picture(studio, studio_browse
         # a field of the section edits the document: clamp
         page.get_by_role("tree").get_by_role("treeitem", name="vase", exact=True).click()
         section.get_by_label("Texture wrap").select_option("clamp")
-        wait_for(lambda: document(studio, pid)["nodes"]["vase"]["material"]["texture"]["wrap"] == "clamp",
+        wait_for(lambda: project_document(studio, pid)["nodes"]["vase"]["material"]["texture"]["wrap"] == "clamp",
                  what="wrap = clamp in the document")
         sp.assert_clean()
     finally:

@@ -13,12 +13,10 @@ routes). Every page must stay free of console errors and uncaught exceptions.
 
 from __future__ import annotations
 
-import time
-
 import pytest
 import studio_fixture
 from pycrdt import Map
-from studio_fixture import edit_document, glb_json, open_page
+from studio_fixture import edit_document, glb_json, open_page, wait_for
 
 studio = studio_fixture.studio                  # the module's server and browser (fixtures)
 studio_browser = studio_fixture.studio_browser
@@ -48,15 +46,6 @@ def by_name(nodes_json: dict, name: str) -> str:
     return ids[0]
 
 
-def wait_until(condition, timeout: float = 20.0, what: str = "condition"):
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        value = condition()
-        if value:
-            return value
-        time.sleep(0.1)
-    raise AssertionError(f"{what}: not met within {timeout} s")
-
 
 def drag_onto(page, source: str, target: str) -> None:
     """Drags the outliner row ``source`` onto the row ``target`` until the document
@@ -64,7 +53,7 @@ def drag_onto(page, source: str, target: str) -> None:
     for _ in range(3):
         tree_item(page, source).locator(".tree-row").first.drag_to(tree_item(page, target).locator(".tree-row").first)
         try:
-            wait_until(lambda: (n := nodes(page))[by_name(n, source)].get("parent") == by_name(n, target),
+            wait_for(lambda: (n := nodes(page))[by_name(n, source)].get("parent") == by_name(n, target),
                        timeout=5, what=f"{source} under {target}")
             return
         except AssertionError:
@@ -132,7 +121,7 @@ def test_hierarchy_group_reparent_and_instance_make_a_dag(studio, studio_browser
         tree_item(page, "Group").wait_for()
         # a second comp, renamed in place
         menu(page, "Add", "Group (empty)")
-        wait_until(lambda: tree_item(page, "Group").count() == 2, what="a second group")
+        wait_for(lambda: tree_item(page, "Group").count() == 2, what="a second group")
         second = page.get_by_role("treeitem", name="Group", exact=True).nth(1)
         second.locator(".label").first.dblclick()
         page.get_by_role("textbox", name="Rename Group").fill("Comp B")
@@ -153,7 +142,7 @@ def test_hierarchy_group_reparent_and_instance_make_a_dag(studio, studio_browser
         def server_nodes():
             return studio.api("GET", f"/api/projects/{pid}/project.kgproj")["nodes"]
 
-        doc = wait_until(lambda: (d := server_nodes()) and len(d) == 5 and d, what="five nodes on the server")
+        doc = wait_for(lambda: (d := server_nodes()) and len(d) == 5 and d, what="five nodes on the server")
         instance = by_name(doc, "Cuboid instance")
         assert doc[cuboid]["parent"] == group
         assert doc[instance] | {} and doc[instance]["kind"] == "instance"
@@ -168,14 +157,14 @@ def test_hierarchy_group_reparent_and_instance_make_a_dag(studio, studio_browser
             meshes = [node.get("mesh") for node in gltf["nodes"] if node.get("name") == cuboid]
             return meshes if len(meshes) == 2 else None
 
-        meshes = wait_until(cuboid_nodes, what="the cuboid twice in scene.glb")
+        meshes = wait_for(cuboid_nodes, what="the cuboid twice in scene.glb")
         assert meshes[0] is not None and meshes[0] == meshes[1]
 
         # the eye hides a node; X deletes the selection with its subtree
         eye = page.get_by_role("button", name="Visible: Sphere")
         assert eye.get_attribute("aria-pressed") == "true"
         eye.click()
-        wait_until(lambda: nodes(page)[by_name(nodes(page), "Sphere")].get("visible") is False, what="hidden")
+        wait_for(lambda: nodes(page)[by_name(nodes(page), "Sphere")].get("visible") is False, what="hidden")
         tree_item(page, "Comp B").locator(".label").first.click()
         page.locator("body").press("x")
         tree_item(page, "Comp B").wait_for(state="detached")
@@ -206,7 +195,7 @@ def test_a_gizmo_drag_moves_the_node_in_one_undo_step(studio, studio_browser):
             page.wait_for_timeout(30)
         page.mouse.up()
         cuboid = by_name(nodes(page), "Cuboid")
-        moved = wait_until(lambda: nodes(page)[cuboid].get("translation"), what="a translation written")
+        moved = wait_for(lambda: nodes(page)[cuboid].get("translation"), what="a translation written")
         assert max(abs(c) for c in moved) > 0.05
         assert page.evaluate("() => window.kinegraphStudio.undo.undoStack.length") == steps + 1
         menu(page, "Edit", "Undo")
@@ -239,7 +228,7 @@ def test_two_users_edit_undo_and_follow(studio, studio_browser):
         b.page.get_by_role("button", name="Follow Ada").wait_for()
         tree_item(a.page, "Cuboid").locator(".label").first.click()
         tree_item(b.page, "Torus").locator(".label").first.click()
-        wait_until(lambda: tree_item(b.page, "Cuboid").locator(".tree-row").first.get_attribute("data-peers")
+        wait_for(lambda: tree_item(b.page, "Cuboid").locator(".tree-row").first.get_attribute("data-peers")
                    == "#e6194b", what="A's selection outlined in B")
 
         # both move different nodes at once: both edits survive
@@ -255,18 +244,18 @@ def test_two_users_edit_undo_and_follow(studio, studio_browser):
             return [(n[i].get("translation") or [0, 0, 0])[0] for i in (cuboid, torus)]
 
         for user in (a, b):
-            wait_until(lambda p=user.page: xs(p) == [2, -3], what="both moves in both pages")
+            wait_for(lambda p=user.page: xs(p) == [2, -3], what="both moves in both pages")
 
         # each undoes only their own edit
         a.page.locator("body").click(position={"x": 5, "y": 690})  # leave the field
         menu(a.page, "Edit", "Undo")
         for user in (a, b):
-            wait_until(lambda p=user.page: xs(p) == [0, -3], what="A's move undone, B's kept")
+            wait_for(lambda p=user.page: xs(p) == [0, -3], what="A's move undone, B's kept")
         b.page.keyboard.press("Escape")
         b.page.locator("body").click(position={"x": 5, "y": 690})
         b.page.keyboard.press("Control+z")
         for user in (a, b):
-            wait_until(lambda p=user.page: xs(p) == [0, 0], what="B's move undone")
+            wait_for(lambda p=user.page: xs(p) == [0, 0], what="B's move undone")
         assert tree_item(a.page, "Cuboid").count() == 1 and tree_item(a.page, "Torus").count() == 1
 
         # B follows A's camera; B's own navigation stops following
@@ -279,11 +268,11 @@ def test_two_users_edit_undo_and_follow(studio, studio_browser):
         def camera(page):
             return page.evaluate("() => window.kinegraphStudio.viewport.camera.position.toArray()")
 
-        wait_until(lambda: max(abs(x - y) for x, y in zip(camera(a.page), camera(b.page))) < 1e-6,
+        wait_for(lambda: max(abs(x - y) for x, y in zip(camera(a.page), camera(b.page))) < 1e-6,
                    what="B's camera following A's")
         b.page.get_by_role("img", name="3D viewport").hover()
         b.page.mouse.wheel(0, -300)
-        wait_until(lambda: b.page.get_by_role("button", name="Follow Ada").get_attribute("aria-pressed") == "false",
+        wait_for(lambda: b.page.get_by_role("button", name="Follow Ada").get_attribute("aria-pressed") == "false",
                    what="following stopped by B's navigation")
         a.assert_clean()
         b.assert_clean()
