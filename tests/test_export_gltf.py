@@ -412,7 +412,7 @@ def test_a_bug_in_the_reader_is_not_reported_as_a_damaged_file(tmp_path, monkeyp
     def broken(*args, **kwargs):
         raise TypeError("a bug in the mesh builder")
 
-    monkeypatch.setattr(read, "_primitive_mesh", broken)
+    monkeypatch.setattr(read, "primitive_mesh", broken)
     with pytest.raises(TypeError, match="a bug in the mesh builder"):
         load_gltf(path)
 

@@ -21,7 +21,7 @@ import numpy as np
 import pytest
 from studio_fixture import ROOT, open_page, studio, studio_browser  # noqa: F401
 
-from kinegraph.io.gltf.read import read_gltf
+from kinegraph.io.gltf.read_buffers import read_gltf
 from kinegraph.studio import build
 
 pytestmark = pytest.mark.filterwarnings("ignore::DeprecationWarning")

@@ -1,7 +1,11 @@
 """glTF 2.0 export (.glb, .gltf + .bin) and import back into an Animation.
 
-:mod:`~kinegraph.io.gltf.write` builds and writes the document, :mod:`~kinegraph.io.gltf.read` reads
-one back; this package re-exports their public names.
+:mod:`~kinegraph.io.gltf.write` builds and writes the document (its buffer, meshes, animation
+channels and lights in :mod:`~kinegraph.io.gltf.write_buffer`, :mod:`~kinegraph.io.gltf.write_meshes`,
+:mod:`~kinegraph.io.gltf.write_animations` and :mod:`~kinegraph.io.gltf.write_lights`),
+:mod:`~kinegraph.io.gltf.read` reads one back (the file's buffers, meshes and samplers in
+:mod:`~kinegraph.io.gltf.read_buffers`, :mod:`~kinegraph.io.gltf.read_meshes` and
+:mod:`~kinegraph.io.gltf.read_animation`); this package re-exports their public names.
 
 Conventions
 -----------
@@ -43,12 +47,11 @@ Conventions
 """
 
 from kinegraph.io.gltf.common import UP_NODE
-from kinegraph.io.gltf.read import (
-    MorphedMesh,
+from kinegraph.io.gltf.read import load_gltf
+from kinegraph.io.gltf.read_animation import MorphedMesh, sampler_channel
+from kinegraph.io.gltf.read_buffers import (
     _accessor,  # noqa: F401  (private; tests read written buffers)
-    load_gltf,
     read_gltf,
-    sampler_channel,
 )
 from kinegraph.io.gltf.write import save_gltf, to_gltf
 

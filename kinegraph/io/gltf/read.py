@@ -8,104 +8,20 @@ the item at fault.
 
 from __future__ import annotations
 
-import base64
-import binascii
-import json
-import struct
-from dataclasses import fields
 from pathlib import Path
-from urllib.parse import unquote
 
 import numpy as np
 
 from kinegraph.animation import Animation
 from kinegraph.errors import FormatError, KinegraphError
-from kinegraph.geometry.mesh import Mesh
 from kinegraph.io.gltf.checked import Document
-from kinegraph.io.gltf.images import flip_v, read_texture
 from kinegraph.io.gltf.look import linear_to_srgb
-from kinegraph.motion import Channel
+from kinegraph.io.gltf.read_animation import MorphedMesh, sampler_channel
+from kinegraph.io.gltf.read_buffers import read_gltf
+from kinegraph.io.gltf.read_meshes import morphed, primitive_mesh, read_material
 from kinegraph.scene.camera import OrthographicCamera, PerspectiveCamera
 from kinegraph.scene.lights import AmbientLight, DirectionalLight, PointLight, SpotLight
-from kinegraph.scene.material import Material
 from kinegraph.scene.node import Node
-
-_JSON, _BIN = 0x4E4F534A, 0x004E4942
-
-
-def read_gltf(path) -> tuple[dict, list[bytes]]:
-    """The JSON document and the bytes of each buffer of a .glb or .gltf file."""
-    path = Path(path)
-    where = repr(str(path))
-    try:
-        data = path.read_bytes()
-    except OSError as exc:
-        raise FormatError(f"cannot read {where}: {exc.strerror or exc}") from None
-    if data[:4] == b"glTF":
-        doc, bin_chunk = _glb_chunks(data, where)
-    else:
-        try:
-            doc = json.loads(data.decode("utf-8"))
-        except ValueError as exc:  # bad UTF-8, bad JSON, or an integer of over 4300 digits
-            raise FormatError(f"{where} is neither a .glb nor glTF JSON ({exc})") from None
-        bin_chunk = None
-    if not isinstance(doc, dict):
-        raise FormatError(f"{where}: the glTF JSON is a {type(doc).__name__}, not an object "
-                          "with asset, nodes, meshes …")
-    checked = Document(doc, [], where)
-    blobs: list[bytes] = []
-    for i, b in enumerate(checked.items("buffers")):
-        uri = checked.field(b, "uri", f"buffer {i}", str, None)
-        if uri is None:
-            if bin_chunk is None:
-                raise FormatError(f"{where}: buffer {i} has no uri and there is no BIN chunk")
-            blobs.append(bin_chunk)
-        elif uri.startswith("data:"):
-            try:
-                blobs.append(base64.b64decode(uri.partition(",")[2], validate=True))
-            except binascii.Error as exc:
-                raise FormatError(f"{where}: buffer {i}: its data URI is not base64 ({exc})") from None
-        else:
-            try:
-                blobs.append((path.parent / unquote(uri)).read_bytes())
-            except OSError as exc:
-                raise FormatError(f"{where}: buffer file {uri!r} cannot be read "
-                                  f"({exc.strerror or exc})") from None
-    return doc, blobs
-
-
-def _glb_chunks(data: bytes, where: str) -> tuple[object, bytes | None]:
-    """The parsed JSON chunk and the BIN chunk (or None) of a .glb's bytes."""
-    if len(data) < 12:
-        raise FormatError(f"{where}: a .glb of {len(data)} bytes; its header alone takes 12")
-    _, version, length = struct.unpack_from("<III", data, 0)
-    if version != 2:
-        raise FormatError(f"{where} is glTF version {version}; only 2.0 is read")
-    offset, doc, bin_chunk = 12, None, None
-    end = min(length, len(data))
-    while offset + 8 <= end:
-        size, kind = struct.unpack_from("<II", data, offset)
-        if offset + 8 + size > len(data):
-            raise FormatError(f"{where}: a .glb chunk at byte {offset} declares {size} bytes; the "
-                              f"file ends {len(data) - offset - 8} bytes later (cut short?)")
-        chunk = data[offset + 8: offset + 8 + size]
-        if kind == _JSON:
-            try:
-                doc = json.loads(chunk.decode("utf-8"))
-            except ValueError as exc:  # bad UTF-8, bad JSON, or an integer of over 4300 digits
-                raise FormatError(f"{where}: the JSON chunk of the .glb is damaged ({exc})") from None
-        elif kind == _BIN:
-            bin_chunk = chunk
-        offset += 8 + size
-    if doc is None:
-        raise FormatError(f"{where}: a .glb without a JSON chunk")
-    return doc, bin_chunk
-
-
-def _accessor(doc, blobs, index: int) -> np.ndarray:
-    """Accessor ``index`` of a document and its buffers (as :func:`read_gltf` returns
-    them) as a float64 (count, width) array."""
-    return Document(doc, blobs, "glTF").accessor(index)
 
 
 def _local(d: Document, entry: dict, owner: str) -> dict:
@@ -115,141 +31,6 @@ def _local(d: Document, entry: dict, owner: str) -> dict:
     x, y, z, w = d.numbers(entry, "rotation", owner, 4, [0, 0, 0, 1])
     return {"translation": d.numbers(entry, "translation", owner, 3, [0, 0, 0]),
             "rotation": [w, x, y, z], "scale": d.numbers(entry, "scale", owner, 3, [1, 1, 1])}
-
-
-def sampler_channel(times, values, interpolation: str, rotation: bool = False, name: str = "gltf"):
-    """A glTF sampler as a kinegraph :class:`~kinegraph.motion.Channel` (seconds):
-    LINEAR and STEP keys as they are (slerp for rotations), CUBICSPLINE as Bézier keys
-    with handles a third of each segment long — the same cubic, exactly."""
-    times = np.asarray(times, dtype=np.float64).reshape(-1)
-    k = len(times)
-    if interpolation not in ("LINEAR", "STEP", "CUBICSPLINE"):
-        raise FormatError(f"{name}: sampler interpolation {interpolation!r}; valid: LINEAR, STEP, CUBICSPLINE")
-    v = np.asarray(values, dtype=np.float64)
-    v = v.reshape(k, 3, -1) if interpolation == "CUBICSPLINE" else v.reshape(k, -1)
-    if rotation:  # glTF x y z w → kinegraph w x y z
-        v = v[..., [3, 0, 1, 2]]
-    try:
-        if interpolation != "CUBICSPLINE" or k < 2:
-            keys = v[:, 1] if interpolation == "CUBICSPLINE" else v
-            mode = "step" if interpolation == "STEP" else "linear"
-            return Channel(times, keys, mode, rotation=rotation, name=name)
-        h = np.diff(times)
-        out_handles = [(h[i] / 3, v[i, 2] * h[i] / 3) for i in range(k - 1)] + [None]
-        in_handles = [None] + [(-h[i - 1] / 3, -v[i, 0] * h[i - 1] / 3) for i in range(1, k)]
-        return Channel(times, v[:, 1], "bezier", rotation=rotation, in_handles=in_handles,
-                       out_handles=out_handles, name=name)
-    except KinegraphError as exc:  # e.g. key times that do not increase
-        raise FormatError(f"animation sampler for {name}: {exc.one_line()}") from None
-
-
-def _morphed(base, deltas: np.ndarray, weights):
-    """The base mesh with its morph-target deltas (T, N, 3) blended by ``weights`` (T,)."""
-    w = np.asarray(weights, dtype=np.float64).reshape(-1)
-    return Mesh(base.vertices + np.tensordot(w, deltas, axes=1), base.triangles,
-                face_colors=base.face_colors, vertex_colors=base.vertex_colors, uvs=base.uvs,
-                name=base.name)
-
-
-class MorphedMesh:
-    """A morph-target mesh as a function of seconds: base + Σ weightᵢ(t)·deltaᵢ, the
-    weights given by a Channel."""
-
-    def __init__(self, base, deltas: np.ndarray, weights):
-        self.base, self.deltas, self.weights = base, deltas, weights
-
-    def __call__(self, t):
-        return _morphed(self.base, self.deltas, self.weights(t))
-
-
-def _material(d: Document, index: int, entry: dict, folder: Path | None = None, textures=None):
-    """A kinegraph Material: the one kinegraph wrote in the extras when there is one,
-    else from the PBR factors (linear colours back to display values); its
-    ``baseColorTexture`` as its texture (images as buffer views, data URIs or files
-    in ``folder``; ``textures`` caches them by texture index)."""
-    owner = f"material {index}"
-    pbr = d.field(entry, "pbrMetallicRoughness", owner, dict, {})
-    texture = None
-    if "baseColorTexture" in pbr:
-        info = d.field(pbr, "baseColorTexture", owner, dict)
-        texture = read_texture(d, info, f"{owner} baseColorTexture", folder or Path("."),
-                               {} if textures is None else textures)
-    extra = d.extras(entry)
-    known = {f.name for f in fields(Material)} - {"texture"}
-    if extra and set(extra) - {"type"} <= known:
-        try:
-            values = {k: (tuple(v) if isinstance(v, list) else v) for k, v in extra.items() if k != "type"}
-            if texture is not None:
-                values["texture"] = texture
-            return Material(**values)
-        except KinegraphError:
-            extra = None  # values kinegraph would not make: the PBR terms below instead
-    base = d.numbers(pbr, "baseColorFactor", owner, 4, [1, 1, 1, 1])
-    rough = float(d.field(pbr, "roughnessFactor", owner, "number", 1.0))
-    shininess = float(np.clip(2.0 / max(rough, 1e-3) ** 4 - 2.0, 1.0, 1000.0))
-    emissive = d.numbers(entry, "emissiveFactor", owner, 3, [0, 0, 0])
-    extra = {} if texture is None else {"texture": texture}
-    return Material(color=tuple(linear_to_srgb(base[:3])), opacity=float(np.clip(base[3], 0, 1)),
-                    shininess=shininess, emissive=tuple(linear_to_srgb(emissive)),
-                    name=str(entry.get("name", "material")), **extra)
-
-
-def _primitive_mesh(d: Document, mesh_index: int, p_index: int, prim: dict, name: str):
-    """(Mesh, morph deltas (T, N, 3) or None) of one triangle primitive."""
-    owner = f"mesh {mesh_index} primitive {p_index}"
-    mode = d.field(prim, "mode", owner, int, 4)
-    if mode != 4:
-        raise d.error(f"mesh {name!r}: primitive mode {mode} is not triangles; "
-                      "only triangle meshes (mode 4) are read")
-    attrs = d.field(prim, "attributes", owner, dict)
-    if "POSITION" not in attrs:
-        raise d.error(f"{owner} has no POSITION attribute")
-    pos = d.accessor(attrs["POSITION"], owner, "POSITION")
-    if pos.shape[1] != 3:
-        raise d.error(f"{owner}: POSITION holds {pos.shape[1]}-vectors; expected VEC3")
-    if "indices" in prim:
-        _, acc = d.ref("accessors", prim["indices"], owner, "indices")
-        if acc.get("type") != "SCALAR" or acc.get("componentType") not in (5121, 5123, 5125):
-            raise d.error(f"{owner}: indices are accessor {prim['indices']} of {acc.get('type')} "
-                          f"{acc.get('componentType')}; expected SCALAR unsigned integers "
-                          "(componentType 5121, 5123 or 5125)")
-        idx = d.accessor(prim["indices"], owner, "indices").reshape(-1)
-        if len(idx) and idx.max() >= len(pos):
-            raise d.error(f"{owner}: indices reach {int(idx.max())}; there are {len(pos)} vertices")
-        idx = idx.astype(np.int64)
-    else:
-        idx = np.arange(len(pos))
-    if len(idx) % 3:
-        raise d.error(f"{owner}: {len(idx)} corners do not make whole triangles")
-
-    def attribute(key, widths):
-        if key not in attrs:
-            return None
-        a = d.accessor(attrs[key], owner, key)
-        if a.shape[0] != len(pos) or a.shape[1] not in widths:
-            raise d.error(f"{owner}: {key} has {a.shape[0]} × {a.shape[1]} values; expected "
-                          f"{len(pos)} × {' or '.join(map(str, widths))} (one per vertex)")
-        return a
-
-    normals = attribute("NORMAL", (3,))
-    colors = attribute("COLOR_0", (3, 4))
-    uvs = attribute("TEXCOORD_0", (2,))
-    mesh = Mesh(pos, idx.reshape(-1, 3), normals=normals,
-                vertex_colors=None if colors is None else colors[:, :3],
-                uvs=None if uvs is None else flip_v(uvs), name=name)
-    deltas = None
-    targets = d.items("targets", prim, owner)
-    if targets:
-        deltas = []
-        for t_index, target in enumerate(targets):
-            delta = (d.accessor(target["POSITION"], f"{owner} target {t_index}", "POSITION")
-                     if "POSITION" in target else np.zeros_like(pos))
-            if delta.shape != pos.shape:
-                raise d.error(f"{owner} target {t_index}: POSITION has {delta.shape[0]} × "
-                              f"{delta.shape[1]} values; expected {len(pos)} × 3")
-            deltas.append(delta)
-        deltas = np.stack(deltas)
-    return mesh, deltas
 
 
 def load_gltf(path, animation: str | int | None = None):
@@ -282,7 +63,7 @@ class _Reader:
         self.d, self.name = d, name
         self.nodes = d.items("nodes")
         textures: dict = {}            # glTF texture index → Texture, shared by materials
-        self.materials = [_material(d, i, m, folder, textures) for i, m in enumerate(d.items("materials"))]
+        self.materials = [read_material(d, i, m, folder, textures) for i, m in enumerate(d.items("materials"))]
         self.made: dict = {}           # glTF node index → Node (scene nodes only)
         self.morphs: dict = {}         # glTF node index → [(holder Node, base mesh, deltas)]
         self.camera_nodes: list = []   # (camera index, world matrix)
@@ -331,8 +112,8 @@ class _Reader:
         for p_index, prim in enumerate(prims):
             key = (m_index, p_index)
             if key not in self.mesh_cache:
-                self.mesh_cache[key] = _primitive_mesh(d, m_index, p_index, prim,
-                                                       str(gm.get("name", f"mesh{m_index}")))
+                self.mesh_cache[key] = primitive_mesh(d, m_index, p_index, prim,
+                                                      str(gm.get("name", f"mesh{m_index}")))
             mesh, deltas = self.mesh_cache[key]
             mat = None
             if "material" in prim:
@@ -344,7 +125,7 @@ class _Reader:
                 default = gm.get("weights", [0.0] * len(deltas))
                 w0 = d.numbers(entry, "weights", f"node {i}", len(deltas), default)
                 if np.any(w0):
-                    holder.mesh = _morphed(mesh, deltas, w0)
+                    holder.mesh = morphed(mesh, deltas, w0)
                 self.morphs.setdefault(i, []).append((holder, mesh, deltas))
             if holder is not node:
                 node.add(holder)
