@@ -274,13 +274,23 @@ def test_path_points_shape_the_motion(studio, studio_browser):  # noqa: F811
         spread = float(ticks.get_attribute("data-max")) / float(ticks.get_attribute("data-min"))
         # move control point 2 next to the last one (3, 1, 0): the node slows down to a
         # crawl there, so the ticks crowd at the end
+        def stored(i: int, k: int) -> float:
+            paths = project_document(studio, pid)["paths"]
+            return paths[next(iter(paths))]["control_points"][i][k]
+
         for i, (x, y) in ((1, (1.0, 0.5)), (2, (2.95, 0.98))):
-            for axis, v in (("x", x), ("y", y)):
-                field = panel.get_by_role("spinbutton", name=f"Control point {i} {axis}")
-                field.fill(str(v))
-                field.press("Tab")
-        wait_for(lambda: abs(project_document(studio, pid)["paths"][next(iter(project_document(studio, pid)["paths"]))]
-                             ["control_points"][2][0] - 2.95) < 1e-9, "the moved control points")
+            for k, (axis, v) in enumerate((("x", x), ("y", y))):
+                # The panel redraws its fields when the document changes, so a value
+                # typed while it redraws can land in a field that is being replaced:
+                # type it again until the document holds it.
+                def typed(i=i, k=k, axis=axis, v=v):
+                    if abs(stored(i, k) - v) < 1e-9:
+                        return True
+                    field = panel.get_by_role("spinbutton", name=f"Control point {i} {axis}")
+                    field.fill(str(v))
+                    field.press("Tab")
+                    return False
+                wait_for(typed, f"control point {i} {axis} = {v} in the document", every=1.0)
         after = mid_position()
         assert np.linalg.norm(np.asarray(after) - np.asarray(before)) > 0.1
         def crowded():   # the panel reports the new ticks once it has redrawn the path
