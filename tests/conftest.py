@@ -38,14 +38,20 @@ def gl_unavailable() -> str | None:
     return None
 
 
+def unavailable(what: str, reason: str) -> None:
+    """A test that cannot run here for ``reason``: skipped off CI, failed under CI
+    (``CI=true``), where the Makefile installs what every test needs, so that a missing
+    part is a failure and not a pass that proves nothing. ``what`` says what must run."""
+    if IN_CI:
+        pytest.fail(f"{what} must run under CI: {reason}")
+    pytest.skip(reason)
+
+
 def require_gl() -> None:
     """Skip the calling test, saying why, when GL cannot start here; under CI fail it."""
     reason = gl_unavailable()
-    if reason is None:
-        return
-    if IN_CI:
-        pytest.fail(f"GL must start under CI (the Makefile installs EGL and Mesa): {reason}")
-    pytest.skip(reason)
+    if reason is not None:
+        unavailable("GL (the Makefile installs EGL and Mesa)", reason)
 
 
 @pytest.fixture

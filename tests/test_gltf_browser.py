@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import base64
 import io
-import os
 import shutil
 from contextlib import contextmanager
 from pathlib import Path
@@ -23,6 +22,7 @@ from urllib.parse import urlparse
 
 import numpy as np
 import pytest
+from conftest import unavailable
 from PIL import Image
 from scipy.ndimage import binary_erosion
 
@@ -51,9 +51,7 @@ TYPES = {".html": "text/html", ".js": "text/javascript", ".glb": "model/gltf-bin
 def browser():
     if shutil.which("chromium") is None:
         reason = "Debian's chromium is not installed (make system-packages installs it)"
-        if os.environ.get("CI") == "true":
-            pytest.fail(f"the browser test must run in CI: {reason}")
-        pytest.skip(reason)
+        unavailable("the browser test", reason)
     # the rest is installed by `make test` wherever chromium is: missing, it is an error
     assert (THREE / "build" / "three.module.js").is_file(), \
         "three.js is not installed in tools/node: run `npm ci --prefix tools/node` (make node-tools)"

@@ -24,6 +24,7 @@ import subprocess
 from pathlib import Path
 
 import pytest
+from conftest import unavailable
 
 ROOT = Path(__file__).resolve().parent.parent
 FIXTURE = ROOT / "tests" / "fixtures" / "pyplasm_reference.json"
@@ -118,29 +119,26 @@ def test_the_cases_cover_at_least_150_pyplasm_names():
     assert len(covered) >= 150, sorted(names - covered)
 
 
+LIVE = "the live pyplasm comparison"   # what unavailable() names
+
+
 def _pyplasm_python() -> str | None:
     candidate = os.environ.get("KINEGRAPH_PYPLASM_PYTHON") or str(ROOT / ".venv310" / "bin" / "python")
     return candidate if Path(candidate).exists() else None
 
 
-def _unavailable(reason: str) -> None:
-    """Skip off CI only: under CI (``CI=true``) the Makefile makes the pyplasm venv, so a
-    missing one is a failure, not a pass that proves nothing."""
-    if os.environ.get("CI", "").lower() in ("1", "true", "yes"):
-        pytest.fail(f"the live pyplasm comparison must run in CI: {reason}")
-    pytest.skip(reason)
 
 
 def test_kinegraph_agrees_with_pyplasm_run_live(ours, tmp_path):
     python = _pyplasm_python()
     xvfb = shutil.which("xvfb-run")
     if python is None or xvfb is None:
-        _unavailable("no Python 3.10 with pyplasm (make pyplasm-venv) or no xvfb-run; the fixture test compares")
+        unavailable(LIVE, "no Python 3.10 with pyplasm (make pyplasm-venv) or no xvfb-run; the fixture test compares")
     out = tmp_path / "live.json"
     run = subprocess.run([xvfb, "-a", python, str(TOOL), "pyplasm", str(out)], capture_output=True,
                          text=True, timeout=120)
     if run.returncode != 0 and "No module named 'pyplasm'" in run.stderr:
-        _unavailable(f"{python} has no pyplasm (make pyplasm-venv installs it)")
+        unavailable(LIVE, f"{python} has no pyplasm (make pyplasm-venv installs it)")
     assert run.returncode == 0, run.stderr[-2000:]
     failures = _compare(json.loads(out.read_text())["results"], ours)
     assert not failures, "\n".join(failures)

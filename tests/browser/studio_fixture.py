@@ -35,21 +35,18 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import pytest
+from conftest import unavailable
 
 ROOT = Path(__file__).resolve().parents[2]
 BUILD = ROOT / "kinegraph" / "studio" / "static" / "index.html"
-IN_CI = os.environ.get("CI", "").lower() in ("1", "true", "yes")
 CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
                  # software WebGL (SwiftShader): there is no GPU
                  "--use-angle=swiftshader", "--enable-unsafe-swiftshader"]
 START_TIMEOUT = 60.0   # s, for the server to answer after start
+BROWSER_TESTS = "the studio's browser tests"   # what unavailable() names
 TIMEOUT_MS = 20_000    # Playwright's default wait, this machine being slow
 
 
-def _unavailable(reason: str) -> None:
-    if IN_CI:
-        pytest.fail(f"the studio's browser tests must run in CI: {reason}")
-    pytest.skip(reason)
 
 
 def free_port() -> int:
@@ -128,7 +125,7 @@ class StudioServer:
 def studio():
     """The module's studio server (started; stopped at the end, also on failure)."""
     if not BUILD.is_file():
-        _unavailable(f"the browser app is not built ({BUILD} is missing): run `make web`")
+        unavailable(BROWSER_TESTS, f"the browser app is not built ({BUILD} is missing): run `make web`")
     with tempfile.TemporaryDirectory(prefix="kinegraph-studio-") as tmp:
         server = StudioServer(Path(tmp))
         try:
@@ -142,7 +139,7 @@ def studio():
 def studio_browser():
     """The module's headless Chromium (Debian's package)."""
     if shutil.which("chromium") is None:
-        _unavailable("Debian's chromium is not installed (make system-packages installs it)")
+        unavailable(BROWSER_TESTS, "Debian's chromium is not installed (make system-packages installs it)")
     try:
         from playwright.sync_api import sync_playwright
     except ImportError:
