@@ -6,8 +6,6 @@ from __future__ import annotations
 
 import numpy as np
 
-_PATHS = {"translation": 3, "rotation": 4, "scale": 3}
-
 
 class ChannelsMixin:
     """The animation channels of the document writer, gathered per clip and written as
